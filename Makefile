@@ -1,0 +1,46 @@
+# trajscale: `make demo` reproduces the paper, `make test` runs every test (Rust, Python, C).
+# Both set up what they need first: a .venv/ at the repository root with the package installed.
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+STAMP   := $(VENV)/.installed
+CARGO   ?= cargo
+OUT     ?= out/paper
+export PROPTEST_CASES ?= 256
+export HYPOTHESIS_PROFILE ?= ci
+
+.PHONY: setup build test test-rust test-python test-c demo bench clean
+
+setup: $(STAMP)
+
+# A fresh venv with the package (editable) and its test/dev extras; rebuilt when pyproject changes.
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip maturin
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $(STAMP)
+
+# Rebuild the native module in place (incremental) so Python always sees the current Rust code.
+build: $(STAMP)
+	$(VENV)/bin/maturin develop --release -q
+
+test: build test-rust test-python test-c
+
+test-rust:
+	$(CARGO) test --workspace --release
+
+test-python: build
+	$(PY) -m pytest -q tests/python
+
+test-c:
+	$(MAKE) -C crates/trajscale-c/tests CARGO=$(CARGO)
+
+demo: build
+	$(VENV)/bin/trajscale reproduce --out $(OUT)
+
+bench: build
+	$(CARGO) bench -p trajscale
+	$(PY) benchmarks/python_update.py
+
+clean:
+	rm -rf target $(VENV) out

@@ -1,0 +1,29 @@
+//! PyO3 + numpy adapters of the trajscale core, built as `trajscale._core`.
+
+mod errors;
+mod paths;
+mod scaler;
+mod tracking;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<paths::NativePath>()?;
+    m.add_class::<paths::Quintic>()?;
+    m.add_class::<paths::Spline>()?;
+    m.add_class::<paths::Sampled>()?;
+    m.add_class::<scaler::SemiConstant>()?;
+    m.add_class::<scaler::Hyperbolic>()?;
+    m.add_class::<scaler::TimeScaler>()?;
+    m.add_class::<tracking::NativeTaskMap>()?;
+    m.add_class::<tracking::JointError>()?;
+    m.add_class::<tracking::TaskError>()?;
+    m.add_class::<tracking::Nearest>()?;
+    m.add_class::<tracking::TrackingScaler>()?;
+    m.add("STATUS_WORKING", trajscale::Status::Working as i32)?;
+    m.add("STATUS_FINISHED", trajscale::Status::Finished as i32)?;
+    m.add("STATUS_CLOCK_IGNORED", trajscale::Status::ClockIgnored as i32)?;
+    Ok(())
+}

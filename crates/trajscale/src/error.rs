@@ -1,0 +1,93 @@
+//! Typed errors and the status vocabulary shared by Rust, C and Python.
+
+/// What a per-tick update reports besides its outputs. The integer values are the C ABI's
+/// status codes (non-negative: the call succeeded).
+#[repr(i32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// The motion is in progress (`s < T_orig`).
+    Working = 0,
+    /// `s` has reached `T_orig`; the reference holds the end point.
+    Finished = 1,
+    /// The clock went backwards or was not finite: no check fired, the map is unchanged and the
+    /// last reference was returned again.
+    ClockIgnored = 2,
+}
+
+/// Every error trajscale reports. Each variant names the offending field.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A configuration value is out of its valid range.
+    #[error("invalid `{field}`: {reason}")]
+    InvalidConfig { field: &'static str, reason: String },
+    /// A buffer or array has the wrong length.
+    #[error("`{field}` has length {got}, expected {expected}")]
+    SizeMismatch { field: &'static str, expected: usize, got: usize },
+    /// A value that must be finite is NaN or infinite.
+    #[error("`{field}` is not finite (index {index})")]
+    NonFinite { field: &'static str, index: usize },
+    /// Sample or waypoint times are not strictly increasing.
+    #[error("`{field}` must be strictly increasing (at index {index})")]
+    NotIncreasing { field: &'static str, index: usize },
+    /// Too few points to define the object.
+    #[error("`{field}` needs at least {min} points, got {got}")]
+    TooFewPoints { field: &'static str, min: usize, got: usize },
+}
+
+impl Error {
+    /// The field the error is about.
+    pub fn field(&self) -> &'static str {
+        match self {
+            Error::InvalidConfig { field, .. }
+            | Error::SizeMismatch { field, .. }
+            | Error::NonFinite { field, .. }
+            | Error::NotIncreasing { field, .. }
+            | Error::TooFewPoints { field, .. } => field,
+        }
+    }
+
+    /// The C ABI's (negative) status code for this error.
+    pub fn code(&self) -> i32 {
+        match self {
+            Error::InvalidConfig { .. } => -2,
+            Error::SizeMismatch { .. } => -3,
+            Error::NonFinite { .. } => -4,
+            Error::NotIncreasing { .. } => -5,
+            Error::TooFewPoints { .. } => -6,
+        }
+    }
+
+    pub(crate) fn invalid(field: &'static str, reason: impl Into<String>) -> Self {
+        Error::InvalidConfig { field, reason: reason.into() }
+    }
+}
+
+/// Shorthand for results carrying [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Fails with [`Error::SizeMismatch`] unless `got == expected`.
+pub(crate) fn check_len(field: &'static str, expected: usize, got: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::SizeMismatch { field, expected, got })
+    }
+}
+
+/// Fails with [`Error::NonFinite`] at the first non-finite value.
+pub(crate) fn check_finite(field: &'static str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(Error::NonFinite { field, index }),
+        None => Ok(()),
+    }
+}
+
+/// Fails unless `value` is finite and strictly positive.
+pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::invalid(field, format!("must be finite and > 0, got {value}")))
+    }
+}

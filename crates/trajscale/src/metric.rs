@@ -1,0 +1,80 @@
+//! Error metrics: where the tracking error is measured (joint or task space) and its scale.
+
+use crate::error::{check_positive, Result};
+
+/// A map from joint positions to the point the error is measured at (e.g. a forward
+/// kinematics). Must allocate nothing in [`TaskMap::point`].
+pub trait TaskMap {
+    /// Number of joints the map reads.
+    fn dof(&self) -> usize;
+    /// Dimension of the point it writes.
+    fn dim(&self) -> usize;
+    /// Writes the point for joint positions `q` (`len = dof`) into `out` (`len = dim`).
+    fn point(&self, q: &[f64], out: &mut [f64]);
+}
+
+impl<K: TaskMap + ?Sized> TaskMap for Box<K> {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn dim(&self) -> usize {
+        (**self).dim()
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        (**self).point(q, out)
+    }
+}
+
+/// The identity map: the error is measured between joint vectors.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JointSpace {
+    /// Number of joints.
+    pub dof: usize,
+}
+
+impl TaskMap for JointSpace {
+    fn dof(&self) -> usize {
+        self.dof
+    }
+    fn dim(&self) -> usize {
+        self.dof
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(q);
+    }
+}
+
+/// The error `e = 100·‖p − p_ref‖ / scale` [%] between points of a [`TaskMap`].
+#[derive(Debug, Clone)]
+pub struct ErrorMetric<K> {
+    map: K,
+    scale: f64,
+}
+
+impl<K: TaskMap> ErrorMetric<K> {
+    /// `scale` is the task's length scale [unit of the map's points], e.g. the circle's radius.
+    pub fn new(map: K, scale: f64) -> Result<Self> {
+        check_positive("scale", scale)?;
+        Ok(Self { map, scale })
+    }
+
+    /// The task map.
+    pub fn map(&self) -> &K {
+        &self.map
+    }
+
+    /// Length scale of the error.
+    pub fn scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Error [%] between two points (NaN where either is not finite).
+    pub fn percent(&self, p: &[f64], p_ref: &[f64]) -> f64 {
+        100.0 * distance(p, p_ref) / self.scale
+    }
+}
+
+/// Euclidean distance between two points.
+pub fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+}

@@ -1,0 +1,209 @@
+//! Piecewise quintic Hermite paths: the rest-to-rest quintic, the cubic spline and sampled paths.
+//!
+//! Every constructor reduces its input to position, velocity and acceleration at knots; each
+//! segment is then the unique quintic matching them at both ends (a cubic spline is reproduced
+//! exactly, being such a quintic). Evaluation is a binary search and a Horner scheme.
+
+use super::Path;
+use crate::error::{check_finite, check_len, check_positive, Error, Result};
+
+/// End conditions of a cubic spline through waypoints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Boundary {
+    /// Zero velocity at both ends (rest to rest).
+    #[default]
+    Clamped,
+    /// Zero acceleration at both ends.
+    Natural,
+}
+
+/// A C²-continuous path made of quintic polynomials between knots.
+#[derive(Debug, Clone)]
+pub struct PiecewisePath {
+    dof: usize,
+    /// Knot times, `knots[0] = 0` [s].
+    knots: Vec<f64>,
+    /// Coefficients `c0..c5` of each segment and joint (segment-major), in the local
+    /// variable `τ = (s − knot) / h` ∈ [0, 1].
+    coeffs: Vec<[f64; 6]>,
+}
+
+impl PiecewisePath {
+    /// Rest-to-rest minimum-jerk quintic from `q0` to `q1` over `duration` [s]
+    /// (zero velocity and acceleration at both ends).
+    pub fn quintic(q0: &[f64], q1: &[f64], duration: f64) -> Result<Self> {
+        check_positive("duration", duration)?;
+        check_len("q1", q0.len(), q1.len())?;
+        check_finite("q0", q0)?;
+        check_finite("q1", q1)?;
+        if q0.is_empty() {
+            return Err(Error::invalid("q0", "needs at least one joint"));
+        }
+        let zeros = vec![0.0; 2 * q0.len()];
+        let points = [q0, q1].concat();
+        Self::from_knots(q0.len(), vec![0.0, duration], &points, &zeros, &zeros)
+    }
+
+    /// C²-continuous cubic spline through `points` (row-major, `times.len() × dof`) at `times` [s].
+    /// The path's `s` is measured from `times[0]`.
+    pub fn spline(times: &[f64], points: &[f64], dof: usize, boundary: Boundary) -> Result<Self> {
+        let knots = validate_samples("times", times, "points", points, dof)?;
+        let n = knots.len();
+        let mut vel = vec![0.0; n * dof];
+        let mut acc = vec![0.0; n * dof];
+        let mut column = vec![0.0; n];
+        for j in 0..dof {
+            for (i, y) in column.iter_mut().enumerate() {
+                *y = points[i * dof + j];
+            }
+            let m = spline_second_derivatives(&knots, &column, boundary);
+            for i in 0..n {
+                let (v, a) = spline_slope_at_knot(&knots, &column, &m, i);
+                vel[i * dof + j] = v;
+                acc[i * dof + j] = a;
+            }
+        }
+        Self::from_knots(dof, knots, points, &vel, &acc)
+    }
+
+    /// Path sampled at `s` [s] with positions, velocities and accelerations (each row-major,
+    /// `s.len() × dof`); between samples the unique quintic matching both ends is used.
+    pub fn sampled(s: &[f64], q: &[f64], dq: &[f64], ddq: &[f64], dof: usize) -> Result<Self> {
+        let knots = validate_samples("s", s, "q", q, dof)?;
+        check_len("dq", q.len(), dq.len())?;
+        check_len("ddq", q.len(), ddq.len())?;
+        check_finite("dq", dq)?;
+        check_finite("ddq", ddq)?;
+        Self::from_knots(dof, knots, q, dq, ddq)
+    }
+
+    fn from_knots(dof: usize, knots: Vec<f64>, q: &[f64], dq: &[f64], ddq: &[f64]) -> Result<Self> {
+        let mut coeffs = Vec::with_capacity((knots.len() - 1) * dof);
+        for (i, w) in knots.windows(2).enumerate() {
+            let h = w[1] - w[0];
+            for j in 0..dof {
+                let (a, b) = (i * dof + j, (i + 1) * dof + j);
+                coeffs.push(hermite_coefficients(h, [q[a], dq[a], ddq[a]], [q[b], dq[b], ddq[b]]));
+            }
+        }
+        Ok(Self { dof, knots, coeffs })
+    }
+
+    /// Knot times [s] (starting at 0).
+    pub fn knots(&self) -> &[f64] {
+        &self.knots
+    }
+}
+
+impl Path for PiecewisePath {
+    fn dof(&self) -> usize {
+        self.dof
+    }
+
+    fn duration(&self) -> f64 {
+        self.knots[self.knots.len() - 1]
+    }
+
+    fn eval(&self, s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
+        // NaN goes to the start: a reference must never be non-finite.
+        let s = if s.is_nan() { 0.0 } else { s.clamp(0.0, self.duration()) };
+        let last = self.knots.len() - 2;
+        let seg = self.knots.partition_point(|&k| k <= s).saturating_sub(1).min(last);
+        let h = self.knots[seg + 1] - self.knots[seg];
+        let tau = (s - self.knots[seg]) / h;
+        let rows = &self.coeffs[seg * self.dof..(seg + 1) * self.dof];
+        for (((c, q), dq), ddq) in rows.iter().zip(q).zip(dq).zip(ddq) {
+            *q = c[0] + tau * (c[1] + tau * (c[2] + tau * (c[3] + tau * (c[4] + tau * c[5]))));
+            let d1 = c[1] + tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])));
+            let d2 = 2.0 * c[2] + tau * (6.0 * c[3] + tau * (12.0 * c[4] + tau * 20.0 * c[5]));
+            *dq = d1 / h;
+            *ddq = d2 / (h * h);
+        }
+    }
+}
+
+/// Checks times and row-major samples; returns the times shifted to start at 0.
+fn validate_samples(
+    time_field: &'static str,
+    times: &[f64],
+    value_field: &'static str,
+    values: &[f64],
+    dof: usize,
+) -> Result<Vec<f64>> {
+    if times.len() < 2 {
+        return Err(Error::TooFewPoints { field: time_field, min: 2, got: times.len() });
+    }
+    if dof == 0 {
+        return Err(Error::invalid("dof", "must be at least 1"));
+    }
+    check_finite(time_field, times)?;
+    if let Some(index) = times.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(Error::NotIncreasing { field: time_field, index: index + 1 });
+    }
+    check_len(value_field, times.len() * dof, values.len())?;
+    check_finite(value_field, values)?;
+    Ok(times.iter().map(|t| t - times[0]).collect())
+}
+
+/// Coefficients in `τ ∈ [0, 1]` of the quintic with position, velocity, acceleration `p0`
+/// at `τ = 0` and `p1` at `τ = 1`, for a segment of length `h` [s].
+fn hermite_coefficients(h: f64, p0: [f64; 3], p1: [f64; 3]) -> [f64; 6] {
+    let (c0, c1, c2) = (p0[0], p0[1] * h, 0.5 * p0[2] * h * h);
+    let d = p1[0] - c0 - c1 - c2;
+    let v = p1[1] * h - c1 - 2.0 * c2;
+    let a = p1[2] * h * h - 2.0 * c2;
+    [c0, c1, c2, 10.0 * d - 4.0 * v + 0.5 * a, -15.0 * d + 7.0 * v - a, 6.0 * d - 3.0 * v + 0.5 * a]
+}
+
+/// Second derivatives `M_i` of the cubic spline through `(t_i, y_i)` (Thomas algorithm).
+fn spline_second_derivatives(t: &[f64], y: &[f64], boundary: Boundary) -> Vec<f64> {
+    let n = t.len();
+    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let slope: Vec<f64> = (0..n - 1).map(|i| (y[i + 1] - y[i]) / h[i]).collect();
+    // Tridiagonal system: lower[i]·M[i-1] + diag[i]·M[i] + upper[i]·M[i+1] = rhs[i].
+    let (mut lower, mut diag, mut upper, mut rhs) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for i in 1..n - 1 {
+        lower[i] = h[i - 1];
+        diag[i] = 2.0 * (h[i - 1] + h[i]);
+        upper[i] = h[i];
+        rhs[i] = 6.0 * (slope[i] - slope[i - 1]);
+    }
+    match boundary {
+        Boundary::Clamped => {
+            diag[0] = 2.0 * h[0];
+            upper[0] = h[0];
+            rhs[0] = 6.0 * slope[0];
+            lower[n - 1] = h[n - 2];
+            diag[n - 1] = 2.0 * h[n - 2];
+            rhs[n - 1] = -6.0 * slope[n - 2];
+        }
+        Boundary::Natural => {
+            diag[0] = 1.0;
+            diag[n - 1] = 1.0;
+        }
+    }
+    for i in 1..n {
+        let w = lower[i] / diag[i - 1];
+        diag[i] -= w * upper[i - 1];
+        rhs[i] -= w * rhs[i - 1];
+    }
+    let mut m = vec![0.0; n];
+    m[n - 1] = rhs[n - 1] / diag[n - 1];
+    for i in (0..n - 1).rev() {
+        m[i] = (rhs[i] - upper[i] * m[i + 1]) / diag[i];
+    }
+    m
+}
+
+/// Velocity and acceleration of the spline at knot `i`.
+fn spline_slope_at_knot(t: &[f64], y: &[f64], m: &[f64], i: usize) -> (f64, f64) {
+    let seg = i.min(t.len() - 2);
+    let h = t[seg + 1] - t[seg];
+    let chord = (y[seg + 1] - y[seg]) / h;
+    let v = if i == seg {
+        chord - h * (2.0 * m[seg] + m[seg + 1]) / 6.0
+    } else {
+        chord + h * (m[seg] + 2.0 * m[seg + 1]) / 6.0
+    };
+    (v, m[i])
+}

@@ -1,0 +1,426 @@
+//! The time map `s = a·t + b` (eq. 23), its policies and modes, and the periodic check
+//! (Section V, eqs. 24-29), exactly as `spec/ALGORITHM.md` decides.
+
+use crate::error::{check_positive, Error, Result, Status};
+
+/// A check instant closer than this to `k·T_check` [s] counts as reached (floating-point slack).
+pub const CHECK_SLACK: f64 = 1e-9;
+
+/// Maps a tracking error to a *rate* factor `c` (`c > 1`: faster).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Policy {
+    /// Eq. 19: `speedup` if `e < e1`, `1` if `e1 ≤ e < e2`, `slowdown` if `e ≥ e2`.
+    SemiConstant {
+        /// Lower error margin [error unit, e.g. %].
+        e1: f64,
+        /// Upper error margin [error unit].
+        e2: f64,
+        /// Rate factor for small errors (≥ 1).
+        speedup: f64,
+        /// Rate factor for large errors (in (0, 1]).
+        slowdown: f64,
+    },
+    /// Eq. 21: `c = clamp(e_ok / e, min_factor, max_factor)`; `e = 0` gives `max_factor`.
+    Hyperbolic {
+        /// Normal error [error unit] (> 0).
+        e_ok: f64,
+        /// Smallest factor (in (0, 1]).
+        min_factor: f64,
+        /// Largest factor (≥ 1).
+        max_factor: f64,
+    },
+}
+
+impl Policy {
+    /// The rate factor for error `e` (≥ 0). A non-finite error is a failed sensor: the slowest
+    /// factor. A negative error is taken by its magnitude.
+    pub fn factor(&self, e: f64) -> f64 {
+        if !e.is_finite() {
+            return self.slowest();
+        }
+        let e = e.abs();
+        match *self {
+            Policy::SemiConstant { e1, e2, speedup, slowdown } => {
+                if e < e1 {
+                    speedup
+                } else if e < e2 {
+                    1.0
+                } else {
+                    slowdown
+                }
+            }
+            Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
+                if e == 0.0 {
+                    max_factor
+                } else {
+                    (e_ok / e).clamp(min_factor, max_factor)
+                }
+            }
+        }
+    }
+
+    /// The slowest factor the policy can give.
+    pub fn slowest(&self) -> f64 {
+        match *self {
+            Policy::SemiConstant { slowdown, .. } => slowdown,
+            Policy::Hyperbolic { min_factor, .. } => min_factor,
+        }
+    }
+
+    /// Checks the policy's ranges; the error names the field.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            Policy::SemiConstant { e1, e2, speedup, slowdown } => {
+                if !(e1 >= 0.0 && e1.is_finite()) {
+                    return Err(Error::invalid("e1", format!("must be finite and >= 0, got {e1}")));
+                }
+                if !(e2 > e1) {
+                    return Err(Error::invalid("e2", format!("must be > e1 = {e1}, got {e2}")));
+                }
+                if !(speedup >= 1.0 && speedup.is_finite()) {
+                    return Err(Error::invalid("speedup", format!("must be finite and >= 1, got {speedup}")));
+                }
+                if !(slowdown > 0.0 && slowdown <= 1.0) {
+                    return Err(Error::invalid("slowdown", format!("must be in (0, 1], got {slowdown}")));
+                }
+            }
+            Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
+                check_positive("e_ok", e_ok)?;
+                if !(min_factor > 0.0 && min_factor <= 1.0) {
+                    return Err(Error::invalid("min_factor", format!("must be in (0, 1], got {min_factor}")));
+                }
+                if !(max_factor >= 1.0 && max_factor.is_finite()) {
+                    return Err(Error::invalid("max_factor", format!("must be finite and >= 1, got {max_factor}")));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How a factor `c` changes the travel time at a check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Eq. 24 literally: `T_new = T_old / c`.
+    #[default]
+    Total,
+    /// Only the time still to go is scaled: `T_new − t_c = (T_old − t_c) / c`.
+    Remaining,
+    /// `a_new = c`: the rate relative to nominal is the factor itself.
+    Absolute,
+}
+
+impl Mode {
+    /// Parses `"total"`, `"remaining"` or `"absolute"`.
+    pub fn parse(name: &str) -> Result<Self> {
+        match name {
+            "total" => Ok(Mode::Total),
+            "remaining" => Ok(Mode::Remaining),
+            "absolute" => Ok(Mode::Absolute),
+            _ => Err(Error::invalid("mode", format!("must be total, remaining or absolute, got {name:?}"))),
+        }
+    }
+
+    /// The mode's name as [`Mode::parse`] reads it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::Total => "total",
+            Mode::Remaining => "remaining",
+            Mode::Absolute => "absolute",
+        }
+    }
+}
+
+/// Configuration of a [`TimeScaler`] (the immutable model).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalerConfig {
+    /// Original travel time `T_orig` [s].
+    pub duration: f64,
+    /// Check period `T_check` [s].
+    pub t_check: f64,
+    /// Error-to-factor policy.
+    pub policy: Policy,
+    /// How the factor changes the travel time.
+    pub mode: Mode,
+    /// Check once at the first update (`t = 0`); the travel time may only grow there.
+    pub initial_check: bool,
+    /// Smallest rate `ds/dt` [1] (in (0, 1]).
+    pub min_rate: f64,
+    /// Largest rate `ds/dt` [1] (≥ 1).
+    pub max_rate: f64,
+    /// If set, the rate ramps to its new value with `|d²s/dt²| ≤ rate_slew` [1/s] instead of jumping.
+    pub rate_slew: Option<f64>,
+}
+
+impl ScalerConfig {
+    /// A configuration with the spec's defaults: mode `total`, no initial check, rates in
+    /// `[0.05, 4.0]`, no slew limit.
+    pub fn new(duration: f64, t_check: f64, policy: Policy) -> Self {
+        Self {
+            duration,
+            t_check,
+            policy,
+            mode: Mode::Total,
+            initial_check: false,
+            min_rate: 0.05,
+            max_rate: 4.0,
+            rate_slew: None,
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("duration", self.duration)?;
+        check_positive("t_check", self.t_check)?;
+        self.policy.validate()?;
+        if !(self.min_rate > 0.0 && self.min_rate <= 1.0) {
+            return Err(Error::invalid("min_rate", format!("must be in (0, 1], got {}", self.min_rate)));
+        }
+        if !(self.max_rate >= 1.0 && self.max_rate.is_finite()) {
+            return Err(Error::invalid("max_rate", format!("must be finite and >= 1, got {}", self.max_rate)));
+        }
+        if let Some(slew) = self.rate_slew {
+            check_positive("rate_slew", slew)?;
+        }
+        Ok(())
+    }
+}
+
+/// What a check measured: the error, and under the nearest-point modification the original
+/// time that replaces `s_c`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Tracking error [error unit]; non-finite counts as large.
+    pub error: f64,
+    /// Replacement for `s_c` [s] (nearest-point modification), or `None`.
+    pub s_c: Option<f64>,
+}
+
+impl Measurement {
+    /// A plain error with no replacement of `s_c`.
+    pub fn error(error: f64) -> Self {
+        Self { error, s_c: None }
+    }
+}
+
+/// The outcome of one [`TimeScaler`] update.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tick {
+    /// Original time `s` [s] for this clock time.
+    pub s: f64,
+    /// Rate `ds/dt` [1] (0 once finished).
+    pub rate: f64,
+    /// `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active.
+    pub rate_dot: f64,
+    /// Whether a check fired at this update.
+    pub checked: bool,
+    /// Working, finished, or clock ignored.
+    pub status: Status,
+}
+
+/// The on-line time scaler: turns clock time and tracking error into original time.
+#[derive(Debug, Clone)]
+pub struct TimeScaler {
+    cfg: ScalerConfig,
+    /// Current rate `a` [1].
+    rate: f64,
+    /// Rate the slew ramp is heading to (equals `rate` without `rate_slew`).
+    target: f64,
+    /// Offset `b` [s] of `s = a·t + b`.
+    offset: f64,
+    s: f64,
+    travel_time: f64,
+    t_last: f64,
+    t_next: f64,
+    started: bool,
+    finished: bool,
+}
+
+impl TimeScaler {
+    /// Builds a scaler at rest at `s = 0`; fails with the name of the first invalid field.
+    pub fn new(cfg: ScalerConfig) -> Result<Self> {
+        cfg.validate()?;
+        Ok(Self::at_rest(cfg))
+    }
+
+    fn at_rest(cfg: ScalerConfig) -> Self {
+        Self {
+            cfg,
+            rate: 1.0,
+            target: 1.0,
+            offset: 0.0,
+            s: 0.0,
+            travel_time: cfg.duration,
+            t_last: f64::NEG_INFINITY,
+            t_next: cfg.t_check,
+            started: false,
+            finished: false,
+        }
+    }
+
+    /// Back to the state right after construction.
+    pub fn reset(&mut self) {
+        *self = Self::at_rest(self.cfg);
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ScalerConfig {
+        &self.cfg
+    }
+
+    /// Current rate `ds/dt` [1]; 0 once finished.
+    pub fn rate(&self) -> f64 {
+        if self.finished {
+            0.0
+        } else {
+            self.rate
+        }
+    }
+
+    /// Offset `b` [s] of the time map `s = a·t + b` at the last update.
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// Clock time [s] at which `s` reaches `T_orig` under the current map (with a slew ramp,
+    /// assuming the ramp completes).
+    pub fn travel_time(&self) -> f64 {
+        self.travel_time
+    }
+
+    /// Whether `s` has reached `T_orig`.
+    pub fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// Original time `s` [s] at the last update.
+    pub fn s(&self) -> f64 {
+        self.s
+    }
+
+    /// Advances to clock time `t` [s] with a scalar tracking error (used only if a check fires).
+    pub fn update(&mut self, t: f64, error: f64) -> Tick {
+        self.update_with(t, |_| Measurement::error(error))
+    }
+
+    /// Advances to clock time `t` [s]; `measure(s_c)` is called only when a check fires, with the
+    /// original time of the current reference, and returns the error measured against it.
+    pub fn update_with<F: FnOnce(f64) -> Measurement>(&mut self, t: f64, measure: F) -> Tick {
+        if !t.is_finite() || t < self.t_last {
+            return self.tick(false, Status::ClockIgnored);
+        }
+        let first = !self.started;
+        self.advance(t, first);
+        self.started = true;
+        let initial = first && self.cfg.initial_check;
+        let due = initial || t >= self.t_next - CHECK_SLACK;
+        if !due || self.finished {
+            return self.tick(false, self.status());
+        }
+        self.t_next = ((t + CHECK_SLACK) / self.cfg.t_check).floor().max(0.0) * self.cfg.t_check + self.cfg.t_check;
+        let m = measure(self.s);
+        let s_c = m.s_c.filter(|s| s.is_finite()).map_or(self.s, |s| s.clamp(0.0, self.cfg.duration));
+        let mut c = self.cfg.policy.factor(m.error);
+        if initial {
+            c = c.min(1.0);
+        }
+        self.retime(t, s_c, c);
+        self.tick(true, self.status())
+    }
+
+    fn status(&self) -> Status {
+        if self.finished {
+            Status::Finished
+        } else {
+            Status::Working
+        }
+    }
+
+    fn tick(&self, checked: bool, status: Status) -> Tick {
+        let ramping = !self.finished && self.target != self.rate;
+        let rate_dot = match self.cfg.rate_slew {
+            Some(slew) if ramping => slew.copysign(self.target - self.rate),
+            _ => 0.0,
+        };
+        Tick { s: self.s, rate: self.rate(), rate_dot, checked, status }
+    }
+
+    /// Moves `s` along the map to clock time `t` (≥ the last one).
+    fn advance(&mut self, t: f64, first: bool) {
+        let s = match self.cfg.rate_slew {
+            Some(slew) if !first => self.s + self.ramp(t - self.t_last, slew),
+            _ => self.rate * t + self.offset,
+        };
+        self.t_last = t;
+        self.s = s.max(self.s).min(self.cfg.duration);
+        if self.cfg.rate_slew.is_some() {
+            self.offset = self.s - self.rate * t;
+        }
+        if self.s >= self.cfg.duration {
+            self.finished = true;
+        }
+    }
+
+    /// Distance in `s` covered over `dt` while the rate ramps towards its target; updates the rate.
+    fn ramp(&mut self, dt: f64, slew: f64) -> f64 {
+        let gap = self.target - self.rate;
+        let ramp_time = gap.abs() / slew;
+        if dt < ramp_time {
+            let end = self.rate + slew.copysign(gap) * dt;
+            let ds = 0.5 * (self.rate + end) * dt;
+            self.rate = end;
+            ds
+        } else {
+            let ds = 0.5 * (self.rate + self.target) * ramp_time + self.target * (dt - ramp_time);
+            self.rate = self.target;
+            ds
+        }
+    }
+
+    /// Steps 3-4 of the check: new travel time from factor `c`, then the map through `(t_c, s_c)`.
+    fn retime(&mut self, t_c: f64, s_c: f64, c: f64) {
+        let cfg = self.cfg;
+        self.s = s_c;
+        if s_c >= cfg.duration {
+            self.finished = true;
+            return;
+        }
+        let remaining = cfg.duration - s_c;
+        let t_new = match cfg.mode {
+            Mode::Total => self.travel_time / c,
+            Mode::Remaining => t_c + (self.travel_time - t_c) / c,
+            Mode::Absolute => t_c + remaining / c,
+        };
+        let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
+        let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
+        self.target = rate;
+        match cfg.rate_slew {
+            None => {
+                self.rate = rate;
+                self.offset = s_c - rate * t_c;
+                self.travel_time = t_c + remaining / rate;
+            }
+            Some(slew) => {
+                self.offset = s_c - self.rate * t_c;
+                self.travel_time = t_c + ramped_arrival(remaining, self.rate, rate, slew);
+            }
+        }
+    }
+}
+
+/// Time to cover `distance` [s of path] starting at rate `from` and ramping at `slew` to `to`.
+fn ramped_arrival(distance: f64, from: f64, to: f64, slew: f64) -> f64 {
+    let ramp_time = (to - from).abs() / slew;
+    let ramp_distance = 0.5 * (from + to) * ramp_time;
+    if ramp_distance >= distance {
+        // Arrives during the ramp: solve from·τ + ½·acc·τ² = distance.
+        let acc = slew.copysign(to - from);
+        if acc == 0.0 {
+            return distance / from;
+        }
+        let disc = (from * from + 2.0 * acc * distance).max(0.0);
+        (disc.sqrt() - from) / acc
+    } else {
+        ramp_time + (distance - ramp_distance) / to
+    }
+}

@@ -1,0 +1,47 @@
+"""trajscale: tracking-error based on-line trajectory time scaling for robot manipulators.
+
+The path's geometry is fixed; its timing ``s = a·t + b`` changes on-line from the measured
+tracking error (Szádeczky-Kardoss & Kiss, INES 2006). Times in seconds, errors in percent.
+"""
+
+from trajscale._core import (
+    ConfigError,
+    Hyperbolic,
+    JointError,
+    NativePath,
+    NativeTaskMap,
+    Nearest,
+    NonFiniteError,
+    Quintic,
+    Sampled,
+    SemiConstant,
+    ShapeError,
+    Spline,
+    TaskError,
+    TimeScaler,
+    TrackingScaler,
+    TrajscaleError,
+)
+from trajscale.status import Status
+
+__all__ = [
+    "ConfigError",
+    "Hyperbolic",
+    "JointError",
+    "NativePath",
+    "NativeTaskMap",
+    "Nearest",
+    "NonFiniteError",
+    "Quintic",
+    "Sampled",
+    "SemiConstant",
+    "ShapeError",
+    "Spline",
+    "Status",
+    "TaskError",
+    "TimeScaler",
+    "TrackingScaler",
+    "TrajscaleError",
+]
+
+__version__ = "0.1.0"
