@@ -6,6 +6,9 @@ use crate::error::{check_positive, Error, Result, Status};
 /// A check instant closer than this to `k·T_check` [s] counts as reached (floating-point slack).
 pub const CHECK_SLACK: f64 = 1e-9;
 
+/// Relative difference [1] below which a new target rate counts as the current one (rate_slew).
+const RATE_SNAP: f64 = 1e-9;
+
 /// Maps a tracking error to a *rate* factor `c` (`c > 1`: faster).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Policy {
@@ -401,8 +404,13 @@ impl TimeScaler {
                 self.travel_time = t_c + remaining / rate;
             }
             Some(slew) => {
+                // A target equal to the current rate up to rounding is the current rate: else a
+                // ramp a few ulps long reports rate_dot = ±rate_slew (a spike in ddq_ref).
+                if (rate - self.rate).abs() <= RATE_SNAP * self.rate {
+                    self.target = self.rate;
+                }
                 self.offset = s_c - self.rate * t_c;
-                self.travel_time = t_c + ramped_arrival(remaining, self.rate, rate, slew);
+                self.travel_time = t_c + ramped_arrival(remaining, self.rate, self.target, slew);
             }
         }
     }

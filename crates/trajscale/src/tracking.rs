@@ -120,6 +120,14 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         self.step(t, out)
     }
 
+    /// The error [%] of measured joints `q` (`len = dof`) against the reference at `s_c` [s], or
+    /// under the nearest-point modification against the nearest path point, and that point's `s`.
+    pub fn measure(&mut self, s_c: f64, q: &[f64]) -> Result<Measurement> {
+        check_len("q", self.path.dof(), q.len())?;
+        self.metric.map().point(q, &mut self.ws.p_meas);
+        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
+    }
+
     /// The error [%] of measured point `p` against the reference at `s_c` [s], or under the
     /// nearest-point modification against the nearest path point, and that point's `s`.
     pub fn measure_point(&mut self, s_c: f64, p: &[f64]) -> Result<Measurement> {

@@ -18,7 +18,7 @@ pub enum Boundary {
 }
 
 /// A C²-continuous path made of quintic polynomials between knots.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PiecewisePath {
     dof: usize,
     /// Knot times, `knots[0] = 0` [s].

@@ -1,0 +1,21 @@
+//! trajscale: tracking-error based on-line trajectory time scaling for robot manipulators
+//! (Szádeczky-Kardoss & Kiss, INES 2006). Real-time safe: no allocation after construction.
+
+pub mod controller;
+mod error;
+mod metric;
+mod nearest;
+pub mod path;
+pub mod robot;
+pub mod sim;
+mod time_scaler;
+mod tracking;
+
+pub use controller::{ComputedTorque, ControllerConfig};
+pub use error::{Error, Result, Status};
+pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
+pub use nearest::{NearestConfig, NearestGrid};
+pub use path::{Boundary, Path, PiecewisePath};
+pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PaperTask, PositioningTool};
+pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, Tick, TimeScaler, CHECK_SLACK};
+pub use tracking::{Reference, TrackingScaler};

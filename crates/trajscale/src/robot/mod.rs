@@ -1,0 +1,210 @@
+//! Robot dynamics: the [`Dynamics`] trait, checked inverse/forward dynamics and the paper's robot.
+//!
+//! Joint-space quantities use each joint's own unit: positions [m] or [rad], velocities
+//! [m/s] or [rad/s], accelerations [m/s²] or [rad/s²], generalized forces [N] or [N·m].
+
+mod paper_task;
+mod positioning_tool;
+
+pub use paper_task::{ComState, JointSamples, PaperTask};
+pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
+
+use crate::error::{check_finite, check_len, Error, Result};
+
+/// Largest number of joints the allocation-free helpers of this module handle.
+pub const MAX_DOF: usize = 8;
+
+/// Rigid-body dynamics `τ = M(q)·q̈ + h(q, q̇)` of a manipulator.
+///
+/// The methods are unchecked hot-path calls: every slice must have the documented length
+/// (they may panic otherwise) and they must allocate nothing. Use [`inverse_dynamics`] and
+/// [`forward_dynamics`] for checked calls.
+pub trait Dynamics {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+
+    /// Writes the joint-space mass matrix `M(q)` row-major into `out` (`len = dof²`)
+    /// [kg, kg·m or kg·m² per entry]; `q` has `len = dof`.
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]);
+
+    /// Writes the bias `h(q, q̇) = C(q, q̇)·q̇ + g(q) + f_gs(q, q̇) + f_fric(q̇)` (everything but
+    /// `M·q̈`) [N or N·m] into `out` (`len = dof`).
+    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]);
+
+    /// Writes the velocity-independent part of the bias, `h(q, 0)` (gravity and static spring
+    /// forces) [N or N·m], into `out` (`len = dof`).
+    fn gravity(&self, q: &[f64], out: &mut [f64]);
+
+    /// Writes the part of the bias linear in `q̇` (damping and viscous friction) [N or N·m] into
+    /// `out` (`len = dof`), so that `h(q, q̇) = quadratic(q̇) + velocity_linear(q, q̇) + h(q, 0)`.
+    ///
+    /// The default is the odd part `(h(q, q̇) − h(q, −q̇)) / 2`, exact when the bias has only
+    /// constant, linear and quadratic terms in `q̇`. Requires `dof ≤ MAX_DOF`.
+    fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        let n = self.dof();
+        let mut minus = [0.0; MAX_DOF];
+        let mut h_minus = [0.0; MAX_DOF];
+        for (m, v) in minus.iter_mut().zip(dq) {
+            *m = -v;
+        }
+        self.bias(q, dq, out);
+        self.bias(q, &minus[..n], &mut h_minus[..n]);
+        for (o, hm) in out.iter_mut().zip(&h_minus[..n]) {
+            *o = 0.5 * (*o - hm);
+        }
+    }
+}
+
+impl<D: Dynamics + ?Sized> Dynamics for &D {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
+        (**self).mass_matrix(q, out)
+    }
+    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        (**self).bias(q, dq, out)
+    }
+    fn gravity(&self, q: &[f64], out: &mut [f64]) {
+        (**self).gravity(q, out)
+    }
+    fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        (**self).velocity_linear(q, dq, out)
+    }
+}
+
+impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
+        (**self).mass_matrix(q, out)
+    }
+    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        (**self).bias(q, dq, out)
+    }
+    fn gravity(&self, q: &[f64], out: &mut [f64]) {
+        (**self).gravity(q, out)
+    }
+    fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        (**self).velocity_linear(q, dq, out)
+    }
+}
+
+/// Inverse dynamics `τ = M(q)·q̈ + h(q, q̇)`: writes the generalized forces [N or N·m] into `tau`.
+/// Every slice has `len = dof`; `dof ≤ MAX_DOF`. Allocates nothing.
+pub fn inverse_dynamics<D: Dynamics + ?Sized>(
+    model: &D,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+    tau: &mut [f64],
+) -> Result<()> {
+    let n = check_state(model, q, dq)?;
+    check_len("ddq", n, ddq.len())?;
+    check_len("tau", n, tau.len())?;
+    check_finite("ddq", ddq)?;
+    let mut m = [0.0; MAX_DOF * MAX_DOF];
+    model.mass_matrix(q, &mut m[..n * n]);
+    model.bias(q, dq, tau);
+    for (i, t) in tau.iter_mut().enumerate() {
+        *t += dot(&m[i * n..(i + 1) * n], ddq);
+    }
+    Ok(())
+}
+
+/// Forward dynamics: solves `M(q)·q̈ = τ − h(q, q̇)` for the accelerations [m/s² or rad/s²]
+/// written into `ddq`, by a Cholesky factorization on the stack. Every slice has `len = dof`;
+/// `dof ≤ MAX_DOF`. Fails with [`Error::InvalidConfig`] (`mass_matrix`) if `M(q)` is not
+/// positive definite. Allocates nothing on success.
+pub fn forward_dynamics<D: Dynamics + ?Sized>(
+    model: &D,
+    q: &[f64],
+    dq: &[f64],
+    tau: &[f64],
+    ddq: &mut [f64],
+) -> Result<()> {
+    let n = check_state(model, q, dq)?;
+    check_len("tau", n, tau.len())?;
+    check_len("ddq", n, ddq.len())?;
+    check_finite("tau", tau)?;
+    let mut m = [0.0; MAX_DOF * MAX_DOF];
+    model.mass_matrix(q, &mut m[..n * n]);
+    model.bias(q, dq, ddq);
+    for (a, t) in ddq.iter_mut().zip(tau) {
+        *a = t - *a;
+    }
+    if cholesky_solve(&mut m[..n * n], ddq) {
+        Ok(())
+    } else {
+        Err(Error::invalid("mass_matrix", "not positive definite"))
+    }
+}
+
+/// Splits the torque along a path into `τ(c) = c²·τ_a + c·τ_v + τ_0` for a constant time-scaling
+/// rate `c`, where `dq`, `ddq` are the path derivatives `θ'(s)`, `θ''(s)` at `q = θ(s)`:
+/// `τ_a = M·θ'' + C(θ, θ')·θ'` (inertial and velocity-squared part), `τ_v` the velocity-linear
+/// part at `θ'`, `τ_0 = h(θ, 0)` (static part). Each in [N or N·m], every slice `len = dof`.
+pub fn torque_coefficients<D: Dynamics + ?Sized>(
+    model: &D,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+    tau_a: &mut [f64],
+    tau_v: &mut [f64],
+    tau_0: &mut [f64],
+) -> Result<()> {
+    let n = check_state(model, q, dq)?;
+    check_len("tau_v", n, tau_v.len())?;
+    check_len("tau_0", n, tau_0.len())?;
+    inverse_dynamics(model, q, dq, ddq, tau_a)?;
+    model.velocity_linear(q, dq, tau_v);
+    model.gravity(q, tau_0);
+    for ((a, v), g) in tau_a.iter_mut().zip(tau_v.iter()).zip(tau_0.iter()) {
+        *a -= v + g;
+    }
+    Ok(())
+}
+
+/// Checks `dof ≤ MAX_DOF` and the lengths and finiteness of `q`, `dq`; returns `dof`.
+fn check_state<D: Dynamics + ?Sized>(model: &D, q: &[f64], dq: &[f64]) -> Result<usize> {
+    let n = model.dof();
+    if n > MAX_DOF {
+        return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
+    }
+    check_len("q", n, q.len())?;
+    check_len("dq", n, dq.len())?;
+    check_finite("q", q)?;
+    check_finite("dq", dq)?;
+    Ok(n)
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Solves `A·x = b` in place for a symmetric positive definite `A` (row-major `n × n`, its lower
+/// triangle overwritten by the Cholesky factor); `b` becomes `x`. False if `A` is not SPD.
+pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let d = a[j * n + j] - dot(&a[j * n..j * n + j], &a[j * n..j * n + j]);
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let s = a[i * n + j] - dot(&a[i * n..i * n + j], &a[j * n..j * n + j]);
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        b[i] = (b[i] - dot(&a[i * n..i * n + i], &b[..i])) / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let s: f64 = (i + 1..n).map(|k| a[k * n + i] * b[k]).sum();
+        b[i] = (b[i] - s) / a[i * n + i];
+    }
+    true
+}

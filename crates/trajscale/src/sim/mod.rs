@@ -1,0 +1,248 @@
+//! Closed-loop simulation: plant, controller and reference source at a fixed control period,
+//! the plant integrated by classical RK4 between samples with the torque held (zero-order hold).
+
+mod paper;
+mod sensor;
+mod source;
+mod trace;
+
+pub use paper::{PaperRun, Timing};
+pub use sensor::{Faults, PayloadChange};
+pub use source::{ErrorScaling, FixedTiming, ReferenceSource, SourceSample};
+pub use trace::Trace;
+
+use crate::controller::ComputedTorque;
+use crate::error::{check_len, check_positive, Error, Result};
+use crate::metric::TaskMap;
+use crate::robot::{forward_dynamics, Dynamics, MAX_DOF};
+use crate::tracking::Reference;
+use sensor::Sensor;
+
+/// Timing of a closed-loop run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Control period [s] (the spec: 1 ms).
+    pub dt: f64,
+    /// RK4 steps of the plant per control period (≥ 1).
+    pub substeps: usize,
+    /// How long the run goes on after `s` reaches the path's end [s].
+    pub extra_time: f64,
+    /// Hard end of the run [s], finished or not.
+    pub max_time: f64,
+    /// The real actuator limits of the plant [N or N·m] (`len = dof`; may be below the
+    /// controller's nominal ones).
+    pub plant_limits: Vec<f64>,
+}
+
+impl SimConfig {
+    /// 1 kHz control, one RK4 step per period, 1 s after the end, at most `max_time` [s].
+    pub fn new(plant_limits: &[f64], max_time: f64) -> Self {
+        Self { dt: 1e-3, substeps: 1, extra_time: 1.0, max_time, plant_limits: plant_limits.to_vec() }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("dt", self.dt)?;
+        check_positive("max_time", self.max_time)?;
+        if self.substeps == 0 {
+            return Err(Error::invalid("substeps", "must be at least 1"));
+        }
+        if !(self.extra_time >= 0.0 && self.extra_time.is_finite()) {
+            return Err(Error::invalid("extra_time", format!("must be finite and >= 0, got {}", self.extra_time)));
+        }
+        if let Some(bad) = self.plant_limits.iter().find(|l| !(**l > 0.0)) {
+            return Err(Error::invalid("plant_limits", format!("must be > 0, got {bad}")));
+        }
+        Ok(())
+    }
+}
+
+/// The plant: its model before and, if the payload changes mid-motion, after the change.
+#[derive(Debug, Clone)]
+pub struct Plant<D> {
+    /// Model from the start.
+    pub model: D,
+    /// Clock time [s] and model after a change, if any.
+    pub after: Option<(f64, D)>,
+}
+
+impl<D: Dynamics> Plant<D> {
+    /// A plant that never changes.
+    pub fn new(model: D) -> Self {
+        Self { model, after: None }
+    }
+
+    fn at(&self, t: f64) -> &D {
+        match &self.after {
+            Some((switch, model)) if t >= *switch => model,
+            _ => &self.model,
+        }
+    }
+}
+
+/// Runs plant, controller and source from rest state `(q0, dq0)` until the source finishes plus
+/// `extra_time` (or `max_time`), appending one row per tick to `trace` (cleared first; `task`
+/// gives the task-space columns). Fails on bad sizes or if the plant's state diverges.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
+    plant: &Plant<Pl>,
+    controller: &mut ComputedTorque<C>,
+    source: &mut R,
+    task: &K,
+    q0: &[f64],
+    dq0: &[f64],
+    cfg: &SimConfig,
+    faults: &Faults,
+    trace: &mut Trace,
+) -> Result<()> {
+    cfg.validate()?;
+    let n = plant.model.dof();
+    if n > MAX_DOF {
+        return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
+    }
+    for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("plant_limits", cfg.plant_limits.len())] {
+        check_len(field, n, len)?;
+    }
+    check_len("source dof", n, source.dof())?;
+    check_len("task dof", n, task.dof())?;
+    let mut sim = Loop::new(n, task.dim(), q0, dq0, faults);
+    controller.reset();
+    source.reset();
+    trace.clear();
+    *trace = Trace { dof: n, dim: task.dim(), ..std::mem::take(trace) };
+    let mut end = cfg.max_time;
+    for k in 0.. {
+        let t = k as f64 * cfg.dt;
+        if t > end + 1e-9 {
+            break;
+        }
+        let sample = sim.control(t, cfg, controller, source);
+        if sample.finished && end == cfg.max_time {
+            end = (t + cfg.extra_time).min(cfg.max_time);
+        }
+        sim.record(t, &sample, task, trace);
+        sim.integrate(plant.at(t), cfg)?;
+    }
+    Ok(())
+}
+
+/// The loop's state and buffers (allocated once per run).
+struct Loop {
+    q: Vec<f64>,
+    dq: Vec<f64>,
+    q_meas: Vec<f64>,
+    dq_meas: Vec<f64>,
+    q_held: Vec<f64>,
+    dq_held: Vec<f64>,
+    tau: Vec<f64>,
+    saturated: bool,
+    reference: Reference,
+    sensor: Sensor,
+    p: Vec<f64>,
+}
+
+impl Loop {
+    fn new(n: usize, dim: usize, q0: &[f64], dq0: &[f64], faults: &Faults) -> Self {
+        Self {
+            q: q0.to_vec(),
+            dq: dq0.to_vec(),
+            q_meas: q0.to_vec(),
+            dq_meas: dq0.to_vec(),
+            q_held: q0.to_vec(),
+            dq_held: dq0.to_vec(),
+            tau: vec![0.0; n],
+            saturated: false,
+            reference: Reference::new(n),
+            sensor: Sensor::new(faults.clone()),
+            p: vec![0.0; dim],
+        }
+    }
+
+    /// Measure, get the reference, compute the torque to hold over the next period.
+    fn control<C: Dynamics, R: ReferenceSource>(
+        &mut self,
+        t: f64,
+        cfg: &SimConfig,
+        controller: &mut ComputedTorque<C>,
+        source: &mut R,
+    ) -> SourceSample {
+        self.sensor.read(t, &self.q, &self.dq, &mut self.q_meas, &mut self.dq_meas);
+        let sample = source.step(t, &self.q_meas, &self.dq_meas, &mut self.reference);
+        // A failed sensor gives non-finite readings: the controller holds the last good ones.
+        if self.q_meas.iter().chain(&self.dq_meas).all(|v| v.is_finite()) {
+            self.q_held.copy_from_slice(&self.q_meas);
+            self.dq_held.copy_from_slice(&self.dq_meas);
+        }
+        let r = &self.reference;
+        self.saturated = match controller.step(cfg.dt, &self.q_held, &self.dq_held, &r.q, &r.dq, &r.ddq, &mut self.tau) {
+            Ok(saturated) => saturated,
+            Err(_) => {
+                self.tau.fill(0.0);
+                false
+            }
+        };
+        for (tau, limit) in self.tau.iter_mut().zip(&cfg.plant_limits) {
+            if tau.abs() >= *limit {
+                *tau = tau.clamp(-limit, *limit);
+                self.saturated = true;
+            }
+        }
+        sample
+    }
+
+    fn record<K: TaskMap>(&mut self, t: f64, sample: &SourceSample, task: &K, trace: &mut Trace) {
+        trace.t.push(t);
+        trace.s.push(sample.s);
+        trace.rate.push(sample.rate);
+        trace.travel_time.push(sample.travel_time);
+        trace.error.push(sample.error);
+        trace.q.extend_from_slice(&self.q);
+        trace.q_ref.extend_from_slice(&self.reference.q);
+        trace.tau.extend_from_slice(&self.tau);
+        task.point(&self.q, &mut self.p);
+        trace.p.extend_from_slice(&self.p);
+        task.point(&self.reference.q, &mut self.p);
+        trace.p_ref.extend_from_slice(&self.p);
+        trace.saturated.push(self.saturated);
+    }
+
+    /// Classical RK4 over one control period with the torque held.
+    fn integrate<D: Dynamics>(&mut self, plant: &D, cfg: &SimConfig) -> Result<()> {
+        let h = cfg.dt / cfg.substeps as f64;
+        for _ in 0..cfg.substeps {
+            self.rk4_step(plant, h)?;
+        }
+        if self.q.iter().chain(&self.dq).any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite { field: "plant state", index: 0 });
+        }
+        Ok(())
+    }
+
+    fn rk4_step<D: Dynamics>(&mut self, plant: &D, h: f64) -> Result<()> {
+        let n = self.q.len();
+        let mut qk = [0.0; MAX_DOF];
+        let mut vk = [0.0; MAX_DOF];
+        let mut dq_sum = [0.0; MAX_DOF];
+        let mut ddq_sum = [0.0; MAX_DOF];
+        let mut acc = [0.0; MAX_DOF];
+        let (qk, vk, acc) = (&mut qk[..n], &mut vk[..n], &mut acc[..n]);
+        for (stage, (weight, advance)) in [(1.0, 0.0), (2.0, 0.5), (2.0, 0.5), (1.0, 1.0)].into_iter().enumerate() {
+            // Stage state: x + advance·h·k_{previous} (k in qk/vk/acc from the previous stage).
+            for i in 0..n {
+                let (dq_prev, ddq_prev) = if stage == 0 { (0.0, 0.0) } else { (vk[i], acc[i]) };
+                qk[i] = self.q[i] + advance * h * dq_prev;
+                vk[i] = self.dq[i] + advance * h * ddq_prev;
+            }
+            forward_dynamics(plant, qk, vk, &self.tau, acc)?;
+            for i in 0..n {
+                dq_sum[i] += weight * vk[i];
+                ddq_sum[i] += weight * acc[i];
+            }
+        }
+        for i in 0..n {
+            self.q[i] += h / 6.0 * dq_sum[i];
+            self.dq[i] += h / 6.0 * ddq_sum[i];
+        }
+        Ok(())
+    }
+}
