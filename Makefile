@@ -22,7 +22,7 @@ $(STAMP): pyproject.toml
 
 # Rebuild the native module in place (incremental) so Python always sees the current Rust code.
 build: $(STAMP)
-	$(VENV)/bin/maturin develop --release -q
+	$(VENV)/bin/maturin develop --release --skip-install -q
 
 test: build test-rust test-python test-c
 

@@ -11,15 +11,39 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="trajscale", description=__doc__)
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command")
-    demo = sub.add_parser("demo", help="scale a quintic motion against a synthetic error and print the timing")
-    demo.add_argument("--duration", type=float, default=2.0, help="original travel time [s]")
+    reproduce = sub.add_parser("reproduce", help="run the paper's two simulations; write CSVs, figures 5-8, summary.json")
+    reproduce.add_argument("--out", default="out/paper", help="output folder (replaced atomically) [default: out/paper]")
+    reproduce.add_argument("--no-figures", action="store_true", help="skip the figures")
+    run = sub.add_parser("run", help="run every run of a scenario file; write one CSV per run and summary.json")
+    run.add_argument("scenario", help="a scenario TOML file, or the name of a shipped one (paper_sim1, paper_sim2)")
+    run.add_argument("--out", required=True, help="output folder (replaced atomically)")
     return parser
 
 
-def _demo(args: argparse.Namespace) -> int:
-    from trajscale import demo
+def _reproduce(args: argparse.Namespace) -> int:
+    from trajscale import reproduce
 
-    demo.run(duration=args.duration)
+    reproduce.run(args.out, figures=not args.no_figures)
+    return 0
+
+
+def _run(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from trajscale import scenario
+    from trajscale.reproduce import format_table, write_atomically
+    from trajscale.simulation import simulate_scenario
+
+    loaded = scenario.load(args.scenario)
+    traces = simulate_scenario(loaded)
+    summary = {name: trace.summary for name, trace in traces.items()}
+    with write_atomically(Path(args.out)) as tmp:
+        for name, trace in traces.items():
+            trace.to_csv(tmp / f"{name}.csv")
+        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(format_table({loaded.name: summary}))
+    print(f"\nwrote {args.out}/")
     return 0
 
 
@@ -32,11 +56,15 @@ def main(argv: list[str] | None = None) -> int:
 
         print(__version__)
         return 0
-    handlers = {"demo": _demo}
+    handlers = {"reproduce": _reproduce, "run": _run}
     if args.command not in handlers:
         parser.print_help()
         return 0 if args.command is None else 2
-    return handlers[args.command](args)
+    try:
+        return handlers[args.command](args)
+    except ValueError as err:  # trajscale's errors are ValueErrors that name the field
+        print(f"trajscale {args.command}: error: {err}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

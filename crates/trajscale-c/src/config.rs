@@ -2,7 +2,7 @@
 
 use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, ScalerConfig};
 
-/// Which policy a [`TsPolicy`] holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
+/// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
 pub type TsPolicyKind = i32;
 /// Eq. 19: three rate factors chosen by two error margins; parameters in `params.semi_constant`.
 pub const TS_POLICY_SEMI_CONSTANT: TsPolicyKind = 0;
@@ -54,7 +54,7 @@ pub struct TsHyperbolic {
     pub max_factor: f64,
 }
 
-/// The parameters of a [`TsPolicy`]; the member read is the one its `kind` names.
+/// The parameters of a `TsPolicy`; the member read is the one its `kind` names.
 #[repr(C)]
 #[derive(Clone, Copy)]
 pub union TsPolicyParams {
@@ -125,7 +125,7 @@ pub struct TsScalerConfig {
 impl TsScalerConfig {
     /// The core's configuration; only the C enums are checked here, the ranges are checked when
     /// the scaler is built (after the tracking constructors put in their path's duration).
-    pub(crate) fn to_core(&self) -> Result<ScalerConfig, Error> {
+    pub(crate) fn to_core(self) -> Result<ScalerConfig, Error> {
         let mode = match self.mode {
             TS_MODE_TOTAL => Mode::Total,
             TS_MODE_REMAINING => Mode::Remaining,
@@ -174,7 +174,7 @@ impl TsNearestConfig {
     }
 }
 
-pub(crate) fn boundary(b: TsBoundary) -> Result<Boundary, Error> {
+pub(crate) fn to_boundary(b: TsBoundary) -> Result<Boundary, Error> {
     match b {
         TS_BOUNDARY_CLAMPED => Ok(Boundary::Clamped),
         TS_BOUNDARY_NATURAL => Ok(Boundary::Natural),
@@ -253,7 +253,7 @@ mod tests {
         c.mode = TS_MODE_ABSOLUTE;
         c.policy.kind = -1;
         assert_eq!(c.to_core().unwrap_err().field(), "policy.kind");
-        assert_eq!(boundary(2).unwrap_err().field(), "boundary");
+        assert_eq!(to_boundary(2).unwrap_err().field(), "boundary");
     }
 
     #[test]

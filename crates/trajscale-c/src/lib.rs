@@ -111,7 +111,7 @@ mod tests {
         let mut out = 0.0;
         let mut flag = false;
         let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
-        let mut h = 1 as *mut TsTimeScaler; // must be overwritten with NULL
+        let mut h = std::ptr::dangling_mut::<TsTimeScaler>(); // must be overwritten with NULL
         unsafe {
             assert_eq!(ts_time_scaler_new(null(), &mut h), TS_ERR_NULL);
             assert!(h.is_null());

@@ -3,7 +3,7 @@
 
 use trajscale::{ErrorMetric, JointSpace, Path, PiecewisePath, Reference, TimeScaler, TrackingScaler};
 
-use crate::config::{boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
+use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::scaler::TsTick;
 use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, status_code, Fail, TsStatus, TS_OK};
 
@@ -92,7 +92,7 @@ pub unsafe extern "C" fn ts_tracking_new_spline(
     points: *const f64,
     n: usize,
     dof: usize,
-    boundary_kind: TsBoundary,
+    boundary: TsBoundary,
     cfg: *const TsScalerConfig,
     error_scale: f64,
     nearest: *const TsNearestConfig,
@@ -104,7 +104,7 @@ pub unsafe extern "C" fn ts_tracking_new_spline(
         let (cfg, nearest) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?);
         let times = slice(times, n, "times")?;
         let points = slice(points, rows(n, dof)?, "points")?;
-        let path = PiecewisePath::spline(times, points, dof, boundary(boundary_kind)?)?;
+        let path = PiecewisePath::spline(times, points, dof, to_boundary(boundary)?)?;
         build(path, cfg, error_scale, nearest, out)
     })
 }

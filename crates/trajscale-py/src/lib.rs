@@ -3,6 +3,7 @@
 mod errors;
 mod paths;
 mod scaler;
+mod sim;
 mod tracking;
 
 use pyo3::prelude::*;
@@ -22,6 +23,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tracking::TaskError>()?;
     m.add_class::<tracking::Nearest>()?;
     m.add_class::<tracking::TrackingScaler>()?;
+    m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;
+    m.add("RUN_KEYS", sim::RUN_KEYS.to_vec())?;
     m.add("STATUS_WORKING", trajscale::Status::Working as i32)?;
     m.add("STATUS_FINISHED", trajscale::Status::Finished as i32)?;
     m.add("STATUS_CLOCK_IGNORED", trajscale::Status::ClockIgnored as i32)?;

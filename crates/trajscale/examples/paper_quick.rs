@@ -12,8 +12,6 @@ fn main() {
         let start = std::time::Instant::now();
         let tr = PaperRun::new(timing).simulate().unwrap();
         let el = start.elapsed();
-        let last = tr.len() - 1;
-        let sat = tr.saturated.iter().filter(|s| **s).count();
-        println!("{name:14} ticks {} end_travel {:.4} max_err {:.3} max_err_2nd_half {:.3} sat_ticks {sat} elapsed {:?}", tr.len(), tr.travel_time[last], tr.max_error_from(0.0), tr.max_error_from(tr.travel_time[last]/2.0), el);
+        println!("{name:14} ticks {} {:?} elapsed {:?}", tr.len(), tr.summary(1e-3), el);
     }
 }

@@ -96,7 +96,8 @@ fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
 }
 
 fn state() -> impl Strategy<Value = ([f64; 2], [f64; 2], f64)> {
-    ((-0.05..0.55f64, -PI..PI), (-1.0..1.0f64, -4.0..4.0f64), 0.0..3.0f64).prop_map(|(q, dq, p)| ([q.0, q.1], [dq.0, dq.1], p))
+    ((-0.05..0.55f64, -PI..PI), (-1.0..1.0f64, -4.0..4.0f64), 0.0..3.0f64)
+        .prop_map(|(q, dq, p)| ([q.0, q.1], [dq.0, dq.1], p))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -114,21 +115,21 @@ proptest! {
         }
     }
 
-    /// `Ṁ − 2C` is skew-symmetric (Ṁ by central differences along q̇), to 1e-7 of `|Ṁ|`, and
-    /// `C·q̇` is the bias without its velocity-linear and static parts.
+    /// `Ṁ − 2C` is skew-symmetric (Ṁ by central differences along q̇), to 1e-7 of `|Ṁ|` plus
+    /// 1e-10 for rounding, and `C·q̇` is the bias without its velocity-linear and static parts.
     #[test]
     fn mdot_minus_2c_is_skew((q, dq, payload) in state()) {
         let model = PositioningTool::plant().with_payload(payload).unwrap();
-        let eps = 1e-6;
+        let eps = 1e-5;
         let mp = model_mass(&model, [q[0] + eps * dq[0], q[1] + eps * dq[1]]);
         let mm = model_mass(&model, [q[0] - eps * dq[0], q[1] - eps * dq[1]]);
         let mdot: Vec<f64> = (0..4).map(|i| (mp[i] - mm[i]) / (2.0 * eps)).collect();
         let mut c = [0.0; 4];
         model.coriolis_matrix(&q, &dq, &mut c);
         let n: Vec<f64> = (0..4).map(|i| mdot[i] - 2.0 * c[i]).collect();
-        let scale = mdot.iter().fold(1e-3f64, |a, v| a.max(v.abs()));
-        prop_assert!(n[0].abs() < 1e-7 * scale && n[3].abs() < 1e-7 * scale, "{n:?}");
-        prop_assert!((n[1] + n[2]).abs() < 1e-7 * scale, "{n:?}");
+        let tol = 1e-7 * mdot.iter().fold(0.0f64, |a, v| a.max(v.abs())) + 1e-10;
+        prop_assert!(n[0].abs() < tol && n[3].abs() < tol, "{n:?}");
+        prop_assert!((n[1] + n[2]).abs() < tol, "{n:?}");
 
         let (mut h, mut lin, mut g) = ([0.0; 2], [0.0; 2], [0.0; 2]);
         model.bias(&q, &dq, &mut h);

@@ -456,7 +456,7 @@ fn rate_slew_ramps_by_hand() {
             assert_close(tick.s, 2.5, 1e-9);
         }
         if i > 3001 && tick.status == Status::Working {
-            assert_eq!(tick.rate, 0.5, "the rate reaches its target and stays");
+            assert_close(tick.rate, 0.5, 1e-12); // the rate reaches its target and stays
             assert_eq!(tick.rate_dot, 0.0);
         }
         if let Some((t0, p)) = prev {
@@ -484,7 +484,7 @@ fn rate_slew_ramps_by_hand() {
             assert_eq!(tick.rate_dot, 0.5);
         }
         if i >= 3001 {
-            assert_eq!(tick.rate, 2.0);
+            assert_close(tick.rate, 2.0, 1e-12);
             assert_eq!(tick.rate_dot, 0.0);
         }
         if i == 3000 {

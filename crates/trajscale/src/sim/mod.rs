@@ -9,7 +9,7 @@ mod trace;
 pub use paper::{PaperRun, Timing};
 pub use sensor::{Faults, PayloadChange};
 pub use source::{ErrorScaling, FixedTiming, ReferenceSource, SourceSample};
-pub use trace::Trace;
+pub use trace::{Summary, Trace};
 
 use crate::controller::ComputedTorque;
 use crate::error::{check_len, check_positive, Error, Result};

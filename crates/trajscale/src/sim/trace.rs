@@ -74,8 +74,77 @@ impl Trace {
         self.saturated.clear();
     }
 
-    /// Largest error [%] over ticks with `t ≥ from` [s] (NaN entries ignored).
-    pub fn max_error_from(&self, from: f64) -> f64 {
-        self.t.iter().zip(&self.error).filter(|(t, e)| **t >= from && e.is_finite()).fold(0.0, |m, (_, e)| m.max(*e))
+    /// Largest error [%] over ticks with `from ≤ t ≤ to` [s] (non-finite entries ignored).
+    pub fn max_error_between(&self, from: f64, to: f64) -> f64 {
+        self.t
+            .iter()
+            .zip(&self.error)
+            .filter(|(t, e)| **t >= from && **t <= to && e.is_finite())
+            .fold(0.0, |m, (_, e)| m.max(*e))
+    }
+}
+
+/// Figures of merit of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Summary {
+    /// Clock time at which `s` reached the path's end [s] (the last travel time if it never did).
+    pub travel_time: f64,
+    /// Whether `s` reached the path's end.
+    pub finished: bool,
+    /// Largest error [%].
+    pub max_error: f64,
+    /// Largest error [%] in the second half of the motion (`travel_time/2 ≤ t ≤ travel_time`),
+    /// after the start transient.
+    pub max_error_2nd_half: f64,
+    /// Root-mean-square error [%] over the motion (`t ≤ travel_time`).
+    pub rms_error: f64,
+    /// Length of the plant's task-space path [m].
+    pub path_length: f64,
+    /// Largest `|τ_i|` per joint (first two joints) [N or N·m].
+    pub max_torque: [f64; 2],
+    /// Time spent with a torque at a limit [s].
+    pub saturation_time: f64,
+}
+
+impl Trace {
+    /// The run's figures of merit; `dt` is the control period [s].
+    pub fn summary(&self, dt: f64) -> Summary {
+        let n = self.len();
+        if n == 0 {
+            return Summary::default();
+        }
+        // Every reference source reports a zero rate exactly once the path's end is reached.
+        let finished_at = self.rate.iter().position(|r| *r == 0.0);
+        let finished = finished_at.is_some();
+        let travel_time = finished_at.map_or(self.travel_time[n - 1], |i| self.t[i]);
+        let in_motion: Vec<f64> =
+            self.t.iter().zip(&self.error).filter(|(t, e)| **t <= travel_time && e.is_finite()).map(|(_, e)| *e).collect();
+        let rms_error = if in_motion.is_empty() {
+            f64::NAN
+        } else {
+            (in_motion.iter().map(|e| e * e).sum::<f64>() / in_motion.len() as f64).sqrt()
+        };
+        let path_length = self
+            .p
+            .chunks_exact(self.dim.max(1))
+            .zip(self.p.chunks_exact(self.dim.max(1)).skip(1))
+            .map(|(a, b)| crate::metric::distance(a, b))
+            .sum();
+        let mut max_torque = [0.0f64; 2];
+        for row in self.tau.chunks_exact(self.dof.max(1)) {
+            for (m, v) in max_torque.iter_mut().zip(row) {
+                *m = m.max(v.abs());
+            }
+        }
+        Summary {
+            travel_time,
+            finished,
+            max_error: self.max_error_between(f64::NEG_INFINITY, f64::INFINITY),
+            max_error_2nd_half: self.max_error_between(travel_time / 2.0, travel_time),
+            rms_error,
+            path_length,
+            max_torque,
+            saturation_time: self.saturated.iter().filter(|s| **s).count() as f64 * dt,
+        }
     }
 }
