@@ -23,6 +23,8 @@ from trajscale._core import (
     TrajscaleError,
 )
 from trajscale.status import Status
+from trajscale import robots, scenario
+from trajscale.simulation import Trace, simulate, simulate_many, simulate_scenario
 
 __all__ = [
     "ConfigError",
@@ -42,6 +44,12 @@ __all__ = [
     "TimeScaler",
     "TrackingScaler",
     "TrajscaleError",
+    "Trace",
+    "robots",
+    "scenario",
+    "simulate",
+    "simulate_many",
+    "simulate_scenario",
 ]
 
 __version__ = "0.1.0"

@@ -32,7 +32,7 @@ typedef struct TsTimeScaler TsTimeScaler;
 typedef struct TsTrackingScaler TsTrackingScaler;
 
 /**
- * Which policy a [`TsPolicy`] holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
+ * Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
  */
 typedef int32_t TsPolicyKind;
 
@@ -79,7 +79,7 @@ typedef struct TsHyperbolic {
 } TsHyperbolic;
 
 /**
- * The parameters of a [`TsPolicy`]; the member read is the one its `kind` names.
+ * The parameters of a `TsPolicy`; the member read is the one its `kind` names.
  */
 typedef union TsPolicyParams {
     /**
@@ -481,7 +481,7 @@ TsStatus ts_tracking_new_spline(const double *times,
                                 const double *points,
                                 size_t n,
                                 size_t dof,
-                                TsBoundary boundary_kind,
+                                TsBoundary boundary,
                                 const struct TsScalerConfig *cfg,
                                 double error_scale,
                                 const struct TsNearestConfig *nearest,

@@ -199,7 +199,10 @@ pub extern "C" fn ts_policy_semi_constant(e1: f64, e2: f64, speedup: f64, slowdo
 /// `0 < min_factor ≤ 1 ≤ max_factor`. Not validated here.
 #[no_mangle]
 pub extern "C" fn ts_policy_hyperbolic(e_ok: f64, min_factor: f64, max_factor: f64) -> TsPolicy {
-    TsPolicy { kind: TS_POLICY_HYPERBOLIC, params: TsPolicyParams { hyperbolic: TsHyperbolic { e_ok, min_factor, max_factor } } }
+    TsPolicy {
+        kind: TS_POLICY_HYPERBOLIC,
+        params: TsPolicyParams { hyperbolic: TsHyperbolic { e_ok, min_factor, max_factor } },
+    }
 }
 
 /// The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
@@ -236,11 +239,8 @@ mod tests {
     fn the_default_mirrors_the_core() {
         let c = ts_scaler_config_default(10.0, 0.5, ts_policy_semi_constant(0.5, 10.0, 1.05, 0.77));
         let core = c.to_core().unwrap();
-        let expected = ScalerConfig::new(
-            10.0,
-            0.5,
-            Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 },
-        );
+        let expected =
+            ScalerConfig::new(10.0, 0.5, Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 });
         assert_eq!(core, expected);
         assert!(ts_nearest_config_default().to_core().unwrap().is_none());
     }

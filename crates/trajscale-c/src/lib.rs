@@ -68,7 +68,17 @@ mod tests {
         near.enabled = nearest;
         let mut h = null_mut();
         let code = unsafe {
-            ts_tracking_new_spline(times.as_ptr(), points.as_ptr(), 3, 2, TS_BOUNDARY_CLAMPED, &config(), 0.1, &near, &mut h)
+            ts_tracking_new_spline(
+                times.as_ptr(),
+                points.as_ptr(),
+                3,
+                2,
+                TS_BOUNDARY_CLAMPED,
+                &config(),
+                0.1,
+                &near,
+                &mut h,
+            )
         };
         assert_eq!(code, TS_OK);
         h
@@ -87,7 +97,17 @@ mod tests {
                 q[0] = if k % 700 == 0 { f64::NAN } else { 0.9 * q_ref[0] };
                 q[1] = 0.9 * q_ref[1];
                 let code = unsafe {
-                    ts_tracking_update(h, t, q.as_ptr(), 2, q_ref.as_mut_ptr(), dq_ref.as_mut_ptr(), ddq_ref.as_mut_ptr(), 2, &mut tick)
+                    ts_tracking_update(
+                        h,
+                        t,
+                        q.as_ptr(),
+                        2,
+                        q_ref.as_mut_ptr(),
+                        dq_ref.as_mut_ptr(),
+                        ddq_ref.as_mut_ptr(),
+                        2,
+                        &mut tick,
+                    )
                 };
                 assert!(code >= 0);
             }

@@ -94,7 +94,12 @@ pub unsafe extern "C" fn ts_time_scaler_reset(h: *mut TsTimeScaler) -> TsStatus 
 }
 
 /// Reads one value of a scaler into `*out`.
-unsafe fn get<T>(name: &'static str, h: *const TsTimeScaler, out: *mut T, f: impl FnOnce(&TimeScaler) -> T) -> TsStatus {
+unsafe fn get<T>(
+    name: &'static str,
+    h: *const TsTimeScaler,
+    out: *mut T,
+    f: impl FnOnce(&TimeScaler) -> T,
+) -> TsStatus {
     guard(name, || {
         let out = non_null(out, "out")?;
         let h = deref(h, "h")?;

@@ -119,13 +119,17 @@ pub(crate) unsafe fn deref_mut<'a, T>(p: *mut T, field: &'static str) -> Result<
     p.as_mut().ok_or(Fail::Null(field))
 }
 
-/// The `len` values at `p`, or fails naming `field` if `p` is NULL.
+/// The `len` values at `p`, or fails naming `field` if `p` is NULL (or `len` is beyond any array).
 ///
 /// # Safety
 /// A non-null `p` must point to `len` valid values that outlive the returned borrow.
 pub(crate) unsafe fn slice<'a>(p: *const f64, len: usize, field: &'static str) -> Result<&'a [f64], Fail> {
     if p.is_null() {
         return Err(Fail::Null(field));
+    }
+    let max = isize::MAX as usize / std::mem::size_of::<f64>();
+    if len > max {
+        return Err(Error::SizeMismatch { field, expected: max, got: len }.into());
     }
     Ok(std::slice::from_raw_parts(p, len))
 }

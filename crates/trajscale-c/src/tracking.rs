@@ -206,7 +206,12 @@ pub unsafe extern "C" fn ts_tracking_reset(h: *mut TsTrackingScaler) -> TsStatus
 }
 
 /// Reads one value of a tracking scaler into `*out`.
-unsafe fn get<T>(name: &'static str, h: *const TsTrackingScaler, out: *mut T, f: impl FnOnce(&TsTrackingScaler) -> T) -> TsStatus {
+unsafe fn get<T>(
+    name: &'static str,
+    h: *const TsTrackingScaler,
+    out: *mut T,
+    f: impl FnOnce(&TsTrackingScaler) -> T,
+) -> TsStatus {
     guard(name, || {
         let out = non_null(out, "out")?;
         out.write(f(deref(h, "h")?));

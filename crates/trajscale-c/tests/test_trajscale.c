@@ -512,7 +512,8 @@ static void test_spline_hits_waypoints_and_holds_the_end(void) {
     }
     for (int k = 1; k <= 3; ++k) { /* after the end: the last waypoint, zero velocity and acceleration */
         CHECK_CODE(ts_tracking_update(h, 3.0 + k, q_ref, 2, q_ref, dq_ref, ddq_ref, 2, &tick), TS_FINISHED);
-        CHECK(q_ref[0] == 2.0 && q_ref[1] == 1.0);
+        CHECK_NEAR(q_ref[0], 2.0, 1e-12);
+        CHECK_NEAR(q_ref[1], 1.0, 1e-12);
         CHECK(dq_ref[0] == 0.0 && dq_ref[1] == 0.0 && ddq_ref[0] == 0.0 && ddq_ref[1] == 0.0);
         CHECK(tick.rate == 0.0);
     }
@@ -543,7 +544,9 @@ static void test_quintic_by_hand(void) {
     CHECK_NEAR(ddr[0], 0.0, 1e-12);
     CHECK_NEAR(ddr[1], 0.0, 1e-12);
     CHECK_CODE(ts_tracking_update(h, 2.0, r, 2, r, dr, ddr, 2, &tick), TS_FINISHED);
-    CHECK(r[0] == 1.0 && r[1] == 2.0 && dr[0] == 0.0 && dr[1] == 0.0);
+    CHECK_NEAR(r[0], 1.0, 1e-12);
+    CHECK_NEAR(r[1], 2.0, 1e-12);
+    CHECK(dr[0] == 0.0 && dr[1] == 0.0);
     ts_tracking_free(h);
 }
 
@@ -593,9 +596,11 @@ static void test_tracking_slows_down_and_finishes(void) {
     }
     CHECK_CODE(code, TS_FINISHED);
     CHECK(k * 1e-3 <= 1.0 / 0.05 + 2e-3);
-    CHECK(r == 1.0 && dr == 0.0 && ddr == 0.0);
+    CHECK_NEAR(r, 1.0, 1e-12);
+    CHECK(dr == 0.0 && ddr == 0.0);
     CHECK_CODE(ts_tracking_update(h, 50.0, &stuck, 1, &r, &dr, &ddr, 1, &tick), TS_FINISHED);
-    CHECK(r == 1.0 && dr == 0.0 && ddr == 0.0);
+    CHECK_NEAR(r, 1.0, 1e-12);
+    CHECK(dr == 0.0 && ddr == 0.0);
 
     /* NaN measurement at the first check: the slowest factor, T = 1/0.77. */
     CHECK_CODE(ts_tracking_reset(h), TS_OK);

@@ -2,6 +2,7 @@
 
 mod errors;
 mod paths;
+mod robots;
 mod scaler;
 mod sim;
 mod tracking;
@@ -23,6 +24,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tracking::TaskError>()?;
     m.add_class::<tracking::Nearest>()?;
     m.add_class::<tracking::TrackingScaler>()?;
+    m.add_class::<robots::PositioningTool>()?;
+    m.add_function(wrap_pyfunction!(robots::arm_com_map, m)?)?;
+    m.add_function(wrap_pyfunction!(robots::paper_task_info, m)?)?;
+    m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;
+    m.add_function(wrap_pyfunction!(robots::paper_com_reference, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;
     m.add("RUN_KEYS", sim::RUN_KEYS.to_vec())?;

@@ -73,12 +73,14 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
     let mut rng = Rng::new(5);
     let path = spline(&mut rng, 8, 3);
     let knots = path.knots().to_vec();
-    let cfg = ScalerConfig { mode, rate_slew, ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6)) };
+    // The path is cubic per segment, so with a constant rate q_ref(t) is a cubic and the central
+    // difference of dq has error h²·a³·|θ'''|/6: with h = 2.5e-4 and a ≤ 2 that is ≈ 1e-7·|θ'''|.
+    let cfg = ScalerConfig { mode, rate_slew, max_rate: 2.0, ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6)) };
     let mut tr = tracker(path, cfg, 1.0, None);
-    let h = 1e-3;
+    let h = 2.5e-4;
     let mut out = Reference::new(3);
     let mut samples = Vec::new();
-    for i in 0..40_000 {
+    for i in 0..1_000_000 {
         let t = i as f64 * h;
         // Measured q: the last reference, shifted by 0 (e = 0: speed up) or 0.3 (e ≈ 52 %: slow down).
         let shift = if (t as u64) % 2 == 0 { 0.0 } else { 0.3 };
@@ -89,6 +91,7 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
             break;
         }
     }
+    assert_eq!(samples.last().unwrap().tick.status, Status::Finished);
     assert!(samples.iter().filter(|s| s.tick.checked).count() > 20, "the run must contain checks");
     let mut compared = 0;
     let mut slew_term: f64 = 0.0;
@@ -190,16 +193,16 @@ fn task_space_error_uses_the_map() {
     let d = [2.0 * (0.3 - r[0]), (0.3 - 0.1) - (r[0] + r[1]), -(-0.1 - r[1])];
     let want = 100.0 * norm(d) / 2.0;
     assert!((tr.last_error() - want).abs() < 1e-12, "{} vs {want}", tr.last_error());
-    // The measured point given directly.
-    let p = [0.5, 0.0, -1.0];
-    tr.update_with_point(1.0, &p, &mut out).unwrap();
-    let r = eval(tr.path(), 1.0);
-    let want = 100.0 * norm([p[0] - 2.0 * r[0], p[1] - r[0] - r[1], p[2] + r[1]]) / 2.0;
-    // s at t = 1 under the new map: 0.5 + a·0.5.
+    // The measured point given directly; the check at t = 1 measures against s = 0.5 + a·0.5
+    // with the rate a set at the previous check.
     let s = 0.5 + 0.5 * tr.scaler().rate();
+    let p = [0.5, 0.0, -1.0];
+    let tick = tr.update_with_point(1.0, &p, &mut out).unwrap();
+    assert!(tick.checked);
+    assert!((tick.s - s).abs() < 1e-14);
     let r = eval(tr.path(), s);
-    let want_at_s = 100.0 * norm([p[0] - 2.0 * r[0], p[1] - r[0] - r[1], p[2] + r[1]]) / 2.0;
-    assert!((tr.last_error() - want_at_s).abs() < 1e-12, "{} vs {want_at_s} (not {want})", tr.last_error());
+    let want = 100.0 * norm([p[0] - 2.0 * r[0], p[1] - r[0] - r[1], p[2] + r[1]]) / 2.0;
+    assert!((tr.last_error() - want).abs() < 1e-12, "{} vs {want}", tr.last_error());
 }
 
 #[test]
@@ -316,7 +319,9 @@ fn nearest_point_on_a_straight_line() {
             let m = tr.measure_point(0.0, &p).unwrap();
             let s = found(m);
             assert!((s - s_star).abs() < 1e-6, "s* = {s_star}, d = {d}: found {s}");
-            assert!((m.error - 100.0 * d.abs() / 0.5).abs() < 1e-8, "error {} vs {}", m.error, 200.0 * d.abs());
+            // At d = 0 the distance grows like |θ'|·|s − s*| (|θ'| ≤ 1.8 here), so |s − s*| < 1e-7
+            // allows 200·1.8e-7 ≈ 4e-5 %; for d ≠ 0 it grows quadratically.
+            assert!((m.error - 100.0 * d.abs() / 0.5).abs() < 4e-5, "error {} vs {}", m.error, 200.0 * d.abs());
             let bf = brute_force(&path, &p, 0.0, 4.0, 400_000);
             assert!((s - bf).abs() <= 2e-5, "brute force {bf} vs {s}");
         }
