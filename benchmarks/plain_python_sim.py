@@ -280,14 +280,21 @@ def simulate(
 
 
 def summary(trace: dict[str, np.ndarray]) -> dict[str, float]:
-    """Travel time (first tick with ``s = T_orig``), max/RMS error, saturated time."""
-    done = np.nonzero(trace["s"] >= T_ORIG)[0]
+    """The Rust summary's figures: travel time (first tick with zero rate), max error, RMS and
+    max error up to the travel time, CoM path length, max |τ|, time at a torque limit."""
+    t, e = trace["t"], trace["error"]
+    done = np.nonzero(trace["rate"] == 0.0)[0]
+    travel = float(t[done[0]]) if len(done) else math.nan
+    moving = t <= travel
     return {
-        "ticks": len(trace["t"]),
-        "simulated_time": float(trace["t"][-1]),
-        "travel_time": float(trace["t"][done[0]]) if len(done) else math.nan,
-        "max_error": float(trace["error"].max()),
-        "rms_error": float(np.sqrt(np.mean(trace["error"] ** 2))),
+        "ticks": len(t),
+        "simulated_time": float(t[-1]),
+        "travel_time": travel,
+        "max_error": float(e.max()),
+        "max_error_2nd_half": float(e[(t >= travel / 2) & moving].max()) if len(done) else math.nan,
+        "rms_error": float(np.sqrt(np.mean(e[moving] ** 2))),
+        "path_length": float(np.linalg.norm(np.diff(trace["p"], axis=0), axis=1).sum()),
+        "max_torque": np.abs(trace["tau"]).max(axis=0).tolist(),
         "saturation_time": float(trace["saturated"].sum() * DT),
     }
 

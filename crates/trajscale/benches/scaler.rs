@@ -1,1 +1,256 @@
-fn main() {}
+//! Benchmarks of the per-tick core: `TimeScaler::update`, `TrackingScaler::update` for 2 and 7
+//! joints on a 20-waypoint spline, and one nearest-point check on a 10,000-sample grid.
+//!
+//! Criterion reports the mean. Under `cargo bench` a second pass then times individual calls with
+//! `std::time::Instant` (10⁶ updates, 10⁵ nearest checks) and prints mean, p50, p99, p99.9 and max
+//! per call, with the timer's own overhead measured the same way.
+//!
+//! Run: `cargo bench -p trajscale --bench scaler`
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, BenchmarkId, Criterion};
+use trajscale::{
+    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, Reference, ScalerConfig,
+    TimeScaler, TrackingScaler,
+};
+
+const WAYPOINTS: usize = 20;
+const DT: f64 = 1e-3;
+
+fn policy() -> Policy {
+    // The paper's second simulation: e1 = 0.5 %, e2 = 10 %, c1 = 1.05, c2 = 0.77.
+    Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 }
+}
+
+fn spline(dof: usize) -> PiecewisePath {
+    let times: Vec<f64> = (0..WAYPOINTS).map(|i| i as f64 * 0.5).collect();
+    let points: Vec<f64> = (0..WAYPOINTS * dof).map(|k| (k as f64 * 0.7).sin()).collect();
+    PiecewisePath::spline(&times, &points, dof, Boundary::Clamped).unwrap()
+}
+
+fn tracker(dof: usize, t_check: f64, nearest: Option<NearestConfig>) -> TrackingScaler<PiecewisePath, JointSpace> {
+    let path = spline(dof);
+    let cfg = ScalerConfig::new(path.duration(), t_check, policy());
+    let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
+    TrackingScaler::new(path, TimeScaler::new(cfg).unwrap(), metric, nearest).unwrap()
+}
+
+/// One scalar update on a 1 kHz clock with the paper's T_check = 0.05 s (a check every 50 ticks).
+struct ScalarLoop {
+    sc: TimeScaler,
+    t: f64,
+    i: usize,
+}
+
+impl ScalarLoop {
+    fn new() -> Self {
+        Self { sc: TimeScaler::new(ScalerConfig::new(10.0, 0.05, policy())).unwrap(), t: 0.0, i: 0 }
+    }
+    #[inline]
+    fn step(&mut self) {
+        self.i += 1;
+        let e = if (self.i / 700) % 3 == 0 { 20.0 } else { 0.2 };
+        black_box(self.sc.update(black_box(self.t), black_box(e)));
+        self.t += DT;
+    }
+    fn restart_if_finished(&mut self) {
+        if self.sc.finished() {
+            self.sc.reset();
+            self.t = 0.0;
+        }
+    }
+}
+
+/// One tracking update: measured q = last reference + a small offset (sometimes large).
+struct TrackingLoop {
+    tr: TrackingScaler<PiecewisePath, JointSpace>,
+    out: Reference,
+    q: Vec<f64>,
+    t: f64,
+    i: usize,
+}
+
+impl TrackingLoop {
+    fn new(dof: usize) -> Self {
+        Self { tr: tracker(dof, 0.05, None), out: Reference::new(dof), q: vec![0.0; dof], t: 0.0, i: 0 }
+    }
+    #[inline]
+    fn step(&mut self) {
+        self.i += 1;
+        let off = if (self.i / 700) % 3 == 0 { 0.1 } else { 0.001 };
+        for (q, r) in self.q.iter_mut().zip(&self.out.q) {
+            *q = r + off;
+        }
+        black_box(self.tr.update(black_box(self.t), &self.q, &mut self.out).unwrap());
+        self.t += DT;
+    }
+    fn restart_if_finished(&mut self) {
+        if self.tr.scaler().finished() {
+            self.tr.reset();
+            self.t = 0.0;
+        }
+    }
+}
+
+/// Robot points near random path points, for the nearest-point check on a 10,000-sample grid.
+struct NearestLoop {
+    tr: TrackingScaler<PiecewisePath, JointSpace>,
+    points: Vec<Vec<f64>>,
+    i: usize,
+}
+
+impl NearestLoop {
+    fn new(dof: usize) -> Self {
+        let nearest = NearestConfig { back: 0.0, ahead: f64::INFINITY, samples: 10_000 };
+        let tr = tracker(dof, 0.05, Some(nearest));
+        let path = tr.path().clone();
+        let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+        let points = (0..1000)
+            .map(|k| {
+                let s = path.duration() * ((k as f64 * 0.618_033_988_75) % 1.0);
+                path.eval(s, &mut q, &mut dq, &mut ddq);
+                q.iter().enumerate().map(|(j, v)| v + 0.01 * ((k + j) as f64).cos()).collect()
+            })
+            .collect();
+        Self { tr, points, i: 0 }
+    }
+    /// One check over the whole path (window [0, T]): the worst window for the search.
+    #[inline]
+    fn step(&mut self) -> Measurement {
+        self.i = (self.i + 1) % self.points.len();
+        self.tr.measure_point(black_box(0.0), &self.points[self.i]).unwrap()
+    }
+}
+
+fn bench_scaler(c: &mut Criterion) {
+    let mut l = ScalarLoop::new();
+    c.bench_function("time_scaler/update", |b| {
+        b.iter(|| {
+            l.step();
+            l.restart_if_finished();
+        })
+    });
+}
+
+fn bench_tracking(c: &mut Criterion) {
+    let mut g = c.benchmark_group("tracking/update");
+    for dof in [2, 7] {
+        let mut l = TrackingLoop::new(dof);
+        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| {
+            b.iter(|| {
+                l.step();
+                l.restart_if_finished();
+            })
+        });
+    }
+    g.finish();
+}
+
+fn bench_nearest(c: &mut Criterion) {
+    let mut g = c.benchmark_group("nearest/check_10k_grid");
+    for dof in [2, 7] {
+        let mut l = NearestLoop::new(dof);
+        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| b.iter(|| black_box(l.step())));
+    }
+    g.finish();
+    // A tracking update that fires a nearest-point check at every tick (T_check below the tick).
+    let mut g = c.benchmark_group("tracking/update_nearest_every_tick");
+    for dof in [2, 7] {
+        let nearest = NearestConfig { back: 0.0, ahead: f64::INFINITY, samples: 10_000 };
+        let mut tr = tracker(dof, 1e-4, Some(nearest));
+        let mut out = Reference::new(dof);
+        let mut q = vec![0.0; dof];
+        let mut t = 0.0;
+        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| {
+            b.iter(|| {
+                for (qj, r) in q.iter_mut().zip(&out.q) {
+                    *qj = r + 0.002;
+                }
+                black_box(tr.update(t, &q, &mut out).unwrap());
+                t += DT;
+                if tr.scaler().finished() {
+                    tr.reset();
+                    t = 0.0;
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+/// Per-call statistics in nanoseconds.
+struct Stats {
+    mean: f64,
+    p50: u64,
+    p99: u64,
+    p999: u64,
+    max: u64,
+}
+
+fn stats(samples: &mut [u64]) -> Stats {
+    let mean = samples.iter().sum::<u64>() as f64 / samples.len() as f64;
+    samples.sort_unstable();
+    let at = |q: f64| samples[((samples.len() - 1) as f64 * q).round() as usize];
+    Stats { mean, p50: at(0.5), p99: at(0.99), p999: at(0.999), max: samples[samples.len() - 1] }
+}
+
+/// Times `n` individual calls of `step` on `state`, with `between` run untimed after each.
+fn time_calls<T>(n: usize, state: &mut T, mut step: impl FnMut(&mut T), mut between: impl FnMut(&mut T)) -> Stats {
+    let mut samples = vec![0u64; n];
+    // Warm up caches and branch predictors.
+    for _ in 0..n / 10 {
+        step(state);
+        between(state);
+    }
+    for sample in samples.iter_mut() {
+        let start = Instant::now();
+        step(state);
+        *sample = start.elapsed().as_nanos() as u64;
+        between(state);
+    }
+    stats(&mut samples)
+}
+
+fn report(name: &str, n: usize, s: &Stats) {
+    println!(
+        "{name:<44} n = {n:>8}  mean {:>9.1} ns  p50 {:>7} ns  p99 {:>7} ns  p99.9 {:>7} ns  max {:>8} ns",
+        s.mean, s.p50, s.p99, s.p999, s.max
+    );
+}
+
+fn worst_cases() {
+    println!("\nPer call, timed one by one with std::time::Instant (includes the timer overhead on the first line)");
+    let n = 1_000_000;
+    let s = time_calls(n, &mut (), |_| black_box(()), |_| {});
+    report("timer overhead (empty call)", n, &s);
+    let s = time_calls(n, &mut ScalarLoop::new(), ScalarLoop::step, ScalarLoop::restart_if_finished);
+    report("time_scaler/update", n, &s);
+    for dof in [2, 7] {
+        let s = time_calls(n, &mut TrackingLoop::new(dof), TrackingLoop::step, TrackingLoop::restart_if_finished);
+        report(&format!("tracking/update/{dof}_joints"), n, &s);
+    }
+    let n = 100_000;
+    for dof in [2, 7] {
+        let s = time_calls(n, &mut NearestLoop::new(dof), |l| drop(black_box(l.step())), |_| {});
+        report(&format!("nearest/check_10k_grid/{dof}_joints"), n, &s);
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .measurement_time(Duration::from_secs(2))
+        .warm_up_time(Duration::from_millis(500));
+    targets = bench_scaler, bench_tracking, bench_nearest
+}
+
+fn main() {
+    benches();
+    // `cargo bench` passes --bench; `cargo test --benches` does not (then one quick pass only).
+    if std::env::args().any(|a| a == "--bench") {
+        worst_cases();
+    }
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -163,8 +163,7 @@ impl<D: Dynamics> ComputedTorque<D> {
     ) -> Result<bool> {
         self.check_inputs(dt, [("q", q), ("dq", dq), ("q_ref", q_ref), ("dq_ref", dq_ref), ("ddq_ref", ddq_ref)])?;
         check_len("tau", self.integral.len(), tau.len())?;
-        self.model.mass_matrix(q, &mut self.mass);
-        self.model.bias(q, dq, &mut self.bias);
+        self.model.mass_and_bias(q, dq, &mut self.mass, &mut self.bias);
         self.integrate(dt, q, dq, q_ref, dq_ref);
         self.torque(ddq_ref, tau);
         if self.config.conditional_integration && self.saturates(tau) && self.drop_growth() {

@@ -1,6 +1,7 @@
 //! trajscale: tracking-error based on-line trajectory time scaling for robot manipulators
 //! (Szádeczky-Kardoss & Kiss, INES 2006). Real-time safe: no allocation after construction.
 
+pub mod baselines;
 pub mod controller;
 mod error;
 mod metric;

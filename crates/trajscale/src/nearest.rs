@@ -5,8 +5,8 @@ use crate::error::{Error, Result};
 
 /// Points per leaf of the tree.
 const LEAF: usize = 8;
-/// Golden-section iterations of the local refinement (interval shrinks by 0.618 each).
-const REFINE_ITERATIONS: usize = 24;
+/// Most evaluations of the local refinement (Brent's method converges in far fewer).
+const REFINE_ITERATIONS: usize = 40;
 
 /// Settings of the nearest-point modification.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,43 +147,71 @@ impl NearestGrid {
     }
 
     /// Original time of the path point nearest to `x` within `[s_lo, s_hi]` [s]: the grid's
-    /// nearest sample, refined by golden-section search of `distance2(s)` between its neighbours.
+    /// nearest sample, refined by Brent's minimization of `distance2(s)` between its neighbours.
     pub fn nearest_s(&self, x: &[f64], s_lo: f64, s_hi: f64, mut distance2: impl FnMut(f64) -> f64) -> f64 {
         let lo = (s_lo / self.step).ceil().max(0.0) as usize;
         let hi = ((s_hi / self.step).floor().max(0.0) as usize).min(self.count - 1);
         if lo > hi {
-            // The window lies between two samples: refine inside it directly.
-            return golden_section(s_lo, s_hi, &mut distance2);
+            // The window lies between two samples: search inside it directly.
+            let mid = 0.5 * (s_lo + s_hi);
+            return brent(s_lo, s_hi, mid, distance2(mid), &mut distance2, self.step);
         }
-        let (i, _) = self.nearest_index(x, lo, hi);
+        let (i, d2) = self.nearest_index(x, lo, hi);
         let a = ((i as f64 - 1.0) * self.step).max(s_lo);
         let b = ((i as f64 + 1.0) * self.step).min(s_hi);
-        golden_section(a, b, &mut distance2)
+        brent(a, b, i as f64 * self.step, d2, &mut distance2, self.step)
     }
 }
 
-/// Minimizer of `f` over `[a, b]` by golden-section search (compared with both ends).
-fn golden_section(mut a: f64, mut b: f64, f: &mut impl FnMut(f64) -> f64) -> f64 {
-    let (a0, b0) = (a, b);
-    let ratio = 0.5 * (5f64.sqrt() - 1.0);
-    let mut x1 = b - ratio * (b - a);
-    let mut x2 = a + ratio * (b - a);
-    let (mut f1, mut f2) = (f(x1), f(x2));
+/// Brent's minimization of `f` over `[a, b]` from the point `x` inside with `fx = f(x)`
+/// (parabolic steps, golden-section where they fail); `scale` sets the tolerance [s].
+fn brent(mut a: f64, mut b: f64, x0: f64, fx0: f64, f: &mut impl FnMut(f64) -> f64, scale: f64) -> f64 {
+    const GOLDEN: f64 = 0.381_966_011_250_105;
+    let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
+    let (mut x, mut w, mut v) = (x0, x0, x0);
+    let (mut fx, mut fw, mut fv) = (fx0, fx0, fx0);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
     for _ in 0..REFINE_ITERATIONS {
-        if f1 <= f2 {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - ratio * (b - a);
-            f1 = f(x1);
+        let xm = 0.5 * (a + b);
+        if (x - xm).abs() <= 2.0 * tol - 0.5 * (b - a) {
+            break;
+        }
+        let mut golden = true;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            }
+            q = q.abs();
+            if p.abs() < (0.5 * q * e).abs() && p > q * (a - x) && p < q * (b - x) {
+                e = d;
+                d = p / q;
+                golden = false;
+                if (x + d) - a < 2.0 * tol || b - (x + d) < 2.0 * tol {
+                    d = tol.copysign(xm - x);
+                }
+            }
+        }
+        if golden {
+            e = if x >= xm { a - x } else { b - x };
+            d = GOLDEN * e;
+        }
+        let u = if d.abs() >= tol { x + d } else { x + tol.copysign(d) };
+        let fu = f(u);
+        if fu <= fx {
+            if u >= x { a = x } else { b = x }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
         } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + ratio * (b - a);
-            f2 = f(x2);
+            if u < x { a = u } else { b = u }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    let mid = 0.5 * (a + b);
-    [a0, b0, mid].into_iter().map(|s| (f(s), s)).fold((f64::INFINITY, mid), |best, c| if c.0 < best.0 { c } else { best }).1
+    x
 }

@@ -79,7 +79,7 @@ fn mode() -> impl Strategy<Value = Mode> {
 fn scaler_config() -> impl Strategy<Value = ScalerConfig> {
     (
         0.1f64..10.0,
-        0.005f64..2.0,
+        prop_oneof![0.005f64..0.1, 0.1f64..2.0],
         policy(),
         mode(),
         any::<bool>(),
@@ -340,7 +340,6 @@ fn run_scaler(cfg: ScalerConfig, errors: &[f64], clocks: &[Clock]) -> Result<(),
         }
     }
     prop_assert!(finished_seen, "never finished (bound {})", bound);
-    eprintln!("STAT scaler ticks {} t {} bound {} model {}", i, t_prev, bound, model.is_some());
     Ok(())
 }
 
@@ -492,7 +491,6 @@ fn run_tracking(
             prop_assert_eq!(tick.status, Status::Finished, "not finished by T_orig/min_rate");
         }
         if tick.status == Status::Finished && t >= bound {
-            eprintln!("STAT track ticks {} t {} bound {}", i, t, bound);
             return Ok(());
         }
         if tick.status == Status::Finished && nearest.is_some() && back == 0.0 {

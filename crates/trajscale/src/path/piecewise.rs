@@ -26,6 +26,8 @@ pub struct PiecewisePath {
     /// Coefficients `c0..c5` of each segment and joint (segment-major), in the local
     /// variable `τ = (s − knot) / h` ∈ [0, 1].
     coeffs: Vec<[f64; 6]>,
+    /// `1/h` when the knots are uniformly spaced (the segment is then found without a search).
+    uniform_inverse_step: Option<f64>,
 }
 
 impl PiecewisePath {
@@ -86,7 +88,26 @@ impl PiecewisePath {
                 coeffs.push(hermite_coefficients(h, [q[a], dq[a], ddq[a]], [q[b], dq[b], ddq[b]]));
             }
         }
-        Ok(Self { dof, knots, coeffs })
+        let step = knots[1] - knots[0];
+        let uniform = knots.windows(2).all(|w| ((w[1] - w[0]) - step).abs() <= 1e-12 * step);
+        Ok(Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) })
+    }
+
+    /// Index of the segment containing `s` (already clamped to `[0, duration]`).
+    fn segment(&self, s: f64) -> usize {
+        let last = self.knots.len() - 2;
+        let guess = match self.uniform_inverse_step {
+            Some(inv) => ((s * inv) as usize).min(last),
+            None => self.knots.partition_point(|&k| k <= s).saturating_sub(1).min(last),
+        };
+        // Rounding in `s·(1/h)` can land one segment off at a knot: step to the right one.
+        if guess > 0 && s < self.knots[guess] {
+            guess - 1
+        } else if guess < last && s >= self.knots[guess + 1] {
+            guess + 1
+        } else {
+            guess
+        }
     }
 
     /// Knot times [s] (starting at 0).
@@ -107,8 +128,7 @@ impl Path for PiecewisePath {
     fn eval(&self, s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) {
         // NaN goes to the start: a reference must never be non-finite.
         let s = if s.is_nan() { 0.0 } else { s.clamp(0.0, self.duration()) };
-        let last = self.knots.len() - 2;
-        let seg = self.knots.partition_point(|&k| k <= s).saturating_sub(1).min(last);
+        let seg = self.segment(s);
         let h = self.knots[seg + 1] - self.knots[seg];
         let tau = (s - self.knots[seg]) / h;
         let rows = &self.coeffs[seg * self.dof..(seg + 1) * self.dof];

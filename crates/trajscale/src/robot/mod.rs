@@ -31,6 +31,12 @@ pub trait Dynamics {
     /// `M·q̈`) [N or N·m] into `out` (`len = dof`).
     fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]);
 
+    /// Writes `M(q)` and `h(q, q̇)` together (models that share work between them override it).
+    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        self.mass_matrix(q, mass);
+        self.bias(q, dq, bias);
+    }
+
     /// Writes the velocity-independent part of the bias, `h(q, 0)` (gravity and static spring
     /// forces) [N or N·m], into `out` (`len = dof`).
     fn gravity(&self, q: &[f64], out: &mut [f64]);
@@ -65,6 +71,9 @@ impl<D: Dynamics + ?Sized> Dynamics for &D {
     fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
         (**self).bias(q, dq, out)
     }
+    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        (**self).mass_and_bias(q, dq, mass, bias)
+    }
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
         (**self).gravity(q, out)
     }
@@ -82,6 +91,9 @@ impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
     }
     fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
         (**self).bias(q, dq, out)
+    }
+    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        (**self).mass_and_bias(q, dq, mass, bias)
     }
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
         (**self).gravity(q, out)
@@ -129,8 +141,7 @@ pub fn forward_dynamics<D: Dynamics + ?Sized>(
     check_len("ddq", n, ddq.len())?;
     check_finite("tau", tau)?;
     let mut m = [0.0; MAX_DOF * MAX_DOF];
-    model.mass_matrix(q, &mut m[..n * n]);
-    model.bias(q, dq, ddq);
+    model.mass_and_bias(q, dq, &mut m[..n * n], ddq);
     for (a, t) in ddq.iter_mut().zip(tau) {
         *a = t - *a;
     }
@@ -183,10 +194,26 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Cramer's rule for a symmetric positive definite 2×2 `A` (the common case, no factorization).
+fn solve_2x2(a: &[f64], b: &mut [f64]) -> bool {
+    let det = a[0] * a[3] - a[1] * a[1];
+    if !(a[0] > 0.0 && det > 0.0) {
+        return false;
+    }
+    let (b0, b1) = (b[0], b[1]);
+    b[0] = (a[3] * b0 - a[1] * b1) / det;
+    b[1] = (a[0] * b1 - a[1] * b0) / det;
+    true
+}
+
 /// Solves `A·x = b` in place for a symmetric positive definite `A` (row-major `n × n`, its lower
-/// triangle overwritten by the Cholesky factor); `b` becomes `x`. False if `A` is not SPD.
+/// triangle overwritten by the Cholesky factor; a 2×2 `A` is solved by Cramer's rule and kept);
+/// `b` becomes `x`. False if `A` is not SPD.
 pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
     let n = b.len();
+    if n == 2 {
+        return solve_2x2(a, b);
+    }
     for j in 0..n {
         let d = a[j * n + j] - dot(&a[j * n..j * n + j], &a[j * n..j * n + j]);
         if d.is_nan() || d <= 0.0 {

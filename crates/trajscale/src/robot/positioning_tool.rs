@@ -243,7 +243,7 @@ impl PositioningTool {
         t.add(M2, J2, [-L2 * s, L2 * c], [-L2 * c, -L2 * s], 1.0, 0.0);
         t.add(self.payload, 0.0, [-L_P * s, L_P * c], [-L_P * c, -L_P * s], 0.0, 0.0);
         if self.spring {
-            let g = SpringGeometry::at(q2);
+            let g = SpringGeometry::from_sin_cos(s, c);
             let (u1, u2) = (g.du, g.ddu);
             t.add(M3, J3, scale(L3, u1), scale(L3, u2), g.dphi, g.ddphi);
             let v4 = [g.dd[0] - L4 * u1[0], g.dd[1] - L4 * u1[1]];
@@ -286,11 +286,13 @@ impl Dynamics for PositioningTool {
 
     fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
         let t = self.terms(q[1]);
-        let st = self.static_forces(&t);
-        let lin = self.linear_forces(dq, &t);
-        let w2 = dq[1] * dq[1];
-        out[0] = t.dm12 * w2 + lin[0] + st[0];
-        out[1] = 0.5 * t.dm22 * w2 + lin[1] + st[1];
+        self.bias_from_terms(dq, &t, out);
+    }
+
+    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        let t = self.terms(q[1]);
+        mass[..4].copy_from_slice(&[self.total_mass(), t.m12, t.m12, t.m22]);
+        self.bias_from_terms(dq, &t, bias);
     }
 
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
@@ -301,6 +303,17 @@ impl Dynamics for PositioningTool {
     fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
         let t = self.terms(q[1]);
         out[..2].copy_from_slice(&self.linear_forces(dq, &t));
+    }
+}
+
+impl PositioningTool {
+    /// The bias `h(q, q̇)` from precomputed terms at `q`.
+    fn bias_from_terms(&self, dq: &[f64], t: &Terms, out: &mut [f64]) {
+        let st = self.static_forces(t);
+        let lin = self.linear_forces(dq, t);
+        let w2 = dq[1] * dq[1];
+        out[0] = t.dm12 * w2 + lin[0] + st[0];
+        out[1] = 0.5 * t.dm22 * w2 + lin[1] + st[1];
     }
 }
 
@@ -320,6 +333,11 @@ struct SpringGeometry {
 impl SpringGeometry {
     fn at(q2: f64) -> Self {
         let (s, c) = q2.sin_cos();
+        Self::from_sin_cos(s, c)
+    }
+
+    /// The geometry from `sin q2`, `cos q2`.
+    fn from_sin_cos(s: f64, c: f64) -> Self {
         let d = [RB * c, RB * s + A_DEPTH];
         let d1 = [-RB * s, RB * c];
         let d2 = [-RB * c, -RB * s];

@@ -2,6 +2,7 @@
 //! that scenario files, `reproduce`, comparisons and sweeps all call.
 
 use super::{simulate, ErrorScaling, Faults, FixedTiming, PayloadChange, Plant, SimConfig, Trace};
+use crate::baselines::{hollerbach_rate, retime_uniform, TorqueLimited, TorqueLimitedConfig};
 use crate::controller::{ComputedTorque, ControllerConfig};
 use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
@@ -20,6 +21,10 @@ pub enum Timing {
     Offline(PiecewisePath),
     /// The error-based on-line scaler, optionally with the nearest-point modification.
     ErrorBased { scaler: ScalerConfig, nearest: Option<NearestConfig> },
+    /// Torque-limited on-line scaling ([`TorqueLimited`], after Dahl & Nielsen) on the
+    /// controller's nominal model with the nominal limits and its `K_p`, `K_d`: `margin` [1] in
+    /// `[0, 1)` of each limit kept for the feedback, `gain` [1/s] of the rate's return to 1.
+    TorqueLimited { margin: f64, gain: f64 },
 }
 
 /// Everything that defines one run of the paper's task.
@@ -84,8 +89,21 @@ impl PaperRun {
             Timing::Nominal => self.task.duration,
             Timing::Offline(path) => path.duration(),
             Timing::ErrorBased { scaler, .. } => scaler.duration / scaler.min_rate,
+            Timing::TorqueLimited { .. } => self.task.duration / crate::baselines::DEFAULT_MIN_RATE,
         };
         slowest + self.extra_time + self.dt
+    }
+
+    /// Hollerbach's uniform time scaling of the task's path as an offline timing: the largest
+    /// constant rate that keeps the NOMINAL model's torques (no friction, no payload) within the
+    /// nominal limits `[250 N, 12 N·m]` (never the plant's, nor `limit_scale`), checked at ten
+    /// times the path's samples, and the path retimed at that rate through its own samples (so
+    /// exactly `θ(c·t)`). Fails as [`hollerbach_rate`] does.
+    pub fn hollerbach_timing(&self) -> Result<Timing> {
+        let path = self.path()?;
+        let samples = self.path_samples.saturating_sub(1).saturating_mul(10).saturating_add(1);
+        let rate = hollerbach_rate(&PositioningTool::nominal(), &path, &TAU_MAX, samples)?;
+        Ok(Timing::Offline(retime_uniform(&path, rate, self.path_samples)?))
     }
 
     /// Runs the closed loop and returns its trace.
@@ -126,6 +144,14 @@ impl PaperRun {
                 }
                 let tracking = TrackingScaler::new(path, TimeScaler::new(*scaler)?, metric, *nearest)?;
                 let mut source = ErrorScaling::new(tracking);
+                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+            }
+            Timing::TorqueLimited { margin, gain } => {
+                let config = TorqueLimitedConfig {
+                    gain: *gain,
+                    ..TorqueLimitedConfig::from_controller(controller.config(), *margin, self.dt)
+                };
+                let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, config)?;
                 simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
             }
         }

@@ -1,0 +1,158 @@
+//! The per-tick update allocates nothing (STYLE.md, convention 4). A counting global allocator
+//! wraps `System`; only allocations made on the thread that armed the counter are counted, and
+//! the file holds a single #[test], so the harness's own threads cannot pollute the count.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use trajscale::{
+    Boundary, ErrorMetric, JointSpace, Mode, NearestConfig, PiecewisePath, Policy, Reference, ScalerConfig, TimeScaler,
+    TrackingScaler,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // Const-initialized, no destructor: reading it never allocates.
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+}
+
+fn count() {
+    if ARMED.with(|a| a.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        count();
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations (and frees) made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let start = ALLOCATIONS.load(Ordering::SeqCst);
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    ALLOCATIONS.load(Ordering::SeqCst) - start
+}
+
+fn spline(dof: usize, n: usize) -> PiecewisePath {
+    let times: Vec<f64> = (0..n).map(|i| i as f64 * 0.5).collect();
+    let points: Vec<f64> = (0..n * dof).map(|k| ((k * 37 % 11) as f64 - 5.0) * 0.1).collect();
+    PiecewisePath::spline(&times, &points, dof, Boundary::Clamped).unwrap()
+}
+
+fn tracker(dof: usize, nearest: Option<NearestConfig>, rate_slew: Option<f64>) -> TrackingScaler<PiecewisePath, JointSpace> {
+    let path = spline(dof, 20);
+    let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
+    let cfg = ScalerConfig { rate_slew, initial_check: true, ..ScalerConfig::new(9.5, 0.01, policy) };
+    let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
+    TrackingScaler::new(path, TimeScaler::new(cfg).unwrap(), metric, nearest).unwrap()
+}
+
+/// Drives a tracker through `ticks` updates, measured q alternating near and far from the
+/// reference (and NaN now and then), restarting when the motion finishes. Inputs are built
+/// before the counter is armed.
+fn drive(tr: &mut TrackingScaler<PiecewisePath, JointSpace>, dof: usize, ticks: usize) -> usize {
+    let mut out = Reference::new(dof);
+    let mut q = vec![0.0; dof];
+    let nan = vec![f64::NAN; dof];
+    let mut p = vec![0.0; dof];
+    allocations_in(|| {
+        let mut t = 0.0;
+        for i in 0..ticks {
+            for (qj, rj) in q.iter_mut().zip(&out.q) {
+                *qj = rj + if (i / 500) % 2 == 0 { 0.001 } else { 0.2 };
+            }
+            let r = if i % 97 == 0 {
+                tr.update(t, &nan, &mut out)
+            } else if i % 13 == 0 {
+                p.copy_from_slice(&q);
+                tr.update_with_point(t, &p, &mut out)
+            } else {
+                tr.update(t, &q, &mut out)
+            };
+            let tick = r.unwrap();
+            if i % 50 == 0 {
+                // Measurement calls and a bad clock take the same path.
+                let _ = tr.update(f64::NAN, &q, &mut out);
+                let _ = tr.measure_point(tick.s, &q);
+            }
+            t += 0.001;
+            if tr.scaler().finished() {
+                tr.reset();
+                t = 0.0;
+            }
+        }
+    })
+}
+
+#[test]
+fn updates_allocate_nothing() {
+    // The counter works: a Vec made while armed is seen.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8; 64]))) >= 1);
+
+    // TimeScaler, every mode and policy, with and without slew, errors including non-finite ones.
+    for mode in [Mode::Total, Mode::Remaining, Mode::Absolute] {
+        for slew in [None, Some(0.5)] {
+            for policy in [
+                Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 },
+                Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.2, max_factor: 3.0 },
+            ] {
+                let cfg = ScalerConfig { mode, rate_slew: slew, initial_check: true, ..ScalerConfig::new(5.0, 0.01, policy) };
+                let mut sc = TimeScaler::new(cfg).unwrap();
+                let errors = [0.0, 0.3, 5.0, 50.0, f64::NAN, f64::INFINITY];
+                let n = allocations_in(|| {
+                    let mut t = 0.0;
+                    for i in 0..200_000usize {
+                        let tick = sc.update(t, errors[(i / 300) % errors.len()]);
+                        std::hint::black_box(tick);
+                        if i % 1000 == 0 {
+                            std::hint::black_box(sc.update(t - 1.0, 0.0));
+                        }
+                        t += 0.001;
+                        if sc.finished() {
+                            sc.reset();
+                            t = 0.0;
+                        }
+                    }
+                });
+                assert_eq!(n, 0, "TimeScaler::update allocated ({mode:?}, slew {slew:?}, {policy:?})");
+            }
+        }
+    }
+
+    // TrackingScaler on a 20-waypoint spline: 7 joints and 2 joints, without and with nearest.
+    for dof in [7, 2] {
+        for slew in [None, Some(1.0)] {
+            let mut tr = tracker(dof, None, slew);
+            assert_eq!(drive(&mut tr, dof, 100_000), 0, "TrackingScaler::update allocated ({dof} joints, slew {slew:?})");
+            let nearest = NearestConfig { back: 0.2, ahead: 2.0, samples: 2000 };
+            let mut tr = tracker(dof, Some(nearest), slew);
+            assert_eq!(drive(&mut tr, dof, 100_000), 0, "TrackingScaler::update with nearest allocated ({dof} joints)");
+            let mut tr = tracker(dof, Some(NearestConfig::default()), slew);
+            assert_eq!(drive(&mut tr, dof, 50_000), 0, "nearest with the default window allocated ({dof} joints)");
+        }
+    }
+}
