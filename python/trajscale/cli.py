@@ -17,7 +17,34 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run every run of a scenario file; write one CSV per run and summary.json")
     run.add_argument("scenario", help="a scenario TOML file, or the name of a shipped one (paper_sim1, paper_sim2)")
     run.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    compare = sub.add_parser("compare", help="every time-scaling method over payload, friction and torque-limit unknowns")
+    compare.add_argument("--out", default="out/compare", help="output folder (replaced atomically) [default: out/compare]")
+    compare.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
+    compare.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep = sub.add_parser("sweep", help="grid over the scaler's parameters; results, Pareto front and plot")
+    sweep.add_argument("scenario", help="a scenario TOML file, or a shipped one (paper_sim1, paper_sim2)")
+    sweep.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help="t_check=0.02,0.05 or e1=0.1:1:10 (repeatable)")
+    sweep.add_argument("--run", dest="run_name", help="which run of the scenario to vary [default: its first scaled run]")
+    sweep.add_argument("--metric", default="max_error_2nd_half", choices=["max_error_2nd_half", "max_error", "rms_error"], help="error axis of the Pareto front")
+    sweep.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")
+    sweep.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from trajscale import compare
+
+    compare.run(args.out, threads=args.threads, progress=not args.no_progress)
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from trajscale import sweep
+
+    grid = sweep.parse_grid(args.grid)
+    sweep.run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, threads=args.threads, progress=not args.no_progress)
+    return 0
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -56,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
 
         print(__version__)
         return 0
-    handlers = {"reproduce": _reproduce, "run": _run}
+    handlers = {"reproduce": _reproduce, "run": _run, "compare": _compare, "sweep": _sweep}
     if args.command not in handlers:
         parser.print_help()
         return 0 if args.command is None else 2

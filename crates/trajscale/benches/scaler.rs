@@ -233,7 +233,9 @@ fn worst_cases() {
     }
     let n = 100_000;
     for dof in [2, 7] {
-        let s = time_calls(n, &mut NearestLoop::new(dof), |l| drop(black_box(l.step())), |_| {});
+        let s = time_calls(n, &mut NearestLoop::new(dof), |l| {
+            black_box(l.step());
+        }, |_| {});
         report(&format!("nearest/check_10k_grid/{dof}_joints"), n, &s);
     }
 }
