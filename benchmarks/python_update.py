@@ -9,7 +9,8 @@ Calls timed (one control tick each, the clock advancing 1 ms per call, a check e
 
 The path lasts long enough (10⁴ s) that no motion finishes during the measurement, so every call
 does the full work. The mean comes from long batches (``timeit`` with ``number = --batch``); the
-p99 from single calls (``number = 1``, ``--samples`` of them), with the cost of the empty
+p50/p99/max from isolated single calls (``number = 1``, ``--samples`` of them: colder caches
+than back-to-back calls, as in a real control loop), with the cost of the empty
 statement (timeit's loop plus advancing the clock, median, printed as ``overhead``) subtracted
 from both. Usage::
 
@@ -68,20 +69,35 @@ def measure(stmt: str, env: dict, samples: int, batch: int) -> tuple[np.ndarray,
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--samples", type=int, default=20000, help="single calls timed for the p99")
+    ap.add_argument("--samples", type=int, default=20000, help="single calls timed per round (p50/p99)")
     ap.add_argument("--batch", type=int, default=20000, help="calls per batch for the mean")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds over every case (noise: min/median over rounds)")
     args = ap.parse_args()
 
-    empty_singles, empty_mean = measure("clock()", {}, args.samples, args.batch)
-    overhead_single = float(np.median(empty_singles))
-    print(f"per-call cost from Python [µs] (overhead subtracted: {empty_mean * 1e6:.3f} µs per batched call,"
-          f" {overhead_single * 1e6:.3f} µs per single call)")
-    print(f"    {'call':<38} {'mean':>8} {'p50':>8} {'p99':>8} {'max':>8}")
-    for name, stmt, env in cases():
-        singles, mean = measure(stmt, env, args.samples, args.batch)
-        net = (singles - overhead_single) * 1e6
-        print(f"    {name:<38} {(mean - empty_mean) * 1e6:>8.3f} {np.percentile(net, 50):>8.3f}"
-              f" {np.percentile(net, 99):>8.3f} {net.max():>8.2f}")
+    raw_means, p50, p99, worst = {}, {}, {}, {}
+    empty_means, empty_singles = [], []
+    for _ in range(args.rounds):  # interleaved, so a burst of load does not hit one case only
+        singles, mean = measure("clock()", {}, args.samples, args.batch)
+        empty_means.append(mean)
+        empty_singles.append(float(np.median(singles)))
+        for name, stmt, env in cases():
+            singles, mean = measure(stmt, env, args.samples, args.batch)
+            net = (singles - empty_singles[-1]) * 1e6
+            raw_means.setdefault(name, []).append(mean)
+            p50.setdefault(name, []).append(np.percentile(net, 50))
+            p99.setdefault(name, []).append(np.percentile(net, 99))
+            worst.setdefault(name, []).append(net.max())
+    overhead = min(empty_means)
+    print(f"per-call cost from Python [µs]: mean of back-to-back calls (batches of {args.batch}, best of {args.rounds} rounds);"
+          f" p50, p99 of {args.samples} isolated single calls (median of {args.rounds} rounds; colder caches, as in a 1 kHz"
+          " loop); max over all single calls (includes preemption)")
+    print(f"timeit scaffolding (loop + clock) subtracted: {overhead * 1e6:.3f} µs per back-to-back call,"
+          f" {np.median(empty_singles) * 1e6:.3f} µs per single call; 'raw' keeps it")
+    print(f"    {'call':<38} {'raw':>7} {'mean':>7} {'p50':>7} {'p99':>7} {'max':>9}")
+    for name in raw_means:
+        raw = min(raw_means[name])
+        print(f"    {name:<38} {raw * 1e6:>7.3f} {(raw - overhead) * 1e6:>7.3f} {np.median(p50[name]):>7.3f}"
+              f" {np.median(p99[name]):>7.3f} {max(worst[name]):>9.1f}")
 
 
 if __name__ == "__main__":

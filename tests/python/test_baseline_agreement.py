@@ -98,7 +98,7 @@ def test_plain_python_model_conserves_energy_without_damping():
     y0 = np.array([0.1, 0.3, 0.2, 1.5])
     sol = solve_ivp(lambda _t, y: np.concatenate([y[2:], model.forward(y[:2], y[2:], np.zeros(2))]), (0, 0.5), y0, rtol=1e-12, atol=1e-12)
     drift = max(abs(energy(y) - energy(y0)) for y in sol.y.T)
-    assert drift < 1e-8 * abs(energy(y0))
+    assert drift < 1e-10 * abs(energy(y0))  # measured: 1e-13 relative
 
 
 def _rust_tool_class():

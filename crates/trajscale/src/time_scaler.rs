@@ -383,9 +383,15 @@ impl TimeScaler {
     /// Steps 3-4 of the check: new travel time from factor `c`, then the map through `(t_c, s_c)`.
     fn retime(&mut self, t_c: f64, s_c: f64, c: f64) {
         let cfg = self.cfg;
+        let unmoved = s_c == self.s;
         self.s = s_c;
         if s_c >= cfg.duration {
             self.finished = true;
+            return;
+        }
+        // Step 4 applies only if T_new ≠ T_old: a factor of 1 in `total` or `remaining` mode
+        // keeps the map exactly (recomputing it would only add rounding).
+        if unmoved && c == 1.0 && cfg.mode != Mode::Absolute {
             return;
         }
         let remaining = cfg.duration - s_c;

@@ -251,9 +251,21 @@ fn run_torque_limited(
     on_path: bool,
     faults: &Faults,
 ) -> Trace {
+    run_torque_limited_with(task, plant, limits, margin, on_path, faults, true)
+}
+
+fn run_torque_limited_with(
+    task: &PaperTask,
+    plant: PositioningTool,
+    limits: [f64; 2],
+    margin: f64,
+    on_path: bool,
+    faults: &Faults,
+    speed_limit: bool,
+) -> Trace {
     let path = task.joint_path(401).unwrap();
     let config = ControllerConfig::triple_pole(10.0, &limits).unwrap();
-    let source_config = TorqueLimitedConfig::from_controller(&config, margin, 1e-3);
+    let source_config = TorqueLimitedConfig { speed_limit, ..TorqueLimitedConfig::from_controller(&config, margin, 1e-3) };
     let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
     let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, source_config).unwrap();
     let mut controller = ComputedTorque::new(PositioningTool::nominal(), config).unwrap();
@@ -302,6 +314,36 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
         "fast task (T = 1 s): torque-limited travel time {:.3} s (Hollerbach {hollerbach:.3} s), max |τ|/L {worst:.3}, {summary:?}",
         summary.travel_time
     );
+    // Without the speed-limit curve the myopic choice of s̈ is trapped where joint 2's α passes
+    // through 0 while it must brake: it saturates (the reason for the curve), but still finishes.
+    let myopic = run_torque_limited_with(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default(), false);
+    let myopic_summary = myopic.summary(1e-3);
+    assert!(myopic_summary.finished && myopic.saturated.iter().any(|s| *s), "{myopic_summary:?}");
+    println!("fast task, myopic (no speed-limit curve): {myopic_summary:?}");
+}
+
+#[test]
+fn torque_limited_speed_limit_curve_is_one_for_the_paper_task_and_lower_for_a_fast_one() {
+    let metric = || ErrorMetric::new(ArmCom, 0.08).unwrap();
+    let config = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
+    let task = PaperTask::paper();
+    let source = TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone()).unwrap();
+    assert!((0..=200).all(|k| source.speed_limit(task.duration * k as f64 / 200.0) == 1.0));
+    let fast = PaperTask { duration: 1.0, ..task };
+    let source = TorqueLimited::new(fast.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone()).unwrap();
+    let curve: Vec<f64> = (0..=1000).map(|k| source.speed_limit(fast.duration * k as f64 / 1000.0)).collect();
+    let lowest = curve.iter().cloned().fold(f64::INFINITY, f64::min);
+    // Below the path's own timing somewhere, but never below Hollerbach's uniform rate for the
+    // same reduced limits (running uniformly at that rate is one admissible way).
+    let allowed = TAU_MAX.map(|l| 0.95 * l);
+    let uniform = hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &allowed, 4001).unwrap();
+    assert!(lowest < 1.0 && lowest >= uniform * (1.0 - 1e-3), "lowest {lowest}, uniform {uniform}");
+    assert!(curve.iter().all(|v| *v > 0.0 && *v <= 1.0));
+    println!("fast task: speed-limit curve min {lowest:.4}, Hollerbach rate (0.95 L) {uniform:.4}");
+    // A static torque beyond the reduced limits: the path cannot be tracked.
+    let low = TorqueLimitedConfig { tau_max: vec![100.0, 12.0], kp: config.kp.clone(), ..config };
+    let err = TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), low).unwrap_err();
+    assert_eq!(err.field(), "tau_max");
 }
 
 #[test]
@@ -361,8 +403,10 @@ fn torque_limited_outputs_stay_finite_through_a_sensor_dropout() {
     .enumerate()
     {
         let sample = source.step(t, &q, &[0.0; 2], &mut out);
-        let values = [sample.s, sample.rate, sample.travel_time, sample.error];
+        let values = [sample.s, sample.rate, sample.travel_time];
         assert!(values.iter().chain(&out.q).chain(&out.dq).chain(&out.ddq).all(|v| v.is_finite()), "call {k}: {sample:?}");
+        // The error of an absurd but finite measurement may overflow to +inf; never NaN.
+        assert!(!sample.error.is_nan() && sample.error >= 0.0, "call {k}: {sample:?}");
     }
 }
 
@@ -405,6 +449,7 @@ fn torque_limited_rejects_bad_config_naming_the_field() {
         ("max_rate", TorqueLimitedConfig { max_rate: 0.5, ..base.clone() }),
         ("max_rate", TorqueLimitedConfig { max_rate: f64::INFINITY, ..base.clone() }),
         ("period", TorqueLimitedConfig { period: 0.0, ..base.clone() }),
+        ("profile_samples", TorqueLimitedConfig { profile_samples: 1, ..base.clone() }),
         ("tau_max", TorqueLimitedConfig { tau_max: vec![250.0, -1.0], ..base.clone() }),
         ("tau_max", TorqueLimitedConfig { tau_max: vec![], kp: vec![], kd: vec![], ..base.clone() }),
         ("kp", TorqueLimitedConfig { kp: vec![1.0], ..base.clone() }),

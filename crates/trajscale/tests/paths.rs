@@ -194,6 +194,7 @@ impl DenseSpline {
 }
 
 /// Gaussian elimination with partial pivoting of an augmented matrix [A | b].
+#[allow(clippy::needless_range_loop)]
 fn gauss(mut a: Vec<Vec<f64>>) -> Vec<f64> {
     let m = a.len();
     for col in 0..m {

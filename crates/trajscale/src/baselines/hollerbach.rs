@@ -156,8 +156,12 @@ pub fn retime_uniform<P: Path + ?Sized>(path: &P, rate: f64, samples: usize) -> 
 }
 
 /// For `h(c) = a·c² + v·c + d` with `d ≤ 0` (feasible at `c = 0`): `sup{C ≥ 0 : h ≤ 0 on
-/// [0, C]}`, i.e. the first `c ≥ 0` where `h` becomes positive (`∞` if never, `0` if at once).
-fn first_exit(a: f64, v: f64, d: f64) -> f64 {
+/// [0, C]}`, i.e. the first `c ≥ 0` where `h` becomes positive (`∞` if never, `0` if at once or
+/// if `d > 0`; NaN coefficients give 0).
+pub(crate) fn first_exit(a: f64, v: f64, d: f64) -> f64 {
+    if !(d <= 0.0) || a.is_nan() || v.is_nan() {
+        return 0.0;
+    }
     if d == 0.0 {
         // h = c·(a·c + v): leaves at once if it starts upwards.
         return if v > 0.0 || (v == 0.0 && a > 0.0) {

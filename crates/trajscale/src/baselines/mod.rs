@@ -6,4 +6,6 @@ mod hollerbach;
 mod torque_limited;
 
 pub use hollerbach::{hollerbach_rate, retime_uniform};
-pub use torque_limited::{TorqueLimited, TorqueLimitedConfig, DEFAULT_GAIN, DEFAULT_MAX_RATE, DEFAULT_MIN_RATE};
+pub use torque_limited::{
+    TorqueLimited, TorqueLimitedConfig, DEFAULT_GAIN, DEFAULT_MAX_RATE, DEFAULT_MIN_RATE, DEFAULT_PROFILE_SAMPLES,
+};

@@ -13,6 +13,30 @@
 //! `τ = α·s̈ + β`, `α = M̂·θ'`, `β = M̂·(θ''·ṡ² + v) + ĥ`, and the `margin` is what the integral
 //! and any model error may use.
 //!
+//! # The speed-limit curve (offline)
+//!
+//! Choosing `s̈` from the current torque alone is myopic: where a joint must brake the path's
+//! own motion (`θ''·ṡ²` near a limit) while its `α_i` passes through 0, no `s̈` helps and only a
+//! lower `ṡ` reached *before* would have (the paper's task run in 1 s instead of 2 s has such a
+//! point). So, as the paper's Section II-B describes for these methods, the torque bounds are
+//! also turned into a bound on the path speed, `ṡ ≤ V(s)`, computed once in
+//! [`TorqueLimited::new`] on `profile_samples` uniform points `s_k` (spacing `Δ`) for the
+//! nominal model at zero tracking error, where `τ_i = α_i·s̈ + a_i·ṡ² + v_i·ṡ + g_i` with
+//! [`torque_coefficients`]' `a, v, g`, and the allowed limits `L_i`. Going backwards from
+//! `V(T_orig) = max_rate`, `V(s_k)` is the end of the connected set of speeds from 0 at which
+//!
+//! - every joint with `α_i = 0` keeps `|a_i·ṡ² + v_i·ṡ + g_i| ≤ L_i`;
+//! - the per-joint `s̈` intervals overlap, pairwise `lo_i(ṡ) ≤ hi_j(ṡ)` with
+//!   `lo_i = −L_i/|α_i| − f_i/α_i`, `hi_i = L_i/|α_i| − f_i/α_i`, `f_i = a_i·ṡ² + v_i·ṡ + g_i`;
+//! - the slowest admissible `s̈` reaches the next point below its limit,
+//!   `ṡ² + 2Δ·lo_i(ṡ) ≤ V(s_{k+1})²` for every joint (a backward reachability pass);
+//!
+//! each a quadratic in `ṡ` solved exactly by its first positive exit, as in
+//! [`super::hollerbach_rate`]. A static torque beyond its allowed limit at a point makes the
+//! path untrackable and [`TorqueLimited::new`] fails (naming `tau_max`). The curve ignores the
+//! torque between its points and the feedback; the margin covers both. It can be switched off
+//! (`speed_limit = false`) to get the purely myopic scheme.
+//!
 //! # Choosing `s̈`
 //!
 //! 1. Rate window: `ṡ` is kept in `[min_rate, max_rate]` (so the motion always ends and never
@@ -22,8 +46,10 @@
 //! 2. Torque interval: each joint `i` with `α_i ≠ 0` and a finite limit gives the interval of
 //!    `s̈` with `|α_i·s̈ + β_i| ≤ (1 − margin)·τ_max,i`; `I` is their intersection. A joint with
 //!    `α_i = 0` (e.g. at the path's rest points) cannot be helped by `s̈` and is left out.
-//! 3. Wish: `s̈_des = gain·(1 − ṡ)` drives the rate back to the nominal `1`.
-//! 4. If `I ∩ W` is not empty, `s̈ = clamp(s̈_des, I ∩ W)`. Otherwise (the limits cannot all be
+//! 3. Wish: `s̈_des = gain·(1 − ṡ)` drives the rate back to the nominal `1`, lowered to
+//!    `(V(s + ṡ·period) − ṡ)/period` so that `ṡ` stays below the speed-limit curve.
+//! 4. If `I ∩ W` is not empty, `s̈ = clamp(s̈_des, I ∩ W)` (below the curve if the torque allows,
+//!    else braking as hard as it allows). Otherwise (the limits cannot all be
 //!    met, e.g. `ṡ` is already too high for a curve, or a large error makes the feedback ask
 //!    for more than the limits) `s̈` minimizes the largest relative excess
 //!    `max_i (|α_i·s̈ + β_i| − L_i)/L_i` over `W`, exactly: that function is convex and
@@ -43,7 +69,9 @@ use crate::controller::ControllerConfig;
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::path::Path;
-use crate::robot::Dynamics;
+use crate::robot::{torque_coefficients, Dynamics};
+
+use super::hollerbach::first_exit;
 use crate::sim::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
 
@@ -53,6 +81,8 @@ pub const DEFAULT_GAIN: f64 = 10.0;
 pub const DEFAULT_MIN_RATE: f64 = 0.05;
 /// Default highest rate `ṡ` [1] (the path's own timing: this baseline only slows down).
 pub const DEFAULT_MAX_RATE: f64 = 1.0;
+/// Default number of points of the speed-limit curve.
+pub const DEFAULT_PROFILE_SAMPLES: usize = 2001;
 
 /// Settings of a [`TorqueLimited`] source (every vector `len = dof`).
 #[derive(Debug, Clone, PartialEq)]
@@ -74,6 +104,11 @@ pub struct TorqueLimitedConfig {
     pub max_rate: f64,
     /// Control period [s] (> 0): the step over which the rate window is enforced.
     pub period: f64,
+    /// Keep `ṡ` below the offline speed-limit curve (see the module docs); `false` gives the
+    /// purely myopic scheme.
+    pub speed_limit: bool,
+    /// Points of the speed-limit curve, uniform over `[0, T_orig]` (≥ 2).
+    pub profile_samples: usize,
 }
 
 impl TorqueLimitedConfig {
@@ -90,6 +125,8 @@ impl TorqueLimitedConfig {
             min_rate: DEFAULT_MIN_RATE,
             max_rate: DEFAULT_MAX_RATE,
             period,
+            speed_limit: true,
+            profile_samples: DEFAULT_PROFILE_SAMPLES,
         }
     }
 
@@ -126,7 +163,11 @@ impl TorqueLimitedConfig {
         if !(self.max_rate >= 1.0 && self.max_rate.is_finite()) {
             return Err(Error::invalid("max_rate", format!("must be finite and ≥ 1, got {}", self.max_rate)));
         }
-        check_positive("period", self.period)
+        check_positive("period", self.period)?;
+        if self.profile_samples < 2 {
+            return Err(Error::TooFewPoints { field: "profile_samples", min: 2, got: self.profile_samples });
+        }
+        Ok(())
     }
 }
 
@@ -169,12 +210,16 @@ pub struct TorqueLimited<P, D, K> {
     t_last: Option<f64>,
     /// Clock time at which `s` reached `T_orig` [s].
     finished_at: Option<f64>,
+    /// Speed-limit curve `V(s_k)` [1] at uniform `s_k` (all `max_rate` if switched off).
+    limit_curve: Vec<f64>,
     buf: Buffers,
 }
 
 impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     /// A source on `path` for a controller with the nominal `model`, reporting `metric`'s error;
     /// `config` of the same dof (checked, as are `path`'s duration and the metric's dof).
+    /// Computes the speed-limit curve; fails with [`Error::InvalidConfig`] naming `tau_max` if
+    /// a static torque of the path exceeds `(1 − margin)·τ_max`.
     pub fn new(path: P, model: D, metric: ErrorMetric<K>, config: TorqueLimitedConfig) -> Result<Self> {
         config.validate()?;
         let n = path.dof();
@@ -184,7 +229,12 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
         check_positive("duration", path.duration())?;
         let dim = metric.map().dim();
         let zeros = |len: usize| vec![0.0; len];
-        let allowed = config.tau_max.iter().map(|l| (1.0 - config.margin) * l).collect();
+        let allowed: Vec<f64> = config.tau_max.iter().map(|l| (1.0 - config.margin) * l).collect();
+        let limit_curve = if config.speed_limit {
+            speed_limit_curve(&path, &model, &allowed, config.max_rate, config.profile_samples)?
+        } else {
+            vec![config.max_rate; 2]
+        };
         let buf = Buffers {
             q_held: zeros(n),
             dq_held: zeros(n),
@@ -200,8 +250,19 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
             p: zeros(dim),
             p_ref: zeros(dim),
         };
-        let mut source =
-            Self { path, model, metric, config, s: 0.0, rate: 1.0, accel: 0.0, t_last: None, finished_at: None, buf };
+        let mut source = Self {
+            path,
+            model,
+            metric,
+            config,
+            s: 0.0,
+            rate: 1.0,
+            accel: 0.0,
+            t_last: None,
+            finished_at: None,
+            limit_curve,
+            buf,
+        };
         source.reset();
         Ok(source)
     }
@@ -241,6 +302,17 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
         self.finished_at.is_some()
     }
 
+    /// The speed-limit curve `V(s)` [1] at original time `s` [s] (clamped to `[0, T_orig]`),
+    /// linear between its points; `max_rate` everywhere if switched off.
+    pub fn speed_limit(&self, s: f64) -> f64 {
+        let curve = &self.limit_curve;
+        let last = curve.len() - 1;
+        let x = if s.is_nan() { 0.0 } else { (s / self.path.duration()).clamp(0.0, 1.0) * last as f64 };
+        let k = (x.floor() as usize).min(last - 1);
+        let w = x - k as f64;
+        (1.0 - w) * curve[k] + w * curve[k + 1]
+    }
+
     /// Advances `(s, ṡ)` by `h` [s] with the held `s̈`, the rate stopping at a window bound.
     fn advance(&mut self, h: f64) {
         let (lo, hi) = (self.config.min_rate, self.config.max_rate);
@@ -278,7 +350,10 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
             b.beta[i] = row.iter().zip(&b.accel).map(|(m, a)| m * a).sum::<f64>() + b.bias[i];
         }
         let window = ((c.min_rate - v) / c.period, (c.max_rate - v) / c.period);
-        let wish = clamp(c.gain * (1.0 - v), window.0, window.1);
+        let below_curve = (self.speed_limit(self.s + v * c.period) - v) / c.period;
+        let c = &self.config;
+        let b = &mut self.buf;
+        let wish = clamp((c.gain * (1.0 - v)).min(below_curve), window.0, window.1);
         let (mut lo, mut hi) = window;
         let mut constrained = false;
         for i in 0..n {
@@ -302,6 +377,77 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
             wish
         }
     }
+}
+
+/// The speed-limit curve `V(s_k)` [1] at `samples` uniform points of `path` (module docs):
+/// per point, the first exit of the static, pairwise-overlap and reachability quadratics in `ṡ`,
+/// capped at `max_rate`, from the end backwards. `allowed` are the reduced limits [N or N·m].
+fn speed_limit_curve<P: Path, D: Dynamics>(
+    path: &P,
+    model: &D,
+    allowed: &[f64],
+    max_rate: f64,
+    samples: usize,
+) -> Result<Vec<f64>> {
+    let n = path.dof();
+    let duration = path.duration();
+    let step = duration / (samples - 1) as f64;
+    let zeros = |len: usize| vec![0.0; len];
+    let (mut q, mut dq, mut ddq) = (zeros(n), zeros(n), zeros(n));
+    let (mut ta, mut tv, mut t0, mut mass) = (zeros(n), zeros(n), zeros(n), zeros(n * n));
+    // Per point and joint: [α, a, v, g].
+    let mut coef = vec![[0.0; 4]; samples * n];
+    for k in 0..samples {
+        let s = if k + 1 == samples { duration } else { step * k as f64 };
+        path.eval(s, &mut q, &mut dq, &mut ddq);
+        torque_coefficients(model, &q, &dq, &ddq, &mut ta, &mut tv, &mut t0)?;
+        model.mass_matrix(&q, &mut mass);
+        for i in 0..n {
+            let alpha: f64 = mass[i * n..(i + 1) * n].iter().zip(&dq).map(|(m, d)| m * d).sum();
+            if t0[i].abs() > allowed[i] {
+                return Err(Error::invalid(
+                    "tau_max",
+                    format!(
+                        "joint {i}: the static torque {} at s = {s} s exceeds the allowed {} (τ_max reduced by the margin)",
+                        t0[i], allowed[i]
+                    ),
+                ));
+            }
+            coef[k * n + i] = [alpha, ta[i], tv[i], t0[i]];
+        }
+    }
+    let mut curve = vec![max_rate; samples];
+    for k in (0..samples.saturating_sub(1)).rev() {
+        let row = &coef[k * n..(k + 1) * n];
+        let next = curve[k + 1] * curve[k + 1];
+        let mut limit = max_rate;
+        for (i, &[ai, a, v, g]) in row.iter().enumerate() {
+            let li = allowed[i];
+            if li == f64::INFINITY {
+                continue;
+            }
+            if ai == 0.0 {
+                limit = limit.min(first_exit(a, v, g - li)).min(first_exit(-a, -v, -g - li));
+                continue;
+            }
+            // Reachability: ṡ² + 2Δ·lo_i(ṡ) ≤ V(s_{k+1})².
+            let r = 2.0 * step / ai;
+            limit = limit.min(first_exit(1.0 - r * a, -r * v, -2.0 * step * li / ai.abs() - r * g - next));
+            // Overlap with every other joint: lo_i(ṡ) ≤ hi_j(ṡ).
+            for (j, &[aj, bj, vj, gj]) in row.iter().enumerate() {
+                let lj = allowed[j];
+                if j == i || aj == 0.0 || lj == f64::INFINITY {
+                    continue;
+                }
+                let quad = bj / aj - a / ai;
+                let lin = vj / aj - v / ai;
+                let constant = gj / aj - g / ai - li / ai.abs() - lj / aj.abs();
+                limit = limit.min(first_exit(quad, lin, constant));
+            }
+        }
+        curve[k] = limit.max(0.0);
+    }
+    Ok(curve)
 }
 
 /// `x` clamped to `[lo, hi]` without panicking (a NaN bound is ignored; `lo > hi` gives `hi`).
