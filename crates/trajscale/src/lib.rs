@@ -1,5 +1,6 @@
 //! trajscale: tracking-error based on-line trajectory time scaling for robot manipulators
 //! (Szádeczky-Kardoss & Kiss, INES 2006). Real-time safe: no allocation after construction.
+#![doc = include_str!("../../../README.md")]
 
 pub mod baselines;
 pub mod controller;

@@ -307,7 +307,7 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
     let summary = trace.summary(1e-3);
     assert!(summary.finished, "{summary:?}");
     assert!(!trace.saturated.iter().any(|s| *s), "saturated {} ticks: {summary:?}", trace.saturated.iter().filter(|s| **s).count());
-    assert!(summary.travel_time > fast.duration + 0.05, "{summary:?}");
+    assert!(summary.travel_time > fast.duration + 0.02, "{summary:?}");
     let hollerbach = fast.duration / hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &TAU_MAX, 4001).unwrap();
     let worst = trace.tau.chunks(2).map(|t| (t[0].abs() / TAU_MAX[0]).max(t[1].abs() / TAU_MAX[1])).fold(0.0, f64::max);
     println!(

@@ -83,6 +83,8 @@ pub const DEFAULT_MIN_RATE: f64 = 0.05;
 pub const DEFAULT_MAX_RATE: f64 = 1.0;
 /// Default number of points of the speed-limit curve.
 pub const DEFAULT_PROFILE_SAMPLES: usize = 2001;
+/// Default extra reduction of the limits for the speed-limit curve [1].
+pub const DEFAULT_PROFILE_SLACK: f64 = 0.05;
 
 /// Settings of a [`TorqueLimited`] source (every vector `len = dof`).
 #[derive(Debug, Clone, PartialEq)]
@@ -109,6 +111,10 @@ pub struct TorqueLimitedConfig {
     pub speed_limit: bool,
     /// Points of the speed-limit curve, uniform over `[0, T_orig]` (≥ 2).
     pub profile_samples: usize,
+    /// Extra reduction of the limits for the speed-limit curve, in `[0, 1)`: the curve is
+    /// computed for `(1 − profile_slack)·(1 − margin)·τ_max` [1], so that a motion along it
+    /// leaves the on-line choice some room below the allowed torque.
+    pub profile_slack: f64,
 }
 
 impl TorqueLimitedConfig {
@@ -127,6 +133,7 @@ impl TorqueLimitedConfig {
             period,
             speed_limit: true,
             profile_samples: DEFAULT_PROFILE_SAMPLES,
+            profile_slack: DEFAULT_PROFILE_SLACK,
         }
     }
 
@@ -164,6 +171,9 @@ impl TorqueLimitedConfig {
             return Err(Error::invalid("max_rate", format!("must be finite and ≥ 1, got {}", self.max_rate)));
         }
         check_positive("period", self.period)?;
+        if !(self.profile_slack >= 0.0 && self.profile_slack < 1.0) {
+            return Err(Error::invalid("profile_slack", format!("must be in [0, 1), got {}", self.profile_slack)));
+        }
         if self.profile_samples < 2 {
             return Err(Error::TooFewPoints { field: "profile_samples", min: 2, got: self.profile_samples });
         }
@@ -231,7 +241,8 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
         let zeros = |len: usize| vec![0.0; len];
         let allowed: Vec<f64> = config.tau_max.iter().map(|l| (1.0 - config.margin) * l).collect();
         let limit_curve = if config.speed_limit {
-            speed_limit_curve(&path, &model, &allowed, config.max_rate, config.profile_samples)?
+            let reduced: Vec<f64> = allowed.iter().map(|l| (1.0 - config.profile_slack) * l).collect();
+            speed_limit_curve(&path, &model, &reduced, config.max_rate, config.profile_samples)?
         } else {
             vec![config.max_rate; 2]
         };
