@@ -41,6 +41,7 @@ demo: build
 bench: build
 	$(CARGO) bench -p trajscale
 	$(PY) benchmarks/python_update.py
+	$(PY) benchmarks/simulation_speed.py
 
 clean:
 	rm -rf target $(VENV) out

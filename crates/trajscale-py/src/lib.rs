@@ -1,5 +1,6 @@
 //! PyO3 + numpy adapters of the trajscale core, built as `trajscale._core`.
 
+mod baselines;
 mod errors;
 mod paths;
 mod robots;
@@ -29,6 +30,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robots::paper_task_info, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_com_reference, m)?)?;
+    m.add_function(wrap_pyfunction!(baselines::hollerbach, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;
     m.add("RUN_KEYS", sim::RUN_KEYS.to_vec())?;

@@ -24,7 +24,7 @@ fn pair(field: &'static str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; 2]
 /// `(b1 [N·s/m], b2 [N·m·s/rad])` are the plant's unknowns (0 in the controller's model).
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct PositioningTool {
-    inner: CoreTool,
+    pub inner: CoreTool,
 }
 
 #[pymethods]

@@ -16,7 +16,7 @@ pub const RUN_KEYS: &[&str] = &[
     "timing", "t_check", "policy", "e1", "e2", "speedup", "slowdown", "e_ok", "min_factor", "max_factor", "mode",
     "initial_check", "min_rate", "max_rate", "rate_slew", "nearest_back", "nearest_ahead", "nearest_samples",
     "payload", "friction", "limit_scale", "omega", "dt", "substeps", "extra_time", "path_samples", "start_on_path",
-    "noise_std", "seed", "dropout", "payload_change_t", "payload_change_mass", "offline_path",
+    "noise_std", "seed", "dropout", "payload_change_t", "payload_change_mass", "offline_path", "tl_margin", "tl_gain",
 ];
 
 /// Typed reads from the settings dict, each error naming its key.
@@ -59,7 +59,18 @@ pub fn paper_run(settings: &Bound<'_, PyDict>) -> PyResult<PaperRun> {
             scaler: scaler_config(&s)?,
             nearest: (timing_name == "nearest").then(|| nearest_config(&s)).transpose()?,
         },
-        other => return Err(config_error("timing", format!("must be none, error, nearest or offline, got {other:?}"))),
+        // Replaced below, once the task's path settings are read.
+        "hollerbach" => Timing::Nominal,
+        "torque_limited" => Timing::TorqueLimited {
+            margin: s.get("tl_margin", 0.05)?,
+            gain: s.get("tl_gain", trajscale::baselines::DEFAULT_GAIN)?,
+        },
+        other => {
+            return Err(config_error(
+                "timing",
+                format!("must be none, error, nearest, offline, hollerbach or torque_limited, got {other:?}"),
+            ))
+        }
     };
     let mut run = PaperRun::new(timing);
     run.payload = s.get("payload", run.payload)?;
@@ -74,6 +85,9 @@ pub fn paper_run(settings: &Bound<'_, PyDict>) -> PyResult<PaperRun> {
     run.faults = Faults { noise_std: s.get("noise_std", 0.0)?, seed: s.get("seed", 0)?, dropout: s.optional("dropout")? };
     if let Some(t) = s.optional::<f64>("payload_change_t")? {
         run.payload_change = Some(PayloadChange { t, payload: s.get("payload_change_mass", run.payload)? });
+    }
+    if timing_name == "hollerbach" {
+        run.timing = run.hollerbach_timing().py()?;
     }
     Ok(run)
 }

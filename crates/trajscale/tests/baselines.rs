@@ -334,12 +334,13 @@ fn torque_limited_speed_limit_curve_is_one_for_the_paper_task_and_lower_for_a_fa
     let curve: Vec<f64> = (0..=1000).map(|k| source.speed_limit(fast.duration * k as f64 / 1000.0)).collect();
     let lowest = curve.iter().cloned().fold(f64::INFINITY, f64::min);
     // Below the path's own timing somewhere, but never below Hollerbach's uniform rate for the
-    // same reduced limits (running uniformly at that rate is one admissible way).
-    let allowed = TAU_MAX.map(|l| 0.95 * l);
+    // curve's limits, (1 − profile_slack)·(1 − margin)·τ_max (running uniformly at that rate is
+    // one admissible way, checked here on a superset of the curve's points).
+    let allowed = TAU_MAX.map(|l| 0.95 * 0.95 * l);
     let uniform = hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &allowed, 4001).unwrap();
     assert!(lowest < 1.0 && lowest >= uniform * (1.0 - 1e-3), "lowest {lowest}, uniform {uniform}");
     assert!(curve.iter().all(|v| *v > 0.0 && *v <= 1.0));
-    println!("fast task: speed-limit curve min {lowest:.4}, Hollerbach rate (0.95 L) {uniform:.4}");
+    println!("fast task: speed-limit curve min {lowest:.4}, Hollerbach rate (0.9025 L) {uniform:.4}");
     // A static torque beyond the reduced limits: the path cannot be tracked.
     let low = TorqueLimitedConfig { tau_max: vec![100.0, 12.0], kp: config.kp.clone(), ..config };
     let err = TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), low).unwrap_err();
