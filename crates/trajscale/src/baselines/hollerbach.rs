@@ -58,7 +58,7 @@ pub fn hollerbach_rate<D: Dynamics + ?Sized, P: Path + ?Sized>(
     }
     check_len("path", n, path.dof())?;
     check_len("torque_limits", n, torque_limits.len())?;
-    if let Some(bad) = torque_limits.iter().find(|l| !(**l > 0.0)) {
+    if let Some(bad) = torque_limits.iter().find(|l| l.is_nan() || **l <= 0.0) {
         return Err(Error::invalid("torque_limits", format!("must be > 0, got {bad}")));
     }
     if samples < 2 {
@@ -159,7 +159,7 @@ pub fn retime_uniform<P: Path + ?Sized>(path: &P, rate: f64, samples: usize) -> 
 /// [0, C]}`, i.e. the first `c ≥ 0` where `h` becomes positive (`∞` if never, `0` if at once or
 /// if `d > 0`; NaN coefficients give 0).
 pub(crate) fn first_exit(a: f64, v: f64, d: f64) -> f64 {
-    if !(d <= 0.0) || a.is_nan() || v.is_nan() {
+    if d.is_nan() || d > 0.0 || a.is_nan() || v.is_nan() {
         return 0.0;
     }
     if d == 0.0 {

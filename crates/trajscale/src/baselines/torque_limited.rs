@@ -22,7 +22,8 @@
 //! also turned into a bound on the path speed, `ṡ ≤ V(s)`, computed once in
 //! [`TorqueLimited::new`] on `profile_samples` uniform points `s_k` (spacing `Δ`) for the
 //! nominal model at zero tracking error, where `τ_i = α_i·s̈ + a_i·ṡ² + v_i·ṡ + g_i` with
-//! [`torque_coefficients`]' `a, v, g`, and the allowed limits `L_i`. Going backwards from
+//! [`torque_coefficients`]' `a, v, g`, and the limits `L_i = (1 − profile_slack)·(1 − margin)·τ_max,i`
+//! (a little below the on-line ones, see below). Going backwards from
 //! `V(T_orig) = max_rate`, `V(s_k)` is the end of the connected set of speeds from 0 at which
 //!
 //! - every joint with `α_i = 0` keeps `|a_i·ṡ² + v_i·ṡ + g_i| ≤ L_i`;
@@ -34,7 +35,11 @@
 //! each a quadratic in `ṡ` solved exactly by its first positive exit, as in
 //! [`super::hollerbach_rate`]. A static torque beyond its allowed limit at a point makes the
 //! path untrackable and [`TorqueLimited::new`] fails (naming `tau_max`). The curve ignores the
-//! torque between its points and the feedback; the margin covers both. It can be switched off
+//! torque between its points and the feedback. A motion that follows it exactly brakes at the
+//! very edge of what the limits allow, so the smallest deviation leaves it just above the curve,
+//! from where braking no longer suffices: hence `profile_slack` (default 5 %), which leaves the
+//! on-line choice room below its own limits (on the paper's task run in 0.6 to 1.2 s, margins
+//! 2-10 %, exact model: no saturation with a slack ≥ 2 %, some with 0). It can be switched off
 //! (`speed_limit = false`) to get the purely myopic scheme.
 //!
 //! # Choosing `s̈`
@@ -70,10 +75,10 @@ use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::path::Path;
 use crate::robot::{torque_coefficients, Dynamics};
-
-use super::hollerbach::first_exit;
 use crate::sim::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
+
+use super::hollerbach::first_exit;
 
 /// Default gain of the rate's return to nominal, `s̈_des = gain·(1 − ṡ)` [1/s].
 pub const DEFAULT_GAIN: f64 = 10.0;
@@ -148,7 +153,7 @@ impl TorqueLimitedConfig {
         if n == 0 {
             return Err(Error::invalid("tau_max", "needs at least one joint"));
         }
-        if let Some(bad) = self.tau_max.iter().find(|l| !(**l > 0.0)) {
+        if let Some(bad) = self.tau_max.iter().find(|l| l.is_nan() || **l <= 0.0) {
             return Err(Error::invalid("tau_max", format!("must be > 0, got {bad}")));
         }
         for (field, v) in [("kp", &self.kp), ("kd", &self.kd)] {
@@ -228,8 +233,9 @@ pub struct TorqueLimited<P, D, K> {
 impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     /// A source on `path` for a controller with the nominal `model`, reporting `metric`'s error;
     /// `config` of the same dof (checked, as are `path`'s duration and the metric's dof).
-    /// Computes the speed-limit curve; fails with [`Error::InvalidConfig`] naming `tau_max` if
-    /// a static torque of the path exceeds `(1 − margin)·τ_max`.
+    /// Computes the speed-limit curve (if on); fails with [`Error::InvalidConfig`] naming
+    /// `tau_max` if a static torque of the path exceeds the curve's limits
+    /// `(1 − profile_slack)·(1 − margin)·τ_max`.
     pub fn new(path: P, model: D, metric: ErrorMetric<K>, config: TorqueLimitedConfig) -> Result<Self> {
         config.validate()?;
         let n = path.dof();
