@@ -32,11 +32,10 @@ def method_settings() -> dict[str, dict[str, Any]]:
     """The settings of each method. Offline methods and the torque-limited one are given the
     nominal model and the nominal limits only."""
     robot, path = PositioningTool(), paper_task().joint_path()
-    _, uniform = baselines.hollerbach(robot, path, NOMINAL_LIMITS)
     optimal = baselines.toppra(robot, path, NOMINAL_LIMITS)
     return {
         "none": {"timing": "none"},
-        "hollerbach": {"timing": "offline", "offline_path": uniform},
+        "hollerbach": {"timing": "hollerbach"},  # computed in Rust on the nominal model and limits
         "toppra": {"timing": "offline", "offline_path": optimal.path},
         "torque_limited": {"timing": "torque_limited"},
         "semi_constant": {"timing": "error", **PAPER_SCALER},
@@ -84,6 +83,7 @@ def _figure(rows: list[dict[str, Any]], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     baseline = {"payload": 0.0, "b2": 1.5, "limit_scale": 1.0}
     unknowns = [("payload", "payload m_p [kg]"), ("b2", "friction b2 [N·m·s/rad]"), ("limit_scale", "real limits / nominal")]
@@ -98,6 +98,7 @@ def _figure(rows: list[dict[str, Any]], path: Path) -> None:
             ax.plot(x, y, "-o", color=colors[method], label=method, ms=4)
             ax.annotate(f"{picked[-1][unknown]:g}", (x[-1], y[-1]), fontsize=7, color=colors[method])
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("largest error, 2nd half of the motion [% of R]")
         ax.set_title(f"varying {label}\n(others: {', '.join(f'{k}={v:g}' for k, v in baseline.items() if k != unknown)})", fontsize=9)
         ax.grid(alpha=0.3, which="both")

@@ -2,7 +2,7 @@
 
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
-use trajscale::baselines::{hollerbach_rate, retime_uniform};
+use trajscale::baselines::hollerbach_rate;
 
 use crate::errors::IntoPyResult;
 use crate::paths::{NativePath, Sampled};
@@ -10,7 +10,7 @@ use crate::robots::PositioningTool;
 
 /// Hollerbach's uniform scaling: the largest constant rate `c` [1] such that `s = c·t` keeps
 /// `|τ_i| ≤ torque_limits_i` [N, N·m] at `samples` points of `path` for `robot`'s model, and the
-/// retimed path (travel time `T_orig / c`).
+/// retimed path `θ(c·t)` (exactly; travel time `T_orig / c`).
 #[pyfunction]
 #[pyo3(signature = (robot, path, torque_limits, samples = 2001))]
 pub fn hollerbach<'py>(
@@ -21,6 +21,6 @@ pub fn hollerbach<'py>(
     samples: usize,
 ) -> PyResult<(f64, Bound<'py, Sampled>)> {
     let rate = hollerbach_rate(&robot.inner, &path.inner, torque_limits.as_slice()?, samples).py()?;
-    let retimed = retime_uniform(&path.inner, rate, samples).py()?;
+    let retimed = path.inner.time_scaled(rate).py()?;
     Ok((rate, Bound::new(py, PyClassInitializer::from(NativePath { inner: retimed }).add_subclass(Sampled))?))
 }

@@ -464,3 +464,26 @@ fn boxed_path_forwards() {
     assert_eq!(boxed.duration(), 4.0);
     assert_eq!(eval(&boxed, 1.3), eval(&path, 1.3));
 }
+
+#[test]
+fn time_scaled_path_is_the_same_geometry_faster() {
+    let times = [0.0, 0.3, 1.0, 2.0];
+    let points = [0.0, 1.0, 0.5, -0.5, 2.0, 0.0, 1.0, 1.0];
+    let path = PiecewisePath::spline(&times, &points, 2, Boundary::Clamped).unwrap();
+    let rate = 1.7;
+    let fast = path.time_scaled(rate).unwrap();
+    assert!((fast.duration() - 2.0 / rate).abs() < 1e-15);
+    let (mut q, mut dq, mut ddq) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let (mut p, mut dp, mut ddp) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    for k in 0..=50 {
+        let t = fast.duration() * k as f64 / 50.0;
+        fast.eval(t, &mut q, &mut dq, &mut ddq);
+        path.eval(rate * t, &mut p, &mut dp, &mut ddp);
+        for j in 0..2 {
+            assert!((q[j] - p[j]).abs() < 1e-12);
+            assert!((dq[j] - rate * dp[j]).abs() < 1e-11);
+            assert!((ddq[j] - rate * rate * ddp[j]).abs() < 1e-9);
+        }
+    }
+    assert!(matches!(path.time_scaled(0.0), Err(Error::InvalidConfig { field: "rate", .. })));
+}

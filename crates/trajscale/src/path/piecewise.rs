@@ -110,6 +110,16 @@ impl PiecewisePath {
         }
     }
 
+    /// The same geometry run `rate` times as fast (`> 0`): `θ(rate·t)`, exactly, of duration
+    /// `T_orig / rate` [s]. (Each segment's polynomial in its local `τ` is unchanged; only the
+    /// knot times scale.)
+    pub fn time_scaled(&self, rate: f64) -> Result<Self> {
+        check_positive("rate", rate)?;
+        let knots: Vec<f64> = self.knots.iter().map(|k| k / rate).collect();
+        let uniform_inverse_step = self.uniform_inverse_step.map(|inv| inv * rate);
+        Ok(Self { dof: self.dof, knots, coeffs: self.coeffs.clone(), uniform_inverse_step })
+    }
+
     /// Knot times [s] (starting at 0).
     pub fn knots(&self) -> &[f64] {
         &self.knots

@@ -2,7 +2,7 @@
 //! that scenario files, `reproduce`, comparisons and sweeps all call.
 
 use super::{simulate, ErrorScaling, Faults, FixedTiming, PayloadChange, Plant, SimConfig, Trace};
-use crate::baselines::{hollerbach_rate, retime_uniform, TorqueLimited, TorqueLimitedConfig};
+use crate::baselines::{hollerbach_rate, TorqueLimited, TorqueLimitedConfig};
 use crate::controller::{ComputedTorque, ControllerConfig};
 use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
@@ -97,13 +97,13 @@ impl PaperRun {
     /// Hollerbach's uniform time scaling of the task's path as an offline timing: the largest
     /// constant rate that keeps the NOMINAL model's torques (no friction, no payload) within the
     /// nominal limits `[250 N, 12 N·m]` (never the plant's, nor `limit_scale`), checked at ten
-    /// times the path's samples, and the path retimed at that rate through its own samples (so
-    /// exactly `θ(c·t)`). Fails as [`hollerbach_rate`] does.
+    /// times the path's samples, and the path retimed at that rate (exactly `θ(c·t)`,
+    /// [`PiecewisePath::time_scaled`]). Fails as [`hollerbach_rate`] does.
     pub fn hollerbach_timing(&self) -> Result<Timing> {
         let path = self.path()?;
         let samples = self.path_samples.saturating_sub(1).saturating_mul(10).saturating_add(1);
         let rate = hollerbach_rate(&PositioningTool::nominal(), &path, &TAU_MAX, samples)?;
-        Ok(Timing::Offline(retime_uniform(&path, rate, self.path_samples)?))
+        Ok(Timing::Offline(path.time_scaled(rate)?))
     }
 
     /// Runs the closed loop and returns its trace.
