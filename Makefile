@@ -42,6 +42,7 @@ bench: build
 	$(CARGO) bench -p trajscale
 	$(PY) benchmarks/python_update.py
 	$(PY) benchmarks/simulation_speed.py
+	$(PY) benchmarks/sweep_speed.py
 
 clean:
 	rm -rf target $(VENV) out

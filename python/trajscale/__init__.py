@@ -23,7 +23,7 @@ from trajscale._core import (
     TrajscaleError,
 )
 from trajscale.status import Status
-from trajscale import robots, scenario
+from trajscale import baselines, robots, scenario
 from trajscale.simulation import Trace, simulate, simulate_many, simulate_scenario
 
 __all__ = [
@@ -45,6 +45,7 @@ __all__ = [
     "TrackingScaler",
     "TrajscaleError",
     "Trace",
+    "baselines",
     "robots",
     "scenario",
     "simulate",
