@@ -12,10 +12,10 @@ from trajscale.toppra_adapter import ToppraResult, time_optimal
 __all__ = ["hollerbach", "toppra", "ToppraResult"]
 
 
-def hollerbach(robot: _core.PositioningTool, path: _core.NativePath, torque_limits, *, samples: int = 2001) -> tuple[float, _core.Sampled]:
+def hollerbach(robot: _core.PositioningTool, path: _core.NativePath, torque_limits, *, samples: int = 20001) -> tuple[float, _core.Sampled]:
     """Hollerbach (1984): the largest constant rate ``c`` such that the motion ``s = c·t`` keeps
     ``|τ| ≤ torque_limits`` [N, N·m] everywhere on ``path`` for ``robot``'s model, solved
-    exactly per sample from ``τ(c) = c²·τ_a + c·τ_v + τ_0``; and the retimed path
+    exactly at each of ``samples`` points from ``τ(c) = c²·τ_a + c·τ_v + τ_0``; and the retimed path
     (travel time ``T_orig / c``)."""
     return _core.hollerbach(robot, path, np.asarray(torque_limits, dtype=float), samples)
 

@@ -100,6 +100,7 @@ def run(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results_path = out / "results.jsonl"
+    _end_last_line(results_path)
     done = {_key(r["params"]): r for r in _read_results(results_path)}
     todo = [p for p in combinations(grid) if _key(p) not in done]
 
@@ -119,6 +120,15 @@ def run(
             print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} %  {r['params']}")
         print(f"wrote {out}/ (results.jsonl, pareto.csv, pareto.png)")
     return results
+
+
+def _end_last_line(path: Path) -> None:
+    """Terminates a line an interruption cut short, so that new results start on their own line."""
+    if path.exists() and path.stat().st_size:
+        with open(path, "rb+") as f:
+            f.seek(-1, 2)
+            if f.read(1) != b"\n":
+                f.write(b"\n")
 
 
 def _read_results(path: Path) -> Iterable[dict[str, Any]]:

@@ -12,7 +12,7 @@ use crate::robots::PositioningTool;
 /// `|τ_i| ≤ torque_limits_i` [N, N·m] at `samples` points of `path` for `robot`'s model, and the
 /// retimed path `θ(c·t)` (exactly; travel time `T_orig / c`).
 #[pyfunction]
-#[pyo3(signature = (robot, path, torque_limits, samples = 2001))]
+#[pyo3(signature = (robot, path, torque_limits, samples = 20001))]
 pub fn hollerbach<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PositioningTool>,

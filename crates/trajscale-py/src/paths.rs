@@ -37,6 +37,12 @@ impl NativePath {
         self.inner.dof()
     }
 
+    /// Knot (sample) times [s], starting at 0.
+    #[getter]
+    fn knots<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.knots())
+    }
+
     /// `(q, dq, ddq)` at original time `s` [s] (clamped to `[0, duration]`).
     fn eval<'py>(
         &self,
