@@ -3,9 +3,9 @@
 //! (no saturation with exact knowledge, nominal timing with ample limits, slower with low limits,
 //! finite through a sensor dropout) and allocation-free per tick.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "common/alloc_counter.rs"]
+mod alloc_counter;
+use alloc_counter::allocations_in;
 
 use trajscale::baselines::{hollerbach_rate, retime_uniform, TorqueLimited, TorqueLimitedConfig};
 use trajscale::robot::constants::TAU_MAX;
@@ -13,52 +13,6 @@ use trajscale::robot::{Dynamics, PaperTask, PositioningTool};
 use trajscale::sim::{simulate, Faults, FixedTiming, PaperRun, Plant, ReferenceSource, SimConfig, Timing, Trace};
 use trajscale::{inverse_dynamics, ArmCom, ComputedTorque, ControllerConfig, Error, ErrorMetric, Path, PiecewisePath, Reference};
 
-// ---------------------------------------------------------------------------------------------
-// Counting allocator: only allocations on the thread that armed it count.
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-}
-
-fn count() {
-    if ARMED.with(|a| a.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        count();
-        System.dealloc(ptr, layout)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations_in(f: impl FnOnce()) -> usize {
-    let start = ALLOCATIONS.load(Ordering::SeqCst);
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - start
-}
 
 // ---------------------------------------------------------------------------------------------
 // Single-joint models solvable by hand.
