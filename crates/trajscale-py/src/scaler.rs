@@ -30,12 +30,7 @@ impl SemiConstant {
     }
 
     fn __repr__(&self) -> String {
-        match self.policy {
-            Policy::SemiConstant { e1, e2, speedup, slowdown } => {
-                format!("SemiConstant(e1={e1}, e2={e2}, speedup={speedup}, slowdown={slowdown})")
-            }
-            _ => unreachable!("SemiConstant holds a semi-constant policy"),
-        }
+        policy_repr(&self.policy)
     }
 }
 
@@ -61,11 +56,18 @@ impl Hyperbolic {
     }
 
     fn __repr__(&self) -> String {
-        match self.policy {
-            Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
-                format!("Hyperbolic(e_ok={e_ok}, min_factor={min_factor}, max_factor={max_factor})")
-            }
-            _ => unreachable!("Hyperbolic holds a hyperbolic policy"),
+        policy_repr(&self.policy)
+    }
+}
+
+/// The Python constructor call that builds `policy`.
+fn policy_repr(policy: &Policy) -> String {
+    match *policy {
+        Policy::SemiConstant { e1, e2, speedup, slowdown } => {
+            format!("SemiConstant(e1={e1}, e2={e2}, speedup={speedup}, slowdown={slowdown})")
+        }
+        Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
+            format!("Hyperbolic(e_ok={e_ok}, min_factor={min_factor}, max_factor={max_factor})")
         }
     }
 }
