@@ -7,6 +7,9 @@ use trajscale::{Boundary, Path, PiecewisePath};
 
 use crate::errors::{config_error, IntoPyResult};
 
+/// Three arrays `(q, dq, ddq)` handed back to Python.
+pub type Triple<'py, A> = (Bound<'py, A>, Bound<'py, A>, Bound<'py, A>);
+
 /// A path shared between Python objects and the scalers built from it.
 pub type DynPath = Box<dyn Path + Send + Sync>;
 
@@ -48,7 +51,7 @@ impl NativePath {
         &self,
         py: Python<'py>,
         s: f64,
-    ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+    ) -> Triple<'py, PyArray1<f64>> {
         let n = self.inner.dof();
         let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.inner.eval(s, &mut q, &mut dq, &mut ddq);
@@ -60,7 +63,7 @@ impl NativePath {
         &self,
         py: Python<'py>,
         s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+    ) -> PyResult<Triple<'py, PyArray2<f64>>> {
         let s = s.as_slice()?;
         let n = self.inner.dof();
         let (mut q, mut dq, mut ddq) = (vec![0.0; s.len() * n], vec![0.0; s.len() * n], vec![0.0; s.len() * n]);

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use trajscale::{ErrorMetric, JointSpace, NearestConfig, Reference, Status, TaskMap, Tick};
 
 use crate::errors::{config_error, IntoPyResult, ShapeError};
-use crate::paths::{to_dyn_path, DynPath};
+use crate::paths::{to_dyn_path, DynPath, Triple};
 use crate::scaler::TimeScaler;
 
 /// A task map shared between Python objects (native, allocation-free).
@@ -200,7 +200,7 @@ impl TrackingScaler {
         t: f64,
         q: PyReadonlyArray1<'py, f64>,
         point: Option<PyReadonlyArray1<'py, f64>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<Triple<'py, PyArray1<f64>>> {
         self.step(t, q.as_slice()?, point.as_ref().map(|p| p.as_slice()).transpose()?)?;
         Ok((
             PyArray1::from_slice(py, &self.out.q),

@@ -51,7 +51,7 @@ impl ScalarLoop {
     #[inline]
     fn step(&mut self) {
         self.i += 1;
-        let e = if (self.i / 700) % 3 == 0 { 20.0 } else { 0.2 };
+        let e = if (self.i / 700).is_multiple_of(3) { 20.0 } else { 0.2 };
         black_box(self.sc.update(black_box(self.t), black_box(e)));
         self.t += DT;
     }
@@ -79,7 +79,7 @@ impl TrackingLoop {
     #[inline]
     fn step(&mut self) {
         self.i += 1;
-        let off = if (self.i / 700) % 3 == 0 { 0.1 } else { 0.001 };
+        let off = if (self.i / 700).is_multiple_of(3) { 0.1 } else { 0.001 };
         for (q, r) in self.q.iter_mut().zip(&self.out.q) {
             *q = r + off;
         }

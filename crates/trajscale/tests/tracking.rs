@@ -83,7 +83,7 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
     for i in 0..1_000_000 {
         let t = i as f64 * h;
         // Measured q: the last reference, shifted by 0 (e = 0: speed up) or 0.3 (e ≈ 52 %: slow down).
-        let shift = if (t as u64) % 2 == 0 { 0.0 } else { 0.3 };
+        let shift = if (t as u64).is_multiple_of(2) { 0.0 } else { 0.3 };
         let q: Vec<f64> = out.q.iter().map(|v| v + shift).collect();
         let tick = tr.update(t, &q, &mut out).unwrap();
         samples.push(Sample { tick, q: out.q.clone(), dq: out.dq.clone(), ddq: out.ddq.clone() });

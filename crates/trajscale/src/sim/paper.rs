@@ -119,7 +119,7 @@ impl PaperRun {
         check_positive("omega", self.omega)?;
         let plant_model = PositioningTool::nominal().with_payload(self.payload)?.with_friction(self.friction)?;
         let after = match self.payload_change {
-            Some(change) => Some((change.t, plant_model.clone().with_payload(change.payload)?)),
+            Some(change) => Some((change.t, plant_model.with_payload(change.payload)?)),
             None => None,
         };
         let plant = Plant { model: plant_model, after };
