@@ -13,11 +13,12 @@ export HYPOTHESIS_PROFILE ?= ci
 
 setup: $(STAMP)
 
-# A fresh venv with the package (editable) and its test/dev extras; rebuilt when pyproject changes.
+# A fresh venv with maturin, the package's dependencies and its dev extras, and the package
+# itself installed in place (with the `trajscale` script); redone when pyproject changes.
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip maturin
-	$(PY) -m pip install -q -e '.[dev]'
+	$(PY) -m pip install -q --upgrade pip 'maturin>=1.5,<2'
+	$(VENV)/bin/maturin develop --release -E dev -q
 	touch $(STAMP)
 
 # Rebuild the native module in place (incremental) so Python always sees the current Rust code.
@@ -26,8 +27,9 @@ build: $(STAMP)
 
 test: build test-rust test-python test-c
 
+# The Python adapters have no Rust tests; the Python suite tests them through the built module.
 test-rust:
-	$(CARGO) test --workspace --release
+	$(CARGO) test --workspace --exclude trajscale-py --release
 
 test-python: build
 	$(PY) -m pytest -q tests/python
