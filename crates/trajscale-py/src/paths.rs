@@ -47,11 +47,7 @@ impl NativePath {
     }
 
     /// `(q, dq, ddq)` at original time `s` [s] (clamped to `[0, duration]`).
-    fn eval<'py>(
-        &self,
-        py: Python<'py>,
-        s: f64,
-    ) -> Triple<'py, PyArray1<f64>> {
+    fn eval<'py>(&self, py: Python<'py>, s: f64) -> Triple<'py, PyArray1<f64>> {
         let n = self.inner.dof();
         let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         self.inner.eval(s, &mut q, &mut dq, &mut ddq);
@@ -59,11 +55,7 @@ impl NativePath {
     }
 
     /// `(Q, dQ, ddQ)`, each `(len(s), dof)`, at every original time in `s` [s].
-    fn sample<'py>(
-        &self,
-        py: Python<'py>,
-        s: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Triple<'py, PyArray2<f64>>> {
+    fn sample<'py>(&self, py: Python<'py>, s: PyReadonlyArray1<'py, f64>) -> PyResult<Triple<'py, PyArray2<f64>>> {
         let s = s.as_slice()?;
         let n = self.inner.dof();
         let (mut q, mut dq, mut ddq) = (vec![0.0; s.len() * n], vec![0.0; s.len() * n], vec![0.0; s.len() * n]);
@@ -91,7 +83,11 @@ pub struct Quintic;
 #[pymethods]
 impl Quintic {
     #[new]
-    fn new(q0: PyReadonlyArray1<'_, f64>, q1: PyReadonlyArray1<'_, f64>, duration: f64) -> PyResult<PyClassInitializer<Self>> {
+    fn new(
+        q0: PyReadonlyArray1<'_, f64>,
+        q1: PyReadonlyArray1<'_, f64>,
+        duration: f64,
+    ) -> PyResult<PyClassInitializer<Self>> {
         let inner = PiecewisePath::quintic(q0.as_slice()?, q1.as_slice()?, duration).py()?;
         Ok(PyClassInitializer::from(NativePath { inner }).add_subclass(Quintic))
     }
@@ -106,11 +102,17 @@ pub struct Spline;
 impl Spline {
     #[new]
     #[pyo3(signature = (times, points, boundary = "clamped"))]
-    fn new(times: PyReadonlyArray1<'_, f64>, points: PyReadonlyArray2<'_, f64>, boundary: &str) -> PyResult<PyClassInitializer<Self>> {
+    fn new(
+        times: PyReadonlyArray1<'_, f64>,
+        points: PyReadonlyArray2<'_, f64>,
+        boundary: &str,
+    ) -> PyResult<PyClassInitializer<Self>> {
         let boundary = match boundary {
             "clamped" => Boundary::Clamped,
             "natural" => Boundary::Natural,
-            other => return Err(config_error("boundary", format!("must be \"clamped\" or \"natural\", got {other:?}"))),
+            other => {
+                return Err(config_error("boundary", format!("must be \"clamped\" or \"natural\", got {other:?}")))
+            }
         };
         let (flat, dof) = rows(&points);
         let inner = PiecewisePath::spline(times.as_slice()?, &flat, dof, boundary).py()?;
@@ -164,7 +166,8 @@ impl CallbackPath {
 
     fn call(&self, s: f64, q: &mut [f64], dq: &mut [f64], ddq: &mut [f64]) -> PyResult<()> {
         Python::attach(|py| {
-            let (a, b, c): (Vec<f64>, Vec<f64>, Vec<f64>) = self.object.bind(py).call_method1("eval", (s,))?.extract()?;
+            let (a, b, c): (Vec<f64>, Vec<f64>, Vec<f64>) =
+                self.object.bind(py).call_method1("eval", (s,))?.extract()?;
             for (out, src) in [(q, a), (dq, b), (ddq, c)] {
                 if src.len() != out.len() || src.iter().any(|v| !v.is_finite()) {
                     return Err(config_error("eval", "must return three finite arrays of length dof"));

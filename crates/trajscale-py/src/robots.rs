@@ -71,7 +71,12 @@ impl PositioningTool {
     }
 
     /// Bias `h(q, q̇) = C·q̇ + g + f_gs + f_fric` [N, N·m].
-    fn bias<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, dq: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        dq: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, dq) = (pair("q", &q)?, pair("dq", &dq)?);
         let mut h = [0.0; 2];
         self.inner.bias(&q, &dq, &mut h);
@@ -87,7 +92,12 @@ impl PositioningTool {
     }
 
     /// The part of the bias linear in `q̇` (spring damping, friction) [N, N·m].
-    fn velocity_linear<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>, dq: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn velocity_linear<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        dq: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, dq) = (pair("q", &q)?, pair("dq", &dq)?);
         let mut v = [0.0; 2];
         self.inner.velocity_linear(&q, &dq, &mut v);
@@ -158,4 +168,3 @@ pub fn paper_com_reference(s: f64) -> ([f64; 2], [f64; 2], [f64; 2]) {
     let c = CorePaperTask::paper().com_reference(s);
     (c.p, c.dp, c.ddp)
 }
-

@@ -125,14 +125,24 @@ impl TimeScaler {
 
     /// Runs a whole horizon in Rust: clock times `t` and errors `error` (same length) →
     /// dict of arrays `s`, `rate`, `travel_time`, `checked` (bool), `status` (int).
-    fn run<'py>(&mut self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, error: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        error: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let (t, error) = (t.as_slice()?, error.as_slice()?);
         if t.len() != error.len() {
             return Err(ShapeError::new_err(format!("`error` has length {}, expected {}", error.len(), t.len())));
         }
         let n = t.len();
-        let (mut s, mut rate, mut travel, mut checked, mut status) =
-            (Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut s, mut rate, mut travel, mut checked, mut status) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
         for (&ti, &ei) in t.iter().zip(error) {
             let tick = self.inner.update(ti, ei);
             s.push(tick.s);

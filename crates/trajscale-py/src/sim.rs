@@ -13,10 +13,41 @@ use crate::paths::rows;
 
 /// Every key a run's settings may have.
 pub const RUN_KEYS: &[&str] = &[
-    "timing", "t_check", "policy", "e1", "e2", "speedup", "slowdown", "e_ok", "min_factor", "max_factor", "mode",
-    "initial_check", "min_rate", "max_rate", "rate_slew", "nearest_back", "nearest_ahead", "nearest_samples",
-    "payload", "friction", "limit_scale", "omega", "dt", "substeps", "extra_time", "path_samples", "start_on_path",
-    "noise_std", "seed", "dropout", "payload_change_t", "payload_change_mass", "offline_path", "tl_margin", "tl_gain",
+    "timing",
+    "t_check",
+    "policy",
+    "e1",
+    "e2",
+    "speedup",
+    "slowdown",
+    "e_ok",
+    "min_factor",
+    "max_factor",
+    "mode",
+    "initial_check",
+    "min_rate",
+    "max_rate",
+    "rate_slew",
+    "nearest_back",
+    "nearest_ahead",
+    "nearest_samples",
+    "payload",
+    "friction",
+    "limit_scale",
+    "omega",
+    "dt",
+    "substeps",
+    "extra_time",
+    "path_samples",
+    "start_on_path",
+    "noise_std",
+    "seed",
+    "dropout",
+    "payload_change_t",
+    "payload_change_mass",
+    "offline_path",
+    "tl_margin",
+    "tl_gain",
 ];
 
 /// Typed reads from the settings dict, each error naming its key.
@@ -28,7 +59,13 @@ impl<'py> Settings<'_, 'py> {
             None => Ok(default),
             Some(value) if value.is_none() => Ok(default),
             Some(value) => value.extract().map_err(|_| {
-                config_error(key, format!("has the wrong type ({})", value.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())))
+                config_error(
+                    key,
+                    format!(
+                        "has the wrong type ({})",
+                        value.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())
+                    ),
+                )
             }),
         }
     }
@@ -82,7 +119,8 @@ pub fn paper_run(settings: &Bound<'_, PyDict>) -> PyResult<PaperRun> {
     run.extra_time = s.get("extra_time", run.extra_time)?;
     run.path_samples = s.get("path_samples", run.path_samples)?;
     run.start_on_path = s.get("start_on_path", run.start_on_path)?;
-    run.faults = Faults { noise_std: s.get("noise_std", 0.0)?, seed: s.get("seed", 0)?, dropout: s.optional("dropout")? };
+    run.faults =
+        Faults { noise_std: s.get("noise_std", 0.0)?, seed: s.get("seed", 0)?, dropout: s.optional("dropout")? };
     if let Some(t) = s.optional::<f64>("payload_change_t")? {
         run.payload_change = Some(PayloadChange { t, payload: s.get("payload_change_mass", run.payload)? });
     }
@@ -187,13 +225,18 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
 
 /// Simulates one run of the paper's task; returns `(columns, summary)`.
 #[pyfunction]
-pub fn simulate_paper<'py>(py: Python<'py>, settings: &Bound<'py, PyDict>) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+pub fn simulate_paper<'py>(
+    py: Python<'py>,
+    settings: &Bound<'py, PyDict>,
+) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
     let run = paper_run(settings)?;
-    let (trace, summary) = py.detach(|| -> trajscale::Result<(Trace, Summary)> {
-        let trace = run.simulate()?;
-        let summary = trace.summary(run.dt);
-        Ok((trace, summary))
-    }).py()?;
+    let (trace, summary) = py
+        .detach(|| -> trajscale::Result<(Trace, Summary)> {
+            let trace = run.simulate()?;
+            let summary = trace.summary(run.dt);
+            Ok((trace, summary))
+        })
+        .py()?;
     Ok((trace_dict(py, trace)?, summary_dict(py, &summary)?))
 }
 
@@ -201,9 +244,16 @@ pub fn simulate_paper<'py>(py: Python<'py>, settings: &Bound<'py, PyDict>) -> Py
 /// summaries in order (a failed run gives `None` and its message under `"error"`).
 #[pyfunction]
 #[pyo3(signature = (settings, threads = 0))]
-pub fn simulate_paper_many<'py>(py: Python<'py>, settings: &Bound<'py, PyList>, threads: usize) -> PyResult<Bound<'py, PyList>> {
+pub fn simulate_paper_many<'py>(
+    py: Python<'py>,
+    settings: &Bound<'py, PyList>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyList>> {
     let runs: Vec<PaperRun> = settings.iter().map(|d| paper_run(d.cast::<PyDict>()?)).collect::<PyResult<_>>()?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| config_error("threads", e.to_string()))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| config_error("threads", e.to_string()))?;
     let results: Vec<Result<Summary, String>> = py.detach(|| {
         pool.install(|| {
             runs.par_iter()

@@ -182,7 +182,12 @@ pub struct TrackingScaler {
 impl TrackingScaler {
     #[new]
     #[pyo3(signature = (path, time_scaler, error, *, nearest = None))]
-    fn new(path: &Bound<'_, PyAny>, time_scaler: PyRef<'_, TimeScaler>, error: &Bound<'_, PyAny>, nearest: Option<PyRef<'_, Nearest>>) -> PyResult<Self> {
+    fn new(
+        path: &Bound<'_, PyAny>,
+        time_scaler: PyRef<'_, TimeScaler>,
+        error: &Bound<'_, PyAny>,
+        nearest: Option<PyRef<'_, Nearest>>,
+    ) -> PyResult<Self> {
         let path = to_dyn_path(path)?;
         let dof = path.dof();
         let metric = to_metric(error, dof)?;
@@ -219,7 +224,11 @@ impl TrackingScaler {
         mut ddq_ref: PyReadwriteArray1<'py, f64>,
     ) -> PyResult<()> {
         self.step(t, q.as_slice()?, None)?;
-        for (field, dst, src) in [("q_ref", &mut q_ref, &self.out.q), ("dq_ref", &mut dq_ref, &self.out.dq), ("ddq_ref", &mut ddq_ref, &self.out.ddq)] {
+        for (field, dst, src) in [
+            ("q_ref", &mut q_ref, &self.out.q),
+            ("dq_ref", &mut dq_ref, &self.out.dq),
+            ("ddq_ref", &mut ddq_ref, &self.out.ddq),
+        ] {
             let dst = dst.as_slice_mut()?;
             if dst.len() != src.len() {
                 return Err(ShapeError::new_err(format!("`{field}` has length {}, expected {}", dst.len(), src.len())));
@@ -287,7 +296,11 @@ impl TrackingScaler {
         let tick = match point {
             Some(p) => {
                 if q.len() != self.out.q.len() {
-                    return Err(ShapeError::new_err(format!("`q` has length {}, expected {}", q.len(), self.out.q.len())));
+                    return Err(ShapeError::new_err(format!(
+                        "`q` has length {}, expected {}",
+                        q.len(),
+                        self.out.q.len()
+                    )));
                 }
                 self.inner.update_with_point(t, p, &mut self.out)
             }

@@ -12,8 +12,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, Reference, ScalerConfig,
-    TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, Reference,
+    ScalerConfig, TimeScaler, TrackingScaler,
 };
 
 const WAYPOINTS: usize = 20;
@@ -152,7 +152,9 @@ fn bench_nearest(c: &mut Criterion) {
     let mut g = c.benchmark_group("nearest/check_10k_grid");
     for dof in [2, 7] {
         let mut l = NearestLoop::new(dof);
-        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| b.iter(|| black_box(l.step())));
+        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| {
+            b.iter(|| black_box(l.step()))
+        });
     }
     g.finish();
     // A tracking update that fires a nearest-point check at every tick (T_check below the tick).
@@ -233,9 +235,14 @@ fn worst_cases() {
     }
     let n = 100_000;
     for dof in [2, 7] {
-        let s = time_calls(n, &mut NearestLoop::new(dof), |l| {
-            black_box(l.step());
-        }, |_| {});
+        let s = time_calls(
+            n,
+            &mut NearestLoop::new(dof),
+            |l| {
+                black_box(l.step());
+            },
+            |_| {},
+        );
         report(&format!("nearest/check_10k_grid/{dof}_joints"), n, &s);
     }
 }

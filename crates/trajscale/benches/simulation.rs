@@ -22,7 +22,10 @@ fn runs() -> [(&'static str, PaperRun); 3] {
     [
         ("none", PaperRun::new(Timing::Nominal)),
         ("scaled", PaperRun::new(Timing::ErrorBased { scaler: sim2_scaler(), nearest: None })),
-        ("nearest", PaperRun::new(Timing::ErrorBased { scaler: sim2_scaler(), nearest: Some(NearestConfig::default()) })),
+        (
+            "nearest",
+            PaperRun::new(Timing::ErrorBased { scaler: sim2_scaler(), nearest: Some(NearestConfig::default()) }),
+        ),
     ]
 }
 

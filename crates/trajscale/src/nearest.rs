@@ -154,23 +154,44 @@ impl NearestGrid {
         if lo > hi {
             // The window lies between two samples: search inside it directly.
             let mid = 0.5 * (s_lo + s_hi);
-            return brent(s_lo, s_hi, mid, distance2(mid), &mut distance2, self.step);
+            let f = [distance2(s_lo), distance2(mid), distance2(s_hi)];
+            return brent([s_lo, mid, s_hi], f, &mut distance2, self.step);
         }
         let (i, d2) = self.nearest_index(x, lo, hi);
-        let a = ((i as f64 - 1.0) * self.step).max(s_lo);
-        let b = ((i as f64 + 1.0) * self.step).min(s_hi);
-        brent(a, b, i as f64 * self.step, d2, &mut distance2, self.step)
+        // The neighbours bracket the minimum; at grid points their distances are known already.
+        let (a, fa) =
+            if i > lo { ((i - 1) as f64 * self.step, self.point_distance2(i - 1, x)) } else { (s_lo, distance2(s_lo)) };
+        let (b, fb) =
+            if i < hi { ((i + 1) as f64 * self.step, self.point_distance2(i + 1, x)) } else { (s_hi, distance2(s_hi)) };
+        brent([a, i as f64 * self.step, b], [fa, d2, fb], &mut distance2, self.step)
     }
 }
 
-/// Brent's minimization of `f` over `[a, b]` from the point `x` inside with `fx = f(x)`
-/// (parabolic steps, golden-section where they fail); `scale` sets the tolerance [s].
-fn brent(mut a: f64, mut b: f64, x0: f64, fx0: f64, f: &mut impl FnMut(f64) -> f64, scale: f64) -> f64 {
+/// Brent's minimization of `f` over `[a, b]` from a bracket `a ≤ x ≤ b` with known values
+/// (parabolic steps, the first through the bracket itself; golden-section where they fail);
+/// `scale` sets the tolerance [s]. Returns the best point found (an end if it is lower).
+fn brent([a0, x0, b0]: [f64; 3], [fa0, fx0, fb0]: [f64; 3], f: &mut impl FnMut(f64) -> f64, scale: f64) -> f64 {
     const GOLDEN: f64 = 0.381_966_011_250_105;
-    let tol = 1e-9 * scale.max(f64::MIN_POSITIVE);
-    let (mut x, mut w, mut v) = (x0, x0, x0);
-    let (mut fx, mut fw, mut fv) = (fx0, fx0, fx0);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
+    let (edge, f_edge) = if fa0 <= fb0 { (a0, fa0) } else { (b0, fb0) };
+    if f_edge < fx0 {
+        // An edge of the window is lower (the robot lags behind `s_c`, say): the minimum is at
+        // that edge unless the function dips between it and `x0`.
+        let mid = 0.5 * (edge + x0);
+        let f_mid = f(mid);
+        if f_mid >= f_edge {
+            return edge;
+        }
+        let (points, values) =
+            if edge < x0 { ([edge, mid, x0], [f_edge, f_mid, fx0]) } else { ([x0, mid, edge], [fx0, f_mid, f_edge]) };
+        return brent(points, values, f, scale);
+    }
+    let (mut a, mut b) = (a0, b0);
+    // 1e-6 of a grid step: far below any position error that matters, and reached in a few
+    // parabolic steps (a tighter tolerance only fights rounding at the flat minimum).
+    let tol = 1e-6 * scale.max(f64::MIN_POSITIVE);
+    let (mut x, mut w, mut v) = (x0, a0, b0);
+    let (mut fx, mut fw, mut fv) = (fx0, fa0, fb0);
+    let (mut d, mut e) = (0.0f64, b0 - a0);
     for _ in 0..REFINE_ITERATIONS {
         let xm = 0.5 * (a + b);
         if (x - xm).abs() <= 2.0 * tol - 0.5 * (b - a) {
@@ -202,10 +223,18 @@ fn brent(mut a: f64, mut b: f64, x0: f64, fx0: f64, f: &mut impl FnMut(f64) -> f
         let u = if d.abs() >= tol { x + d } else { x + tol.copysign(d) };
         let fu = f(u);
         if fu <= fx {
-            if u >= x { a = x } else { b = x }
+            if u >= x {
+                a = x
+            } else {
+                b = x
+            }
             (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
         } else {
-            if u < x { a = u } else { b = u }
+            if u < x {
+                a = u
+            } else {
+                b = u
+            }
             if fu <= fw || w == x {
                 (v, fv, w, fw) = (w, fw, u, fu);
             } else if fu <= fv || v == x || v == w {

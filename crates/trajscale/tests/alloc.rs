@@ -17,7 +17,11 @@ fn spline(dof: usize, n: usize) -> PiecewisePath {
     PiecewisePath::spline(&times, &points, dof, Boundary::Clamped).unwrap()
 }
 
-fn tracker(dof: usize, nearest: Option<NearestConfig>, rate_slew: Option<f64>) -> TrackingScaler<PiecewisePath, JointSpace> {
+fn tracker(
+    dof: usize,
+    nearest: Option<NearestConfig>,
+    rate_slew: Option<f64>,
+) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof, 20);
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
     let cfg = ScalerConfig { rate_slew, initial_check: true, ..ScalerConfig::new(9.5, 0.01, policy) };
@@ -74,7 +78,8 @@ fn updates_allocate_nothing() {
                 Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 },
                 Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.2, max_factor: 3.0 },
             ] {
-                let cfg = ScalerConfig { mode, rate_slew: slew, initial_check: true, ..ScalerConfig::new(5.0, 0.01, policy) };
+                let cfg =
+                    ScalerConfig { mode, rate_slew: slew, initial_check: true, ..ScalerConfig::new(5.0, 0.01, policy) };
                 let mut sc = TimeScaler::new(cfg).unwrap();
                 let errors = [0.0, 0.3, 5.0, 50.0, f64::NAN, f64::INFINITY];
                 let n = allocations_in(|| {
@@ -101,7 +106,11 @@ fn updates_allocate_nothing() {
     for dof in [7, 2] {
         for slew in [None, Some(1.0)] {
             let mut tr = tracker(dof, None, slew);
-            assert_eq!(drive(&mut tr, dof, 100_000), 0, "TrackingScaler::update allocated ({dof} joints, slew {slew:?})");
+            assert_eq!(
+                drive(&mut tr, dof, 100_000),
+                0,
+                "TrackingScaler::update allocated ({dof} joints, slew {slew:?})"
+            );
             let nearest = NearestConfig { back: 0.2, ahead: 2.0, samples: 2000 };
             let mut tr = tracker(dof, Some(nearest), slew);
             assert_eq!(drive(&mut tr, dof, 100_000), 0, "TrackingScaler::update with nearest allocated ({dof} joints)");

@@ -11,8 +11,9 @@ use trajscale::baselines::{hollerbach_rate, retime_uniform, TorqueLimited, Torqu
 use trajscale::robot::constants::TAU_MAX;
 use trajscale::robot::{Dynamics, PaperTask, PositioningTool};
 use trajscale::sim::{simulate, Faults, FixedTiming, PaperRun, Plant, ReferenceSource, SimConfig, Timing, Trace};
-use trajscale::{inverse_dynamics, ArmCom, ComputedTorque, ControllerConfig, Error, ErrorMetric, Path, PiecewisePath, Reference};
-
+use trajscale::{
+    inverse_dynamics, ArmCom, ComputedTorque, ControllerConfig, Error, ErrorMetric, Path, PiecewisePath, Reference,
+};
 
 // ---------------------------------------------------------------------------------------------
 // Single-joint models solvable by hand.
@@ -219,14 +220,16 @@ fn run_torque_limited_with(
 ) -> Trace {
     let path = task.joint_path(401).unwrap();
     let config = ControllerConfig::triple_pole(10.0, &limits).unwrap();
-    let source_config = TorqueLimitedConfig { speed_limit, ..TorqueLimitedConfig::from_controller(&config, margin, 1e-3) };
+    let source_config =
+        TorqueLimitedConfig { speed_limit, ..TorqueLimitedConfig::from_controller(&config, margin, 1e-3) };
     let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
     let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, source_config).unwrap();
     let mut controller = ComputedTorque::new(PositioningTool::nominal(), config).unwrap();
     let q0 = if on_path { task.joint_reference(0.0).unwrap().q } else { task.start_joint_positions().unwrap() };
     let cfg = SimConfig::new(&limits, task.duration / 0.05 + 2.0);
     let mut trace = Trace::default();
-    simulate(&Plant::new(plant), &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, faults, &mut trace).unwrap();
+    simulate(&Plant::new(plant), &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, faults, &mut trace)
+        .unwrap();
     trace
 }
 
@@ -240,7 +243,8 @@ fn run_nominal(task: &PaperTask, limits: [f64; 2]) -> Trace {
     let cfg = SimConfig::new(&limits, task.duration + 2.0);
     let mut trace = Trace::default();
     let plant = Plant::new(PositioningTool::nominal());
-    simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &Faults::default(), &mut trace).unwrap();
+    simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &Faults::default(), &mut trace)
+        .unwrap();
     trace
 }
 
@@ -260,9 +264,14 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
     let trace = run_torque_limited(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default());
     let summary = trace.summary(1e-3);
     assert!(summary.finished, "{summary:?}");
-    assert!(!trace.saturated.iter().any(|s| *s), "saturated {} ticks: {summary:?}", trace.saturated.iter().filter(|s| **s).count());
+    assert!(
+        !trace.saturated.iter().any(|s| *s),
+        "saturated {} ticks: {summary:?}",
+        trace.saturated.iter().filter(|s| **s).count()
+    );
     assert!(summary.travel_time > fast.duration + 0.02, "{summary:?}");
-    let hollerbach = fast.duration / hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &TAU_MAX, 4001).unwrap();
+    let hollerbach = fast.duration
+        / hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &TAU_MAX, 4001).unwrap();
     let worst = trace.tau.chunks(2).map(|t| (t[0].abs() / TAU_MAX[0]).max(t[1].abs() / TAU_MAX[1])).fold(0.0, f64::max);
     println!(
         "fast task (T = 1 s): torque-limited travel time {:.3} s (Hollerbach {hollerbach:.3} s), max |τ|/L {worst:.3}, {summary:?}",
@@ -270,7 +279,8 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
     );
     // Without the speed-limit curve the myopic choice of s̈ is trapped where joint 2's α passes
     // through 0 while it must brake: it saturates (the reason for the curve), but still finishes.
-    let myopic = run_torque_limited_with(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default(), false);
+    let myopic =
+        run_torque_limited_with(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default(), false);
     let myopic_summary = myopic.summary(1e-3);
     assert!(myopic_summary.finished && myopic.saturated.iter().any(|s| *s), "{myopic_summary:?}");
     println!("fast task, myopic (no speed-limit curve): {myopic_summary:?}");
@@ -281,10 +291,14 @@ fn torque_limited_speed_limit_curve_is_one_for_the_paper_task_and_lower_for_a_fa
     let metric = || ErrorMetric::new(ArmCom, 0.08).unwrap();
     let config = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
     let task = PaperTask::paper();
-    let source = TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone()).unwrap();
+    let source =
+        TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone())
+            .unwrap();
     assert!((0..=200).all(|k| source.speed_limit(task.duration * k as f64 / 200.0) == 1.0));
     let fast = PaperTask { duration: 1.0, ..task };
-    let source = TorqueLimited::new(fast.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone()).unwrap();
+    let source =
+        TorqueLimited::new(fast.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone())
+            .unwrap();
     let curve: Vec<f64> = (0..=1000).map(|k| source.speed_limit(fast.duration * k as f64 / 1000.0)).collect();
     let lowest = curve.iter().cloned().fold(f64::INFINITY, f64::min);
     // Below the path's own timing somewhere, but never below Hollerbach's uniform rate for the
@@ -359,7 +373,10 @@ fn torque_limited_outputs_stay_finite_through_a_sensor_dropout() {
     {
         let sample = source.step(t, &q, &[0.0; 2], &mut out);
         let values = [sample.s, sample.rate, sample.travel_time];
-        assert!(values.iter().chain(&out.q).chain(&out.dq).chain(&out.ddq).all(|v| v.is_finite()), "call {k}: {sample:?}");
+        assert!(
+            values.iter().chain(&out.q).chain(&out.dq).chain(&out.ddq).all(|v| v.is_finite()),
+            "call {k}: {sample:?}"
+        );
         // The error of an absurd but finite measurement may overflow to +inf; never NaN.
         assert!(!sample.error.is_nan() && sample.error >= 0.0, "call {k}: {sample:?}");
     }

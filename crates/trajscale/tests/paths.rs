@@ -104,7 +104,13 @@ fn quintic_hand_values() {
 #[test]
 fn evaluation_clamps_s() {
     let path = PiecewisePath::quintic(&[1.0, -2.0], &[3.0, 5.0], 1.5).unwrap();
-    for (s, want) in [(-1.0, [1.0, -2.0]), (f64::NEG_INFINITY, [1.0, -2.0]), (f64::NAN, [1.0, -2.0]), (7.0, [3.0, 5.0]), (f64::INFINITY, [3.0, 5.0])] {
+    for (s, want) in [
+        (-1.0, [1.0, -2.0]),
+        (f64::NEG_INFINITY, [1.0, -2.0]),
+        (f64::NAN, [1.0, -2.0]),
+        (7.0, [3.0, 5.0]),
+        (f64::INFINITY, [3.0, 5.0]),
+    ] {
         let (q, dq, ddq) = eval(&path, s);
         for j in 0..2 {
             assert_close(q[j], want[j], 1e-14, "clamped q");
@@ -295,8 +301,12 @@ fn spline_interpolates_and_is_c2() {
             let (_, dq, ddq) = eval(&path, s);
             for j in 0..dof {
                 match boundary {
-                    Boundary::Clamped => assert!(dq[j].abs() < 1e-10, "clamped end velocity {}", dq[j]),
-                    Boundary::Natural => assert!(ddq[j].abs() < 1e-10, "natural end acceleration {}", ddq[j]),
+                    Boundary::Clamped => {
+                        assert!(dq[j].abs() < 1e-10, "clamped end velocity {}", dq[j])
+                    }
+                    Boundary::Natural => {
+                        assert!(ddq[j].abs() < 1e-10, "natural end acceleration {}", ddq[j])
+                    }
                 }
             }
         }
@@ -411,7 +421,10 @@ fn bad_input_is_a_typed_error_naming_the_field() {
     assert!(matches!(e, Error::InvalidConfig { field: "duration", .. }), "{e:?}");
     assert_eq!(PiecewisePath::quintic(&[0.0], &[1.0], -1.0).unwrap_err().field(), "duration");
     assert_eq!(PiecewisePath::quintic(&[0.0], &[1.0], nan).unwrap_err().field(), "duration");
-    expect_err(PiecewisePath::quintic(&[0.0, 1.0], &[1.0], 1.0), Error::SizeMismatch { field: "q1", expected: 2, got: 1 });
+    expect_err(
+        PiecewisePath::quintic(&[0.0, 1.0], &[1.0], 1.0),
+        Error::SizeMismatch { field: "q1", expected: 2, got: 1 },
+    );
     expect_err(PiecewisePath::quintic(&[0.0, nan], &[1.0, 1.0], 1.0), Error::NonFinite { field: "q0", index: 1 });
     expect_err(PiecewisePath::quintic(&[0.0], &[f64::INFINITY], 1.0), Error::NonFinite { field: "q1", index: 0 });
     let e = PiecewisePath::quintic(&[], &[], 1.0).unwrap_err();
@@ -421,11 +434,23 @@ fn bad_input_is_a_typed_error_naming_the_field() {
     let b = Boundary::Clamped;
     expect_err(PiecewisePath::spline(&[0.0], &[1.0], 1, b), Error::TooFewPoints { field: "times", min: 2, got: 1 });
     expect_err(PiecewisePath::spline(&[], &[], 1, b), Error::TooFewPoints { field: "times", min: 2, got: 0 });
-    expect_err(PiecewisePath::spline(&[0.0, 1.0, 1.0], &[0.0; 3], 1, b), Error::NotIncreasing { field: "times", index: 2 });
-    expect_err(PiecewisePath::spline(&[0.0, 2.0, 1.0], &[0.0; 3], 1, b), Error::NotIncreasing { field: "times", index: 2 });
+    expect_err(
+        PiecewisePath::spline(&[0.0, 1.0, 1.0], &[0.0; 3], 1, b),
+        Error::NotIncreasing { field: "times", index: 2 },
+    );
+    expect_err(
+        PiecewisePath::spline(&[0.0, 2.0, 1.0], &[0.0; 3], 1, b),
+        Error::NotIncreasing { field: "times", index: 2 },
+    );
     expect_err(PiecewisePath::spline(&[0.0, nan], &[0.0; 2], 1, b), Error::NonFinite { field: "times", index: 1 });
-    expect_err(PiecewisePath::spline(&[0.0, 1.0], &[0.0; 3], 2, b), Error::SizeMismatch { field: "points", expected: 4, got: 3 });
-    expect_err(PiecewisePath::spline(&[0.0, 1.0], &[0.0, 1.0, nan, 2.0], 2, b), Error::NonFinite { field: "points", index: 2 });
+    expect_err(
+        PiecewisePath::spline(&[0.0, 1.0], &[0.0; 3], 2, b),
+        Error::SizeMismatch { field: "points", expected: 4, got: 3 },
+    );
+    expect_err(
+        PiecewisePath::spline(&[0.0, 1.0], &[0.0, 1.0, nan, 2.0], 2, b),
+        Error::NonFinite { field: "points", index: 2 },
+    );
     let e = PiecewisePath::spline(&[0.0, 1.0], &[], 0, b).unwrap_err();
     assert!(matches!(e, Error::InvalidConfig { field: "dof", .. }), "{e:?}");
 
@@ -433,14 +458,29 @@ fn bad_input_is_a_typed_error_naming_the_field() {
     let s = [0.0, 1.0];
     let ok = [0.0, 1.0];
     assert!(PiecewisePath::sampled(&s, &ok, &ok, &ok, 1).is_ok());
-    expect_err(PiecewisePath::sampled(&[0.0], &[0.0], &[0.0], &[0.0], 1), Error::TooFewPoints { field: "s", min: 2, got: 1 });
+    expect_err(
+        PiecewisePath::sampled(&[0.0], &[0.0], &[0.0], &[0.0], 1),
+        Error::TooFewPoints { field: "s", min: 2, got: 1 },
+    );
     expect_err(PiecewisePath::sampled(&[1.0, 0.0], &ok, &ok, &ok, 1), Error::NotIncreasing { field: "s", index: 1 });
-    expect_err(PiecewisePath::sampled(&s, &[0.0], &ok, &ok, 1), Error::SizeMismatch { field: "q", expected: 2, got: 1 });
-    expect_err(PiecewisePath::sampled(&s, &ok, &[0.0], &ok, 1), Error::SizeMismatch { field: "dq", expected: 2, got: 1 });
-    expect_err(PiecewisePath::sampled(&s, &ok, &ok, &[0.0, 0.0, 0.0], 1), Error::SizeMismatch { field: "ddq", expected: 2, got: 3 });
+    expect_err(
+        PiecewisePath::sampled(&s, &[0.0], &ok, &ok, 1),
+        Error::SizeMismatch { field: "q", expected: 2, got: 1 },
+    );
+    expect_err(
+        PiecewisePath::sampled(&s, &ok, &[0.0], &ok, 1),
+        Error::SizeMismatch { field: "dq", expected: 2, got: 1 },
+    );
+    expect_err(
+        PiecewisePath::sampled(&s, &ok, &ok, &[0.0, 0.0, 0.0], 1),
+        Error::SizeMismatch { field: "ddq", expected: 2, got: 3 },
+    );
     expect_err(PiecewisePath::sampled(&s, &[nan, 0.0], &ok, &ok, 1), Error::NonFinite { field: "q", index: 0 });
     expect_err(PiecewisePath::sampled(&s, &ok, &[0.0, nan], &ok, 1), Error::NonFinite { field: "dq", index: 1 });
-    expect_err(PiecewisePath::sampled(&s, &ok, &ok, &[f64::NEG_INFINITY, 0.0], 1), Error::NonFinite { field: "ddq", index: 0 });
+    expect_err(
+        PiecewisePath::sampled(&s, &ok, &ok, &[f64::NEG_INFINITY, 0.0], 1),
+        Error::NonFinite { field: "ddq", index: 0 },
+    );
     let e = PiecewisePath::sampled(&s, &[], &[], &[], 0).unwrap_err();
     assert!(matches!(e, Error::InvalidConfig { field: "dof", .. }), "{e:?}");
 
@@ -448,9 +488,18 @@ fn bad_input_is_a_typed_error_naming_the_field() {
     let path = PiecewisePath::quintic(&[0.0, 0.0], &[1.0, 1.0], 1.0).unwrap();
     let (mut a, mut b2, mut c) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
     let mut short = vec![0.0; 1];
-    expect_err(path.evaluate(0.5, &mut short, &mut b2, &mut c), Error::SizeMismatch { field: "q", expected: 2, got: 1 });
-    expect_err(path.evaluate(0.5, &mut a, &mut short, &mut c), Error::SizeMismatch { field: "dq", expected: 2, got: 1 });
-    expect_err(path.evaluate(0.5, &mut a, &mut b2, &mut short), Error::SizeMismatch { field: "ddq", expected: 2, got: 1 });
+    expect_err(
+        path.evaluate(0.5, &mut short, &mut b2, &mut c),
+        Error::SizeMismatch { field: "q", expected: 2, got: 1 },
+    );
+    expect_err(
+        path.evaluate(0.5, &mut a, &mut short, &mut c),
+        Error::SizeMismatch { field: "dq", expected: 2, got: 1 },
+    );
+    expect_err(
+        path.evaluate(0.5, &mut a, &mut b2, &mut short),
+        Error::SizeMismatch { field: "ddq", expected: 2, got: 1 },
+    );
     // The unchecked call never panics on short buffers.
     path.eval(0.5, &mut short, &mut [], &mut c);
 }

@@ -64,11 +64,10 @@ fn error_value() -> impl Strategy<Value = f64> {
 
 fn policy() -> impl Strategy<Value = Policy> {
     prop_oneof![
-        (0.0f64..5.0, 0.01f64..20.0, 1.0f64..3.0, 0.05f64..=1.0).prop_map(|(e1, de, speedup, slowdown)| {
-            Policy::SemiConstant { e1, e2: e1 + de, speedup, slowdown }
-        }),
+        (0.0f64..5.0, 0.01f64..20.0, 1.0f64..3.0, 0.05f64..=1.0)
+            .prop_map(|(e1, de, speedup, slowdown)| { Policy::SemiConstant { e1, e2: e1 + de, speedup, slowdown } }),
         (0.01f64..10.0, 0.05f64..=1.0, 1.0f64..5.0)
-            .prop_map(|(e_ok, min_factor, max_factor)| Policy::Hyperbolic { e_ok, min_factor, max_factor }),
+            .prop_map(|(e_ok, min_factor, max_factor)| { Policy::Hyperbolic { e_ok, min_factor, max_factor } }),
     ]
 }
 
@@ -253,10 +252,22 @@ fn run_scaler(cfg: ScalerConfig, errors: &[f64], clocks: &[Clock]) -> Result<(),
             prop_assert_eq!((tick.rate, tick.rate_dot), (0.0, 0.0));
         } else {
             let (lo, hi) = (cfg.min_rate * (1.0 - 1e-12), cfg.max_rate * (1.0 + 1e-12));
-            prop_assert!(tick.rate >= lo && tick.rate <= hi, "rate {} outside [{}, {}]", tick.rate, cfg.min_rate, cfg.max_rate);
+            prop_assert!(
+                tick.rate >= lo && tick.rate <= hi,
+                "rate {} outside [{}, {}]",
+                tick.rate,
+                cfg.min_rate,
+                cfg.max_rate
+            );
         }
         if t_in >= finish_by {
-            prop_assert_eq!(tick.status, Status::Finished, "not finished at t = {} ≥ T_orig/min_rate = {}", t_in, bound);
+            prop_assert_eq!(
+                tick.status,
+                Status::Finished,
+                "not finished at t = {} ≥ T_orig/min_rate = {}",
+                t_in,
+                bound
+            );
         }
 
         // Continuity: between two ticks s moves by the rate(s) in force, never jumps (this is the
@@ -275,7 +286,13 @@ fn run_scaler(cfg: ScalerConfig, errors: &[f64], clocks: &[Clock]) -> Result<(),
                 prop_assert!(tick.rate_dot == 0.0 || tick.rate_dot.abs() == slew, "rate_dot {}", tick.rate_dot);
                 if tick.status == Status::Working {
                     let (r0, r1) = (prev.rate.min(tick.rate), prev.rate.max(tick.rate));
-                    prop_assert!(ds >= r0 * dt - tol && ds <= r1 * dt + tol, "ds {} not in [{}, {}]", ds, r0 * dt, r1 * dt);
+                    prop_assert!(
+                        ds >= r0 * dt - tol && ds <= r1 * dt + tol,
+                        "ds {} not in [{}, {}]",
+                        ds,
+                        r0 * dt,
+                        r1 * dt
+                    );
                     prop_assert!((tick.rate - prev.rate).abs() <= slew * dt * (1.0 + 1e-9) + 1e-12, "|ȧ| > slew");
                 } else {
                     prop_assert!(ds <= cfg.max_rate * dt + tol);
@@ -460,7 +477,10 @@ fn run_tracking(
     for i in 0..1_000_000usize {
         let q = robot_q(robots[i % robots.len()], &path, &out);
         let tick = tr.update(t, &q, &mut out).map_err(|e| TestCaseError::fail(format!("{e}")))?;
-        prop_assert!(out.q.iter().chain(&out.dq).chain(&out.ddq).all(|v| v.is_finite()), "non-finite reference {out:?}");
+        prop_assert!(
+            out.q.iter().chain(&out.dq).chain(&out.ddq).all(|v| v.is_finite()),
+            "non-finite reference {out:?}"
+        );
         prop_assert!((0.0..=dur).contains(&tick.s));
         // Eqs. 13-15: q = θ(s), dq = θ'(s)·a, ddq = θ''(s)·a² + θ'(s)·ȧ; at rest once finished.
         let (q_s, dq_s, ddq_s) = eval3(&path, tick.s);

@@ -262,7 +262,8 @@ fn rate_clamp_recomputes_the_travel_time() {
         assert_close(sc.offset(), 0.95, 1e-14);
     }
     // Custom rate bounds: max_rate 1.5, min_rate 0.6.
-    let cfg = ScalerConfig { min_rate: 0.6, max_rate: 1.5, ..config(10.0, 1.0, semi(0.5, 10.0, 3.0, 0.1), Mode::Absolute) };
+    let cfg =
+        ScalerConfig { min_rate: 0.6, max_rate: 1.5, ..config(10.0, 1.0, semi(0.5, 10.0, 3.0, 0.1), Mode::Absolute) };
     let mut sc = scaler(cfg);
     sc.update(0.0, SMALL);
     sc.update(1.0, SMALL);

@@ -75,7 +75,8 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
     let knots = path.knots().to_vec();
     // The path is cubic per segment, so with a constant rate q_ref(t) is a cubic and the central
     // difference of dq has error h²·a³·|θ'''|/6: with h = 2.5e-4 and a ≤ 2 that is ≈ 1e-7·|θ'''|.
-    let cfg = ScalerConfig { mode, rate_slew, max_rate: 2.0, ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6)) };
+    let cfg =
+        ScalerConfig { mode, rate_slew, max_rate: 2.0, ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6)) };
     let mut tr = tracker(path, cfg, 1.0, None);
     let h = 2.5e-4;
     let mut out = Reference::new(3);
@@ -110,8 +111,18 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
         for j in 0..3 {
             let dq_fd = (c.q[j] - a.q[j]) / (2.0 * h);
             let ddq_fd = (c.q[j] - 2.0 * b.q[j] + a.q[j]) / (h * h);
-            assert!((b.dq[j] - dq_fd).abs() <= 1e-5 * (1.0 + dq_fd.abs()), "dq at t≈{}: {} vs FD {dq_fd}", k as f64 * h, b.dq[j]);
-            assert!((b.ddq[j] - ddq_fd).abs() <= 1e-4 * (1.0 + ddq_fd.abs()), "ddq at t≈{}: {} vs FD {ddq_fd}", k as f64 * h, b.ddq[j]);
+            assert!(
+                (b.dq[j] - dq_fd).abs() <= 1e-5 * (1.0 + dq_fd.abs()),
+                "dq at t≈{}: {} vs FD {dq_fd}",
+                k as f64 * h,
+                b.dq[j]
+            );
+            assert!(
+                (b.ddq[j] - ddq_fd).abs() <= 1e-4 * (1.0 + ddq_fd.abs()),
+                "ddq at t≈{}: {} vs FD {ddq_fd}",
+                k as f64 * h,
+                b.ddq[j]
+            );
             // θ'(s) = dq / a; the slew term is θ'·ȧ.
             slew_term = slew_term.max((b.dq[j] / b.tick.rate * b.tick.rate_dot).abs());
         }
@@ -300,7 +311,12 @@ fn brute_force(path: &impl Path, p: &[f64], lo: f64, hi: f64, count: usize) -> f
         .1
 }
 
-fn nearest_tracker(path: PiecewisePath, back: f64, ahead: f64, samples: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
+fn nearest_tracker(
+    path: PiecewisePath,
+    back: f64,
+    ahead: f64,
+    samples: usize,
+) -> TrackingScaler<PiecewisePath, JointSpace> {
     let cfg = ScalerConfig::new(1.0, 0.5, semi(0.5, 10.0, 1.05, 0.77));
     tracker(path, cfg, 0.5, Some(NearestConfig { back, ahead, samples }))
 }
@@ -441,8 +457,14 @@ fn construction_and_size_errors_name_the_field() {
     }
     let mut tr = TrackingScaler::new(path, sc(), metric(3), Some(NearestConfig::default())).unwrap();
     let mut out = Reference::new(3);
-    assert_eq!(tr.update(0.0, &[0.0; 2], &mut out).unwrap_err(), Error::SizeMismatch { field: "q", expected: 3, got: 2 });
-    assert_eq!(tr.update_with_point(0.0, &[0.0; 4], &mut out).unwrap_err(), Error::SizeMismatch { field: "p", expected: 3, got: 4 });
+    assert_eq!(
+        tr.update(0.0, &[0.0; 2], &mut out).unwrap_err(),
+        Error::SizeMismatch { field: "q", expected: 3, got: 2 }
+    );
+    assert_eq!(
+        tr.update_with_point(0.0, &[0.0; 4], &mut out).unwrap_err(),
+        Error::SizeMismatch { field: "p", expected: 3, got: 4 }
+    );
     assert_eq!(tr.measure_point(0.0, &[0.0; 1]).unwrap_err(), Error::SizeMismatch { field: "p", expected: 3, got: 1 });
     let mut bad = Reference::new(3);
     bad.q.pop();

@@ -209,21 +209,21 @@ mod tests {
         let inf = f64::INFINITY;
         // (a, v, d, expected)
         let cases = [
-            (1.0, 0.0, -4.0, 2.0),        // convex, symmetric
-            (1.0, 3.0, -4.0, 1.0),        // convex, roots -4 and 1
-            (1.0, -3.0, -4.0, 4.0),       // convex, roots -1 and 4
-            (0.0, 2.0, -4.0, 2.0),        // linear upwards
-            (0.0, -2.0, -4.0, inf),       // linear downwards
-            (0.0, 0.0, -4.0, inf),        // constant
-            (-1.0, 0.0, -4.0, inf),       // concave, below 0
-            (-1.0, -5.0, -4.0, inf),      // concave, roots negative
-            (-1.0, 5.0, -4.0, 1.0),       // concave, crosses at 1 (and back at 4: a gap)
-            (-1.0, 4.0, -4.0, inf),       // concave, touches 0 at c = 2 only
-            (1.0, 1.0, 0.0, 0.0),         // at the limit, growing
-            (1.0, -2.0, 0.0, 2.0),        // at the limit, first falling
-            (-1.0, -2.0, 0.0, inf),       // at the limit, falling for good
-            (0.0, 0.0, 0.0, inf),         // at the limit, constant
-            (1e-300, 1.0, -1.0, 1.0),     // nearly linear (no cancellation)
+            (1.0, 0.0, -4.0, 2.0),    // convex, symmetric
+            (1.0, 3.0, -4.0, 1.0),    // convex, roots -4 and 1
+            (1.0, -3.0, -4.0, 4.0),   // convex, roots -1 and 4
+            (0.0, 2.0, -4.0, 2.0),    // linear upwards
+            (0.0, -2.0, -4.0, inf),   // linear downwards
+            (0.0, 0.0, -4.0, inf),    // constant
+            (-1.0, 0.0, -4.0, inf),   // concave, below 0
+            (-1.0, -5.0, -4.0, inf),  // concave, roots negative
+            (-1.0, 5.0, -4.0, 1.0),   // concave, crosses at 1 (and back at 4: a gap)
+            (-1.0, 4.0, -4.0, inf),   // concave, touches 0 at c = 2 only
+            (1.0, 1.0, 0.0, 0.0),     // at the limit, growing
+            (1.0, -2.0, 0.0, 2.0),    // at the limit, first falling
+            (-1.0, -2.0, 0.0, inf),   // at the limit, falling for good
+            (0.0, 0.0, 0.0, inf),     // at the limit, constant
+            (1e-300, 1.0, -1.0, 1.0), // nearly linear (no cancellation)
         ];
         for (a, v, d, want) in cases {
             let got = first_exit(a, v, d);

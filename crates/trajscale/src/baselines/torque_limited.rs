@@ -517,10 +517,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> ReferenceSource for TorqueLimited<P, D, K
 
     fn step(&mut self, t: f64, q: &[f64], dq: &[f64], out: &mut Reference) -> SourceSample {
         let b = &mut self.buf;
-        if q.len() == b.q_held.len()
-            && dq.len() == b.dq_held.len()
-            && q.iter().chain(dq).all(|v| v.is_finite())
-        {
+        if q.len() == b.q_held.len() && dq.len() == b.dq_held.len() && q.iter().chain(dq).all(|v| v.is_finite()) {
             b.q_held.copy_from_slice(q);
             b.dq_held.copy_from_slice(dq);
         }

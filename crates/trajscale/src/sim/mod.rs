@@ -174,7 +174,8 @@ impl Loop {
             self.dq_held.copy_from_slice(&self.dq_meas);
         }
         let r = &self.reference;
-        self.saturated = match controller.step(cfg.dt, &self.q_held, &self.dq_held, &r.q, &r.dq, &r.ddq, &mut self.tau) {
+        self.saturated = match controller.step(cfg.dt, &self.q_held, &self.dq_held, &r.q, &r.dq, &r.ddq, &mut self.tau)
+        {
             Ok(saturated) => saturated,
             Err(_) => {
                 self.tau.fill(0.0);

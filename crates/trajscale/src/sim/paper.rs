@@ -123,10 +123,17 @@ impl PaperRun {
             None => None,
         };
         let plant = Plant { model: plant_model, after };
-        let mut controller = ComputedTorque::new(PositioningTool::nominal(), ControllerConfig::triple_pole(self.omega, &TAU_MAX)?)?;
+        let mut controller =
+            ComputedTorque::new(PositioningTool::nominal(), ControllerConfig::triple_pole(self.omega, &TAU_MAX)?)?;
         let limits = TAU_MAX.map(|l| l * self.limit_scale);
-        let cfg = SimConfig { dt: self.dt, substeps: self.substeps, extra_time: self.extra_time, ..SimConfig::new(&limits, self.max_time()) };
-        let q0 = if self.start_on_path { self.task.joint_reference(0.0)?.q } else { self.task.start_joint_positions()? };
+        let cfg = SimConfig {
+            dt: self.dt,
+            substeps: self.substeps,
+            extra_time: self.extra_time,
+            ..SimConfig::new(&limits, self.max_time())
+        };
+        let q0 =
+            if self.start_on_path { self.task.joint_reference(0.0)?.q } else { self.task.start_joint_positions()? };
         let metric = ErrorMetric::new(ArmCom, self.task.radius)?;
         let path = self.path()?;
         match &self.timing {

@@ -117,8 +117,13 @@ impl Trace {
         let finished_at = self.rate.iter().position(|r| *r == 0.0);
         let finished = finished_at.is_some();
         let travel_time = finished_at.map_or(self.travel_time[n - 1], |i| self.t[i]);
-        let in_motion: Vec<f64> =
-            self.t.iter().zip(&self.error).filter(|(t, e)| **t <= travel_time && e.is_finite()).map(|(_, e)| *e).collect();
+        let in_motion: Vec<f64> = self
+            .t
+            .iter()
+            .zip(&self.error)
+            .filter(|(t, e)| **t <= travel_time && e.is_finite())
+            .map(|(_, e)| *e)
+            .collect();
         let rms_error = if in_motion.is_empty() {
             f64::NAN
         } else {
