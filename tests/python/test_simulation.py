@@ -98,3 +98,14 @@ def test_robot_model_from_python_is_consistent():
     with pytest.raises(ts.ConfigError) as info:
         ts.robots.PositioningTool(payload=-1.0)
     assert info.value.field == "payload"
+
+
+def test_robot_rejects_bad_states_with_typed_errors():
+    robot = ts.robots.PositioningTool()
+    with pytest.raises(ts.NonFiniteError) as info:
+        robot.bias(np.array([0.1, np.nan]), np.zeros(2))
+    assert info.value.field == "q"
+    with pytest.raises(ts.ShapeError):
+        robot.mass_matrix(np.zeros(3))
+    with pytest.raises(ts.NonFiniteError):
+        robot.inverse_dynamics(np.zeros(2), np.zeros(2), np.array([np.inf, 0.0]))

@@ -5,18 +5,27 @@ use std::sync::Arc;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use trajscale::robot::{Dynamics, PaperTask as CorePaperTask, PositioningTool as CoreTool};
-use trajscale::{ArmCom, PiecewisePath};
+use trajscale::{ArmCom, Error, PiecewisePath};
 
-use crate::errors::{IntoPyResult, ShapeError};
+use crate::errors::{to_py, IntoPyResult, ShapeError};
 use crate::paths::{NativePath, Sampled};
 use crate::tracking::NativeTaskMap;
 
+/// A finite joint vector of length 2, or a typed error naming `field`.
 fn pair(field: &'static str, a: &PyReadonlyArray1<'_, f64>) -> PyResult<[f64; 2]> {
     let s = a.as_slice()?;
-    match s {
-        [x, y] => Ok([*x, *y]),
-        _ => Err(ShapeError::new_err(format!("`{field}` has length {}, expected 2", s.len()))),
+    let [x, y] = s else {
+        return Err(ShapeError::new_err(format!("`{field}` has length {}, expected 2", s.len())));
+    };
+    if let Some(index) = s.iter().position(|v| !v.is_finite()) {
+        return Err(to_py(Error::NonFinite { field, index }));
     }
+    Ok([*x, *y])
+}
+
+/// A length-2 result as a numpy array.
+fn joints(py: Python<'_>, values: [f64; 2]) -> Bound<'_, PyArray1<f64>> {
+    PyArray1::from_slice(py, &values)
 }
 
 /// The paper's 2-DOF positioning tool with its gas spring (spec/POSITIONING_TOOL.md):
@@ -46,7 +55,7 @@ impl PositioningTool {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut tau = [0.0; 2];
         trajscale::inverse_dynamics(&self.inner, q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau).py()?;
-        Ok(tau.to_vec().into_pyarray(py))
+        Ok(joints(py, tau))
     }
 
     /// Accelerations `q̈ = M⁻¹(τ − h)` [m/s², rad/s²].
@@ -59,7 +68,7 @@ impl PositioningTool {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut ddq = [0.0; 2];
         trajscale::forward_dynamics(&self.inner, q.as_slice()?, dq.as_slice()?, tau.as_slice()?, &mut ddq).py()?;
-        Ok(ddq.to_vec().into_pyarray(py))
+        Ok(joints(py, ddq))
     }
 
     /// Mass matrix `M(q)` (2×2) [kg, kg·m, kg·m²].
@@ -77,18 +86,16 @@ impl PositioningTool {
         q: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, dq) = (pair("q", &q)?, pair("dq", &dq)?);
-        let mut h = [0.0; 2];
+        let (q, dq, mut h) = (pair("q", &q)?, pair("dq", &dq)?, [0.0; 2]);
         self.inner.bias(&q, &dq, &mut h);
-        Ok(h.to_vec().into_pyarray(py))
+        Ok(joints(py, h))
     }
 
     /// Static torque `h(q, 0)`: gravity and the spring's static force [N, N·m].
     fn gravity<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = pair("q", &q)?;
-        let mut g = [0.0; 2];
+        let (q, mut g) = (pair("q", &q)?, [0.0; 2]);
         self.inner.gravity(&q, &mut g);
-        Ok(g.to_vec().into_pyarray(py))
+        Ok(joints(py, g))
     }
 
     /// The part of the bias linear in `q̇` (spring damping, friction) [N, N·m].
@@ -98,15 +105,14 @@ impl PositioningTool {
         q: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, dq) = (pair("q", &q)?, pair("dq", &dq)?);
-        let mut v = [0.0; 2];
+        let (q, dq, mut v) = (pair("q", &q)?, pair("dq", &dq)?, [0.0; 2]);
         self.inner.velocity_linear(&q, &dq, &mut v);
-        Ok(v.to_vec().into_pyarray(py))
+        Ok(joints(py, v))
     }
 
     /// The arm's centre of mass `[x, y]` [m].
     fn com<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(CoreTool::com(pair("q", &q)?).to_vec().into_pyarray(py))
+        Ok(joints(py, CoreTool::com(pair("q", &q)?)))
     }
 
     /// Actuator limits `[250 N, 12 N·m]` of the real machine.
