@@ -108,16 +108,14 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     /// this tick's reference into `out`. Non-finite measurements count as a large error.
     pub fn update(&mut self, t: f64, q: &[f64], out: &mut Reference) -> Result<Tick> {
         check_len("q", self.path.dof(), q.len())?;
-        self.metric.map().point(q, &mut self.ws.p_meas);
-        self.step(t, out)
+        self.step(t, Measured::Joints(q), out)
     }
 
     /// Like [`TrackingScaler::update`], with the measured task-space point `p` (`len = dim`)
     /// given by the caller (e.g. from an external sensor) instead of mapped from joints.
     pub fn update_with_point(&mut self, t: f64, p: &[f64], out: &mut Reference) -> Result<Tick> {
         check_len("p", self.metric.map().dim(), p.len())?;
-        self.ws.p_meas.copy_from_slice(p);
-        self.step(t, out)
+        self.step(t, Measured::Point(p), out)
     }
 
     /// The error [%] of measured joints `q` (`len = dof`) against the reference at `s_c` [s], or
@@ -136,7 +134,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
     }
 
-    fn step(&mut self, t: f64, out: &mut Reference) -> Result<Tick> {
+    fn step(&mut self, t: f64, measured: Measured<'_>, out: &mut Reference) -> Result<Tick> {
         let dof = self.path.dof();
         check_len("out.q", dof, out.q.len())?;
         check_len("out.dq", dof, out.dq.len())?;
@@ -144,6 +142,11 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         let (path, metric, nearest, ws) = (&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws);
         let mut error = self.last_error;
         let tick = self.scaler.update_with(t, |s_c| {
+            // The measured point is needed only when a check fires.
+            match measured {
+                Measured::Joints(q) => metric.map().point(q, &mut ws.p_meas),
+                Measured::Point(p) => ws.p_meas.copy_from_slice(p),
+            }
             let m = measure(path, metric, nearest, ws, s_c);
             error = m.error;
             m
@@ -152,6 +155,15 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         write_reference(&self.path, &tick, out);
         Ok(tick)
     }
+}
+
+/// What the caller measured this tick (lengths already checked).
+#[derive(Clone, Copy)]
+enum Measured<'a> {
+    /// Joint positions, mapped by the metric's task map.
+    Joints(&'a [f64]),
+    /// The task-space point itself.
+    Point(&'a [f64]),
 }
 
 /// The reference of eqs. 13-15 at this tick; zero velocity and acceleration once finished.
