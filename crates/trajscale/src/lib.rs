@@ -3,6 +3,8 @@
 #![doc = include_str!("../../../README.md")]
 // `!(x > 0.0)` rejects NaN as well as non-positive values: the validation relies on it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Units are written in brackets (`[s]`, `[N·m]`), which rustdoc would read as links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod baselines;
 pub mod controller;
