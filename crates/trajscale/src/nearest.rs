@@ -98,8 +98,17 @@ impl NearestGrid {
 
     /// Index of the grid point nearest to `x` among indices `lo..=hi`, and its squared distance.
     pub fn nearest_index(&self, x: &[f64], lo: usize, hi: usize) -> (usize, f64) {
+        self.nearest_index_from(x, lo, hi, None)
+    }
+
+    /// [`NearestGrid::nearest_index`] starting from a guess (e.g. the last answer): its distance
+    /// is the first bound, so the search prunes more, and the answer is the same.
+    pub fn nearest_index_from(&self, x: &[f64], lo: usize, hi: usize, guess: Option<usize>) -> (usize, f64) {
         let hi = hi.min(self.count - 1);
-        let mut best = (lo.min(hi), f64::INFINITY);
+        let mut best = match guess {
+            Some(i) if i >= lo && i <= hi => (i, self.point_distance2(i, x)),
+            _ => (lo.min(hi), f64::INFINITY),
+        };
         self.search(1, 0, self.leaves * LEAF, x, lo, hi, &mut best);
         best
     }
@@ -148,7 +157,8 @@ impl NearestGrid {
 
     /// Original time of the path point nearest to `x` within `[s_lo, s_hi]` [s]: the grid's
     /// nearest sample, refined by Brent's minimization of `distance2(s)` between its neighbours.
-    pub fn nearest_s(&self, x: &[f64], s_lo: f64, s_hi: f64, mut distance2: impl FnMut(f64) -> f64) -> f64 {
+    /// `guess` [s] (e.g. the last answer, NaN for none) only speeds up the search.
+    pub fn nearest_s(&self, x: &[f64], s_lo: f64, s_hi: f64, guess: f64, mut distance2: impl FnMut(f64) -> f64) -> f64 {
         let lo = (s_lo / self.step).ceil().max(0.0) as usize;
         let hi = ((s_hi / self.step).floor().max(0.0) as usize).min(self.count - 1);
         if lo > hi {
@@ -157,7 +167,9 @@ impl NearestGrid {
             let f = [distance2(s_lo), distance2(mid), distance2(s_hi)];
             return brent([s_lo, mid, s_hi], f, &mut distance2, self.step);
         }
-        let (i, d2) = self.nearest_index(x, lo, hi);
+        let guess = (guess / self.step).round();
+        let guess = (guess >= 0.0 && guess.is_finite()).then_some(guess as usize);
+        let (i, d2) = self.nearest_index_from(x, lo, hi, guess);
         // The neighbours bracket the minimum; at grid points their distances are known already.
         let (a, fa) =
             if i > lo { ((i - 1) as f64 * self.step, self.point_distance2(i - 1, x)) } else { (s_lo, distance2(s_lo)) };

@@ -33,6 +33,8 @@ struct Workspace {
     ddq: Vec<f64>,
     p_meas: Vec<f64>,
     p_ref: Vec<f64>,
+    /// The last nearest point's `s` [s] (NaN: none yet), the next search's first guess.
+    last_nearest: f64,
 }
 
 /// Path + time scaler + error metric (+ optional nearest-point search): one `update` per tick.
@@ -63,6 +65,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
             ddq: vec![0.0; dof],
             p_meas: vec![0.0; dim],
             p_ref: vec![0.0; dim],
+            last_nearest: f64::NAN,
         };
         let nearest = match nearest {
             Some(cfg) => {
@@ -102,6 +105,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     pub fn reset(&mut self) {
         self.scaler.reset();
         self.last_error = f64::NAN;
+        self.ws.last_nearest = f64::NAN;
     }
 
     /// Advances to clock time `t` [s] with measured joint positions `q` (`len = dof`) and writes
@@ -184,7 +188,7 @@ fn measure<P: Path, K: TaskMap>(
     ws: &mut Workspace,
     s_c: f64,
 ) -> Measurement {
-    let Workspace { q, dq, ddq, p_meas, p_ref } = ws;
+    let Workspace { q, dq, ddq, p_meas, p_ref, last_nearest } = ws;
     let mut point_at = |s: f64, out: &mut [f64]| {
         path.eval(s, q, dq, ddq);
         metric.map().point(q, out);
@@ -193,10 +197,11 @@ fn measure<P: Path, K: TaskMap>(
         Some((cfg, grid)) if p_meas.iter().all(|v| v.is_finite()) => {
             let lo = (s_c - cfg.back).max(0.0);
             let hi = (s_c + cfg.ahead).min(path.duration());
-            let s = grid.nearest_s(p_meas, lo, hi, |s| {
+            let s = grid.nearest_s(p_meas, lo, hi, *last_nearest, |s| {
                 point_at(s, p_ref);
                 crate::metric::distance(p_ref, p_meas).powi(2)
             });
+            *last_nearest = s;
             Some(s)
         }
         _ => None,

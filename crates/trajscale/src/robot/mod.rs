@@ -141,15 +141,28 @@ pub fn forward_dynamics<D: Dynamics + ?Sized>(
     check_len("ddq", n, ddq.len())?;
     check_finite("tau", tau)?;
     let mut m = [0.0; MAX_DOF * MAX_DOF];
-    model.mass_and_bias(q, dq, &mut m[..n * n], ddq);
-    for (a, t) in ddq.iter_mut().zip(tau) {
-        *a = t - *a;
-    }
-    if cholesky_solve(&mut m[..n * n], ddq) {
+    if accelerations(model, q, dq, tau, &mut m[..n * n], ddq) {
         Ok(())
     } else {
         Err(Error::invalid("mass_matrix", "not positive definite"))
     }
+}
+
+/// The unchecked core of [`forward_dynamics`] for hot loops that own their buffers: `mass` is
+/// scratch (`len = dof²`). False if `M(q)` is not positive definite.
+pub(crate) fn accelerations<D: Dynamics + ?Sized>(
+    model: &D,
+    q: &[f64],
+    dq: &[f64],
+    tau: &[f64],
+    mass: &mut [f64],
+    ddq: &mut [f64],
+) -> bool {
+    model.mass_and_bias(q, dq, mass, ddq);
+    for (a, t) in ddq.iter_mut().zip(tau) {
+        *a = t - *a;
+    }
+    cholesky_solve(mass, ddq)
 }
 
 /// Splits the torque along a path into `τ(c) = c²·τ_a + c·τ_v + τ_0` for a constant time-scaling

@@ -14,9 +14,12 @@ pub use trace::{Summary, Trace};
 use crate::controller::ComputedTorque;
 use crate::error::{check_len, check_positive, Error, Result};
 use crate::metric::TaskMap;
-use crate::robot::{forward_dynamics, Dynamics, MAX_DOF};
+use crate::robot::{accelerations, Dynamics, MAX_DOF};
 use crate::tracking::Reference;
 use sensor::Sensor;
+
+/// Most rows a trace reserves up front; longer runs grow it as they go.
+const MAX_RESERVED_TICKS: usize = 1 << 20;
 
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,6 +113,8 @@ pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
     source.reset();
     trace.clear();
     *trace = Trace { dof: n, dim: task.dim(), ..std::mem::take(trace) };
+    // Room for the longest possible run (memory the run never reaches is never touched).
+    trace.reserve(((cfg.max_time / cfg.dt) as usize + 2).min(MAX_RESERVED_TICKS));
     let mut end = cfg.max_time;
     for k in 0.. {
         let t = k as f64 * cfg.dt;
@@ -139,6 +144,8 @@ struct Loop {
     reference: Reference,
     sensor: Sensor,
     p: Vec<f64>,
+    /// Scratch for the plant's mass matrix (`dof²`).
+    mass: Vec<f64>,
 }
 
 impl Loop {
@@ -155,6 +162,7 @@ impl Loop {
             reference: Reference::new(n),
             sensor: Sensor::new(faults.clone()),
             p: vec![0.0; dim],
+            mass: vec![0.0; n * n],
         }
     }
 
@@ -234,7 +242,9 @@ impl Loop {
                 qk[i] = self.q[i] + advance * h * dq_prev;
                 vk[i] = self.dq[i] + advance * h * ddq_prev;
             }
-            forward_dynamics(plant, qk, vk, &self.tau, acc)?;
+            if !accelerations(plant, qk, vk, &self.tau, &mut self.mass, acc) {
+                return Err(Error::invalid("mass_matrix", "the plant's is not positive definite"));
+            }
             for i in 0..n {
                 dq_sum[i] += weight * vk[i];
                 ddq_sum[i] += weight * acc[i];

@@ -53,6 +53,24 @@ impl Trace {
         }
     }
 
+    /// Makes room for `ticks` more rows in every column.
+    pub fn reserve(&mut self, ticks: usize) {
+        for column in [&mut self.t, &mut self.s, &mut self.rate, &mut self.travel_time, &mut self.error] {
+            column.reserve(ticks);
+        }
+        let (dof, dim) = (self.dof, self.dim);
+        for (column, width) in [
+            (&mut self.q, dof),
+            (&mut self.q_ref, dof),
+            (&mut self.tau, dof),
+            (&mut self.p, dim),
+            (&mut self.p_ref, dim),
+        ] {
+            column.reserve(ticks * width);
+        }
+        self.saturated.reserve(ticks);
+    }
+
     /// Number of ticks recorded.
     pub fn len(&self) -> usize {
         self.t.len()
