@@ -109,13 +109,25 @@ impl NearestGrid {
             Some(i) if i >= lo && i <= hi => (i, self.point_distance2(i, x)),
             _ => (lo.min(hi), f64::INFINITY),
         };
-        self.search(1, 0, self.leaves * LEAF, x, lo, hi, &mut best);
+        self.search(1, 0, self.leaves * LEAF, self.box_distance2(1, x), x, lo, hi, &mut best);
         best
     }
 
+    /// Branch and bound over the subtree `node` covering indices `first..end`, whose box is at
+    /// squared distance `bound` from `x`.
     #[allow(clippy::too_many_arguments)]
-    fn search(&self, node: usize, first: usize, end: usize, x: &[f64], lo: usize, hi: usize, best: &mut (usize, f64)) {
-        if end <= lo || first > hi || self.box_distance2(node, x) >= best.1 {
+    fn search(
+        &self,
+        node: usize,
+        first: usize,
+        end: usize,
+        bound: f64,
+        x: &[f64],
+        lo: usize,
+        hi: usize,
+        best: &mut (usize, f64),
+    ) {
+        if end <= lo || first > hi || bound >= best.1 {
             return;
         }
         if node >= self.leaves {
@@ -129,12 +141,13 @@ impl NearestGrid {
         }
         let mid = (first + end) / 2;
         let (left, right) = (2 * node, 2 * node + 1);
-        if self.box_distance2(left, x) <= self.box_distance2(right, x) {
-            self.search(left, first, mid, x, lo, hi, best);
-            self.search(right, mid, end, x, lo, hi, best);
+        let (to_left, to_right) = (self.box_distance2(left, x), self.box_distance2(right, x));
+        if to_left <= to_right {
+            self.search(left, first, mid, to_left, x, lo, hi, best);
+            self.search(right, mid, end, to_right, x, lo, hi, best);
         } else {
-            self.search(right, mid, end, x, lo, hi, best);
-            self.search(left, first, mid, x, lo, hi, best);
+            self.search(right, mid, end, to_right, x, lo, hi, best);
+            self.search(left, first, mid, to_left, x, lo, hi, best);
         }
     }
 
