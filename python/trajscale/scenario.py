@@ -18,7 +18,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from trajscale._core import ConfigError
+from trajscale._core import ConfigError, check_paper_run
 
 
 class ScenarioError(ConfigError):
@@ -160,6 +160,10 @@ def parse(data: dict[str, Any], source: str = "<memory>") -> Scenario:
         if name in scenario.runs:
             raise _fail(source, f"runs[{i}].name", f"repeats the run name {name!r}")
         settings.setdefault("timing", "none")
+        try:  # the rules between fields (e1 < e2, ...), checked by the core itself
+            check_paper_run(settings)
+        except ConfigError as err:
+            raise _fail(source, f"runs[{i}].{err.field}", f"({name!r}): {err}") from None
         scenario.runs[name] = settings
     return scenario
 

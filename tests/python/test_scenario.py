@@ -37,6 +37,7 @@ def test_shipped_scenarios_have_the_papers_runs():
         (GOOD + '[[runs]]\nname = "a"\n', "runs[1].name"),
         ("name = 'x'\n[[runs]]\ntiming = 'none'\n", "runs[0].name"),
         ("name = 'x'\nruns = [", "file"),
+        (GOOD.replace("t_check = 0.1", "e1 = 5.0\ne2 = 2.0"), "runs[0].e2"),
     ],
 )
 def test_bad_scenarios_name_the_key_and_the_file(tmp_path, text, key):

@@ -31,6 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_com_reference, m)?)?;
     m.add_function(wrap_pyfunction!(baselines::hollerbach, m)?)?;
+    m.add_function(wrap_pyfunction!(sim::check_paper_run, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;
     m.add("RUN_KEYS", sim::RUN_KEYS.to_vec())?;

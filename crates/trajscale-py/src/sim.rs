@@ -223,6 +223,12 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     Ok(out)
 }
 
+/// Checks a run's settings without simulating it (cross-field rules such as `e1 < e2` included).
+#[pyfunction]
+pub fn check_paper_run(settings: &Bound<'_, PyDict>) -> PyResult<()> {
+    paper_run(settings).map(|_| ())
+}
+
 /// Simulates one run of the paper's task; returns `(columns, summary)`.
 #[pyfunction]
 pub fn simulate_paper<'py>(
