@@ -69,7 +69,7 @@ def _pair(item: Callable[[Any], str | None]) -> Callable[[Any], str | None]:
 
 # Every key a run may have, with its check. The Rust core checks cross-field rules again.
 RUN_SCHEMA: dict[str, Callable[[Any], str | None]] = {
-    "timing": _choice("none", "error", "nearest"),
+    "timing": _choice("none", "error", "nearest", "hollerbach", "torque_limited"),
     "policy": _choice("semi_constant", "hyperbolic"),
     "t_check": _number(0.0, open_lo=True),
     "e1": _number(0.0),
@@ -101,6 +101,8 @@ RUN_SCHEMA: dict[str, Callable[[Any], str | None]] = {
     "dropout": _pair(_number(0.0)),
     "payload_change_t": _number(0.0),
     "payload_change_mass": _number(0.0),
+    "tl_margin": _number(0.0, 0.99),
+    "tl_gain": _number(0.0, open_lo=True),
 }
 TOP_KEYS = {"name", "description", "defaults", "runs"}
 

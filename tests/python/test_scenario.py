@@ -55,3 +55,10 @@ def test_a_good_file_merges_defaults_into_runs(tmp_path):
     path.write_text(GOOD)
     loaded = scenario.load(path)
     assert loaded.runs == {"a": {"t_check": 0.1, "timing": "error"}}
+
+
+def test_schema_and_core_know_the_same_keys():
+    from trajscale import _core
+
+    # offline_path holds arrays and is given from Python, not from a file
+    assert set(scenario.RUN_SCHEMA) == set(_core.RUN_KEYS) - {"offline_path"}
