@@ -1,4 +1,5 @@
-//! Development aid: one run of paper_sim2 (`none`, `scaled` or `nearest`), for profilers.
+//! One run of paper_sim2 (`none`, `scaled` or `nearest`), for profilers: the README counts its
+//! instructions with `valgrind --tool=callgrind target/release/examples/sim_once scaled`.
 use trajscale::sim::{PaperRun, Timing};
 use trajscale::{Policy, ScalerConfig};
 fn main() {
