@@ -61,47 +61,34 @@ pub trait Dynamics {
     }
 }
 
-impl<D: Dynamics + ?Sized> Dynamics for &D {
-    fn dof(&self) -> usize {
-        (**self).dof()
-    }
-    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
-        (**self).mass_matrix(q, out)
-    }
-    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        (**self).bias(q, dq, out)
-    }
-    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
-        (**self).mass_and_bias(q, dq, mass, bias)
-    }
-    fn gravity(&self, q: &[f64], out: &mut [f64]) {
-        (**self).gravity(q, out)
-    }
-    fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        (**self).velocity_linear(q, dq, out)
-    }
+/// `Dynamics` for references and boxes of a model, so that other robots plug in as
+/// `&D` or `Box<dyn Dynamics>`.
+macro_rules! forward_dynamics {
+    ($($wrapper:ty),*) => {$(
+        impl<D: Dynamics + ?Sized> Dynamics for $wrapper {
+            fn dof(&self) -> usize {
+                (**self).dof()
+            }
+            fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
+                (**self).mass_matrix(q, out)
+            }
+            fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+                (**self).bias(q, dq, out)
+            }
+            fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+                (**self).mass_and_bias(q, dq, mass, bias)
+            }
+            fn gravity(&self, q: &[f64], out: &mut [f64]) {
+                (**self).gravity(q, out)
+            }
+            fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+                (**self).velocity_linear(q, dq, out)
+            }
+        }
+    )*};
 }
 
-impl<D: Dynamics + ?Sized> Dynamics for Box<D> {
-    fn dof(&self) -> usize {
-        (**self).dof()
-    }
-    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
-        (**self).mass_matrix(q, out)
-    }
-    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        (**self).bias(q, dq, out)
-    }
-    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
-        (**self).mass_and_bias(q, dq, mass, bias)
-    }
-    fn gravity(&self, q: &[f64], out: &mut [f64]) {
-        (**self).gravity(q, out)
-    }
-    fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        (**self).velocity_linear(q, dq, out)
-    }
-}
+forward_dynamics!(&D, Box<D>);
 
 /// Inverse dynamics `τ = M(q)·q̈ + h(q, q̇)`: writes the generalized forces [N or N·m] into `tau`.
 /// Every slice has `len = dof`; `dof ≤ MAX_DOF`. Allocates nothing.
