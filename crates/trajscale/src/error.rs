@@ -20,19 +20,48 @@ pub enum Status {
 pub enum Error {
     /// A configuration value is out of its valid range.
     #[error("invalid `{field}`: {reason}")]
-    InvalidConfig { field: &'static str, reason: String },
+    InvalidConfig {
+        /// The offending field.
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A buffer or array has the wrong length.
     #[error("`{field}` has length {got}, expected {expected}")]
-    SizeMismatch { field: &'static str, expected: usize, got: usize },
+    SizeMismatch {
+        /// The offending buffer.
+        field: &'static str,
+        /// The length it must have.
+        expected: usize,
+        /// The length it has.
+        got: usize,
+    },
     /// A value that must be finite is NaN or infinite.
     #[error("`{field}` is not finite (index {index})")]
-    NonFinite { field: &'static str, index: usize },
+    NonFinite {
+        /// The offending input.
+        field: &'static str,
+        /// Index of the first non-finite value.
+        index: usize,
+    },
     /// Sample or waypoint times are not strictly increasing.
     #[error("`{field}` must be strictly increasing (at index {index})")]
-    NotIncreasing { field: &'static str, index: usize },
+    NotIncreasing {
+        /// The offending times.
+        field: &'static str,
+        /// Index of the first time not after its predecessor.
+        index: usize,
+    },
     /// Too few points to define the object.
     #[error("`{field}` needs at least {min} points, got {got}")]
-    TooFewPoints { field: &'static str, min: usize, got: usize },
+    TooFewPoints {
+        /// The offending input.
+        field: &'static str,
+        /// The fewest points allowed.
+        min: usize,
+        /// The number given.
+        got: usize,
+    },
 }
 
 impl Error {

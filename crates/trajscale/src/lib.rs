@@ -5,6 +5,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // Units are written in brackets (`[s]`, `[N·m]`), which rustdoc would read as links.
 #![allow(rustdoc::broken_intra_doc_links)]
+#![warn(missing_docs)]
 
 pub mod baselines;
 pub mod controller;

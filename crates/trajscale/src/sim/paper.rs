@@ -20,11 +20,20 @@ pub enum Timing {
     /// A path retimed offline (e.g. uniformly or time-optimally), run at its own timing.
     Offline(PiecewisePath),
     /// The error-based on-line scaler, optionally with the nearest-point modification.
-    ErrorBased { scaler: ScalerConfig, nearest: Option<NearestConfig> },
+    ErrorBased {
+        /// The scaler's configuration (its duration is the task's).
+        scaler: ScalerConfig,
+        /// The nearest-point modification, if used.
+        nearest: Option<NearestConfig>,
+    },
     /// Torque-limited on-line scaling ([`TorqueLimited`], after Dahl & Nielsen) on the
-    /// controller's nominal model with the nominal limits and its `K_p`, `K_d`: `margin` [1] in
-    /// `[0, 1)` of each limit kept for the feedback, `gain` [1/s] of the rate's return to 1.
-    TorqueLimited { margin: f64, gain: f64 },
+    /// controller's nominal model with the nominal limits and its `K_p`, `K_d`.
+    TorqueLimited {
+        /// Fraction [1] in `[0, 1)` of each limit kept for the feedback.
+        margin: f64,
+        /// Gain [1/s] of the rate's return to 1.
+        gain: f64,
+    },
 }
 
 /// Everything that defines one run of the paper's task.
