@@ -112,6 +112,15 @@ pub(crate) fn check_finite(field: &'static str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// Fails with [`Error::NonFinite`] or [`Error::InvalidConfig`] unless every value is finite and ≥ 0.
+pub(crate) fn check_non_negative(field: &'static str, values: &[f64]) -> Result<()> {
+    check_finite(field, values)?;
+    if values.iter().any(|v| *v < 0.0) {
+        return Err(Error::invalid(field, format!("must be ≥ 0, got {values:?}")));
+    }
+    Ok(())
+}
+
 /// Fails unless `value` is finite and strictly positive.
 pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value > 0.0 {

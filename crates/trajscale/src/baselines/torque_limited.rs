@@ -71,7 +71,7 @@
 //! measured from those held values.
 
 use crate::controller::ControllerConfig;
-use crate::error::{check_finite, check_len, check_positive, Error, Result};
+use crate::error::{check_len, check_non_negative, check_positive, Error, Result};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::path::Path;
 use crate::robot::{torque_coefficients, Dynamics};
@@ -158,10 +158,7 @@ impl TorqueLimitedConfig {
         }
         for (field, v) in [("kp", &self.kp), ("kd", &self.kd)] {
             check_len(field, n, v.len())?;
-            check_finite(field, v)?;
-            if v.iter().any(|x| *x < 0.0) {
-                return Err(Error::invalid(field, format!("must be ≥ 0, got {v:?}")));
-            }
+            check_non_negative(field, v)?;
         }
         if !(self.margin >= 0.0 && self.margin < 1.0) {
             return Err(Error::invalid("margin", format!("must be in [0, 1), got {}", self.margin)));

@@ -5,7 +5,7 @@
 //! `q2` only. The Christoffel symbols then leave `C(q, q̇)·q̇ = [M12'·q̇2², ½·M22'·q̇2²]`.
 
 use super::Dynamics;
-use crate::error::{check_finite, Error, Result};
+use crate::error::{check_finite, check_non_negative, Error, Result};
 use crate::metric::TaskMap;
 
 /// The spec's parameters, SI units.
@@ -364,14 +364,6 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 fn scale(k: f64, v: [f64; 2]) -> [f64; 2] {
     [k * v[0], k * v[1]]
-}
-
-fn check_non_negative(field: &'static str, values: &[f64]) -> Result<()> {
-    check_finite(field, values)?;
-    if values.iter().any(|v| *v < 0.0) {
-        return Err(Error::invalid(field, format!("must be ≥ 0, got {values:?}")));
-    }
-    Ok(())
 }
 
 /// The arm's centre of mass (body 2) as a [`TaskMap`]: `q = [q1 (m), q2 (rad)]` → `[x, y]` [m],

@@ -35,22 +35,9 @@ pub struct Trace {
 impl Trace {
     /// An empty trace with room for `ticks` rows.
     pub fn with_capacity(dof: usize, dim: usize, ticks: usize) -> Self {
-        let rows = |width: usize| Vec::with_capacity(ticks * width);
-        Self {
-            dof,
-            dim,
-            t: rows(1),
-            s: rows(1),
-            rate: rows(1),
-            travel_time: rows(1),
-            error: rows(1),
-            q: rows(dof),
-            q_ref: rows(dof),
-            tau: rows(dof),
-            p: rows(dim),
-            p_ref: rows(dim),
-            saturated: Vec::with_capacity(ticks),
-        }
+        let mut trace = Self { dof, dim, ..Self::default() };
+        trace.reserve(ticks);
+        trace
     }
 
     /// Makes room for `ticks` more rows in every column.
