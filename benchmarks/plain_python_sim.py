@@ -1,7 +1,7 @@
 """The paper's closed loop written the way a Python user would: numpy model, scipy integrator.
 
 An independent baseline for the Rust engine (``trajscale._core.simulate_paper``): the 2-DOF
-positioning tool of ``spec/POSITIONING_TOOL.md`` written from the spec (no code shared with
+positioning tool of ``docs/positioning-tool.md`` written from the spec (no code shared with
 ``crates/trajscale/src/robot``), the computed-torque PID controller with the Rust controller's
 anti-windup, a 1 kHz zero-order hold with ``scipy.integrate.solve_ivp`` (RK45, adaptive) between
 samples, the circle reference from exact inverse kinematics (no sampled path), and the time
@@ -34,7 +34,7 @@ from scipy.integrate import solve_ivp
 
 import trajscale
 
-# --- the robot (spec/POSITIONING_TOOL.md) --------------------------------------------------------
+# --- the robot (docs/positioning-tool.md) --------------------------------------------------------
 G = 9.81
 H, D1, L2, RB, A_DEPTH = 0.40, 0.20, 0.30, 0.15, 0.25
 M1, M2, M3, M4 = 8.0, 4.0, 0.30, 0.10

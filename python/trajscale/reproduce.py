@@ -13,7 +13,7 @@ from typing import Iterator, Mapping
 from trajscale import plots, scenario
 from trajscale.simulation import Trace, simulate_scenario
 
-#: The paper's circle (spec/POSITIONING_TOOL.md), for the figures.
+#: The paper's circle (docs/positioning-tool.md), for the figures.
 CENTRE, RADIUS = (0.18, 0.75), 0.08
 
 #: (scenario, figure of the CoM paths, figure of the travel times) per simulation.

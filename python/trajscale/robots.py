@@ -30,6 +30,6 @@ class PaperTask:
 
 
 def paper_task() -> PaperTask:
-    """The spec's task (spec/POSITIONING_TOOL.md)."""
+    """The spec's task (docs/positioning-tool.md)."""
     cx, cy, radius, duration, q0 = paper_task_info()
     return PaperTask((cx, cy), radius, duration, q0)

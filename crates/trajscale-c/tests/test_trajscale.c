@@ -1,4 +1,4 @@
-/* Tests of the C ABI against hand-worked numbers (spec/ALGORITHM.md, the paper's eqs. 19-29).
+/* Tests of the C ABI against hand-worked numbers (docs/algorithm.md, the paper's eqs. 19-29).
  * Built and run by tests/Makefile; prints "N passed, M failed" and exits non-zero on a failure. */
 
 #include <math.h>

@@ -28,7 +28,7 @@ fn joints(py: Python<'_>, values: [f64; 2]) -> Bound<'_, PyArray1<f64>> {
     PyArray1::from_slice(py, &values)
 }
 
-/// The paper's 2-DOF positioning tool with its gas spring (spec/POSITIONING_TOOL.md):
+/// The paper's 2-DOF positioning tool with its gas spring (docs/positioning-tool.md):
 /// `q = [q1 (m), q2 (rad)]`, `τ = [τ1 (N), τ2 (N·m)]`. `payload` [kg] and viscous `friction`
 /// `(b1 [N·s/m], b2 [N·m·s/rad])` are the plant's unknowns (0 in the controller's model).
 #[pyclass(module = "trajscale._core", frozen)]

@@ -1,5 +1,5 @@
 //! The time map `s = a·t + b` (eq. 23), its policies and modes, and the periodic check
-//! (Section V, eqs. 24-29), exactly as `spec/ALGORITHM.md` decides.
+//! (Section V, eqs. 24-29), exactly as `docs/algorithm.md` decides.
 
 use crate::error::{check_positive, Error, Result, Status};
 

@@ -1,4 +1,4 @@
-//! The per-tick update allocates nothing (STYLE.md, convention 4). A counting global allocator
+//! The per-tick update allocates nothing (docs/conventions.md, convention 4). A counting global allocator
 //! wraps `System`; only allocations made on the thread that armed the counter are counted, and
 //! the file holds a single #[test], so the harness's own threads cannot pollute the count.
 

@@ -1,4 +1,4 @@
-//! Invariants of `spec/ALGORITHM.md` over random configurations, error sequences (with NaN and
+//! Invariants of `docs/algorithm.md` over random configurations, error sequences (with NaN and
 //! ±inf) and clocks (with steps back, repeats, NaN and ±inf), plus a second implementation of the
 //! check (a plain reference model of eqs. 24-29 with the spec's clamp) that the scaler must agree
 //! with. Case count: `PROPTEST_CASES` (default 256).

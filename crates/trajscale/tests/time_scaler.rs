@@ -1,4 +1,4 @@
-//! Reference cases of the time scaler, worked out by hand from `spec/ALGORITHM.md` (eqs. 23-29 of
+//! Reference cases of the time scaler, worked out by hand from `docs/algorithm.md` (eqs. 23-29 of
 //! the paper). Every expected number here comes from the formulas or from arithmetic written out in
 //! the comments, never from the scaler's own output.
 

@@ -1,4 +1,4 @@
-//! The paper's 2-DOF positioning tool with a gas spring (`spec/POSITIONING_TOOL.md`), analytic.
+//! The paper's 2-DOF positioning tool with a gas spring (`docs/positioning-tool.md`), analytic.
 //!
 //! Every body's velocity is `(0, 1)·q̇1 + v(q2)·q̇2` and its angular velocity `w(q2)·q̇2`, so
 //! `M11` is the total mass, `M12 = Σ m·v_y`, `M22 = Σ m·|v|² + J·w²`, and all of `M` depends on
