@@ -7,6 +7,8 @@ use crate::error::{Error, Result};
 const LEAF: usize = 8;
 /// Most evaluations of the local refinement (Brent's method converges in far fewer).
 const REFINE_ITERATIONS: usize = 40;
+/// Most values (`samples · dim`) a grid may hold: 2²⁷ `f64`, 1 GiB (plus its tree, half as much).
+pub const MAX_GRID_VALUES: usize = 1 << 27;
 
 /// Settings of the nearest-point modification.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,7 +17,7 @@ pub struct NearestConfig {
     pub back: f64,
     /// How far ahead of `s_c` the search may go [s] (infinite: the rest of the path).
     pub ahead: f64,
-    /// Number of grid samples over the path (≥ 2).
+    /// Number of grid samples over the path (in `2..=NearestConfig::MAX_SAMPLES`).
     pub samples: usize,
 }
 
@@ -26,6 +28,10 @@ impl Default for NearestConfig {
 }
 
 impl NearestConfig {
+    /// Most grid samples: the local refinement makes a finer grid pointless, and a size a user
+    /// mistypes must be an error, not an allocation that aborts the process.
+    pub const MAX_SAMPLES: usize = 1_000_000;
+
     /// Checks the ranges; the error names the field.
     pub fn validate(&self) -> Result<()> {
         if !(self.back >= 0.0 && self.back.is_finite()) {
@@ -36,6 +42,12 @@ impl NearestConfig {
         }
         if self.samples < 2 {
             return Err(Error::TooFewPoints { field: "samples", min: 2, got: self.samples });
+        }
+        if self.samples > Self::MAX_SAMPLES {
+            return Err(Error::invalid(
+                "samples",
+                format!("must be at most {}, got {}", Self::MAX_SAMPLES, self.samples),
+            ));
         }
         Ok(())
     }
@@ -55,23 +67,37 @@ pub struct NearestGrid {
 }
 
 impl NearestGrid {
-    /// Samples `point_at(s, out)` at `samples` uniform `s` over `[0, duration]`.
-    pub fn build(duration: f64, samples: usize, dim: usize, mut point_at: impl FnMut(f64, &mut [f64])) -> Self {
+    /// Samples `point_at(s, out)` at `samples` (≥ 2) uniform `s` over `[0, duration]`; fails,
+    /// naming `samples`, if `samples · dim` exceeds [`MAX_GRID_VALUES`] or cannot be allocated.
+    pub fn build(duration: f64, samples: usize, dim: usize, mut point_at: impl FnMut(f64, &mut [f64])) -> Result<Self> {
+        if samples < 2 {
+            return Err(Error::TooFewPoints { field: "samples", min: 2, got: samples });
+        }
+        let too_large =
+            || Error::invalid("samples", format!("a grid of {samples} points of dimension {dim} is too large"));
+        let values = samples.checked_mul(dim).filter(|&n| n <= MAX_GRID_VALUES).ok_or_else(too_large)?;
+        let leaves = samples.div_ceil(LEAF).next_power_of_two();
+        let mut points = Vec::new();
+        let mut boxes = Vec::new();
+        points.try_reserve_exact(values).map_err(|_| too_large())?;
+        boxes.try_reserve_exact(4 * leaves * dim).map_err(|_| too_large())?;
         let step = duration / (samples - 1) as f64;
-        let mut points = vec![0.0; samples * dim];
-        for (i, p) in points.chunks_exact_mut(dim).enumerate() {
+        points.resize(values, 0.0);
+        for (i, p) in points.chunks_exact_mut(dim.max(1)).enumerate() {
             point_at(i as f64 * step, p);
         }
-        let leaves = samples.div_ceil(LEAF).next_power_of_two();
-        let mut grid = Self { dim, step, count: samples, points, leaves, boxes: Vec::new() };
+        let mut grid = Self { dim, step, count: samples, points, leaves, boxes };
         grid.build_boxes();
-        grid
+        Ok(grid)
     }
 
     fn build_boxes(&mut self) {
         let dim = self.dim;
-        let empty: Vec<f64> = [vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]].concat();
-        self.boxes = empty.repeat(2 * self.leaves);
+        for _ in 0..2 * self.leaves {
+            self.boxes.extend(
+                std::iter::repeat(f64::INFINITY).take(dim).chain(std::iter::repeat(f64::NEG_INFINITY).take(dim)),
+            );
+        }
         for leaf in 0..self.leaves {
             let node = self.leaves + leaf;
             for i in (leaf * LEAF)..((leaf + 1) * LEAF).min(self.count) {

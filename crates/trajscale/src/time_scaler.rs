@@ -185,6 +185,10 @@ impl ScalerConfig {
         if let Some(slew) = self.rate_slew {
             check_positive("rate_slew", slew)?;
         }
+        // The slowest travel time must be a number: it is reported and compared with the clock.
+        if !(self.duration / self.min_rate).is_finite() {
+            return Err(Error::invalid("min_rate", format!("duration / min_rate overflows, got {}", self.min_rate)));
+        }
         Ok(())
     }
 }
@@ -219,6 +223,29 @@ pub struct Tick {
     pub checked: bool,
     /// Working, finished, or clock ignored.
     pub status: Status,
+}
+
+/// The changing part of a [`TimeScaler`], to save a scaler mid-motion and resume it exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScalerState {
+    /// Current rate `a` [1].
+    pub rate: f64,
+    /// Rate a `rate_slew` ramp is heading to [1].
+    pub target: f64,
+    /// Offset `b` [s] of `s = a·t + b`.
+    pub offset: f64,
+    /// Original time [s] at the last update.
+    pub s: f64,
+    /// Clock time [s] at which the motion ends under the current map.
+    pub travel_time: f64,
+    /// Clock time [s] of the last update (−∞ before the first).
+    pub t_last: f64,
+    /// Clock time [s] of the next check.
+    pub t_next: f64,
+    /// Whether the first update has happened.
+    pub started: bool,
+    /// Whether `s` has reached `T_orig`.
+    pub finished: bool,
 }
 
 /// The on-line time scaler: turns clock time and tracking error into original time.
@@ -259,6 +286,32 @@ impl TimeScaler {
             started: false,
             finished: false,
         }
+    }
+
+    /// The state, for [`TimeScaler::resume`].
+    pub fn state(&self) -> ScalerState {
+        // Destructured in full so that a new field cannot be forgotten here.
+        let Self { cfg: _, rate, target, offset, s, travel_time, t_last, t_next, started, finished } = *self;
+        ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished }
+    }
+
+    /// A scaler with configuration `cfg` continuing from `state` (from [`TimeScaler::state`]);
+    /// fails with the name of the first invalid field.
+    pub fn resume(cfg: ScalerConfig, state: ScalerState) -> Result<Self> {
+        cfg.validate()?;
+        let ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished } = state;
+        for (field, value) in [("rate", rate), ("target", target)] {
+            if !(value >= cfg.min_rate && value <= cfg.max_rate) {
+                return Err(Error::invalid(field, format!("must be in [min_rate, max_rate], got {value}")));
+            }
+        }
+        if !(s >= 0.0 && s <= cfg.duration) {
+            return Err(Error::invalid("s", format!("must be in [0, duration], got {s}")));
+        }
+        if offset.is_nan() || travel_time.is_nan() || t_last.is_nan() || t_next.is_nan() {
+            return Err(Error::invalid("state", "offset, travel_time, t_last and t_next must not be NaN"));
+        }
+        Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished })
     }
 
     /// Back to the state right after construction.

@@ -1,7 +1,7 @@
 //! The tracking form of the scaler: measured joints in, the reference `q_ref, dq_ref, ddq_ref`
 //! of eqs. 13-15 out, with the error measured by an [`ErrorMetric`] at each check.
 
-use crate::error::{check_len, Error, Result, Status};
+use crate::error::{check_finite, check_len, Error, Result, Status};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::nearest::{NearestConfig, NearestGrid};
 use crate::path::Path;
@@ -59,6 +59,9 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
             return Err(Error::invalid("duration", format!("the scaler's {given} s is not the path's {duration} s")));
         }
         let dim = metric.map().dim();
+        if dim == 0 {
+            return Err(Error::invalid("dim", "the error map's point needs at least one coordinate"));
+        }
         let mut ws = Workspace {
             q: vec![0.0; dof],
             dq: vec![0.0; dof],
@@ -73,7 +76,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
                 let grid = NearestGrid::build(duration, cfg.samples, dim, |s, out| {
                     path.eval(s, &mut ws.q, &mut ws.dq, &mut ws.ddq);
                     metric.map().point(&ws.q, out);
-                });
+                })?;
                 Some((cfg, grid))
             }
             None => None,
@@ -91,6 +94,12 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         &self.scaler
     }
 
+    /// The time scaler, to drive it from outside between updates (e.g. a binding that shares it);
+    /// its duration must stay the path's.
+    pub fn scaler_mut(&mut self) -> &mut TimeScaler {
+        &mut self.scaler
+    }
+
     /// The error metric.
     pub fn metric(&self) -> &ErrorMetric<K> {
         &self.metric
@@ -104,8 +113,19 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     /// Back to the start of the motion.
     pub fn reset(&mut self) {
         self.scaler.reset();
-        self.last_error = f64::NAN;
-        self.ws.last_nearest = f64::NAN;
+        self.restore(f64::NAN, f64::NAN);
+    }
+
+    /// `s` [s] of the last nearest point found (NaN: none yet), the next search's first guess.
+    pub fn last_nearest(&self) -> f64 {
+        self.ws.last_nearest
+    }
+
+    /// Restores what [`TrackingScaler::last_error`] and [`TrackingScaler::last_nearest`] returned,
+    /// to resume a saved motion exactly (with the scaler's own state, see `TimeScaler::resume`).
+    pub fn restore(&mut self, last_error: f64, last_nearest: f64) {
+        self.last_error = last_error;
+        self.ws.last_nearest = last_nearest;
     }
 
     /// Advances to clock time `t` [s] with measured joint positions `q` (`len = dof`) and writes
@@ -156,7 +176,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
             m
         });
         self.last_error = error;
-        write_reference(&self.path, &tick, out);
+        write_reference(&self.path, &tick, out)?;
         Ok(tick)
     }
 }
@@ -171,13 +191,17 @@ enum Measured<'a> {
 }
 
 /// The reference of eqs. 13-15 at this tick; zero velocity and acceleration once finished.
-fn write_reference(path: &impl Path, tick: &Tick, out: &mut Reference) {
+/// Fails if it is not finite (a path's derivatives times extreme rates can overflow).
+fn write_reference(path: &impl Path, tick: &Tick, out: &mut Reference) -> Result<()> {
     path.eval(tick.s, &mut out.q, &mut out.dq, &mut out.ddq);
     let (rate, rate_dot) = if tick.status == Status::Finished { (0.0, 0.0) } else { (tick.rate, tick.rate_dot) };
     for (dq, ddq) in out.dq.iter_mut().zip(out.ddq.iter_mut()) {
         *ddq = *ddq * rate * rate + *dq * rate_dot;
         *dq *= rate;
     }
+    check_finite("q_ref", &out.q)?;
+    check_finite("dq_ref", &out.dq)?;
+    check_finite("ddq_ref", &out.ddq)
 }
 
 /// The error of `ws.p_meas` against the path at `s_c`, or at the nearest point in the window.

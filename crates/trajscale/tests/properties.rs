@@ -588,7 +588,7 @@ proptest! {
         let grid = NearestGrid::build(duration, count, dim, |s, out| {
             let i = (s / step).round() as usize;
             out.copy_from_slice(&pts[i * dim..(i + 1) * dim]);
-        });
+        }).unwrap();
         for (x, u, v) in queries {
             let x = &x[..dim];
             let (a, b) = ((u * (count - 1) as f64) as usize, (v * (count - 1) as f64) as usize);

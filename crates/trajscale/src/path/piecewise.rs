@@ -43,7 +43,7 @@ impl PiecewisePath {
         }
         let zeros = vec![0.0; 2 * q0.len()];
         let points = [q0, q1].concat();
-        Self::from_knots(q0.len(), vec![0.0, duration], &points, &zeros, &zeros)
+        Self::from_knots("duration", q0.len(), vec![0.0, duration], &points, &zeros, &zeros)
     }
 
     /// C²-continuous cubic spline through `points` (row-major, `times.len() × dof`) at `times` [s].
@@ -65,7 +65,7 @@ impl PiecewisePath {
                 acc[i * dof + j] = a;
             }
         }
-        Self::from_knots(dof, knots, points, &vel, &acc)
+        Self::from_knots("times", dof, knots, points, &vel, &acc)
     }
 
     /// Path sampled at `s` [s] with positions, velocities and accelerations (each row-major,
@@ -76,10 +76,18 @@ impl PiecewisePath {
         check_len("ddq", q.len(), ddq.len())?;
         check_finite("dq", dq)?;
         check_finite("ddq", ddq)?;
-        Self::from_knots(dof, knots, q, dq, ddq)
+        Self::from_knots("s", dof, knots, q, dq, ddq)
     }
 
-    fn from_knots(dof: usize, knots: Vec<f64>, q: &[f64], dq: &[f64], ddq: &[f64]) -> Result<Self> {
+    /// The path through the knot values; `time_field` is named if its derivatives overflow.
+    fn from_knots(
+        time_field: &'static str,
+        dof: usize,
+        knots: Vec<f64>,
+        q: &[f64],
+        dq: &[f64],
+        ddq: &[f64],
+    ) -> Result<Self> {
         let mut coeffs = Vec::with_capacity((knots.len() - 1) * dof);
         for (i, w) in knots.windows(2).enumerate() {
             let h = w[1] - w[0];
@@ -90,7 +98,33 @@ impl PiecewisePath {
         }
         let step = knots[1] - knots[0];
         let uniform = knots.windows(2).all(|w| ((w[1] - w[0]) - step).abs() <= 1e-12 * step);
-        Ok(Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) })
+        let path = Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) };
+        path.check_finite(time_field)?;
+        Ok(path)
+    }
+
+    /// Fails, naming `time_field`, unless every evaluation is finite: the duration, each segment's
+    /// coefficients and its bounds on `|θ'|`, `|θ''|` (extreme but finite inputs can overflow).
+    fn check_finite(&self, time_field: &'static str) -> Result<()> {
+        let overflow = |what: &str| {
+            Error::invalid(time_field, format!("{what} overflows a float (values too large for their times)"))
+        };
+        if !self.duration().is_finite() {
+            return Err(overflow("the duration"));
+        }
+        for (seg, rows) in self.coeffs.chunks_exact(self.dof).enumerate() {
+            let h = self.knots[seg + 1] - self.knots[seg];
+            for c in rows {
+                let c = c.map(f64::abs);
+                let velocity = (c[1] + 2.0 * c[2] + 3.0 * c[3] + 4.0 * c[4] + 5.0 * c[5]) / h;
+                let acceleration = (2.0 * c[2] + 6.0 * c[3] + 12.0 * c[4] + 20.0 * c[5]) / (h * h);
+                let position: f64 = c.iter().sum();
+                if !(position.is_finite() && velocity.is_finite() && acceleration.is_finite()) {
+                    return Err(overflow(&format!("segment {seg}'s position, velocity or acceleration")));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Index of the segment containing `s` (already clamped to `[0, duration]`).
@@ -117,7 +151,9 @@ impl PiecewisePath {
         check_positive("rate", rate)?;
         let knots: Vec<f64> = self.knots.iter().map(|k| k / rate).collect();
         let uniform_inverse_step = self.uniform_inverse_step.map(|inv| inv * rate);
-        Ok(Self { dof: self.dof, knots, coeffs: self.coeffs.clone(), uniform_inverse_step })
+        let path = Self { dof: self.dof, knots, coeffs: self.coeffs.clone(), uniform_inverse_step };
+        path.check_finite("rate")?;
+        Ok(path)
     }
 
     /// Knot times [s] (starting at 0).
@@ -172,7 +208,15 @@ fn validate_samples(
     }
     check_len(value_field, times.len() * dof, values.len())?;
     check_finite(value_field, values)?;
-    Ok(times.iter().map(|t| t - times[0]).collect())
+    let knots: Vec<f64> = times.iter().map(|t| t - times[0]).collect();
+    // Shifting to 0 can overflow, and a step below the float spacing of a large time vanishes.
+    if let Some(index) = knots.windows(2).position(|w| !(w[1] > w[0] && w[1].is_finite())) {
+        return Err(Error::invalid(
+            time_field,
+            format!("the time span up to index {} is not representable", index + 1),
+        ));
+    }
+    Ok(knots)
 }
 
 /// Coefficients in `τ ∈ [0, 1]` of the quintic with position, velocity, acceleration `p0`
