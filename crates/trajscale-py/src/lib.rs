@@ -1,6 +1,7 @@
 //! PyO3 + numpy adapters of the trajscale core, built as `trajscale._core`.
 
 mod baselines;
+mod convert;
 mod errors;
 mod paths;
 mod robots;
@@ -12,6 +13,7 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    convert::preload(m.py())?;
     errors::register(m)?;
     m.add_class::<paths::NativePath>()?;
     m.add_class::<paths::Quintic>()?;
@@ -31,6 +33,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_com_reference, m)?)?;
     m.add_function(wrap_pyfunction!(baselines::hollerbach, m)?)?;
+    m.add_function(wrap_pyfunction!(paths::restore_path, m)?)?;
+    m.add_function(wrap_pyfunction!(scaler::restore_time_scaler, m)?)?;
+    m.add_function(wrap_pyfunction!(tracking::restore_tracking, m)?)?;
     m.add_function(wrap_pyfunction!(sim::check_paper_run, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
     m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;

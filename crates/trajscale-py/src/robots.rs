@@ -149,7 +149,7 @@ impl PositioningTool {
 /// The arm's CoM as a native task map, for `TaskError(arm_com_map(), scale=R)`.
 #[pyfunction]
 pub fn arm_com_map() -> NativeTaskMap {
-    NativeTaskMap { inner: Arc::new(ArmCom) }
+    NativeTaskMap { inner: Arc::new(ArmCom), factory: Some("arm_com_map") }
 }
 
 /// The paper's task: the CoM circle (centre (0.18, 0.75) m, R = 0.08 m, 2 s quintic).

@@ -1,14 +1,30 @@
 //! Python `TimeScaler`, `SemiConstant` and `Hyperbolic`: the scalar-error form of the scaler.
 
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::IntoPyArray;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use trajscale::{Mode, Policy, ScalerConfig, Status, Tick};
+use pyo3::types::{PyDict, PyTuple};
+use pyo3::PyClass;
+use trajscale::{Mode, Policy, ScalerConfig, ScalerState, Status, Tick};
 
-use crate::errors::{IntoPyResult, ShapeError};
+use crate::convert::{vector, SIGNAL_STRIDE};
+use crate::errors::{busy, config_error, shape_error, IntoPyResult};
+use crate::paths::core_function;
 
-/// Semi-constant policy (eq. 19): rate factor `speedup` if `e < e1`, `1` if `e1 ≤ e < e2`,
-/// `slowdown` if `e ≥ e2` (errors in %, factors: > 1 faster).
+/// The object borrowed for a mutating call, or a clear error if another call holds it.
+pub fn exclusive<'py, T: PyClass<Frozen = pyo3::pyclass::boolean_struct::False>>(
+    slf: &Bound<'py, T>,
+) -> PyResult<PyRefMut<'py, T>> {
+    slf.try_borrow_mut().map_err(|_| busy(T::NAME))
+}
+
+/// The object borrowed for a read, or a clear error if a mutating call holds it.
+pub fn shared<'py, T: PyClass>(slf: &Bound<'py, T>) -> PyResult<PyRef<'py, T>> {
+    slf.try_borrow().map_err(|_| busy(T::NAME))
+}
+
+/// Semi-constant policy (eq. 19): rate factor `speedup` (≥ 1) if the error `e < e1`, 1 if
+/// `e1 ≤ e < e2`, `slowdown` (in (0, 1]) if `e ≥ e2`; errors `e1 < e2` in %. Immutable: may be
+/// shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
 pub struct SemiConstant {
@@ -29,12 +45,27 @@ impl SemiConstant {
         self.policy.factor(e)
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let Policy::SemiConstant { e1, e2, speedup, slowdown } = slf.get().policy else { unreachable!() };
+        Ok((slf.get_type().into_any(), (e1, e2, speedup, slowdown).into_pyobject(slf.py())?))
+    }
+
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
+    }
+
     fn __repr__(&self) -> String {
         policy_repr(&self.policy)
     }
 }
 
-/// Hyperbolic policy (eq. 21): rate factor `clamp(e_ok / e, min_factor, max_factor)`.
+/// Hyperbolic policy (eq. 21): rate factor `clamp(e_ok / e, min_factor, max_factor)` for the
+/// error `e` [%], `e_ok` > 0 [%], `min_factor` in (0, 1], `max_factor` ≥ 1. Immutable: may be
+/// shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
 pub struct Hyperbolic {
@@ -55,6 +86,19 @@ impl Hyperbolic {
         self.policy.factor(e)
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let Policy::Hyperbolic { e_ok, min_factor, max_factor } = slf.get().policy else { unreachable!() };
+        Ok((slf.get_type().into_any(), (e_ok, min_factor, max_factor).into_pyobject(slf.py())?))
+    }
+
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
+    }
+
     fn __repr__(&self) -> String {
         policy_repr(&self.policy)
     }
@@ -72,6 +116,14 @@ fn policy_repr(policy: &Policy) -> String {
     }
 }
 
+/// The Python object of `policy`.
+fn policy_object(py: Python<'_>, policy: Policy) -> PyResult<Bound<'_, PyAny>> {
+    match policy {
+        Policy::SemiConstant { .. } => Ok(Bound::new(py, SemiConstant { policy })?.into_any()),
+        Policy::Hyperbolic { .. } => Ok(Bound::new(py, Hyperbolic { policy })?.into_any()),
+    }
+}
+
 /// Reads a policy object (`SemiConstant` or `Hyperbolic`).
 pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
     if let Ok(p) = policy.cast::<SemiConstant>() {
@@ -80,14 +132,113 @@ pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
     if let Ok(p) = policy.cast::<Hyperbolic>() {
         return Ok(p.get().policy);
     }
-    Err(crate::errors::config_error("policy", "must be a SemiConstant or a Hyperbolic"))
+    Err(config_error("policy", "must be a SemiConstant or a Hyperbolic"))
 }
 
-/// The on-line time scaler driven by a scalar tracking error.
+/// The on-line time scaler driven by a scalar tracking error [%]: `s = a·t + b` maps clock
+/// time `t` [s] to original time `s` [s] of a path lasting `duration` [s]; every `t_check` [s]
+/// the error sets a new rate factor through `policy` (`SemiConstant` or `Hyperbolic`).
+/// `mode` is how a factor changes the travel time: `"total"` (eq. 24), `"remaining"` or
+/// `"absolute"`; `initial_check` checks at the first update too (the travel time may only grow
+/// there); the rate `ds/dt` stays in `[min_rate, max_rate]` (`min_rate` in (0, 1],
+/// `max_rate` ≥ 1); with `rate_slew` [1/s] the rate ramps to a new value instead of jumping.
+///
+/// Given to a `TrackingScaler`, this object is the one it drives (its `rate`, `s`, ... are the
+/// tracker's); a newer `TrackingScaler` given the same object takes it over. Mutable: use it
+/// from one thread at a time (concurrent use raises `RuntimeError`); pickle and `copy` make an
+/// independent scaler in the same state, which resumes exactly.
 #[pyclass(module = "trajscale._core")]
 pub struct TimeScaler {
     pub inner: trajscale::TimeScaler,
     pub last: Option<Tick>,
+    /// Token of the `TrackingScaler` that drives this scaler (0: none).
+    pub driver: u64,
+}
+
+impl TimeScaler {
+    /// A scaler with `cfg`, continuing from `state` if given.
+    fn build(cfg: ScalerConfig, state: Option<ScalerState>, last: Option<Tick>) -> PyResult<Self> {
+        let inner = match state {
+            Some(state) => trajscale::TimeScaler::resume(cfg, state),
+            None => trajscale::TimeScaler::new(cfg),
+        };
+        Ok(Self { inner: inner.py()?, last, driver: 0 })
+    }
+
+    /// A new scaler, not driven by any tracker, in this one's state.
+    pub fn duplicate(&self) -> Self {
+        Self { inner: self.inner.clone(), last: self.last, driver: 0 }
+    }
+}
+
+/// The configuration from the constructor's arguments.
+#[allow(clippy::too_many_arguments)]
+fn config(
+    duration: f64,
+    t_check: f64,
+    policy: &Bound<'_, PyAny>,
+    mode: &str,
+    initial_check: bool,
+    min_rate: f64,
+    max_rate: f64,
+    rate_slew: Option<f64>,
+) -> PyResult<ScalerConfig> {
+    Ok(ScalerConfig {
+        mode: Mode::parse(mode).py()?,
+        initial_check,
+        min_rate,
+        max_rate,
+        rate_slew,
+        ..ScalerConfig::new(duration, t_check, extract_policy(policy)?)
+    })
+}
+
+/// A status code as the core's [`Status`].
+fn status_from(code: i32) -> PyResult<Status> {
+    match code {
+        0 => Ok(Status::Working),
+        1 => Ok(Status::Finished),
+        2 => Ok(Status::ClockIgnored),
+        _ => Err(config_error("status", format!("must be 0, 1 or 2, got {code}"))),
+    }
+}
+
+/// The last tick as a tuple `(s, rate, rate_dot, checked, status)` (for pickling).
+pub type TickTuple = (f64, f64, f64, bool, i32);
+
+/// A tick as a [`TickTuple`].
+pub fn tick_tuple(tick: &Tick) -> TickTuple {
+    (tick.s, tick.rate, tick.rate_dot, tick.checked, tick.status as i32)
+}
+
+/// A [`TickTuple`] as a tick.
+pub fn tick_from((s, rate, rate_dot, checked, status): TickTuple) -> PyResult<Tick> {
+    Ok(Tick { s, rate, rate_dot, checked, status: status_from(status)? })
+}
+
+/// The scaler's state as `(rate, target, offset, s, travel_time, t_last, t_next, started, finished)`.
+type StateTuple = (f64, f64, f64, f64, f64, f64, f64, bool, bool);
+
+/// Rebuilds a pickled `TimeScaler` from its settings, its state and its last tick.
+#[pyfunction]
+#[pyo3(name = "_restore_time_scaler")]
+#[allow(clippy::too_many_arguments)]
+pub fn restore_time_scaler(
+    duration: f64,
+    t_check: f64,
+    policy: &Bound<'_, PyAny>,
+    mode: &str,
+    initial_check: bool,
+    min_rate: f64,
+    max_rate: f64,
+    rate_slew: Option<f64>,
+    state: StateTuple,
+    last: Option<TickTuple>,
+) -> PyResult<TimeScaler> {
+    let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
+    let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = state;
+    let state = ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished };
+    TimeScaler::build(cfg, Some(state), last.map(tick_from).transpose()?)
 }
 
 #[pymethods]
@@ -105,52 +256,48 @@ impl TimeScaler {
         max_rate: f64,
         rate_slew: Option<f64>,
     ) -> PyResult<Self> {
-        let cfg = ScalerConfig {
-            mode: Mode::parse(mode).py()?,
-            initial_check,
-            min_rate,
-            max_rate,
-            rate_slew,
-            ..ScalerConfig::new(duration, t_check, extract_policy(policy)?)
-        };
-        Ok(Self { inner: trajscale::TimeScaler::new(cfg).py()?, last: None })
+        Self::build(config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?, None, None)
     }
 
     /// Original time `s` [s] for clock time `t` [s]; `error` [%] is used if a check fires.
-    fn update(&mut self, t: f64, error: f64) -> f64 {
-        let tick = self.inner.update(t, error);
-        self.last = Some(tick);
-        tick.s
+    fn update(slf: &Bound<'_, Self>, t: f64, error: f64) -> PyResult<f64> {
+        let mut this = exclusive(slf)?;
+        let tick = this.inner.update(t, error);
+        this.last = Some(tick);
+        Ok(tick.s)
     }
 
-    /// Runs a whole horizon in Rust: clock times `t` and errors `error` (same length) →
-    /// dict of arrays `s`, `rate`, `travel_time`, `checked` (bool), `status` (int).
+    /// Runs a whole horizon in Rust: clock times `t` [s] and errors `error` [%] (1-D
+    /// array-likes of one length) → dict of arrays `s`, `rate`, `travel_time`, `checked`
+    /// (bool), `status` (int). Ctrl-C stops it with `KeyboardInterrupt`, the scaler then where
+    /// the loop stopped.
     fn run<'py>(
-        &mut self,
-        py: Python<'py>,
-        t: PyReadonlyArray1<'py, f64>,
-        error: PyReadonlyArray1<'py, f64>,
+        slf: &Bound<'py, Self>,
+        t: &Bound<'py, PyAny>,
+        error: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (t, error) = (t.as_slice()?, error.as_slice()?);
+        let py = slf.py();
+        let (t, error) = (vector(t, "t")?, vector(error, "error")?);
         if t.len() != error.len() {
-            return Err(ShapeError::new_err(format!("`error` has length {}, expected {}", error.len(), t.len())));
+            return Err(shape_error("error", format!("`error` has length {}, expected {}", error.len(), t.len())));
         }
         let n = t.len();
         let (mut s, mut rate, mut travel, mut checked, mut status) = (
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
-            Vec::with_capacity(n),
+            crate::convert::zeros(n, "t")?,
+            crate::convert::zeros(n, "t")?,
+            crate::convert::zeros(n, "t")?,
+            vec![false; n],
+            vec![0i32; n],
         );
-        for (&ti, &ei) in t.iter().zip(error) {
-            let tick = self.inner.update(ti, ei);
-            s.push(tick.s);
-            rate.push(tick.rate);
-            travel.push(self.inner.travel_time());
-            checked.push(tick.checked);
-            status.push(tick.status as i32);
-            self.last = Some(tick);
+        let mut this = exclusive(slf)?;
+        for (i, (&ti, &ei)) in t.iter().zip(&error).enumerate() {
+            if i % SIGNAL_STRIDE == 0 {
+                py.check_signals()?;
+            }
+            let tick = this.inner.update(ti, ei);
+            (s[i], rate[i], travel[i], checked[i], status[i]) =
+                (tick.s, tick.rate, this.inner.travel_time(), tick.checked, tick.status as i32);
+            this.last = Some(tick);
         }
         let out = PyDict::new(py);
         out.set_item("s", s.into_pyarray(py))?;
@@ -162,72 +309,99 @@ impl TimeScaler {
     }
 
     /// Back to the start of the motion.
-    fn reset(&mut self) {
-        self.inner.reset();
-        self.last = None;
+    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
+        let mut this = exclusive(slf)?;
+        this.inner.reset();
+        this.last = None;
+        Ok(())
     }
 
     /// Current rate `ds/dt` [1] (0 once finished).
     #[getter]
-    fn rate(&self) -> f64 {
-        self.inner.rate()
+    fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.rate())
     }
 
     /// Offset `b` [s] of the time map `s = a·t + b`.
     #[getter]
-    fn offset(&self) -> f64 {
-        self.inner.offset()
+    fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.offset())
     }
 
     /// Clock time [s] at which the motion ends under the current map.
     #[getter]
-    fn travel_time(&self) -> f64 {
-        self.inner.travel_time()
+    fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.travel_time())
     }
 
     /// Whether `s` has reached the path's end.
     #[getter]
-    fn finished(&self) -> bool {
-        self.inner.finished()
+    fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.inner.finished())
     }
 
     /// Original time `s` [s] at the last update.
     #[getter]
-    fn s(&self) -> f64 {
-        self.inner.s()
+    fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.s())
     }
 
     /// Original travel time `T_orig` [s].
     #[getter]
-    fn duration(&self) -> f64 {
-        self.inner.config().duration
+    fn duration(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.config().duration)
     }
 
     /// Whether the last update fired a check.
     #[getter]
-    fn checked(&self) -> bool {
-        self.last.is_some_and(|t| t.checked)
+    fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.last.is_some_and(|t| t.checked))
     }
 
     /// Warning flag: the last update's clock went backwards or was not finite, so it was ignored.
     #[getter]
-    fn clock_ignored(&self) -> bool {
-        self.last.is_some_and(|t| t.status == Status::ClockIgnored)
+    fn clock_ignored(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.last.is_some_and(|t| t.status == Status::ClockIgnored))
     }
 
     /// Status code of the last update (0 working, 1 finished, 2 clock ignored).
     #[getter]
-    fn status(&self) -> i32 {
-        self.last.map_or(Status::Working as i32, |t| t.status as i32)
+    fn status(slf: &Bound<'_, Self>) -> PyResult<i32> {
+        Ok(shared(slf)?.last.map_or(Status::Working as i32, |t| t.status as i32))
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    /// Pickles the settings and the exact state: the copy resumes bit for bit.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = shared(slf)?;
+        let cfg = *this.inner.config();
+        let st = this.inner.state();
+        let state: StateTuple =
+            (st.rate, st.target, st.offset, st.s, st.travel_time, st.t_last, st.t_next, st.started, st.finished);
+        let args = (
+            cfg.duration,
+            cfg.t_check,
+            policy_object(py, cfg.policy)?,
+            cfg.mode.name(),
+            cfg.initial_check,
+            cfg.min_rate,
+            cfg.max_rate,
+            cfg.rate_slew,
+            state,
+            this.last.as_ref().map(tick_tuple),
+        );
+        Ok((core_function(py, "_restore_time_scaler")?, args.into_pyobject(py)?))
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let this = shared(slf)?;
+        let inner = &this.inner;
+        Ok(format!(
             "<TimeScaler s={:.6} rate={:.6} travel_time={:.6} finished={}>",
-            self.inner.s(),
-            self.inner.rate(),
-            self.inner.travel_time(),
-            self.inner.finished()
-        )
+            inner.s(),
+            inner.rate(),
+            inner.travel_time(),
+            inner.finished()
+        ))
     }
 }

@@ -1,22 +1,28 @@
 //! Python `TrackingScaler` with its error metrics (`JointError`, `TaskError`) and `Nearest`.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadwriteArray1};
+use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
-use trajscale::{ErrorMetric, JointSpace, NearestConfig, Reference, Status, TaskMap, Tick};
+use pyo3::types::{PyDict, PyTuple};
+use trajscale::{Error, ErrorMetric, JointSpace, NearestConfig, Path, Reference, Status, TaskMap, Tick};
 
-use crate::errors::{config_error, IntoPyResult, ShapeError};
-use crate::paths::{to_dyn_path, DynPath, Triple};
-use crate::scaler::TimeScaler;
+use crate::convert::{output, read_into, write, MAX_DOF};
+use crate::errors::{busy, callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
+use crate::paths::{core_function, TrackPath, Triple};
+use crate::scaler::{exclusive, shared, tick_from, tick_tuple, TickTuple, TimeScaler};
 
 /// A task map shared between Python objects (native, allocation-free).
 pub type SharedMap = Arc<dyn TaskMap + Send + Sync>;
 
-/// A native task map (e.g. a robot's forward kinematics), usable in `TaskError`.
+/// A native task map (e.g. a robot's forward kinematics), usable in `TaskError`. Immutable:
+/// may be shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct NativeTaskMap {
     pub inner: SharedMap,
+    /// Name of the `_core` function without arguments that builds it (for pickling), if any.
+    pub factory: Option<&'static str>,
 }
 
 #[pymethods]
@@ -31,19 +37,30 @@ impl NativeTaskMap {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
-    /// The point for joint positions `q`.
-    fn __call__<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let q = q.as_slice()?;
-        if q.len() != self.inner.dof() {
-            return Err(ShapeError::new_err(format!("`q` has length {}, expected {}", q.len(), self.inner.dof())));
-        }
+    /// The point for joint positions `q` (array-like, `len = dof`).
+    fn __call__<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let mut joints = vec![0.0; self.inner.dof()];
+        read_into(q, "q", &mut joints)?;
         let mut out = vec![0.0; self.inner.dim()];
-        self.inner.point(q, &mut out);
+        self.inner.point(&joints, &mut out);
         Ok(out.into_pyarray(py))
+    }
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let Some(factory) = self.factory else {
+            return Err(pyo3::exceptions::PyTypeError::new_err("this native task map cannot be pickled"));
+        };
+        Ok((core_function(py, factory)?, PyTuple::empty(py)))
+    }
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
     }
 }
 
-/// Error in joint space: `100·‖q − q_ref‖ / scale` [%].
+/// Error in joint space: `100·‖q − q_ref‖ / scale` [%], `scale` > 0 [joint units]. Immutable:
+/// may be shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct JointError {
     scale: f64,
@@ -61,10 +78,22 @@ impl JointError {
     fn scale(&self) -> f64 {
         self.scale
     }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        Ok((slf.get_type().into_any(), (slf.get().scale,).into_pyobject(slf.py())?))
+    }
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
+    }
 }
 
-/// Error in task space: `100·‖map(q) − map(q_ref)‖ / scale` [%]. `map` is a native task map
-/// (e.g. `trajscale.robots.arm_com_map()`) or a Python callable `q -> point` of length `dim`.
+/// Error in task space: `100·‖map(q) − map(q_ref)‖ / scale` [%], `scale` > 0 [task units].
+/// `map` is a native task map (e.g. `trajscale.robots.arm_com_map()`) or a Python callable
+/// `q -> point` (`q` a float64 array) returning `dim` (in `1..=65536`) finite values; a
+/// callable that raises or returns a wrong shape or NaN makes `update` raise. Immutable: may
+/// be shared between threads (a callable map runs on the calling thread).
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct TaskError {
     map: Py<PyAny>,
@@ -76,22 +105,63 @@ pub struct TaskError {
 impl TaskError {
     #[new]
     #[pyo3(signature = (map, scale, dim = None))]
-    fn new(map: Py<PyAny>, scale: f64, dim: Option<usize>) -> PyResult<Self> {
+    fn new(map: &Bound<'_, PyAny>, scale: f64, dim: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         ErrorMetric::new(JointSpace { dof: 1 }, scale).py()?;
-        Ok(Self { map, scale, dim })
+        let dim = dim.map(|d| count(d, "dim", 1, MAX_DOF)).transpose()?;
+        if let Ok(native) = map.cast::<NativeTaskMap>() {
+            let own = native.get().inner.dim();
+            if dim.is_some_and(|d| d != own) {
+                return Err(to_py(Error::SizeMismatch { field: "dim", expected: own, got: dim.unwrap_or(0) }));
+            }
+        } else if !map.is_callable() {
+            return Err(config_error("map", "must be a NativeTaskMap or a callable q -> point"));
+        }
+        Ok(Self { map: map.clone().unbind(), scale, dim })
     }
     /// Length scale [task units].
     #[getter]
     fn scale(&self) -> f64 {
         self.scale
     }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let this = slf.get();
+        Ok((slf.get_type().into_any(), (this.map.clone_ref(slf.py()), this.scale, this.dim).into_pyobject(slf.py())?))
+    }
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
+    }
 }
 
-/// A Python callable used as a task map (slow; for research). Failures give NaN (a large error).
+/// An integer count in `min..=max`, or a `ConfigError` naming `field`.
+fn count(obj: &Bound<'_, PyAny>, field: &'static str, min: usize, max: usize) -> PyResult<usize> {
+    match obj.extract::<usize>() {
+        Ok(n) if (min..=max).contains(&n) => Ok(n),
+        _ => Err(config_error(field, format!("must be an integer in {min}..={max}, got {obj}"))),
+    }
+}
+
+/// A Python callable used as a task map (slow; for research). Its failures are kept in
+/// `pending` and raised by the binding.
 struct CallbackMap {
     function: Py<PyAny>,
     dof: usize,
     dim: usize,
+    pending: Arc<Pending>,
+}
+
+impl CallbackMap {
+    fn call(&self, py: Python<'_>, q: &[f64], out: &mut [f64]) -> PyResult<()> {
+        let result = self.function.bind(py).call1((PyArray1::from_slice(py, q),));
+        let point = result.map_err(|err| callback_error(py, err, "map", format!("failed at q = {q:?}")))?;
+        read_into(&point, "map", out)?;
+        match out.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(to_py(Error::NonFinite { field: "map", index })),
+            None => Ok(()),
+        }
+    }
 }
 
 impl TaskMap for CallbackMap {
@@ -102,11 +172,14 @@ impl TaskMap for CallbackMap {
         self.dim
     }
     fn point(&self, q: &[f64], out: &mut [f64]) {
-        let result: PyResult<Vec<f64>> = Python::attach(|py| self.function.bind(py).call1((q.to_vec(),))?.extract());
-        match result {
-            Ok(p) if p.len() == out.len() => out.copy_from_slice(&p),
-            _ => out.fill(f64::NAN),
+        if !self.pending.is_set() {
+            match Python::attach(|py| self.call(py, q, out)) {
+                Ok(()) => return,
+                Err(err) => self.pending.store(err),
+            }
         }
+        // A failed call is raised once the core returns; NaN counts as a large error until then.
+        out.fill(f64::NAN);
     }
 }
 
@@ -127,32 +200,35 @@ impl TaskMap for SharedTaskMap {
 
 type DynMap = Box<dyn TaskMap + Send + Sync>;
 
-fn to_metric(error: &Bound<'_, PyAny>, dof: usize) -> PyResult<ErrorMetric<DynMap>> {
+/// The metric of `error` for `dof` joints, and whether its map calls Python.
+fn to_metric(error: &Bound<'_, PyAny>, dof: usize, pending: &Arc<Pending>) -> PyResult<(ErrorMetric<DynMap>, bool)> {
     if let Ok(joint) = error.cast::<JointError>() {
-        return ErrorMetric::new(Box::new(JointSpace { dof }) as DynMap, joint.get().scale).py();
+        return Ok((ErrorMetric::new(Box::new(JointSpace { dof }) as DynMap, joint.get().scale).py()?, false));
     }
     let Ok(task) = error.cast::<TaskError>() else {
         return Err(config_error("error", "must be a JointError or a TaskError"));
     };
     let task = task.get();
     let map = task.map.bind(error.py());
-    let dyn_map: DynMap = match map.cast::<NativeTaskMap>() {
-        Ok(native) => Box::new(SharedTaskMap(native.get().inner.clone())),
+    let (dyn_map, calls_python): (DynMap, bool) = match map.cast::<NativeTaskMap>() {
+        Ok(native) => (Box::new(SharedTaskMap(native.get().inner.clone())), false),
         Err(_) => {
             let Some(dim) = task.dim else {
                 return Err(config_error("dim", "a callable task map needs `dim`"));
             };
-            Box::new(CallbackMap { function: task.map.clone_ref(error.py()), dof, dim })
+            let function = task.map.clone_ref(error.py());
+            (Box::new(CallbackMap { function, dof, dim, pending: pending.clone() }), true)
         }
     };
     if dyn_map.dof() != dof {
-        return Err(ShapeError::new_err(format!("the task map reads {} joints, the path has {dof}", dyn_map.dof())));
+        return Err(shape_error("error", format!("the task map reads {} joints, the path has {dof}", dyn_map.dof())));
     }
-    ErrorMetric::new(dyn_map, task.scale).py()
+    Ok((ErrorMetric::new(dyn_map, task.scale).py()?, calls_python))
 }
 
 /// Settings of the nearest-point modification (Section V-C): search window `[s_c − back,
-/// s_c + ahead]` [s] over a grid of `samples` path points refined locally.
+/// s_c + ahead]` [s] (`back` ≥ 0 finite, `ahead` ≥ 0, may be infinite) over a grid of
+/// `samples` (in `2..=1000000`) path points, refined locally. Immutable: may be shared.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
 pub struct Nearest {
@@ -162,20 +238,153 @@ pub struct Nearest {
 #[pymethods]
 impl Nearest {
     #[new]
-    #[pyo3(signature = (back = 0.0, ahead = f64::INFINITY, samples = 1000))]
-    fn new(back: f64, ahead: f64, samples: usize) -> PyResult<Self> {
+    #[pyo3(signature = (back = 0.0, ahead = f64::INFINITY, samples = None))]
+    fn new(back: f64, ahead: f64, samples: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let samples = match samples {
+            Some(n) => count(n, "samples", 2, NearestConfig::MAX_SAMPLES)?,
+            None => NearestConfig::default().samples,
+        };
         let inner = NearestConfig { back, ahead, samples };
         inner.validate().py()?;
         Ok(Self { inner })
     }
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let c = slf.get().inner;
+        Ok((slf.get_type().into_any(), (c.back, c.ahead, c.samples).into_pyobject(slf.py())?))
+    }
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
+        slf
+    }
 }
 
+/// Source of the tokens that tell which `TrackingScaler` drives a `TimeScaler`.
+static NEXT_TOKEN: AtomicU64 = AtomicU64::new(1);
+
 /// Path + time scaler + error metric: measured joints in, the reference out, every tick.
+///
+/// `path` is a native path (`Quintic`, `Spline`, `Sampled`: referred to, not copied) or any
+/// object with `duration` [s], `dof` (in `1..=65536`) and `eval(s) -> (q, dq, ddq)` (slow; an
+/// exception, a wrong shape or NaN there makes `update` raise). `time_scaler` is the
+/// `TimeScaler` this object drives (not a copy: `time_scaler.rate` is the tracker's rate; a
+/// newer `TrackingScaler` given it takes it over, and this one then raises). `error` is a
+/// `JointError` or a `TaskError`; `nearest` (a `Nearest`) switches on the nearest-point
+/// modification. Mutable: use it from one thread at a time (concurrent use raises
+/// `RuntimeError`); pickle and `copy` make an independent tracker in the same state (with its
+/// own copy of the time scaler), which resumes exactly.
 #[pyclass(module = "trajscale._core")]
 pub struct TrackingScaler {
-    pub inner: trajscale::TrackingScaler<DynPath, DynMap>,
+    inner: trajscale::TrackingScaler<TrackPath, DynMap>,
+    scaler: Py<TimeScaler>,
+    token: u64,
+    path: Py<PyAny>,
+    error: Py<PyAny>,
+    nearest: Option<Py<Nearest>>,
+    /// Failures of Python callbacks (`None`: the path and map are native).
+    pending: Option<Arc<Pending>>,
+    q: Vec<f64>,
+    point: Vec<f64>,
     out: Reference,
     last: Option<Tick>,
+}
+
+impl TrackingScaler {
+    /// Builds the tracker and makes it the driver of `scaler`.
+    fn build(
+        path: &Bound<'_, PyAny>,
+        scaler: &Bound<'_, TimeScaler>,
+        error: &Bound<'_, PyAny>,
+        nearest: Option<&Bound<'_, Nearest>>,
+    ) -> PyResult<Self> {
+        let pending = Arc::new(Pending::default());
+        let track_path = TrackPath::new(path, &pending)?;
+        let dof = track_path.dof();
+        let calls_python = track_path.calls_python();
+        let (metric, map_calls_python) = to_metric(error, dof, &pending)?;
+        let dim = metric.map().dim();
+        let start = exclusive(scaler)?.inner.clone();
+        let inner = trajscale::TrackingScaler::new(track_path, start, metric, nearest.map(|n| n.get().inner));
+        pending.raise()?; // a Python path or map that failed while the nearest-point grid was built
+        let inner = inner.py()?;
+        let token = NEXT_TOKEN.fetch_add(1, Ordering::Relaxed);
+        exclusive(scaler)?.driver = token;
+        Ok(Self {
+            inner,
+            scaler: scaler.clone().unbind(),
+            token,
+            path: path.clone().unbind(),
+            error: error.clone().unbind(),
+            nearest: nearest.map(|n| n.clone().unbind()),
+            pending: (calls_python || map_calls_python).then_some(pending),
+            q: vec![0.0; dof],
+            point: vec![0.0; dim],
+            out: Reference::new(dof),
+            last: None,
+        })
+    }
+
+    /// One tick with the inputs already in `self.q` (and `self.point` if `with_point`): the
+    /// shared `TimeScaler`'s state is moved in for the core's update and back out after it.
+    fn tick(&mut self, py: Python<'_>, t: f64, with_point: bool) -> PyResult<()> {
+        let scaler = self.scaler.bind(py);
+        let mut shared_scaler = scaler.try_borrow_mut().map_err(|_| busy("TimeScaler"))?;
+        if shared_scaler.driver != self.token {
+            return Err(config_error(
+                "time_scaler",
+                "a newer TrackingScaler drives this TimeScaler now; give each TrackingScaler its own",
+            ));
+        }
+        std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
+        let result = if with_point {
+            self.inner.update_with_point(t, &self.point, &mut self.out)
+        } else {
+            self.inner.update(t, &self.q, &mut self.out)
+        };
+        std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
+        if let Some(pending) = &self.pending {
+            pending.raise()?;
+        }
+        let tick = result.py()?;
+        shared_scaler.last = Some(tick);
+        self.last = Some(tick);
+        Ok(())
+    }
+
+    /// The shared time scaler, borrowed for a read.
+    fn time_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRef<'py, TimeScaler>> {
+        shared(self.scaler.bind(py))
+    }
+
+    /// A new tracker over the same path, metric and settings, continuing from this one's state
+    /// with `scaler` (a copy of this one's).
+    fn resumed(&self, py: Python<'_>, scaler: &Bound<'_, TimeScaler>) -> PyResult<Self> {
+        let nearest = self.nearest.as_ref().map(|n| n.bind(py));
+        let mut copy = Self::build(self.path.bind(py), scaler, self.error.bind(py), nearest)?;
+        copy.inner.restore(self.inner.last_error(), self.inner.last_nearest());
+        copy.last = self.last;
+        Ok(copy)
+    }
+}
+
+/// Rebuilds a pickled `TrackingScaler` on its (unpickled) parts and resumes its state.
+#[pyfunction]
+#[pyo3(name = "_restore_tracking", signature = (path, time_scaler, error, nearest, last_error, last_nearest, last))]
+#[allow(clippy::too_many_arguments)]
+pub fn restore_tracking(
+    path: &Bound<'_, PyAny>,
+    time_scaler: &Bound<'_, TimeScaler>,
+    error: &Bound<'_, PyAny>,
+    nearest: Option<&Bound<'_, Nearest>>,
+    last_error: f64,
+    last_nearest: f64,
+    last: Option<TickTuple>,
+) -> PyResult<TrackingScaler> {
+    let mut tracking = TrackingScaler::build(path, time_scaler, error, nearest)?;
+    tracking.inner.restore(last_error, last_nearest);
+    tracking.last = last.map(tick_from).transpose()?;
+    Ok(tracking)
 }
 
 #[pymethods]
@@ -184,130 +393,160 @@ impl TrackingScaler {
     #[pyo3(signature = (path, time_scaler, error, *, nearest = None))]
     fn new(
         path: &Bound<'_, PyAny>,
-        time_scaler: PyRef<'_, TimeScaler>,
+        time_scaler: &Bound<'_, TimeScaler>,
         error: &Bound<'_, PyAny>,
-        nearest: Option<PyRef<'_, Nearest>>,
+        nearest: Option<&Bound<'_, Nearest>>,
     ) -> PyResult<Self> {
-        let path = to_dyn_path(path)?;
-        let dof = path.dof();
-        let metric = to_metric(error, dof)?;
-        let scaler = trajscale::TimeScaler::new(*time_scaler.inner.config()).py()?;
-        let inner = trajscale::TrackingScaler::new(path, scaler, metric, nearest.map(|n| n.inner)).py()?;
-        Ok(Self { inner, out: Reference::new(dof), last: None })
+        Self::build(path, time_scaler, error, nearest)
     }
 
-    /// Advances to clock time `t` [s] with measured joints `q` (and optionally the measured
-    /// task-space `point`); returns `(q_ref, dq_ref, ddq_ref)` for this tick.
+    /// Advances to clock time `t` [s] with measured joints `q` (array-like, `len = dof`) and
+    /// optionally the measured task-space `point` (`len = dim`, used instead of mapping `q`);
+    /// returns new arrays `(q_ref, dq_ref, ddq_ref)` for this tick [unit, unit/s, unit/s²].
     #[pyo3(signature = (t, q, point = None))]
     fn update<'py>(
-        &mut self,
-        py: Python<'py>,
+        slf: &Bound<'py, Self>,
         t: f64,
-        q: PyReadonlyArray1<'py, f64>,
-        point: Option<PyReadonlyArray1<'py, f64>>,
+        q: &Bound<'py, PyAny>,
+        point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Triple<'py, PyArray1<f64>>> {
-        self.step(t, q.as_slice()?, point.as_ref().map(|p| p.as_slice()).transpose()?)?;
+        let py = slf.py();
+        let mut this = exclusive(slf)?;
+        let this = &mut *this;
+        read_into(q, "q", &mut this.q)?;
+        if let Some(p) = point {
+            read_into(p, "point", &mut this.point)?;
+        }
+        this.tick(py, t, point.is_some())?;
         Ok((
-            PyArray1::from_slice(py, &self.out.q),
-            PyArray1::from_slice(py, &self.out.dq),
-            PyArray1::from_slice(py, &self.out.ddq),
+            PyArray1::from_slice(py, &this.out.q),
+            PyArray1::from_slice(py, &this.out.dq),
+            PyArray1::from_slice(py, &this.out.ddq),
         ))
     }
 
-    /// Like `update`, writing into caller-owned float64 arrays (no allocation per call).
+    /// Like `update`, writing into caller-owned writeable float64 arrays of length `dof` (no
+    /// allocation per call). Every argument is checked before the tick: a bad one changes nothing.
     fn update_into<'py>(
-        &mut self,
+        slf: &Bound<'py, Self>,
         t: f64,
-        q: PyReadonlyArray1<'py, f64>,
-        mut q_ref: PyReadwriteArray1<'py, f64>,
-        mut dq_ref: PyReadwriteArray1<'py, f64>,
-        mut ddq_ref: PyReadwriteArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        q_ref: &Bound<'py, PyAny>,
+        dq_ref: &Bound<'py, PyAny>,
+        ddq_ref: &Bound<'py, PyAny>,
     ) -> PyResult<()> {
-        self.step(t, q.as_slice()?, None)?;
-        for (field, dst, src) in [
-            ("q_ref", &mut q_ref, &self.out.q),
-            ("dq_ref", &mut dq_ref, &self.out.dq),
-            ("ddq_ref", &mut ddq_ref, &self.out.ddq),
-        ] {
-            let dst = dst.as_slice_mut()?;
-            if dst.len() != src.len() {
-                return Err(ShapeError::new_err(format!("`{field}` has length {}, expected {}", dst.len(), src.len())));
-            }
-            dst.copy_from_slice(src);
+        let py = slf.py();
+        let mut this = exclusive(slf)?;
+        let this = &mut *this;
+        let dof = this.q.len();
+        let outputs = [output(q_ref, "q_ref", dof)?, output(dq_ref, "dq_ref", dof)?, output(ddq_ref, "ddq_ref", dof)?];
+        read_into(q, "q", &mut this.q)?;
+        this.tick(py, t, false)?;
+        for (array, values) in outputs.iter().zip([&this.out.q, &this.out.dq, &this.out.ddq]) {
+            write(array, values);
         }
         Ok(())
     }
 
-    /// Back to the start of the motion.
-    fn reset(&mut self) {
-        self.inner.reset();
-        self.last = None;
+    /// Back to the start of the motion (the shared `TimeScaler` too).
+    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
+        let py = slf.py();
+        let mut this = exclusive(slf)?;
+        let mut scaler = exclusive(this.scaler.bind(py))?;
+        scaler.inner.reset();
+        scaler.last = None;
+        this.inner.restore(f64::NAN, f64::NAN);
+        this.last = None;
+        Ok(())
     }
 
+    /// The `TimeScaler` this tracker drives (the object given to the constructor).
+    #[getter(time_scaler)]
+    fn get_time_scaler(slf: &Bound<'_, Self>) -> PyResult<Py<TimeScaler>> {
+        Ok(shared(slf)?.scaler.clone_ref(slf.py()))
+    }
     /// Original time `s` [s] at the last update.
     #[getter]
-    fn s(&self) -> f64 {
-        self.inner.scaler().s()
+    fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.time_scaler(slf.py())?.inner.s())
     }
     /// Current rate `ds/dt` [1] (0 once finished).
     #[getter]
-    fn rate(&self) -> f64 {
-        self.inner.scaler().rate()
+    fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.time_scaler(slf.py())?.inner.rate())
     }
     /// Offset `b` [s] of the time map.
     #[getter]
-    fn offset(&self) -> f64 {
-        self.inner.scaler().offset()
+    fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.time_scaler(slf.py())?.inner.offset())
     }
     /// Clock time [s] at which the motion ends under the current map.
     #[getter]
-    fn travel_time(&self) -> f64 {
-        self.inner.scaler().travel_time()
+    fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.time_scaler(slf.py())?.inner.travel_time())
     }
     /// Whether the motion has reached the path's end.
     #[getter]
-    fn finished(&self) -> bool {
-        self.inner.scaler().finished()
+    fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.time_scaler(slf.py())?.inner.finished())
     }
     /// Error [%] measured at the last check (NaN before the first).
     #[getter]
-    fn last_error(&self) -> f64 {
-        self.inner.last_error()
+    fn last_error(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(shared(slf)?.inner.last_error())
     }
     /// Whether the last update fired a check.
     #[getter]
-    fn checked(&self) -> bool {
-        self.last.is_some_and(|t| t.checked)
+    fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.last.is_some_and(|t| t.checked))
     }
     /// Warning flag: the last update's clock was ignored (went backwards or not finite).
     #[getter]
-    fn clock_ignored(&self) -> bool {
-        self.last.is_some_and(|t| t.status == Status::ClockIgnored)
+    fn clock_ignored(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(shared(slf)?.last.is_some_and(|t| t.status == Status::ClockIgnored))
     }
     /// Number of joints.
     #[getter]
-    fn dof(&self) -> usize {
-        self.out.q.len()
+    fn dof(slf: &Bound<'_, Self>) -> PyResult<usize> {
+        Ok(shared(slf)?.q.len())
     }
-}
 
-impl TrackingScaler {
-    fn step(&mut self, t: f64, q: &[f64], point: Option<&[f64]>) -> PyResult<()> {
-        let tick = match point {
-            Some(p) => {
-                if q.len() != self.out.q.len() {
-                    return Err(ShapeError::new_err(format!(
-                        "`q` has length {}, expected {}",
-                        q.len(),
-                        self.out.q.len()
-                    )));
-                }
-                self.inner.update_with_point(t, p, &mut self.out)
-            }
-            None => self.inner.update(t, q, &mut self.out),
-        }
-        .py()?;
-        self.last = Some(tick);
-        Ok(())
+    /// Pickles the parts (the time scaler with its exact state) and the tracker's own state.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = shared(slf)?;
+        let args = (
+            this.path.clone_ref(py),
+            this.scaler.clone_ref(py),
+            this.error.clone_ref(py),
+            this.nearest.as_ref().map(|n| n.clone_ref(py)),
+            this.inner.last_error(),
+            this.inner.last_nearest(),
+            this.last.as_ref().map(tick_tuple),
+        );
+        Ok((core_function(py, "_restore_tracking")?, args.into_pyobject(py)?))
+    }
+
+    /// An independent tracker in the same state, with a copy of the time scaler (one
+    /// `TimeScaler` drives one tracker), sharing the immutable path and metric.
+    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
+        let py = slf.py();
+        let this = shared(slf)?;
+        let scaler = Bound::new(py, this.time_scaler(py)?.duplicate())?;
+        this.resumed(py, &scaler)
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        let py = slf.py();
+        let this = shared(slf)?;
+        let scaler = this.time_scaler(py)?;
+        let path = this.path.bind(py).get_type().name()?;
+        Ok(format!(
+            "<TrackingScaler path={path} dof={} s={:.6} rate={:.6} finished={}>",
+            this.q.len(),
+            scaler.inner.s(),
+            scaler.inner.rate(),
+            scaler.inner.finished()
+        ))
     }
 }

@@ -96,6 +96,11 @@ impl PiecewisePath {
                 coeffs.push(hermite_coefficients(h, [q[a], dq[a], ddq[a]], [q[b], dq[b], ddq[b]]));
             }
         }
+        Self::with_coefficients(time_field, dof, knots, coeffs)
+    }
+
+    /// The path of `coeffs` between `knots`, checked to evaluate finitely (naming `time_field`).
+    fn with_coefficients(time_field: &'static str, dof: usize, knots: Vec<f64>, coeffs: Vec<[f64; 6]>) -> Result<Self> {
         let step = knots[1] - knots[0];
         let uniform = knots.windows(2).all(|w| ((w[1] - w[0]) - step).abs() <= 1e-12 * step);
         let path = Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) };
@@ -160,6 +165,23 @@ impl PiecewisePath {
     pub fn knots(&self) -> &[f64] {
         &self.knots
     }
+
+    /// Each segment's coefficients per joint (segment-major, `(knots − 1) · dof` rows), in the
+    /// segment's local variable `τ ∈ [0, 1]`: with [`PiecewisePath::from_parts`], an exact copy.
+    pub fn coefficients(&self) -> &[[f64; 6]] {
+        &self.coeffs
+    }
+
+    /// The path with `knots` [s] (from 0, increasing) and `coefficients` as
+    /// [`PiecewisePath::coefficients`] returns them; checked like every constructor.
+    pub fn from_parts(dof: usize, knots: Vec<f64>, coefficients: Vec<[f64; 6]>) -> Result<Self> {
+        validate_times("knots", &knots, dof)?;
+        if knots[0] != 0.0 {
+            return Err(Error::invalid("knots", format!("must start at 0, got {}", knots[0])));
+        }
+        check_len("coefficients", (knots.len() - 1) * dof, coefficients.len())?;
+        Self::with_coefficients("coefficients", dof, knots, coefficients)
+    }
 }
 
 impl Path for PiecewisePath {
@@ -196,16 +218,7 @@ fn validate_samples(
     values: &[f64],
     dof: usize,
 ) -> Result<Vec<f64>> {
-    if times.len() < 2 {
-        return Err(Error::TooFewPoints { field: time_field, min: 2, got: times.len() });
-    }
-    if dof == 0 {
-        return Err(Error::invalid("dof", "must be at least 1"));
-    }
-    check_finite(time_field, times)?;
-    if let Some(index) = times.windows(2).position(|w| w[1] <= w[0]) {
-        return Err(Error::NotIncreasing { field: time_field, index: index + 1 });
-    }
+    validate_times(time_field, times, dof)?;
     check_len(value_field, times.len() * dof, values.len())?;
     check_finite(value_field, values)?;
     let knots: Vec<f64> = times.iter().map(|t| t - times[0]).collect();
@@ -217,6 +230,21 @@ fn validate_samples(
         ));
     }
     Ok(knots)
+}
+
+/// Checks that there are at least two finite, strictly increasing times and a joint.
+fn validate_times(time_field: &'static str, times: &[f64], dof: usize) -> Result<()> {
+    if times.len() < 2 {
+        return Err(Error::TooFewPoints { field: time_field, min: 2, got: times.len() });
+    }
+    if dof == 0 {
+        return Err(Error::invalid("dof", "must be at least 1"));
+    }
+    check_finite(time_field, times)?;
+    if let Some(index) = times.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(Error::NotIncreasing { field: time_field, index: index + 1 });
+    }
+    Ok(())
 }
 
 /// Coefficients in `τ ∈ [0, 1]` of the quintic with position, velocity, acceleration `p0`

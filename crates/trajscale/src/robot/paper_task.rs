@@ -106,12 +106,15 @@ impl PaperTask {
         Ok(PositioningTool::com_ik(self.start_com(), [0.0; 2], [0.0; 2])?.q)
     }
 
-    /// The joint path at `n ≥ 2` uniform original times over `[0, T_orig]`.
+    /// The joint path at `n` (in `2..=MAX_PATH_SAMPLES`) uniform original times over `[0, T_orig]`.
     pub fn sample_joint_path(&self, n: usize) -> Result<JointSamples> {
         check_positive("duration", self.duration)?;
         check_positive("radius", self.radius)?;
         if n < 2 {
             return Err(Error::TooFewPoints { field: "n", min: 2, got: n });
+        }
+        if n > MAX_PATH_SAMPLES {
+            return Err(Error::invalid("n", format!("must be at most {MAX_PATH_SAMPLES}, got {n}")));
         }
         let mut out = JointSamples {
             s: Vec::with_capacity(n),
@@ -137,6 +140,10 @@ impl PaperTask {
         PiecewisePath::sampled(&j.s, &j.q, &j.dq, &j.ddq, 2)
     }
 }
+
+/// Most samples of the paper's joint path (far finer than its quintic pieces need): a size a
+/// user mistypes must be an error, not an allocation that aborts the process.
+pub const MAX_PATH_SAMPLES: usize = 10_000_000;
 
 /// Minimum-jerk profile `σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵` and its first two derivatives.
 fn min_jerk(t: f64) -> (f64, f64, f64) {

@@ -1,0 +1,129 @@
+//! numpy in and out: array-likes read as `numpy.asarray(x, dtype=float64)` reads them (lists,
+//! integer and float32 arrays, views of any stride), with a copy-free fast path for float64 arrays.
+
+use numpy::npyffi::NPY_ARRAY_WRITEABLE;
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyMemoryError, PyTypeError};
+use pyo3::intern;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+
+use crate::errors::shape_error;
+
+/// Most joints of a Python path object and most coordinates of a Python task map: a size the
+/// user mistypes must be an error, never an allocation that aborts the process.
+pub const MAX_DOF: usize = 1 << 16;
+
+/// Elements between two checks for Ctrl-C in loops over user-sized arrays.
+pub const SIGNAL_STRIDE: usize = 1 << 16;
+
+/// `numpy.asarray`, looked up once.
+fn asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    ASARRAY.import(py, "numpy", "asarray")
+}
+
+/// `obj` as a float64 numpy array (the object itself if it is one, else a converted copy).
+fn float_array<'py>(obj: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py, PyUntypedArray>> {
+    if let Ok(array) = obj.cast::<PyArray1<f64>>() {
+        return Ok(array.as_untyped().clone());
+    }
+    let py = obj.py();
+    let converted = asarray(py)?.call1((obj, intern!(py, "float64"))).map_err(|err| {
+        let wrapped = PyTypeError::new_err(format!("`{field}` must be an array of numbers: {err}"));
+        wrapped.set_cause(py, Some(err));
+        wrapped
+    })?;
+    Ok(converted.cast_into::<PyUntypedArray>()?)
+}
+
+/// A 1-D float64 array's element pointer, length and stride in bytes. The pointer is valid for
+/// reads at `k · stride` bytes, `k < len`, while the array lives.
+fn raw_vector(array: &Bound<'_, PyUntypedArray>, field: &str) -> PyResult<(*const u8, usize, isize)> {
+    let array = array
+        .cast::<PyArray1<f64>>()
+        .map_err(|_| shape_error(field, format!("`{field}` must be 1-D, got shape {:?}", array.shape())))?;
+    Ok((array.data() as *const u8, array.len(), array.strides()[0]))
+}
+
+/// Copies the 1-D array-like `obj` into `out` (its length must be `out.len()`).
+pub fn read_into(obj: &Bound<'_, PyAny>, field: &str, out: &mut [f64]) -> PyResult<()> {
+    let array = float_array(obj, field)?;
+    let (data, len, stride) = raw_vector(&array, field)?;
+    if len != out.len() {
+        return Err(shape_error(field, format!("`{field}` has length {len}, expected {}", out.len())));
+    }
+    for (k, value) in out.iter_mut().enumerate() {
+        // SAFETY: `k < len` of a live float64 array; unaligned and negative strides are read as
+        // they are. The GIL is held and nothing else in Rust refers to the array's memory.
+        *value = unsafe { data.offset(k as isize * stride).cast::<f64>().read_unaligned() };
+    }
+    Ok(())
+}
+
+/// The 1-D array-like `obj` as a vector (any length, allocated fallibly).
+pub fn vector(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
+    let array = float_array(obj, field)?;
+    let (_, len, _) = raw_vector(&array, field)?;
+    let mut out = zeros(len, field)?;
+    read_into(array.as_any(), field, &mut out)?;
+    Ok(out)
+}
+
+/// The 2-D array-like `obj` as row-major values and its shape `(rows, columns)`.
+pub fn matrix(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<(Vec<f64>, usize, usize)> {
+    let array = float_array(obj, field)?;
+    let shape = array.shape().to_vec();
+    let [rows, cols] = shape[..] else {
+        return Err(shape_error(field, format!("`{field}` must be 2-D, got shape {shape:?}")));
+    };
+    let mut out = zeros(rows.saturating_mul(cols), field)?;
+    for (r, row) in out.chunks_exact_mut(cols.max(1)).enumerate() {
+        read_into(&array.get_item(r)?, field, row)?;
+    }
+    Ok((out, rows, cols))
+}
+
+/// Checks that `obj` is a writeable 1-D float64 array of length `len` (an output argument).
+pub fn output<'a, 'py>(obj: &'a Bound<'py, PyAny>, field: &str, len: usize) -> PyResult<&'a Bound<'py, PyArray1<f64>>> {
+    let Ok(array) = obj.cast::<PyArray1<f64>>() else {
+        return Err(PyTypeError::new_err(format!("`{field}` must be a 1-D float64 numpy array (it is written to)")));
+    };
+    if array.len() != len {
+        return Err(shape_error(field, format!("`{field}` has length {}, expected {len}", array.len())));
+    }
+    // SAFETY: reads the flags field of a live array object.
+    let writeable = unsafe { (*array.as_array_ptr()).fields.flags } & NPY_ARRAY_WRITEABLE != 0;
+    if !writeable {
+        return Err(PyTypeError::new_err(format!("`{field}` is read-only")));
+    }
+    Ok(array)
+}
+
+/// Writes `values` into an array checked by [`output`].
+pub fn write(array: &Bound<'_, PyArray1<f64>>, values: &[f64]) {
+    let (data, stride) = (array.data() as *mut u8, array.strides()[0]);
+    for (k, &value) in values.iter().enumerate().take(array.len()) {
+        // SAFETY: `k < len` of a live, writeable float64 array checked by `output`; the GIL is
+        // held and the inputs were copied out before any output is written (they may alias).
+        unsafe { data.offset(k as isize * stride).cast::<f64>().write_unaligned(value) };
+    }
+}
+
+/// A zeroed vector of `len` values, or a `MemoryError` naming `field`.
+pub fn zeros(len: usize, field: &str) -> PyResult<Vec<f64>> {
+    let mut out = Vec::new();
+    out.try_reserve_exact(len)
+        .map_err(|_| PyMemoryError::new_err(format!("`{field}`: {len} float64 values cannot be allocated")))?;
+    out.resize(len, 0.0);
+    Ok(out)
+}
+
+/// Makes numpy's lazily loaded C API and rust-numpy's borrow registry ready at import, where a
+/// failure is an ImportError: loaded later, an interrupt landing during the load would panic.
+pub fn preload(py: Python<'_>) -> PyResult<()> {
+    let probe = PyArray1::<f64>::zeros(py, 1, false);
+    drop(probe.try_readonly()?);
+    asarray(py)?;
+    Ok(())
+}
