@@ -13,12 +13,12 @@ export HYPOTHESIS_PROFILE ?= ci
 
 setup: $(STAMP)
 
-# A fresh venv with maturin, the package's dependencies and its dev extras, and the package
+# A fresh venv with maturin, the package's dependencies and its dev and bench extras, and the package
 # itself installed in place (with the `trajscale` script); redone when pyproject changes.
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip 'maturin>=1.5,<2'
-	$(VENV)/bin/maturin develop --release -E dev -q
+	$(VENV)/bin/maturin develop --release -E dev,bench -q
 	touch $(STAMP)
 
 # Rebuild the native module in place (incremental) so Python always sees the current Rust code.

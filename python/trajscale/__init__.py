@@ -4,7 +4,10 @@ The path's geometry is fixed; its timing ``s = a·t + b`` changes on-line from t
 tracking error (Szádeczky-Kardoss & Kiss, INES 2006). Times in seconds, errors in percent.
 """
 
+from importlib.metadata import version as _version
+
 from trajscale._core import (
+    CallbackError,
     ConfigError,
     Hyperbolic,
     JointError,
@@ -27,6 +30,7 @@ from trajscale import baselines, robots, scenario
 from trajscale.simulation import Trace, simulate, simulate_many, simulate_scenario
 
 __all__ = [
+    "CallbackError",
     "ConfigError",
     "Hyperbolic",
     "JointError",
@@ -53,4 +57,4 @@ __all__ = [
     "simulate_scenario",
 ]
 
-__version__ = "0.1.0"
+__version__ = _version("trajscale")  # the installed package's, one source: pyproject.toml
