@@ -37,36 +37,61 @@ fn float_array<'py>(obj: &Bound<'py, PyAny>, field: &str) -> PyResult<Bound<'py,
     Ok(converted.cast_into::<PyUntypedArray>()?)
 }
 
-/// A 1-D float64 array's element pointer, length and stride in bytes. The pointer is valid for
-/// reads at `k · stride` bytes, `k < len`, while the array lives.
-fn raw_vector(array: &Bound<'_, PyUntypedArray>, field: &str) -> PyResult<(*const u8, usize, isize)> {
-    let array = array
-        .cast::<PyArray1<f64>>()
-        .map_err(|_| shape_error(field, format!("`{field}` must be 1-D, got shape {:?}", array.shape())))?;
-    Ok((array.data() as *const u8, array.len(), array.strides()[0]))
+/// A 1-D float64 array read in place (any stride, unaligned too).
+pub struct Vector<'py> {
+    /// Keeps the array alive while `data` is read.
+    _array: Bound<'py, PyUntypedArray>,
+    data: *const u8,
+    len: usize,
+    stride: isize,
+}
+
+impl<'py> Vector<'py> {
+    /// The 1-D array-like `obj` (converted if it is not a float64 array), or a typed error.
+    pub fn new(obj: &Bound<'py, PyAny>, field: &str) -> PyResult<Self> {
+        let array = float_array(obj, field)?;
+        let Ok(vector) = array.cast::<PyArray1<f64>>() else {
+            return Err(shape_error(field, format!("`{field}` must be 1-D, got shape {:?}", array.shape())));
+        };
+        let (data, len, stride) = (vector.data() as *const u8, vector.len(), vector.strides()[0]);
+        Ok(Self { _array: array, data, len, stride })
+    }
+
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// The value at `k` (< `len`).
+    pub fn get(&self, k: usize) -> f64 {
+        assert!(k < self.len);
+        // SAFETY: `k < len` of a float64 array kept alive by `_array`; unaligned and negative
+        // strides are read as they are. The GIL is held and nothing in Rust refers to the memory.
+        unsafe { self.data.offset(k as isize * self.stride).cast::<f64>().read_unaligned() }
+    }
+
+    /// Copies the values into `out` (its length must be `len`; `field` names the input).
+    pub fn copy_to(&self, field: &str, out: &mut [f64]) -> PyResult<()> {
+        if self.len != out.len() {
+            return Err(shape_error(field, format!("`{field}` has length {}, expected {}", self.len, out.len())));
+        }
+        for (k, value) in out.iter_mut().enumerate() {
+            *value = self.get(k);
+        }
+        Ok(())
+    }
 }
 
 /// Copies the 1-D array-like `obj` into `out` (its length must be `out.len()`).
 pub fn read_into(obj: &Bound<'_, PyAny>, field: &str, out: &mut [f64]) -> PyResult<()> {
-    let array = float_array(obj, field)?;
-    let (data, len, stride) = raw_vector(&array, field)?;
-    if len != out.len() {
-        return Err(shape_error(field, format!("`{field}` has length {len}, expected {}", out.len())));
-    }
-    for (k, value) in out.iter_mut().enumerate() {
-        // SAFETY: `k < len` of a live float64 array; unaligned and negative strides are read as
-        // they are. The GIL is held and nothing else in Rust refers to the array's memory.
-        *value = unsafe { data.offset(k as isize * stride).cast::<f64>().read_unaligned() };
-    }
-    Ok(())
+    Vector::new(obj, field)?.copy_to(field, out)
 }
 
 /// The 1-D array-like `obj` as a vector (any length, allocated fallibly).
 pub fn vector(obj: &Bound<'_, PyAny>, field: &str) -> PyResult<Vec<f64>> {
-    let array = float_array(obj, field)?;
-    let (_, len, _) = raw_vector(&array, field)?;
-    let mut out = zeros(len, field)?;
-    read_into(array.as_any(), field, &mut out)?;
+    let values = Vector::new(obj, field)?;
+    let mut out = zeros(values.len(), field)?;
+    values.copy_to(field, &mut out)?;
     Ok(out)
 }
 
@@ -112,10 +137,16 @@ pub fn write(array: &Bound<'_, PyArray1<f64>>, values: &[f64]) {
 
 /// A zeroed vector of `len` values, or a `MemoryError` naming `field`.
 pub fn zeros(len: usize, field: &str) -> PyResult<Vec<f64>> {
+    let mut out = reserve(len, field)?;
+    out.resize(len, 0.0);
+    Ok(out)
+}
+
+/// An empty vector with room for `len` values, or a `MemoryError` naming `field`.
+pub fn reserve<T>(len: usize, field: &str) -> PyResult<Vec<T>> {
     let mut out = Vec::new();
     out.try_reserve_exact(len)
-        .map_err(|_| PyMemoryError::new_err(format!("`{field}`: {len} float64 values cannot be allocated")))?;
-    out.resize(len, 0.0);
+        .map_err(|_| PyMemoryError::new_err(format!("`{field}`: {len} values cannot be allocated")))?;
     Ok(out)
 }
 

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use trajscale::{Boundary, Error, Path, PiecewisePath};
 
-use crate::convert::{matrix, read_into, vector, zeros, MAX_DOF, SIGNAL_STRIDE};
+use crate::convert::{matrix, read_into, vector, zeros, Vector, MAX_DOF, SIGNAL_STRIDE};
 use crate::errors::{callback_error, config_error, to_py, IntoPyResult, Pending};
 
 /// Three arrays `(q, dq, ddq)` handed back to Python.
@@ -73,16 +73,16 @@ impl NativePath {
 
     /// `(Q, dQ, ddQ)`, each `(len(s), dof)`, at every original time in the 1-D array-like `s` [s].
     fn sample<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Triple<'py, PyArray2<f64>>> {
-        let s = vector(s, "s")?;
+        let s = Vector::new(s, "s")?;
         let n = self.inner.dof();
         let len = s.len().checked_mul(n).unwrap_or(usize::MAX);
         let (mut q, mut dq, mut ddq) = (zeros(len, "s")?, zeros(len, "s")?, zeros(len, "s")?);
-        for (i, &si) in s.iter().enumerate() {
+        for i in 0..s.len() {
             if i % SIGNAL_STRIDE == 0 {
                 py.check_signals()?;
             }
             let r = i * n..(i + 1) * n;
-            self.inner.eval(finite_time(si, i)?, &mut q[r.clone()], &mut dq[r.clone()], &mut ddq[r]);
+            self.inner.eval(finite_time(s.get(i), i)?, &mut q[r.clone()], &mut dq[r.clone()], &mut ddq[r]);
         }
         let shape = [s.len(), n];
         Ok((

@@ -6,7 +6,7 @@ use pyo3::types::{PyDict, PyTuple};
 use pyo3::PyClass;
 use trajscale::{Mode, Policy, ScalerConfig, ScalerState, Status, Tick};
 
-use crate::convert::{vector, SIGNAL_STRIDE};
+use crate::convert::{reserve, Vector, SIGNAL_STRIDE};
 use crate::errors::{busy, config_error, shape_error, IntoPyResult};
 use crate::paths::core_function;
 
@@ -277,26 +277,24 @@ impl TimeScaler {
         error: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let py = slf.py();
-        let (t, error) = (vector(t, "t")?, vector(error, "error")?);
+        let (t, error) = (Vector::new(t, "t")?, Vector::new(error, "error")?);
         if t.len() != error.len() {
             return Err(shape_error("error", format!("`error` has length {}, expected {}", error.len(), t.len())));
         }
         let n = t.len();
-        let (mut s, mut rate, mut travel, mut checked, mut status) = (
-            crate::convert::zeros(n, "t")?,
-            crate::convert::zeros(n, "t")?,
-            crate::convert::zeros(n, "t")?,
-            vec![false; n],
-            vec![0i32; n],
-        );
+        let (mut s, mut rate, mut travel) = (reserve(n, "t")?, reserve(n, "t")?, reserve(n, "t")?);
+        let (mut checked, mut status) = (reserve(n, "t")?, reserve(n, "t")?);
         let mut this = exclusive(slf)?;
-        for (i, (&ti, &ei)) in t.iter().zip(&error).enumerate() {
+        for i in 0..n {
             if i % SIGNAL_STRIDE == 0 {
                 py.check_signals()?;
             }
-            let tick = this.inner.update(ti, ei);
-            (s[i], rate[i], travel[i], checked[i], status[i]) =
-                (tick.s, tick.rate, this.inner.travel_time(), tick.checked, tick.status as i32);
+            let tick = this.inner.update(t.get(i), error.get(i));
+            s.push(tick.s);
+            rate.push(tick.rate);
+            travel.push(this.inner.travel_time());
+            checked.push(tick.checked);
+            status.push(tick.status as i32);
             this.last = Some(tick);
         }
         let out = PyDict::new(py);
