@@ -23,8 +23,8 @@ pub fn shared<'py, T: PyClass>(slf: &Bound<'py, T>) -> PyResult<PyRef<'py, T>> {
 }
 
 /// Semi-constant policy (eq. 19): rate factor `speedup` (≥ 1) if the error `e < e1`, 1 if
-/// `e1 ≤ e < e2`, `slowdown` (in (0, 1]) if `e ≥ e2`; errors `e1 < e2` in %. Immutable: may be
-/// shared between threads.
+/// `e1 ≤ e < e2`, `slowdown` (in (0, 1]) if `e ≥ e2`; errors `0 ≤ e1 < e2` [%], factors [1]
+/// (> 1: faster). Immutable: may be shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
 pub struct SemiConstant {

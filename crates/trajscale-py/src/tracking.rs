@@ -228,7 +228,8 @@ fn to_metric(error: &Bound<'_, PyAny>, dof: usize, pending: &Arc<Pending>) -> Py
 
 /// Settings of the nearest-point modification (Section V-C): search window `[s_c − back,
 /// s_c + ahead]` [s] (`back` ≥ 0 finite, `ahead` ≥ 0, may be infinite) over a grid of
-/// `samples` (in `2..=1000000`) path points, refined locally. Immutable: may be shared.
+/// `samples` (in `2..=1000000`) path points, refined locally. Immutable: may be shared
+/// between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
 pub struct Nearest {
