@@ -5,7 +5,10 @@ Calls timed (one control tick each, the clock advancing 1 ms per call, a check e
 - ``TimeScaler.update(t, error)``;
 - ``TrackingScaler.update(t, q)`` (returns three new arrays) on a clamped cubic ``Spline`` path
   with 2 and with 7 joints, joint-space error;
-- ``TrackingScaler.update_into(t, q, q_ref, dq_ref, ddq_ref)`` (caller-owned arrays), 2 and 7.
+- ``TrackingScaler.update_into(t, q, q_ref, dq_ref, ddq_ref)`` (caller-owned arrays), 2 and 7;
+- for scale, the best peer measured in the same process: Ruckig's steady-state tick for 7 joints,
+  ``update(inp, out); out.pass_to_input(inp)`` (without ``pass_to_input`` every call would
+  recompute the trajectory), on a 1000 s motion (``ruckig``, the ``bench`` extra).
 
 The path lasts long enough (10⁴ s) that no motion finishes during the measurement, so every call
 does the full work. The mean comes from long batches (``timeit`` with ``number = --batch``); the
@@ -15,6 +18,8 @@ statement (timeit's loop plus advancing the clock, median, printed as ``overhead
 from both. Usage::
 
     .venv/bin/python benchmarks/python_update.py [--samples 20000] [--batch 20000]
+
+The last lines compare the 7-joint calls with Ruckig's (ratio: ours / Ruckig's mean).
 """
 
 from __future__ import annotations
@@ -43,6 +48,21 @@ def scaler() -> ts.TimeScaler:
     return ts.TimeScaler(DURATION, T_CHECK, POLICY, initial_check=True)
 
 
+RUCKIG = "Ruckig update + pass_to_input (7 joints)"
+
+
+def ruckig_case():
+    """Ruckig's steady-state tick for 7 joints (``clock()`` called too, as its cost is subtracted)."""
+    from ruckig import InputParameter, OutputParameter, Result, Ruckig
+
+    otg, inp, out = Ruckig(7, DT), InputParameter(7), OutputParameter(7)
+    inp.current_position, inp.target_position = [0.0] * 7, [1e3] * 7  # ~1000 s: never finishes here
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [1.0] * 7, [1.0] * 7, [1.0] * 7
+    assert otg.update(inp, out) == Result.Working
+    out.pass_to_input(inp)
+    return RUCKIG, "clock(); u(inp, out); p(inp)", {"u": otg.update, "p": out.pass_to_input, "inp": inp, "out": out}
+
+
 def cases():
     """(name, statement, globals) per benchmark; ``clock()`` yields the next tick's time."""
     yield "TimeScaler.update", "u(clock(), 3.0)", {"u": scaler().update}
@@ -55,6 +75,7 @@ def cases():
         q, out = np.full(dof, 0.01), [np.zeros(dof) for _ in range(3)]
         yield (f"TrackingScaler.update_into ({dof} joints)", "u(clock(), q, a, b, c)",
                {"u": tracking.update_into, "q": q, "a": out[0], "b": out[1], "c": out[2]})
+    yield ruckig_case()
 
 
 def measure(stmt: str, env: dict, samples: int, batch: int) -> tuple[np.ndarray, float]:
@@ -98,6 +119,11 @@ def main() -> None:
         raw = min(raw_means[name])
         print(f"    {name:<38} {raw * 1e6:>7.3f} {(raw - overhead) * 1e6:>7.3f} {np.median(p50[name]):>7.3f}"
               f" {np.median(p99[name]):>7.3f} {max(worst[name]):>9.1f}")
+    peer = min(raw_means[RUCKIG]) - overhead
+    print(f"7 joints beside Ruckig ({peer * 1e6:.3f} µs per steady-state tick, same process), mean per call:")
+    for name in ("TrackingScaler.update (7 joints)", "TrackingScaler.update_into (7 joints)"):
+        ours = min(raw_means[name]) - overhead
+        print(f"    {name:<38} {ours * 1e6:>7.3f} µs  = {ours / peer:.2f} × Ruckig's")
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ def test_readme_python_loop_runs_and_finishes():
     assert blocks, "the README has a Python example"
     namespace: dict = {}
     exec(compile(blocks[0], "README.md", "exec"), namespace)
-    tracking = namespace["tracking"]
+    tracking, scaler = namespace["tracking"], namespace["scaler"]
     assert tracking.finished
+    assert scaler.finished and scaler.s == tracking.s  # the tracker drives the README's scaler, not a copy
     assert 2.0 <= namespace["t"] < 4.0  # a 2.8 % error sits between e1 and e2: nominal speed
