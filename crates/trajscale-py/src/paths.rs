@@ -75,7 +75,7 @@ impl NativePath {
     fn sample<'py>(&self, py: Python<'py>, s: &Bound<'py, PyAny>) -> PyResult<Triple<'py, PyArray2<f64>>> {
         let s = Vector::new(s, "s")?;
         let n = self.inner.dof();
-        let len = s.len().checked_mul(n).unwrap_or(usize::MAX);
+        let len = s.len().saturating_mul(n);
         let (mut q, mut dq, mut ddq) = (zeros(len, "s")?, zeros(len, "s")?, zeros(len, "s")?);
         for i in 0..s.len() {
             if i % SIGNAL_STRIDE == 0 {

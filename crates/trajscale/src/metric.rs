@@ -74,7 +74,16 @@ impl<K: TaskMap> ErrorMetric<K> {
     }
 }
 
-/// Euclidean distance between two points.
+/// Euclidean distance between two points, without overflow or underflow of the squares (the
+/// extreme but finite coordinates are rescaled, as `hypot` does).
 pub fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>().sqrt()
+    let squares = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+    if squares.is_finite() && squares >= f64::MIN_POSITIVE {
+        return squares.sqrt();
+    }
+    let largest = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    if !(largest > 0.0 && largest.is_finite()) {
+        return if squares.is_nan() { f64::NAN } else { largest };
+    }
+    largest * a.iter().zip(b).map(|(x, y)| ((x - y) / largest).powi(2)).sum::<f64>().sqrt()
 }

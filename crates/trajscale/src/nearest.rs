@@ -93,10 +93,9 @@ impl NearestGrid {
 
     fn build_boxes(&mut self) {
         let dim = self.dim;
+        let empty: Vec<f64> = [vec![f64::INFINITY; dim], vec![f64::NEG_INFINITY; dim]].concat();
         for _ in 0..2 * self.leaves {
-            self.boxes.extend(
-                std::iter::repeat(f64::INFINITY).take(dim).chain(std::iter::repeat(f64::NEG_INFINITY).take(dim)),
-            );
+            self.boxes.extend_from_slice(&empty);
         }
         for leaf in 0..self.leaves {
             let node = self.leaves + leaf;
