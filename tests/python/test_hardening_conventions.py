@@ -85,6 +85,7 @@ def every_object():
         ts.TaskError(ts.robots.arm_com_map(), 0.08),
         ts.robots.arm_com_map(),
         ts.Nearest(back=0.2, ahead=1.0, samples=300),
+        ts.robots.PositioningTool(payload=0.5, friction=(1.0, 0.2)),
         tracking,
     ]
 
@@ -224,7 +225,7 @@ def test_immutable_classes_are_shared_between_threads():
 
 
 CLASSES = [ts.Quintic, ts.Spline, ts.Sampled, ts.SemiConstant, ts.Hyperbolic, ts.TimeScaler, ts.JointError,
-           ts.TaskError, ts.Nearest, ts.TrackingScaler]
+           ts.TaskError, ts.Nearest, ts.TrackingScaler, ts.robots.PositioningTool]
 
 
 @pytest.mark.parametrize("cls", CLASSES, ids=lambda c: c.__name__)

@@ -138,3 +138,16 @@ def test_repeated_interrupts_during_array_calls_never_panic():
                 t += 1e-3
         """, delay=0.05 + 0.1 * os.getpid() % 7 / 70)
         assert_clean_interrupt(result, took)
+
+
+def test_an_interrupt_pending_when_the_first_array_is_made_is_a_keyboard_interrupt_not_a_panic():
+    # A simulation runs without the GIL; the interrupt waits until it returns, when its result
+    # becomes the process's first numpy arrays. numpy's lazily loaded API then met the pending
+    # interrupt in its loader and rust-numpy panicked. (The simulation itself is not
+    # interruptible here, hence no bound on the exit time.)
+    result, _ = interrupt("""
+        ready()
+        ts._core.simulate_paper({"extra_time": 2000.0})
+    """)
+    assert "KeyboardInterrupt" in result.stderr, result.stderr
+    assert "panicked" not in result.stderr and "PanicException" not in result.stderr, result.stderr

@@ -2,7 +2,7 @@
 //! integer and float32 arrays, views of any stride), with a copy-free fast path for float64 arrays.
 
 use numpy::npyffi::NPY_ARRAY_WRITEABLE;
-use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -150,11 +150,15 @@ pub fn reserve<T>(len: usize, field: &str) -> PyResult<Vec<T>> {
     Ok(out)
 }
 
-/// Makes numpy's lazily loaded C API and rust-numpy's borrow registry ready at import, where a
-/// failure is an ImportError: loaded later, an interrupt landing during the load would panic.
+/// Makes numpy's lazily loaded C API, rust-numpy's borrow registry and its vector container
+/// ready at import, where a failure is an ImportError. Loaded later, an interrupt pending when an
+/// array is first made (after a long call that released the GIL, say) made the loader's Python
+/// code raise, and rust-numpy panicked.
 pub fn preload(py: Python<'_>) -> PyResult<()> {
+    numpy::get_array_module(py)?; // the loader's Python code, fallibly
     let probe = PyArray1::<f64>::zeros(py, 1, false);
     drop(probe.try_readonly()?);
+    drop(vec![0.0].into_pyarray(py));
     asarray(py)?;
     Ok(())
 }

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use trajscale::robot::{Dynamics, PaperTask as CorePaperTask, PositioningTool as CoreTool};
 use trajscale::{ArmCom, Error, PiecewisePath};
 
@@ -31,6 +32,7 @@ fn joints(py: Python<'_>, values: [f64; 2]) -> Bound<'_, PyArray1<f64>> {
 /// The paper's 2-DOF positioning tool with its gas spring (docs/positioning-tool.md):
 /// `q = [q1 (m), q2 (rad)]`, `τ = [τ1 (N), τ2 (N·m)]`. `payload` [kg] and viscous `friction`
 /// `(b1 [N·s/m], b2 [N·m·s/rad])` are the plant's unknowns (0 in the controller's model).
+/// Immutable: may be shared between threads; pickle and copy keep its parameters.
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct PositioningTool {
     pub inner: CoreTool,
@@ -139,6 +141,12 @@ impl PositioningTool {
     #[getter]
     fn dof(&self) -> usize {
         2
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let tool = &slf.get().inner;
+        let friction = tool.friction();
+        Ok((slf.get_type().into_any(), (tool.payload(), (friction[0], friction[1])).into_pyobject(slf.py())?))
     }
 
     fn __repr__(&self) -> String {
