@@ -7,7 +7,6 @@ its stderr. Before the fix, the slow Python path's interrupt was printed and swa
 loop ran on until the test's timeout.
 """
 
-import os
 import signal
 import subprocess
 import sys
@@ -124,7 +123,7 @@ def test_an_interrupted_horizon_run_stops_where_it_was():
 @pytest.mark.skipif(not hasattr(signal, "SIGINT"), reason="POSIX signals")
 def test_repeated_interrupts_during_array_calls_never_panic():
     # Interrupts landing at random points of numpy-heavy calls: each ends the loop cleanly.
-    for _ in range(5):
+    for attempt in range(5):
         result, took = interrupt("""
             path = ts.Spline(np.linspace(0.0, 1e6, 5), np.random.default_rng(0).normal(size=(5, 7)))
             tracking = ts.TrackingScaler(path, scaler(), ts.JointError(1.0))
@@ -136,7 +135,7 @@ def test_repeated_interrupts_during_array_calls_never_panic():
                 tracking.update_into(t, q, *out)
                 path.sample(np.linspace(0.0, 1e6, 50))
                 t += 1e-3
-        """, delay=0.05 + 0.1 * os.getpid() % 7 / 70)
+        """, delay=0.05 + 0.023 * attempt)
         assert_clean_interrupt(result, took)
 
 
