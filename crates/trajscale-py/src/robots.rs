@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use trajscale::robot::{Dynamics, PaperTask as CorePaperTask, PositioningTool as CoreTool};
 use trajscale::{ArmCom, Error, PiecewisePath};
 
@@ -31,6 +32,7 @@ fn joints(py: Python<'_>, values: [f64; 2]) -> Bound<'_, PyArray1<f64>> {
 /// The paper's 2-DOF positioning tool with its gas spring (docs/positioning-tool.md):
 /// `q = [q1 (m), q2 (rad)]`, `τ = [τ1 (N), τ2 (N·m)]`. `payload` [kg] and viscous `friction`
 /// `(b1 [N·s/m], b2 [N·m·s/rad])` are the plant's unknowns (0 in the controller's model).
+/// Immutable: may be shared between threads; pickle and copy keep its parameters.
 #[pyclass(module = "trajscale._core", frozen)]
 pub struct PositioningTool {
     pub inner: CoreTool,
@@ -141,6 +143,12 @@ impl PositioningTool {
         2
     }
 
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let tool = &slf.get().inner;
+        let friction = tool.friction();
+        Ok((slf.get_type().into_any(), (tool.payload(), (friction[0], friction[1])).into_pyobject(slf.py())?))
+    }
+
     fn __repr__(&self) -> String {
         format!("PositioningTool(payload={}, friction={:?})", self.inner.payload(), self.inner.friction())
     }
@@ -149,7 +157,7 @@ impl PositioningTool {
 /// The arm's CoM as a native task map, for `TaskError(arm_com_map(), scale=R)`.
 #[pyfunction]
 pub fn arm_com_map() -> NativeTaskMap {
-    NativeTaskMap { inner: Arc::new(ArmCom) }
+    NativeTaskMap { inner: Arc::new(ArmCom), factory: Some("arm_com_map") }
 }
 
 /// The paper's task: the CoM circle (centre (0.18, 0.75) m, R = 0.08 m, 2 s quintic).

@@ -43,7 +43,7 @@ impl PiecewisePath {
         }
         let zeros = vec![0.0; 2 * q0.len()];
         let points = [q0, q1].concat();
-        Self::from_knots(q0.len(), vec![0.0, duration], &points, &zeros, &zeros)
+        Self::from_knots("duration", q0.len(), vec![0.0, duration], &points, &zeros, &zeros)
     }
 
     /// C²-continuous cubic spline through `points` (row-major, `times.len() × dof`) at `times` [s].
@@ -65,7 +65,7 @@ impl PiecewisePath {
                 acc[i * dof + j] = a;
             }
         }
-        Self::from_knots(dof, knots, points, &vel, &acc)
+        Self::from_knots("times", dof, knots, points, &vel, &acc)
     }
 
     /// Path sampled at `s` [s] with positions, velocities and accelerations (each row-major,
@@ -76,10 +76,18 @@ impl PiecewisePath {
         check_len("ddq", q.len(), ddq.len())?;
         check_finite("dq", dq)?;
         check_finite("ddq", ddq)?;
-        Self::from_knots(dof, knots, q, dq, ddq)
+        Self::from_knots("s", dof, knots, q, dq, ddq)
     }
 
-    fn from_knots(dof: usize, knots: Vec<f64>, q: &[f64], dq: &[f64], ddq: &[f64]) -> Result<Self> {
+    /// The path through the knot values; `time_field` is named if its derivatives overflow.
+    fn from_knots(
+        time_field: &'static str,
+        dof: usize,
+        knots: Vec<f64>,
+        q: &[f64],
+        dq: &[f64],
+        ddq: &[f64],
+    ) -> Result<Self> {
         let mut coeffs = Vec::with_capacity((knots.len() - 1) * dof);
         for (i, w) in knots.windows(2).enumerate() {
             let h = w[1] - w[0];
@@ -88,9 +96,40 @@ impl PiecewisePath {
                 coeffs.push(hermite_coefficients(h, [q[a], dq[a], ddq[a]], [q[b], dq[b], ddq[b]]));
             }
         }
+        Self::with_coefficients(time_field, dof, knots, coeffs)
+    }
+
+    /// The path of `coeffs` between `knots`, checked to evaluate finitely (naming `time_field`).
+    fn with_coefficients(time_field: &'static str, dof: usize, knots: Vec<f64>, coeffs: Vec<[f64; 6]>) -> Result<Self> {
         let step = knots[1] - knots[0];
         let uniform = knots.windows(2).all(|w| ((w[1] - w[0]) - step).abs() <= 1e-12 * step);
-        Ok(Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) })
+        let path = Self { dof, knots, coeffs, uniform_inverse_step: uniform.then_some(1.0 / step) };
+        path.check_finite(time_field)?;
+        Ok(path)
+    }
+
+    /// Fails, naming `time_field`, unless every evaluation is finite: the duration, each segment's
+    /// coefficients and its bounds on `|θ'|`, `|θ''|` (extreme but finite inputs can overflow).
+    fn check_finite(&self, time_field: &'static str) -> Result<()> {
+        let overflow = |what: &str| {
+            Error::invalid(time_field, format!("{what} overflows a float (values too large for their times)"))
+        };
+        if !self.duration().is_finite() {
+            return Err(overflow("the duration"));
+        }
+        for (seg, rows) in self.coeffs.chunks_exact(self.dof).enumerate() {
+            let h = self.knots[seg + 1] - self.knots[seg];
+            for c in rows {
+                let c = c.map(f64::abs);
+                let velocity = (c[1] + 2.0 * c[2] + 3.0 * c[3] + 4.0 * c[4] + 5.0 * c[5]) / h;
+                let acceleration = (2.0 * c[2] + 6.0 * c[3] + 12.0 * c[4] + 20.0 * c[5]) / (h * h);
+                let position: f64 = c.iter().sum();
+                if !(position.is_finite() && velocity.is_finite() && acceleration.is_finite()) {
+                    return Err(overflow(&format!("segment {seg}'s position, velocity or acceleration")));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Index of the segment containing `s` (already clamped to `[0, duration]`).
@@ -117,12 +156,31 @@ impl PiecewisePath {
         check_positive("rate", rate)?;
         let knots: Vec<f64> = self.knots.iter().map(|k| k / rate).collect();
         let uniform_inverse_step = self.uniform_inverse_step.map(|inv| inv * rate);
-        Ok(Self { dof: self.dof, knots, coeffs: self.coeffs.clone(), uniform_inverse_step })
+        let path = Self { dof: self.dof, knots, coeffs: self.coeffs.clone(), uniform_inverse_step };
+        path.check_finite("rate")?;
+        Ok(path)
     }
 
     /// Knot times [s] (starting at 0).
     pub fn knots(&self) -> &[f64] {
         &self.knots
+    }
+
+    /// Each segment's coefficients per joint (segment-major, `(knots − 1) · dof` rows), in the
+    /// segment's local variable `τ ∈ [0, 1]`: with [`PiecewisePath::from_parts`], an exact copy.
+    pub fn coefficients(&self) -> &[[f64; 6]] {
+        &self.coeffs
+    }
+
+    /// The path with `knots` [s] (from 0, increasing) and `coefficients` as
+    /// [`PiecewisePath::coefficients`] returns them; checked like every constructor.
+    pub fn from_parts(dof: usize, knots: Vec<f64>, coefficients: Vec<[f64; 6]>) -> Result<Self> {
+        validate_times("knots", &knots, dof)?;
+        if knots[0] != 0.0 {
+            return Err(Error::invalid("knots", format!("must start at 0, got {}", knots[0])));
+        }
+        check_len("coefficients", (knots.len() - 1) * dof, coefficients.len())?;
+        Self::with_coefficients("coefficients", dof, knots, coefficients)
     }
 }
 
@@ -160,6 +218,22 @@ fn validate_samples(
     values: &[f64],
     dof: usize,
 ) -> Result<Vec<f64>> {
+    validate_times(time_field, times, dof)?;
+    check_len(value_field, times.len() * dof, values.len())?;
+    check_finite(value_field, values)?;
+    let knots: Vec<f64> = times.iter().map(|t| t - times[0]).collect();
+    // Shifting to 0 can overflow, and a step below the float spacing of a large time vanishes.
+    if let Some(index) = knots.windows(2).position(|w| !(w[1] > w[0] && w[1].is_finite())) {
+        return Err(Error::invalid(
+            time_field,
+            format!("the time span up to index {} is not representable", index + 1),
+        ));
+    }
+    Ok(knots)
+}
+
+/// Checks that there are at least two finite, strictly increasing times and a joint.
+fn validate_times(time_field: &'static str, times: &[f64], dof: usize) -> Result<()> {
     if times.len() < 2 {
         return Err(Error::TooFewPoints { field: time_field, min: 2, got: times.len() });
     }
@@ -170,9 +244,7 @@ fn validate_samples(
     if let Some(index) = times.windows(2).position(|w| w[1] <= w[0]) {
         return Err(Error::NotIncreasing { field: time_field, index: index + 1 });
     }
-    check_len(value_field, times.len() * dof, values.len())?;
-    check_finite(value_field, values)?;
-    Ok(times.iter().map(|t| t - times[0]).collect())
+    Ok(())
 }
 
 /// Coefficients in `τ ∈ [0, 1]` of the quintic with position, velocity, acceleration `p0`
