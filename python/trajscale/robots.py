@@ -1,14 +1,46 @@
-"""Robots: the paper's 2-DOF positioning tool (numpy in and out) and its circle task."""
+"""Robots: the paper's 2-DOF positioning tool and its circle task, and URDF robots (shipped or
+your own) as ``Multibody`` models, with Cartesian tool paths turned into joint paths."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
+from os import PathLike
+from pathlib import Path
 
 import numpy as np
 
-from trajscale._core import PositioningTool, arm_com_map, paper_com_reference, paper_joint_path, paper_task_info
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
 
-__all__ = ["PositioningTool", "PaperTask", "arm_com_map", "paper_task"]
+from trajscale._core import (
+    ConfigError,
+    Multibody,
+    PositioningTool,
+    arm_com_map,
+    circle_samples,
+    paper_com_reference,
+    paper_joint_path,
+    paper_task_info,
+    polyline_samples,
+)
+
+__all__ = [
+    "Multibody",
+    "PositioningTool",
+    "PaperTask",
+    "arm_com_map",
+    "available",
+    "circle",
+    "load",
+    "paper_task",
+    "polyline",
+]
+
+# The shipped URDFs and the one table of their tool frames (robots.toml; README.md beside it).
+DATA = Path(__file__).with_name("data") / "robots"
 
 
 @dataclass(frozen=True)
@@ -33,3 +65,49 @@ def paper_task() -> PaperTask:
     """The spec's task (docs/positioning-tool.md)."""
     cx, cy, radius, duration, q0 = paper_task_info()
     return PaperTask((cx, cy), radius, duration, q0)
+
+
+def _shipped() -> dict[str, dict[str, str]]:
+    return tomllib.loads((DATA / "robots.toml").read_text(encoding="utf-8"))
+
+
+def available() -> list[str]:
+    """Names of the shipped robots (``trajscale.robots.load(name)``)."""
+    return sorted(_shipped())
+
+
+def _error(message: str) -> ConfigError:
+    error = ConfigError(f"invalid `robot`: {message}")
+    error.field = "robot"
+    return error
+
+
+def load(name_or_urdf_path: str | PathLike[str]) -> Multibody:
+    """A shipped robot by name (see ``available()``; its ``tool_frame`` set) or a URDF file by
+    path (no tool frame: pass ``frame=`` to the frame methods). A bad URDF raises a
+    ``ConfigError`` naming the joint or link."""
+    shipped = _shipped()
+    key = str(name_or_urdf_path)
+    if key in shipped:
+        path, tool = DATA / shipped[key]["urdf"], shipped[key]["tool_frame"]
+    else:
+        path, tool = Path(name_or_urdf_path), None
+        if not path.is_file():
+            raise _error(f"{key!r} is neither a shipped robot ({', '.join(sorted(shipped))}) nor a URDF file")
+    try:
+        xml = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise _error(f"{str(path)!r} cannot be read: {err}") from None
+    return Multibody.from_urdf(xml, urdf_path=str(path.resolve()), tool_frame=tool)
+
+
+def circle(center, radius: float, normal, duration: float, samples: int = 401) -> tuple[np.ndarray, np.ndarray]:
+    """One revolution of a circle [m] about ``normal``, rest to rest over ``duration`` [s]
+    (minimum-jerk angle): ``(times (n,), points (n, 3))`` for ``Multibody.cartesian_path``."""
+    return circle_samples(tuple(center), radius, tuple(normal), duration, samples)
+
+
+def polyline(vertices, duration: float, samples_per_segment: int = 100) -> tuple[np.ndarray, np.ndarray]:
+    """Straight segments through ``vertices`` ``(m, 3)`` [m], at rest at each vertex, each
+    taking a share of ``duration`` [s] proportional to its length: ``(times, points)``."""
+    return polyline_samples(np.asarray(vertices, dtype=float), duration, samples_per_segment)

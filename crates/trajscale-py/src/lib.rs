@@ -2,6 +2,7 @@
 
 mod baselines;
 mod errors;
+mod multibody;
 mod paths;
 mod robots;
 mod scaler;
@@ -26,6 +27,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<tracking::Nearest>()?;
     m.add_class::<tracking::TrackingScaler>()?;
     m.add_class::<robots::PositioningTool>()?;
+    multibody::register(m)?;
     m.add_function(wrap_pyfunction!(robots::arm_com_map, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_task_info, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;

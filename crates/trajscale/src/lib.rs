@@ -24,5 +24,6 @@ pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PaperTask, PositioningTool};
+pub use robot::{FrameId, FramePoint, Multibody, PlantEffects, PlantEffectsConfig};
 pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, Tick, TimeScaler, CHECK_SLACK};
 pub use tracking::{Reference, TrackingScaler};

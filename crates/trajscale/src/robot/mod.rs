@@ -1,12 +1,17 @@
-//! Robot dynamics: the [`Dynamics`] trait, checked inverse/forward dynamics and the paper's robot.
+//! Robot dynamics: the [`Dynamics`] trait, checked inverse/forward dynamics, the paper's robot,
+//! URDF multibodies and plant effects.
 //!
 //! Joint-space quantities use each joint's own unit: positions [m] or [rad], velocities
 //! [m/s] or [rad/s], accelerations [m/s²] or [rad/s²], generalized forces [N] or [N·m].
 
+pub mod multibody;
 mod paper_task;
+mod plant_effects;
 mod positioning_tool;
 
+pub use multibody::{FrameId, FramePoint, Multibody};
 pub use paper_task::{ComState, JointSamples, PaperTask};
+pub use plant_effects::{PlantEffects, PlantEffectsConfig};
 pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
 
 use crate::error::{check_finite, check_len, Error, Result};

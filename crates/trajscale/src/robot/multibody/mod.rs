@@ -1,0 +1,257 @@
+//! Rigid-body dynamics of a robot read from URDF: a tree of revolute and prismatic joints (fixed
+//! joints merged into their parent body), gravity `(0, 0, −9.81)` m/s² along the URDF world's z.
+//!
+//! The model is immutable after construction and every algorithm works in stack buffers
+//! (`dof ≤ MAX_DOF`), so nothing allocates. Joints are numbered depth first from the root,
+//! children by joint name, as Pinocchio numbers them. Joint friction, rotor inertia and payloads
+//! unknown to the controller belong to the plant ([`crate::robot::PlantEffects`]).
+
+mod algorithms;
+mod ik;
+mod spatial;
+mod urdf;
+
+use std::sync::Arc;
+
+pub use ik::{cartesian_path, circle, inverse_kinematics, polyline, CartesianSamples, IkOptions};
+use spatial::{Inertia, Pose, Vec3};
+
+use super::Dynamics;
+use crate::error::{check_finite, check_len, check_non_negative, Error, Result};
+use crate::metric::TaskMap;
+
+/// Gravitational acceleration along the world's −z [m/s²].
+pub const GRAVITY: f64 = 9.81;
+
+/// A frame of a [`Multibody`] (one per URDF link), from [`Multibody::frame`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FrameId(usize);
+
+/// What a moving joint does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum JointKind {
+    /// Rotation about the axis [rad] (URDF revolute or continuous).
+    Revolute,
+    /// Translation along the axis [m].
+    Prismatic,
+}
+
+/// A body moved by one joint, with every link fixed to it merged in.
+#[derive(Debug, Clone, PartialEq)]
+struct Body {
+    /// Slot of the parent body: 0 for the world, `k + 1` for body `k` (always `< own slot`).
+    parent: usize,
+    kind: JointKind,
+    /// Unit joint axis in the joint (= body) frame.
+    axis: Vec3,
+    /// The joint frame at `q = 0` in the parent body's frame.
+    placement: Pose,
+    /// Inertia of the body's links, in the body frame.
+    inertia: Inertia,
+}
+
+/// A named frame: a URDF link, rigidly attached to a body.
+#[derive(Debug, Clone, PartialEq)]
+struct Frame {
+    /// Slot of its body (0: fixed to the world).
+    slot: usize,
+    /// The frame in its body's frame.
+    placement: Pose,
+}
+
+/// A serial (or tree-shaped) robot's rigid-body model, built from URDF.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Multibody {
+    name: String,
+    /// One per moving joint, parents first.
+    bodies: Vec<Body>,
+    joint_names: Vec<String>,
+    frames: Vec<Frame>,
+    frame_names: Vec<String>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    velocity: Vec<f64>,
+    effort: Vec<f64>,
+}
+
+impl Multibody {
+    /// Builds the model from a URDF document. Revolute, continuous, prismatic and fixed joints
+    /// are supported; anything else (floating, planar, mimic joints, a loop, a massless moving
+    /// link carrying mass) is an [`Error::InvalidConfig`] naming the joint or link
+    /// (`urdf`, `urdf.joint`, `urdf.link`).
+    pub fn from_urdf_str(xml: &str) -> Result<Self> {
+        urdf::parse(xml)
+    }
+
+    /// The URDF robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Names of the moving joints, in joint order (depth first from the root, as Pinocchio).
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Names of the frames: every URDF link, depth first from the root.
+    pub fn frame_names(&self) -> &[String] {
+        &self.frame_names
+    }
+
+    /// The frame of the link called `name`; an error names it if there is none.
+    pub fn frame(&self, name: &str) -> Result<FrameId> {
+        match self.frame_names.iter().position(|f| f == name) {
+            Some(k) => Ok(FrameId(k)),
+            None => Err(Error::invalid(
+                "frame",
+                format!("robot `{}` has no frame `{name}` (frames: {})", self.name, self.frame_names.join(", ")),
+            )),
+        }
+    }
+
+    /// Joint position limits `(lower, upper)` [rad or m] (`len = dof` each; ±∞ for continuous).
+    pub fn position_limits(&self) -> (&[f64], &[f64]) {
+        (&self.lower, &self.upper)
+    }
+
+    /// Joint velocity limits [rad/s or m/s] (`len = dof`; ∞ where the URDF gives none).
+    pub fn velocity_limits(&self) -> &[f64] {
+        &self.velocity
+    }
+
+    /// Joint effort limits [N·m or N] (`len = dof`; ∞ where the URDF gives none).
+    pub fn effort_limits(&self) -> &[f64] {
+        &self.effort
+    }
+
+    /// Inverse dynamics (recursive Newton–Euler): `τ = M(q)·q̈ + C(q, q̇)·q̇ + g(q)` [N·m or N]
+    /// into `tau`. Every slice has `len = dof`. Allocates nothing.
+    pub fn inverse_dynamics(&self, q: &[f64], dq: &[f64], ddq: &[f64], tau: &mut [f64]) -> Result<()> {
+        self.check_state(q, dq)?;
+        check_len("ddq", self.dof(), ddq.len())?;
+        check_len("tau", self.dof(), tau.len())?;
+        check_finite("ddq", ddq)?;
+        self.rnea(q, dq, ddq, tau);
+        Ok(())
+    }
+
+    /// Forward dynamics: the accelerations `q̈` [rad/s² or m/s²] under joint forces `tau`, into
+    /// `ddq`. Every slice has `len = dof`. Allocates nothing.
+    pub fn forward_dynamics(&self, q: &[f64], dq: &[f64], tau: &[f64], ddq: &mut [f64]) -> Result<()> {
+        self.check_state(q, dq)?;
+        check_len("tau", self.dof(), tau.len())?;
+        check_len("ddq", self.dof(), ddq.len())?;
+        check_finite("tau", tau)?;
+        if self.accelerations(q, dq, tau, ddq) {
+            Ok(())
+        } else {
+            Err(Error::invalid("mass_matrix", "not positive definite"))
+        }
+    }
+
+    /// Position [m] of the point at `offset` [m] in `frame`'s coordinates, in the world, at joint
+    /// positions `q` (`len = dof`). Allocates nothing.
+    pub fn frame_position(&self, q: &[f64], frame: FrameId, offset: [f64; 3], out: &mut [f64; 3]) {
+        self.point_kinematics(q, frame, offset, out, None);
+    }
+
+    /// Linear Jacobian `∂p/∂q` (3 × dof, row-major into `out`, `len = 3·dof`) of the point of
+    /// [`Multibody::frame_position`], in world-aligned axes [m/rad or 1]. Allocates nothing.
+    pub fn frame_jacobian(&self, q: &[f64], frame: FrameId, offset: [f64; 3], out: &mut [f64]) {
+        let mut p = [0.0; 3];
+        self.point_kinematics(q, frame, offset, &mut p, Some(out));
+    }
+
+    /// A copy with a point mass `mass` [kg] (≥ 0) at `offset` [m] in `frame`'s coordinates,
+    /// carried by the body the frame is fixed to.
+    pub fn with_payload(&self, mass: f64, frame: FrameId, offset: [f64; 3]) -> Result<Multibody> {
+        check_non_negative("payload.mass", &[mass])?;
+        check_finite("payload.offset", &offset)?;
+        let Some(f) = self.frames.get(frame.0) else {
+            return Err(Error::invalid("payload.frame", format!("frame {} does not exist in `{}`", frame.0, self.name)));
+        };
+        if f.slot == 0 {
+            return Err(Error::invalid(
+                "payload.frame",
+                format!("frame `{}` is fixed to the world; a payload there moves with no joint", self.frame_names[frame.0]),
+            ));
+        }
+        let mut model = self.clone();
+        let body = &mut model.bodies[f.slot - 1];
+        body.inertia = body.inertia.add(&Inertia::new(mass, f.placement.point(offset), &[[0.0; 3]; 3]));
+        Ok(model)
+    }
+
+    /// Lengths and finiteness of `q`, `dq`.
+    fn check_state(&self, q: &[f64], dq: &[f64]) -> Result<()> {
+        check_len("q", self.dof(), q.len())?;
+        check_len("dq", self.dof(), dq.len())?;
+        check_finite("q", q)?;
+        check_finite("dq", dq)
+    }
+}
+
+impl Dynamics for Multibody {
+    fn dof(&self) -> usize {
+        self.bodies.len()
+    }
+
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
+        self.crba(q, out);
+    }
+
+    fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
+        self.rnea(q, dq, &[0.0; super::MAX_DOF][..self.dof()], out);
+    }
+
+    fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        self.crba_and_bias(q, dq, mass, bias);
+    }
+
+    fn gravity(&self, q: &[f64], out: &mut [f64]) {
+        let zero = &[0.0; super::MAX_DOF][..self.dof()];
+        self.rnea(q, zero, zero, out);
+    }
+
+    /// A rigid body's bias is quadratic in `q̇`: no linear part.
+    fn velocity_linear(&self, _q: &[f64], _dq: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+}
+
+/// The world position [m] of a point fixed in a frame of a shared model: a [`TaskMap`] of
+/// dimension 3 (e.g. the tool point for a task-space error).
+#[derive(Debug, Clone)]
+pub struct FramePoint {
+    model: Arc<Multibody>,
+    frame: FrameId,
+    offset: [f64; 3],
+}
+
+impl FramePoint {
+    /// The point at `offset` [m] in the coordinates of the frame called `frame`.
+    pub fn new(model: Arc<Multibody>, frame: &str, offset: [f64; 3]) -> Result<Self> {
+        check_finite("offset", &offset)?;
+        let frame = model.frame(frame)?;
+        Ok(Self { model, frame, offset })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Multibody {
+        &self.model
+    }
+}
+
+impl TaskMap for FramePoint {
+    fn dof(&self) -> usize {
+        self.model.dof()
+    }
+    fn dim(&self) -> usize {
+        3
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        let mut p = [0.0; 3];
+        self.model.frame_position(q, self.frame, self.offset, &mut p);
+        out.copy_from_slice(&p);
+    }
+}
