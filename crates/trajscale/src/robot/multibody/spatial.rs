@@ -164,14 +164,6 @@ impl Force {
         Force { n: add(self.n, o.n), f: add(self.f, o.f) }
     }
 
-    pub fn sub(&self, o: &Force) -> Force {
-        Force { n: sub(self.n, o.n), f: sub(self.f, o.f) }
-    }
-
-    pub fn scaled(&self, s: f64) -> Force {
-        Force { n: scale(s, self.n), f: scale(s, self.f) }
-    }
-
     /// The power-like pairing `m·f`.
     pub fn dot(&self, m: &Motion) -> f64 {
         dot(self.n, m.w) + dot(self.f, m.v)

@@ -119,33 +119,36 @@ impl<'a> Tree<'a> {
             velocity: Vec::new(),
             effort: Vec::new(),
         };
-        // (link, slot of the body it belongs to (0 = world, k + 1 = body k), its placement there).
-        // An explicit stack, so that a long chain cannot overflow the call stack.
-        let mut stack = vec![(self.root, 0, Pose::IDENTITY)];
-        while let Some((name, slot, placement)) = stack.pop() {
-            let link = self.links[name];
+        // (link, the moving joint above it if any, slot of the body above (0 = world, k + 1 = body
+        // k), the link's or joint's placement in that body). Bodies are numbered when popped, so
+        // in depth-first preorder; an explicit stack, so that a long chain cannot overflow.
+        let mut stack: Vec<(&str, Option<&Joint>, usize, Pose)> = vec![(self.root, None, 0, Pose::IDENTITY)];
+        while let Some((name, joint, above, placement)) = stack.pop() {
+            let (slot, placement) = match joint {
+                Some(joint) => {
+                    model.bodies.push(moving_body(joint, above, placement)?);
+                    let (lower, upper, velocity, effort) = limits(joint)?;
+                    model.lower.push(lower);
+                    model.upper.push(upper);
+                    model.velocity.push(velocity);
+                    model.effort.push(effort);
+                    model.joint_names.push(joint.name.clone());
+                    (model.bodies.len(), Pose::IDENTITY)
+                }
+                None => (above, placement),
+            };
             model.frames.push(Frame { slot, placement });
             model.frame_names.push(name.to_owned());
             if slot > 0 {
+                let link = link_inertia(self.links[name])?.expressed_out(&placement);
                 let body = &mut model.bodies[slot - 1];
-                body.inertia = body.inertia.add(&link_inertia(link)?.expressed_out(&placement));
+                body.inertia = body.inertia.add(&link);
             }
             // Pushed in reverse so that the children are popped in name order.
             for joint in self.children.get(name).into_iter().flatten().rev() {
                 let origin = placement.compose(&pose(&joint.origin.xyz, &joint.origin.rpy, "urdf.joint", &joint.name)?);
-                let child = joint.child.link.as_str();
-                if joint.joint_type == JointType::Fixed {
-                    stack.push((child, slot, origin));
-                    continue;
-                }
-                model.bodies.push(moving_body(joint, slot, origin)?);
-                let (lower, upper, velocity, effort) = limits(joint)?;
-                model.lower.push(lower);
-                model.upper.push(upper);
-                model.velocity.push(velocity);
-                model.effort.push(effort);
-                model.joint_names.push(joint.name.clone());
-                stack.push((child, model.bodies.len(), Pose::IDENTITY));
+                let moving = (joint.joint_type != JointType::Fixed).then_some(*joint);
+                stack.push((joint.child.link.as_str(), moving, slot, origin));
             }
         }
         let n = model.bodies.len();
