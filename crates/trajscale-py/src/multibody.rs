@@ -42,7 +42,10 @@ fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<V
 }
 
 /// `(times, points)` as numpy arrays `(n,)` and `(n, 3)`.
-fn samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<(Bound<'_, PyArray1<f64>>, Bound<'_, PyArray2<f64>>)> {
+fn samples_to_py(
+    py: Python<'_>,
+    s: CartesianSamples,
+) -> PyResult<(Bound<'_, PyArray1<f64>>, Bound<'_, PyArray2<f64>>)> {
     let n = s.points.len();
     let flat: Vec<f64> = s.points.into_iter().flatten().collect();
     Ok((s.times.into_pyarray(py), flat.into_pyarray(py).reshape([n, 3])?))
@@ -273,7 +276,8 @@ impl Multibody {
     ) -> PyResult<Bound<'py, Spline>> {
         let id = self.frame_id(frame)?;
         let points = points3("path.points", &points)?;
-        let inner = core_mb::cartesian_path(&self.inner, id, offset, &points, times.as_slice()?, q_seed.as_slice()?).py()?;
+        let inner =
+            core_mb::cartesian_path(&self.inner, id, offset, &points, times.as_slice()?, q_seed.as_slice()?).py()?;
         Bound::new(py, PyClassInitializer::from(NativePath { inner }).add_subclass(Spline))
     }
 

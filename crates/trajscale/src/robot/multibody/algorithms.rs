@@ -33,7 +33,11 @@ fn rotate_about(r: &[[f64; 3]; 3], a: Vec3, angle: f64) -> [[f64; 3]; 3] {
     for (o, row) in out.iter_mut().zip(r) {
         let along = (1.0 - c) * (row[0] * a[0] + row[1] * a[1] + row[2] * a[2]);
         let ax = cross(*row, a);
-        *o = [c * row[0] + s * ax[0] + along * a[0], c * row[1] + s * ax[1] + along * a[1], c * row[2] + s * ax[2] + along * a[2]];
+        *o = [
+            c * row[0] + s * ax[0] + along * a[0],
+            c * row[1] + s * ax[1] + along * a[1],
+            c * row[2] + s * ax[2] + along * a[2],
+        ];
     }
     out
 }

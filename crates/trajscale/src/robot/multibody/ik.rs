@@ -178,7 +178,13 @@ fn min_jerk(tau: f64) -> f64 {
 /// `normal`, counter-clockwise about it, with a minimum-jerk angle over `duration` [s] (rest to
 /// rest), sampled at `samples` (≥ 3) uniform times. It starts on the world x axis projected into
 /// the plane (the y axis if the normal is along x).
-pub fn circle(center: [f64; 3], radius: f64, normal: [f64; 3], duration: f64, samples: usize) -> Result<CartesianSamples> {
+pub fn circle(
+    center: [f64; 3],
+    radius: f64,
+    normal: [f64; 3],
+    duration: f64,
+    samples: usize,
+) -> Result<CartesianSamples> {
     check_finite("circle.center", &center)?;
     check_positive("circle.radius", radius)?;
     check_positive("circle.duration", duration)?;

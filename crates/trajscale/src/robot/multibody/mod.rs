@@ -168,12 +168,18 @@ impl Multibody {
         check_non_negative("payload.mass", &[mass])?;
         check_finite("payload.offset", &offset)?;
         let Some(f) = self.frames.get(frame.0) else {
-            return Err(Error::invalid("payload.frame", format!("frame {} does not exist in `{}`", frame.0, self.name)));
+            return Err(Error::invalid(
+                "payload.frame",
+                format!("frame {} does not exist in `{}`", frame.0, self.name),
+            ));
         };
         if f.slot == 0 {
             return Err(Error::invalid(
                 "payload.frame",
-                format!("frame `{}` is fixed to the world; a payload there moves with no joint", self.frame_names[frame.0]),
+                format!(
+                    "frame `{}` is fixed to the world; a payload there moves with no joint",
+                    self.frame_names[frame.0]
+                ),
             ));
         }
         let mut model = self.clone();

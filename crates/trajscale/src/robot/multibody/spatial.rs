@@ -212,10 +212,7 @@ impl Inertia {
 
     /// The momentum `I·m`.
     pub fn apply(&self, m: &Motion) -> Force {
-        Force {
-            n: add(mul(&self.io, m.w), cross(self.h, m.v)),
-            f: sub(scale(self.mass, m.v), cross(self.h, m.w)),
-        }
+        Force { n: add(mul(&self.io, m.w), cross(self.h, m.v)), f: sub(scale(self.mass, m.v), cross(self.h, m.w)) }
     }
 
     /// This inertia (given in a frame placed at `pose`) expressed in the outer frame:

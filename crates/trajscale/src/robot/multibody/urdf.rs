@@ -71,7 +71,8 @@ impl<'a> Tree<'a> {
         for list in children.values_mut() {
             list.sort_by(|a, b| a.name.cmp(&b.name));
         }
-        let roots: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).filter(|l| !parent_of.contains_key(l)).collect();
+        let roots: Vec<&str> =
+            robot.links.iter().map(|l| l.name.as_str()).filter(|l| !parent_of.contains_key(l)).collect();
         let root = match roots[..] {
             [root] => root,
             [] if robot.links.is_empty() => return Err(Error::invalid("urdf.link", "the robot has no links")),
@@ -139,10 +140,11 @@ impl<'a> Tree<'a> {
             };
             model.frames.push(Frame { slot, placement });
             model.frame_names.push(name.to_owned());
+            // Every link's inertial is checked; those fixed to the world move with no joint.
+            let inertia = link_inertia(self.links[name])?;
             if slot > 0 {
-                let link = link_inertia(self.links[name])?.expressed_out(&placement);
                 let body = &mut model.bodies[slot - 1];
-                body.inertia = body.inertia.add(&link);
+                body.inertia = body.inertia.add(&inertia.expressed_out(&placement));
             }
             // Pushed in reverse so that the children are popped in name order.
             for joint in self.children.get(name).into_iter().flatten().rev() {
@@ -248,10 +250,16 @@ fn link_inertia(link: &Link) -> Result<Inertia> {
     let ic: Mat3 = [[i.ixx, i.ixy, i.ixz], [i.ixy, i.iyy, i.iyz], [i.ixz, i.iyz, i.izz]];
     let mass = inertial.mass.value;
     if !mass.is_finite() || mass < 0.0 || ic.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(Error::invalid("urdf.link", format!("link `{name}`: mass {mass} and inertia {ic:?} must be finite, mass ≥ 0")));
+        return Err(Error::invalid(
+            "urdf.link",
+            format!("link `{name}`: mass {mass} and inertia {ic:?} must be finite, mass ≥ 0"),
+        ));
     }
     if !positive_semidefinite(&ic) {
-        return Err(Error::invalid("urdf.link", format!("link `{name}`: inertia {ic:?} is not positive semi-definite")));
+        return Err(Error::invalid(
+            "urdf.link",
+            format!("link `{name}`: inertia {ic:?} is not positive semi-definite"),
+        ));
     }
     let frame = pose(&inertial.origin.xyz, &inertial.origin.rpy, "urdf.link", name)?;
     // The inertia is given about the centre of mass, in the axes of `<inertial><origin>`.
