@@ -42,6 +42,7 @@ demo: build
 
 bench: build
 	$(CARGO) bench -p trajscale
+	$(PY) benchmarks/dynamics_speed.py
 	$(PY) benchmarks/python_update.py
 	$(PY) benchmarks/simulation_speed.py
 	$(PY) benchmarks/sweep_speed.py

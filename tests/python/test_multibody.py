@@ -2,6 +2,7 @@
 continuous, branches, fixed links) at a few hundred random states; inverse kinematics and
 Cartesian paths; bad URDFs and bad input give typed errors naming the culprit."""
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -247,3 +248,11 @@ def test_a_users_urdf_loads_by_path(tmp_path):
     with pytest.raises(ts.ConfigError, match="no tool frame"):
         robot.frame_position(np.zeros(robot.dof))
     assert robot.frame_position(np.zeros(robot.dof), "tool").shape == (3,)
+
+
+def test_readme_robot_example_runs():
+    readme = Path(__file__).parents[2] / "README.md"
+    block = next(b for b in re.findall(r"```python\n(.*?)```", readme.read_text(), flags=re.S) if "robots.load" in b)
+    namespace: dict = {}
+    exec(compile(block, "README.md", "exec"), namespace)
+    assert isinstance(namespace["path"], ts.Spline) and namespace["tau"].shape == (7,)

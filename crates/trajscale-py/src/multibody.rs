@@ -41,11 +41,11 @@ fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<V
     Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
 }
 
+/// Sample times `(n,)` [s] and points `(n, 3)` [m].
+type Samples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
 /// `(times, points)` as numpy arrays `(n,)` and `(n, 3)`.
-fn samples_to_py(
-    py: Python<'_>,
-    s: CartesianSamples,
-) -> PyResult<(Bound<'_, PyArray1<f64>>, Bound<'_, PyArray2<f64>>)> {
+fn samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<Samples<'_>> {
     let n = s.points.len();
     let flat: Vec<f64> = s.points.into_iter().flatten().collect();
     Ok((s.times.into_pyarray(py), flat.into_pyarray(py).reshape([n, 3])?))
@@ -245,6 +245,7 @@ impl Multibody {
     /// Joint positions putting the point at `offset` in `frame` at `target` [m] (damped least
     /// squares from `q_seed`, within the joint limits). A `ConfigError` on `target` says why not.
     #[pyo3(signature = (target, q_seed, frame = None, offset = [0.0; 3], tolerance = 1e-10, max_iterations = 500))]
+    #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
         &self,
         py: Python<'py>,
@@ -307,7 +308,7 @@ pub fn circle_samples(
     normal: [f64; 3],
     duration: f64,
     samples: usize,
-) -> PyResult<(Bound<'_, PyArray1<f64>>, Bound<'_, PyArray2<f64>>)> {
+) -> PyResult<Samples<'_>> {
     samples_to_py(py, core_mb::circle(center, radius, normal, duration, samples).py()?)
 }
 
@@ -319,7 +320,7 @@ pub fn polyline_samples<'py>(
     vertices: PyReadonlyArray2<'py, f64>,
     duration: f64,
     samples_per_segment: usize,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+) -> PyResult<Samples<'py>> {
     let vertices = points3("polyline.vertices", &vertices)?;
     samples_to_py(py, core_mb::polyline(&vertices, duration, samples_per_segment).py()?)
 }
