@@ -663,6 +663,11 @@ fn cartesian_paths_follow_the_tool_path_and_name_the_failing_point() {
     let err = cartesian_path(&model, tool, [0.0; 3], &points, &c.times, &q0).unwrap_err();
     assert_eq!(err.field(), "path.points");
     assert!(err.to_string().contains("point 7 ") && err.to_string().contains("out of reach"), "{err}");
+    // A reachable point on the far side of the base: the joints would swing, not follow.
+    let mut points = c.points.clone();
+    points[5] = [-points[5][0], -points[5][1], points[5][2]];
+    let err = cartesian_path(&model, tool, [0.0; 3], &points, &c.times, &q0).unwrap_err();
+    assert!(err.to_string().contains("point 5 ") && err.to_string().contains("jumps"), "{err}");
 }
 
 #[test]

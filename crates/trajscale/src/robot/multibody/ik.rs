@@ -9,6 +9,10 @@ use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::path::{Boundary, PiecewisePath};
 use crate::robot::{cholesky_solve, Dynamics};
 
+/// Largest joint change between neighbouring samples of a Cartesian path [rad or m]: more means
+/// the solution switched branches or passed near a singularity, and the spline would swing.
+const MAX_JUMP: f64 = 0.5;
+
 /// Settings of [`inverse_kinematics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkOptions {
@@ -248,7 +252,8 @@ pub fn polyline(vertices: &[[f64; 3]], duration: f64, samples_per_segment: usize
 /// `times` [s]: inverse kinematics at every point from the previous solution (the first from
 /// `q_seed`), joined by a C² cubic spline at rest at both ends. Sample densely (the spline
 /// interpolates in joint space). Fails naming `path.points` and the index of a point out of
-/// reach or reachable only outside the joint limits.
+/// reach, reachable only outside the joint limits, or where a joint jumps by more than 0.5 rad
+/// (or m) from the previous point.
 pub fn cartesian_path(
     model: &Multibody,
     frame: FrameId,
@@ -266,8 +271,20 @@ pub fn cartesian_path(
     let mut q = q_seed.to_vec();
     let mut rows = Vec::with_capacity(points.len() * q.len());
     for (i, point) in points.iter().enumerate() {
-        q = solve(model, frame, offset, *point, &q, &options)
+        let next = solve(model, frame, offset, *point, &q, &options)
             .map_err(|f| Error::invalid("path.points", format!("point {i} {point:?}: {}", f.describe(model))))?;
+        if let Some(k) = (0..q.len()).find(|&k| i > 0 && (next[k] - q[k]).abs() > MAX_JUMP) {
+            return Err(Error::invalid(
+                "path.points",
+                format!(
+                    "point {i} {point:?}: joint `{}` jumps {:.3} from point {} (near a singularity? sample more densely)",
+                    model.joint_names()[k],
+                    next[k] - q[k],
+                    i - 1
+                ),
+            ));
+        }
+        q = next;
         rows.extend_from_slice(&q);
     }
     PiecewisePath::spline(times, &rows, model.dof(), Boundary::Clamped)

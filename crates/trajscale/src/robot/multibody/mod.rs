@@ -150,7 +150,8 @@ impl Multibody {
     }
 
     /// Position [m] of the point at `offset` [m] in `frame`'s coordinates, in the world, at joint
-    /// positions `q` (`len = dof`). Allocates nothing.
+    /// positions `q` (`len = dof`). Allocates nothing. Unchecked like the [`Dynamics`] methods:
+    /// `q` of the wrong length or a frame of another model may panic.
     pub fn frame_position(&self, q: &[f64], frame: FrameId, offset: [f64; 3], out: &mut [f64; 3]) {
         self.point_kinematics(q, frame, offset, out, None);
     }
