@@ -2,9 +2,14 @@
 //! (7 joints): inverse dynamics (RNEA), mass matrix (CRBA), forward dynamics, and the tool
 //! point's position and Jacobian. Each call is the checked public one, at a fixed random state.
 //!
+//! Criterion reports the mean, which on a shared machine includes time lost to other processes.
+//! Under `cargo bench` a second pass then times 2,000 batches of 100 calls each and prints the
+//! fastest and the median batch per call: the fastest is the least disturbed figure.
+//!
 //! Run: `cargo bench -p trajscale --bench dynamics`
 
 use std::hint::black_box;
+use std::time::Instant;
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use trajscale::{Dynamics, Multibody};
@@ -52,7 +57,50 @@ fn dynamics(c: &mut Criterion) {
 
 criterion_group!(benches, dynamics);
 
+/// Per-call time [ns] of the fastest and the median of 2,000 batches of 100 calls of `f`.
+fn batches(mut f: impl FnMut()) -> (f64, f64) {
+    let mut per_call: Vec<f64> = (0..2000)
+        .map(|_| {
+            let start = Instant::now();
+            for _ in 0..100 {
+                f();
+            }
+            start.elapsed().as_nanos() as f64 / 100.0
+        })
+        .collect();
+    per_call.sort_by(f64::total_cmp);
+    (per_call[0], per_call[per_call.len() / 2])
+}
+
+fn least_disturbed() {
+    println!("\nper call, fastest / median of 2,000 batches of 100 calls:");
+    for (name, urdf, _) in ROBOTS {
+        let model = Multibody::from_urdf_str(urdf).unwrap();
+        let n = model.dof();
+        let (q, dq, ddq) = state(&model);
+        let (mut tau, mut m, mut acc) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; n]);
+        let rows = [
+            (
+                "rnea",
+                batches(|| model.inverse_dynamics(black_box(&q), black_box(&dq), black_box(&ddq), &mut tau).unwrap()),
+            ),
+            ("crba", batches(|| model.mass_matrix(black_box(&q), &mut m))),
+            (
+                "forward_dynamics",
+                batches(|| model.forward_dynamics(black_box(&q), black_box(&dq), black_box(&ddq), &mut acc).unwrap()),
+            ),
+        ];
+        for (function, (fastest, median)) in rows {
+            println!("  {function:<17} {name} ({n} joints): {fastest:7.0} ns / {median:7.0} ns");
+        }
+    }
+}
+
 fn main() {
     benches();
+    // `cargo bench` passes --bench; `cargo test --benches` does not (then one quick pass only).
+    if std::env::args().any(|a| a == "--bench") {
+        least_disturbed();
+    }
     Criterion::default().configure_from_args().final_summary();
 }
