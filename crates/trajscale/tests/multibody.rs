@@ -696,3 +696,25 @@ fn the_hot_path_allocates_nothing() {
     });
     assert_eq!(count, 0);
 }
+
+proptest::proptest! {
+    /// Any damage to a URDF (a cut, a splice, a changed byte) gives a model with finite dynamics
+    /// or an error, never a panic.
+    #[test]
+    fn damaged_urdfs_never_panic(start in 0usize..TREE.len(), len in 0usize..40, byte in 0u8..128, mode in 0u8..3) {
+        let mut bytes = TREE.as_bytes().to_vec();
+        let end = (start + len).min(bytes.len());
+        match mode {
+            0 => { bytes.drain(start..end); }
+            1 => bytes[start] = byte,
+            _ => { let piece = bytes[start..end].to_vec(); bytes.splice(start..start, piece); }
+        }
+        let xml = String::from_utf8_lossy(&bytes);
+        if let Ok(model) = Multibody::from_urdf_str(&xml) {
+            let n = model.dof();
+            let (zero, mut tau) = (vec![0.0; n], vec![0.0; n]);
+            model.inverse_dynamics(&zero, &zero, &zero, &mut tau).unwrap();
+            proptest::prop_assert!(tau.iter().all(|t| t.is_finite()));
+        }
+    }
+}
