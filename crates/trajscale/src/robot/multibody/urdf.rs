@@ -4,7 +4,7 @@
 //! Pinocchio reads URDF through urdfdom, which keeps a link's child joints in a map keyed by
 //! name; its depth-first walk therefore visits the children of each link sorted by joint name.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use urdf_rs::{Joint, JointType, Link, Robot};
 
@@ -41,10 +41,10 @@ impl<'a> Tree<'a> {
         }
         let mut parent_of: HashMap<&str, &str> = HashMap::new();
         let mut children: HashMap<&str, Vec<&Joint>> = HashMap::new();
-        let mut joint_names = HashMap::new();
+        let mut joint_names = HashSet::new();
         for joint in &robot.joints {
             let name = joint.name.as_str();
-            if joint_names.insert(name, ()).is_some() {
+            if !joint_names.insert(name) {
                 return Err(Error::invalid("urdf.joint", format!("joint `{name}` is defined twice")));
             }
             check_joint_type(joint)?;
@@ -91,13 +91,13 @@ impl<'a> Tree<'a> {
 
     /// Every link must be reached from the root (links on a loop of joints are not).
     fn check_connected(&self, robot: &Robot) -> Result<()> {
-        let mut reached = HashMap::new();
+        let mut reached = HashSet::new();
         let mut stack = vec![self.root];
         while let Some(link) = stack.pop() {
-            reached.insert(link, ());
+            reached.insert(link);
             stack.extend(self.children.get(link).into_iter().flatten().map(|j| j.child.link.as_str()));
         }
-        match robot.links.iter().find(|l| !reached.contains_key(l.name.as_str())) {
+        match robot.links.iter().find(|l| !reached.contains(l.name.as_str())) {
             Some(l) => Err(Error::invalid(
                 "urdf.link",
                 format!("link `{}` is not connected to the root link `{}` (its joints form a loop)", l.name, self.root),
