@@ -9,7 +9,7 @@ triangle) and forward dynamics (``Multibody.forward_dynamics``, CRBA + Cholesky 
 ``pinocchio.aba``). Each figure is the best of ``--repeat`` batches of ``--batch`` calls (the
 least disturbed by other processes on a shared machine), in µs per call. Usage::
 
-    .venv/bin/python benchmarks/dynamics_speed.py [--batch 20000] [--repeat 7]
+    .venv/bin/python benchmarks/dynamics_speed.py [--batch 2000] [--repeat 30]
 """
 
 from __future__ import annotations
@@ -42,8 +42,8 @@ def criterion_mean(function: str, robot: str, dof: int) -> float | None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--batch", type=int, default=20000)
-    parser.add_argument("--repeat", type=int, default=7)
+    parser.add_argument("--batch", type=int, default=2000)
+    parser.add_argument("--repeat", type=int, default=30)
     args = parser.parse_args()
     try:
         import pinocchio as pin
