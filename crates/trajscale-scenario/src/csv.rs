@@ -1,0 +1,95 @@
+//! A sampled joint trajectory from a CSV file: rows `t, q1..qn[, dq1..dqn[, ddq1..ddqn]]`, as
+//! planners (MoveIt, TOPP-RA, Ruckig) export them. Every error names the row and column.
+
+use std::path::Path;
+
+use trajscale::{Boundary, PiecewisePath};
+
+use crate::load::io_message;
+
+/// Reads the trajectory for a robot of `dof` joints. Positions only: a C² spline through them
+/// (rest to rest); with velocities: accelerations by central differences of the velocities; with
+/// both: the samples as they are. `Err` is `(row or 0 for the file, message)`.
+pub fn read_csv_path(file: &Path, dof: usize) -> Result<PiecewisePath, (usize, String)> {
+    let text = std::fs::read_to_string(file).map_err(|e| (0, format!("cannot be read: {}", io_message(&e))))?;
+    let mut times = Vec::new();
+    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let mut width = None;
+    for (index, line) in text.lines().enumerate() {
+        let row = index + 1;
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        // A first line that is not numbers is the header.
+        if times.is_empty() && width.is_none() && cells[0].parse::<f64>().is_err() {
+            width = Some(cells.len());
+            continue;
+        }
+        let columns = cells.len() - 1;
+        if ![dof, 2 * dof, 3 * dof].contains(&columns) {
+            return Err((
+                row,
+                format!(
+                    "has {} values; expected the time then {dof} positions, optionally {dof} velocities and {dof} accelerations ({}, {} or {} values)",
+                    cells.len(),
+                    dof + 1,
+                    2 * dof + 1,
+                    3 * dof + 1
+                ),
+            ));
+        }
+        if let Some(w) = width {
+            if w != cells.len() {
+                return Err((row, format!("has {} values, the header has {w}", cells.len())));
+            }
+        }
+        width = Some(cells.len());
+        let mut values = Vec::with_capacity(cells.len());
+        for (column, cell) in cells.iter().enumerate() {
+            let v: f64 = cell.parse().map_err(|_| (row, format!("column {}: {cell:?} is not a number", column + 1)))?;
+            if !v.is_finite() {
+                return Err((row, format!("column {}: {cell} is not a finite number", column + 1)));
+            }
+            values.push(v);
+        }
+        let t = values[0];
+        if let Some(&last) = times.last() {
+            if !(t > last) {
+                return Err((row, format!("time {t} is not after the previous row's {last} (times must increase)")));
+            }
+        }
+        times.push(t);
+        rows.push(values[1..].to_vec());
+    }
+    if times.len() < 2 {
+        return Err((0, format!("needs at least 2 rows of samples, has {}", times.len())));
+    }
+    let start = times[0];
+    let s: Vec<f64> = times.iter().map(|t| t - start).collect();
+    let column = |k: usize| -> Vec<f64> { rows.iter().flat_map(|r| r[k * dof..(k + 1) * dof].to_vec()).collect() };
+    let built = match rows[0].len() / dof {
+        1 => PiecewisePath::spline(&s, &column(0), dof, Boundary::Clamped),
+        2 => {
+            let dq = column(1);
+            let ddq = differentiate(&s, &dq, dof);
+            PiecewisePath::sampled(&s, &column(0), &dq, &ddq, dof)
+        }
+        _ => PiecewisePath::sampled(&s, &column(0), &column(1), &column(2), dof),
+    };
+    built.map_err(|e| (0, e.to_string()))
+}
+
+/// Derivative of sampled rows by central differences (one-sided at the ends).
+fn differentiate(s: &[f64], v: &[f64], dof: usize) -> Vec<f64> {
+    let n = s.len();
+    let mut out = vec![0.0; v.len()];
+    for i in 0..n {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(n - 1));
+        for j in 0..dof {
+            out[i * dof + j] = (v[b * dof + j] - v[a * dof + j]) / (s[b] - s[a]);
+        }
+    }
+    out
+}

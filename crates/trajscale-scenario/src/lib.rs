@@ -1,0 +1,39 @@
+//! trajscale scenarios: one TOML schema (`[robot]`, `[path]`, `[controller]`, `[plant]`, `[error]`,
+//! `[scaler]`, `[torque_limited]`, `[sim]`, `[[runs]]`) parsed once, with every error naming the
+//! file and the key path; the robots, paths and runs built from it and simulated.
+//!
+//! Unlike the core, this crate reads files: the scenario, the URDF and CSV files it names
+//! (relative to the scenario's folder).
+
+mod build;
+mod csv;
+mod error;
+mod load;
+mod run;
+mod schema;
+
+pub use build::{shipped_robots, unit_label, Robot};
+pub use csv::read_csv_path;
+pub use error::{Error, Result};
+pub use load::{Run, Scenario, TimingKind, TIMINGS};
+pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
+pub use schema::*;
+pub use toml::Value;
+
+/// The keys of `[scaler]` (an override may name them without the `scaler.` prefix).
+pub const SCALER_KEYS: &[&str] = &[
+    "policy",
+    "t_check",
+    "e1",
+    "e2",
+    "speedup",
+    "slowdown",
+    "e_ok",
+    "min_factor",
+    "max_factor",
+    "mode",
+    "initial_check",
+    "min_rate",
+    "max_rate",
+    "rate_slew",
+];

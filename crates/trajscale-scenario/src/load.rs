@@ -1,0 +1,332 @@
+//! Reading a scenario file: TOML parsed once, each run's tables merged over the scenario's,
+//! deserialized (unknown keys and wrong types named by key path) and range-checked.
+
+use std::path::{Path, PathBuf};
+
+use serde::de::DeserializeOwned;
+use toml::{Table, Value};
+
+use crate::error::{Error, KeyError, KeyResult, Result};
+use crate::schema::{choice, Settings};
+
+/// How a run is timed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TimingKind {
+    /// The path's own timing.
+    None,
+    /// The error-based scaler.
+    Error,
+    /// The error-based scaler with the nearest-point modification.
+    Nearest,
+    /// Hollerbach's uniform scaling on the nominal model and limits (offline).
+    Hollerbach,
+    /// The torque-limited on-line baseline.
+    TorqueLimited,
+    /// TOPP-RA's time-optimal timing, computed outside (Python's `toppra`) and handed in.
+    Toppra,
+}
+
+/// Every timing's name, as a scenario writes it.
+pub const TIMINGS: [(&str, TimingKind); 6] = [
+    ("none", TimingKind::None),
+    ("error", TimingKind::Error),
+    ("nearest", TimingKind::Nearest),
+    ("hollerbach", TimingKind::Hollerbach),
+    ("torque_limited", TimingKind::TorqueLimited),
+    ("toppra", TimingKind::Toppra),
+];
+
+impl TimingKind {
+    /// The timing's name in a scenario.
+    pub fn name(&self) -> &'static str {
+        TIMINGS.iter().find(|(_, k)| k == self).map_or("none", |(n, _)| n)
+    }
+
+    /// Whether the error-based scaler sets the timing.
+    pub fn error_based(&self) -> bool {
+        matches!(self, TimingKind::Error | TimingKind::Nearest)
+    }
+}
+
+/// One run: its name, timing, resolved settings, and its merged table (for overrides).
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Its name (also its output file's name).
+    pub name: String,
+    /// How it is timed.
+    pub timing: TimingKind,
+    /// Its settings: the scenario's tables with the run's own over them.
+    pub settings: Settings,
+    merged: Table,
+}
+
+/// A loaded, validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// Its name.
+    pub name: String,
+    /// Its description.
+    pub description: String,
+    /// The file it was read from (as given), for messages.
+    pub source: String,
+    /// The folder its relative paths are relative to.
+    pub base_dir: PathBuf,
+    /// Its runs, in file order.
+    pub runs: Vec<Run>,
+}
+
+impl Scenario {
+    /// Reads and checks the scenario file at `path`.
+    pub fn load(path: &Path) -> Result<Self> {
+        let source = path.display().to_string();
+        let text = read_text(path)?;
+        let base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::parse(&text, &source, &base_dir)
+    }
+
+    /// Checks a scenario given as TOML `text`; `source` names it in messages and `base_dir` is the
+    /// folder its relative paths start from.
+    pub fn parse(text: &str, source: &str, base_dir: &Path) -> Result<Self> {
+        let mut table: Table = text.parse().map_err(|e: toml::de::Error| toml_error(source, text, &e))?;
+        let file = |e: KeyError| e.in_file(source);
+        let name = take_string(&mut table, "name").map_err(file)?;
+        let description = take_string(&mut table, "description").map_err(file)?.unwrap_or_default();
+        let name = name.ok_or_else(|| Error::new(source, "name", "is missing (the scenario's name)"))?;
+        let runs = match table.remove("runs") {
+            Some(Value::Array(runs)) if !runs.is_empty() => runs,
+            _ => return Err(Error::new(source, "runs", "needs at least one run ([[runs]] tables)")),
+        };
+        let mut scenario =
+            Scenario { name, description, source: source.into(), base_dir: base_dir.into(), runs: Vec::new() };
+        for (i, run) in runs.into_iter().enumerate() {
+            let run = scenario.run(i, run, &table).map_err(file)?;
+            scenario.runs.push(run);
+        }
+        Ok(scenario)
+    }
+
+    fn run(&self, i: usize, value: Value, base: &Table) -> KeyResult<Run> {
+        let prefix = format!("runs[{i}]");
+        let Value::Table(mut own) = value else {
+            return Err(KeyError::new(prefix, "must be a table ([[runs]])"));
+        };
+        let name = take_string(&mut own, "name").map_err(|e| e.under(&prefix))?;
+        let name = name.ok_or_else(|| KeyError::new(format!("{prefix}.name"), "is missing"))?;
+        check_run_name(&name).map_err(|m| KeyError::new(format!("{prefix}.name"), m))?;
+        if let Some(j) = self.runs.iter().position(|r| r.name == name) {
+            return Err(KeyError::new(format!("{prefix}.name"), format!("repeats the name of runs[{j}] ({name:?})")));
+        }
+        let timing = take_string(&mut own, "timing").map_err(|e| e.under(&prefix))?;
+        let timing = timing.ok_or_else(|| {
+            KeyError::new(format!("{prefix}.timing"), format!("is missing (one of {})", timing_names()))
+        })?;
+        let timing = parse_timing(&timing).map_err(|e| e.under(&prefix))?;
+        let mut merged = base.clone();
+        merge(&mut merged, own.clone());
+        let settings = settings_of(&merged).map_err(|e| {
+            if contains(&own, &e.key) {
+                e.under(&prefix)
+            } else if own.is_empty() {
+                e
+            } else {
+                KeyError::new(e.key, format!("{} (in run {name:?})", e.message))
+            }
+        })?;
+        Ok(Run { name, timing, settings, merged })
+    }
+
+    /// The run called `name`.
+    pub fn find(&self, name: &str) -> Result<&Run> {
+        self.runs.iter().find(|r| r.name == name).ok_or_else(|| {
+            let names: Vec<_> = self.runs.iter().map(|r| r.name.as_str()).collect();
+            Error::new(&self.source, "runs", format!("has no run {name:?} (have: {})", names.join(", ")))
+        })
+    }
+
+    /// Resolves a file name of the scenario (relative to the scenario's folder).
+    pub fn resolve(&self, file: &str) -> PathBuf {
+        self.base_dir.join(file)
+    }
+}
+
+impl Run {
+    /// The run's settings with `overrides` (key path, value; `None` removes the key) applied,
+    /// checked as the file's are; an error names the override's key.
+    pub(crate) fn with_overrides(&self, overrides: &[(String, Option<Value>)]) -> KeyResult<Settings> {
+        if overrides.is_empty() {
+            return Ok(self.settings.clone());
+        }
+        let mut merged = self.merged.clone();
+        for (key, value) in overrides {
+            set(&mut merged, key, value.clone())?;
+        }
+        settings_of(&merged).map_err(|e| {
+            match overrides.iter().find(|(k, _)| {
+                e.key == *k || e.key.starts_with(&format!("{k}.")) || e.key.starts_with(&format!("{k}["))
+            }) {
+                Some(_) => e,
+                // A cross-field rule broken by an override names the key it checks.
+                None => KeyError::new(e.key, format!("{} (with {})", e.message, describe(overrides))),
+            }
+        })
+    }
+}
+
+fn describe(overrides: &[(String, Option<Value>)]) -> String {
+    let parts: Vec<String> = overrides
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", v.as_ref().map_or("none".into(), |v| v.to_string())))
+        .collect();
+    parts.join(", ")
+}
+
+/// Deserializes and range-checks settings from a merged table.
+fn settings_of(table: &Table) -> KeyResult<Settings> {
+    let settings: Settings = deserialize(table)?;
+    settings.validate()?;
+    Ok(settings)
+}
+
+/// serde with the key path of the first error.
+pub(crate) fn deserialize<T: DeserializeOwned>(table: &Table) -> KeyResult<T> {
+    serde_path_to_error::deserialize(Value::Table(table.clone())).map_err(|err| {
+        let mut key = err.path().to_string();
+        if key == "." {
+            key.clear();
+        }
+        let message = err.inner().message().to_string();
+        // serde names an unknown or missing key in its message; the key path should end with it.
+        for (start, end, text) in
+            [("unknown field `", "`", "is not a known key"), ("missing field `", "`", "is missing")]
+        {
+            if let Some(rest) = message.strip_prefix(start) {
+                let field = rest.split(end).next().unwrap_or_default();
+                let key = if key.is_empty() { field.to_string() } else { format!("{key}.{field}") };
+                let hint = rest.split_once("expected ").map(|(_, e)| format!(" (expected {e})")).unwrap_or_default();
+                let hint = hint.replace("expected one of", "known:");
+                return KeyError::new(key, format!("{text}{hint}"));
+            }
+        }
+        KeyError::new(key, message)
+    })
+}
+
+fn read_text(path: &Path) -> Result<String> {
+    let source = path.display().to_string();
+    if path.is_dir() {
+        return Err(Error::new(source, "", "is a folder, not a scenario file"));
+    }
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::new(&source, "", format!("cannot be read: {}", io_message(&e))))?;
+    String::from_utf8(bytes)
+        .map_err(|e| Error::new(&source, "", format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))
+}
+
+/// An I/O error in words, without the OS error number.
+pub(crate) fn io_message(err: &std::io::Error) -> String {
+    use std::io::ErrorKind;
+    match err.kind() {
+        ErrorKind::NotFound => "no such file".into(),
+        ErrorKind::PermissionDenied => "permission denied".into(),
+        _ => {
+            let text = err.to_string();
+            text.split(" (os error").next().unwrap_or(&text).to_lowercase()
+        }
+    }
+}
+
+fn toml_error(source: &str, text: &str, err: &toml::de::Error) -> Error {
+    let place = match err.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: ")
+        }
+        None => String::new(),
+    };
+    Error::new(source, "", format!("is not valid TOML: {place}{}", err.message()))
+}
+
+fn take_string(table: &mut Table, key: &str) -> KeyResult<Option<String>> {
+    match table.remove(key) {
+        None => Ok(None),
+        Some(Value::String(s)) => Ok(Some(s)),
+        Some(other) => Err(KeyError::new(key, format!("must be a string, got {}", other.type_str()))),
+    }
+}
+
+fn check_run_name(name: &str) -> std::result::Result<(), String> {
+    let ok = !name.is_empty()
+        && !name.starts_with('.')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c));
+    if ok {
+        Ok(())
+    } else {
+        Err(format!(
+            "{name:?} must be letters, digits, '_', '-' or '.' (it names the run's file), not starting with '.'"
+        ))
+    }
+}
+
+fn timing_names() -> String {
+    TIMINGS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
+}
+
+fn parse_timing(name: &str) -> KeyResult<TimingKind> {
+    let names: Vec<&str> = TIMINGS.iter().map(|(n, _)| *n).collect();
+    choice("timing", name, &names)?;
+    Ok(TIMINGS.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).unwrap_or(TimingKind::None))
+}
+
+/// Deep merge: tables merge key by key, any other value replaces.
+fn merge(into: &mut Table, from: Table) {
+    for (key, value) in from {
+        match (into.get_mut(&key), value) {
+            (Some(Value::Table(a)), Value::Table(b)) => merge(a, b),
+            (_, value) => {
+                into.insert(key, value);
+            }
+        }
+    }
+}
+
+/// The segments of a key path `a.b[2].c` → `a`, `b`, `c` (indices dropped).
+fn segments(key: &str) -> impl Iterator<Item = &str> {
+    key.split('.').map(|s| s.split('[').next().unwrap_or(s)).filter(|s| !s.is_empty())
+}
+
+/// Whether `table` sets the key path (or a value on the way to it).
+fn contains(table: &Table, key: &str) -> bool {
+    let mut current = table;
+    for segment in segments(key) {
+        match current.get(segment) {
+            None => return false,
+            Some(Value::Table(t)) => current = t,
+            Some(_) => return true,
+        }
+    }
+    !key.is_empty()
+}
+
+/// Sets (or with `None` removes) the value at a dotted key path, creating tables on the way.
+fn set(table: &mut Table, key: &str, value: Option<Value>) -> KeyResult<()> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty() || p.contains('[')) {
+        return Err(KeyError::new(key, "is not a key path (write it as table.key, e.g. scaler.t_check)"));
+    }
+    let mut current = table;
+    for (i, part) in parts[..parts.len() - 1].iter().enumerate() {
+        let entry = current.entry(part.to_string()).or_insert_with(|| Value::Table(Table::new()));
+        match entry {
+            Value::Table(t) => current = t,
+            _ => return Err(KeyError::new(parts[..=i].join("."), "is a value, not a table")),
+        }
+    }
+    let last = parts[parts.len() - 1].to_string();
+    match value {
+        Some(v) => current.insert(last, v),
+        None => current.remove(&last),
+    };
+    Ok(())
+}

@@ -1,0 +1,404 @@
+//! Running a scenario: one run's closed loop with its whole trace, or many runs (settings rows ×
+//! unknowns) in parallel with their figures of merit, cancellable between runs.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+use serde::Serialize;
+use toml::Value;
+use trajscale::baselines::{hollerbach_rate, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE};
+use trajscale::sim::{simulate, ErrorScaling, Faults, FixedTiming, Plant, ReferenceSource, SimConfig, Trace};
+use trajscale::{
+    ComputedTorque, ControllerConfig, Dynamics, Mode, NearestConfig, Path, PiecewisePath, Policy, ScalerConfig,
+    TimeScaler, TrackingScaler,
+};
+
+use crate::build::{self, BuiltPath, Robot};
+use crate::error::{core, Error, KeyError, KeyResult, Result};
+use crate::load::{Run, Scenario, TimingKind};
+use crate::schema::Settings;
+
+/// Most control ticks a run may have (memory of its trace grows with them): longer runs are
+/// refused before they start unless `sim.max_time` bounds them.
+pub const MAX_TICKS: f64 = 2e6;
+
+/// A run ready to simulate: its settings and the objects built from them.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The run's name.
+    pub name: String,
+    /// Its timing.
+    pub timing: TimingKind,
+    /// Its resolved settings.
+    pub settings: Settings,
+    /// The robot.
+    pub robot: Robot,
+    path: BuiltPath,
+    offline: Option<PiecewisePath>,
+    max_time: f64,
+    source: String,
+}
+
+/// A run's figures of merit (errors in the run's error unit).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Clock time at which the path's end was reached [s] (the last travel time if never).
+    pub travel_time: f64,
+    /// Whether the path's end was reached.
+    pub finished: bool,
+    /// Largest error.
+    pub max_error: f64,
+    /// Largest error in the second half of the motion.
+    pub max_error_2nd_half: f64,
+    /// Root-mean-square error over the motion.
+    pub rms_error: f64,
+    /// Length of the tool point's path [m].
+    pub path_length: f64,
+    /// Largest `|τ_i|` per joint [N·m or N] (len = dof).
+    pub max_torque: Vec<f64>,
+    /// Time with a torque at a limit [s].
+    pub saturation_time: f64,
+}
+
+impl Metrics {
+    /// The figures of merit of a trace with control period `dt` [s].
+    pub fn of(trace: &Trace, dt: f64) -> Self {
+        let s = trace.summary(dt);
+        let mut max_torque = vec![0.0f64; trace.dof];
+        for row in trace.tau.chunks_exact(trace.dof.max(1)) {
+            for (m, v) in max_torque.iter_mut().zip(row) {
+                *m = m.max(v.abs());
+            }
+        }
+        Self {
+            travel_time: s.travel_time,
+            finished: s.finished,
+            max_error: s.max_error,
+            max_error_2nd_half: s.max_error_2nd_half,
+            rms_error: s.rms_error,
+            path_length: s.path_length,
+            max_torque,
+            saturation_time: s.saturation_time,
+        }
+    }
+}
+
+impl Scenario {
+    /// Builds run `run` with `settings` (its own, or with overrides); `offline` is the path a
+    /// `toppra` timing runs (computed outside).
+    pub fn prepare(&self, run: &Run, settings: Settings, offline: Option<PiecewisePath>) -> Result<Prepared> {
+        let resolve = |f: &str| self.resolve(f);
+        let file = |e: KeyError| e.in_file(&self.source);
+        let robot = build::robot(&settings.robot, &resolve).map_err(file)?;
+        let path = build::path(&settings.path, &robot, &resolve).map_err(file)?;
+        self.finish(run, settings, robot, path, offline)
+    }
+
+    /// [`Scenario::prepare`] reusing an already built robot and path (same `robot` and `path` tables).
+    fn prepare_like(&self, base: &Prepared, run: &Run, settings: Settings) -> Result<Prepared> {
+        if settings.robot == base.settings.robot && settings.path == base.settings.path {
+            self.finish(run, settings, base.robot.clone(), base.path.clone(), base.offline.clone())
+        } else {
+            self.prepare(run, settings, base.offline.clone())
+        }
+    }
+
+    fn finish(
+        &self,
+        run: &Run,
+        settings: Settings,
+        robot: Robot,
+        path: BuiltPath,
+        offline: Option<PiecewisePath>,
+    ) -> Result<Prepared> {
+        let mut prepared = Prepared {
+            name: run.name.clone(),
+            timing: run.timing,
+            settings,
+            robot,
+            path,
+            offline,
+            max_time: 0.0,
+            source: self.source.clone(),
+        };
+        prepared.check().map_err(|e| e.in_file(&self.source))?;
+        Ok(prepared)
+    }
+
+    /// Simulates run `name` and returns its trace and figures of merit.
+    pub fn simulate(
+        &self,
+        name: &str,
+        offline: Option<PiecewisePath>,
+        cancel: &AtomicBool,
+    ) -> Result<(Trace, Metrics)> {
+        let run = self.find(name)?;
+        let prepared = self.prepare(run, run.settings.clone(), offline)?;
+        let mut trace = Trace::default();
+        prepared.simulate_into(&mut trace, cancel)?;
+        let metrics = Metrics::of(&trace, prepared.settings.sim.dt);
+        Ok((trace, metrics))
+    }
+
+    /// The settings of `run` for every row of `rows` (each a list of overrides, see
+    /// [`Scenario::expand`]), checked before anything runs: the first bad row is the error.
+    pub fn variants(
+        &self,
+        run: &Run,
+        rows: &[Vec<(String, Option<Value>)>],
+        offline: Option<PiecewisePath>,
+    ) -> Result<Vec<Prepared>> {
+        let base = self.prepare(run, run.settings.clone(), offline)?;
+        rows.iter()
+            .map(|row| {
+                let row = self.expand(&base.robot, row).map_err(|e| e.in_file(&self.source))?;
+                let settings = run.with_overrides(&row).map_err(|e| e.in_file(&self.source))?;
+                self.prepare_like(&base, run, settings)
+            })
+            .collect()
+    }
+
+    /// Short names of overrides as full key paths: `payload` → `plant.payload.mass`, `limit_scale`
+    /// → `plant.limit_scale`, `friction` (one number) → `plant.friction.viscous` on every revolute
+    /// joint, a key of `[scaler]` (`t_check`) → `scaler.t_check`; full paths stay.
+    pub(crate) fn expand(
+        &self,
+        robot: &Robot,
+        row: &[(String, Option<Value>)],
+    ) -> KeyResult<Vec<(String, Option<Value>)>> {
+        row.iter()
+            .map(|(key, value)| {
+                Ok(match key.as_str() {
+                    "payload" => ("plant.payload.mass".into(), value.clone()),
+                    "limit_scale" => ("plant.limit_scale".into(), value.clone()),
+                    "friction" => {
+                        let b = match value {
+                            Some(Value::Float(b)) => *b,
+                            Some(Value::Integer(b)) => *b as f64,
+                            _ => {
+                                return Err(KeyError::new(
+                                    "friction",
+                                    "must be one number (viscous friction of each revolute joint)",
+                                ))
+                            }
+                        };
+                        let per_joint = robot.revolute.iter().map(|r| Value::Float(if *r { b } else { 0.0 })).collect();
+                        ("plant.friction.viscous".into(), Some(Value::Array(per_joint)))
+                    }
+                    k if !k.contains('.') && crate::SCALER_KEYS.contains(&k) => (format!("scaler.{k}"), value.clone()),
+                    _ => (key.clone(), value.clone()),
+                })
+            })
+            .collect()
+    }
+}
+
+/// Simulates every prepared run on `threads` threads (0: every core; more than the cores are
+/// capped) and returns their figures of merit in order, a failed run as its error. Stops early
+/// (the rest `Err(interrupted)`) once `cancel` is set.
+pub fn simulate_many(runs: &[Prepared], threads: usize, cancel: &AtomicBool) -> Vec<Result<Metrics>> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = if threads == 0 { cores } else { threads.min(cores) };
+    let work = || {
+        runs.par_iter()
+            .map_init(Trace::default, |trace, run| {
+                run.simulate_into(trace, cancel)?;
+                Ok(Metrics::of(trace, run.settings.sim.dt))
+            })
+            .collect()
+    };
+    match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+        Ok(pool) => pool.install(work),
+        Err(_) => work(),
+    }
+}
+
+impl Prepared {
+    /// Latest clock time the run can reach [s].
+    pub fn max_time(&self) -> f64 {
+        self.max_time
+    }
+
+    /// The joint path.
+    pub fn path(&self) -> &PiecewisePath {
+        &self.path.path
+    }
+
+    /// Cross-table checks (sizes against the robot, the timing's needs) and the run's length.
+    fn check(&mut self) -> KeyResult<()> {
+        let s = &self.settings;
+        let n = self.robot.dof;
+        if let Some(limits) = &s.controller.torque_limits {
+            if limits.len() != n {
+                return Err(KeyError::new(
+                    "controller.torque_limits",
+                    format!("has {} values for a robot of {n} joints", limits.len()),
+                ));
+            }
+        }
+        if let Some(start) = &s.sim.start {
+            if start.len() != n {
+                return Err(KeyError::new(
+                    "sim.start",
+                    format!("has {} values for a robot of {n} joints", start.len()),
+                ));
+            }
+        }
+        self.robot.plant(&s.plant, s.plant.payload.mass)?;
+        build::metric(s, &self.robot, &self.path)?;
+        if self.timing == TimingKind::Toppra && self.offline.is_none() {
+            return Err(KeyError::new("timing", "toppra is computed by Python's toppra (trajscale.scenario.evaluate)"));
+        }
+        let duration = self.path.path.duration();
+        let slowest = match self.timing {
+            TimingKind::None => duration,
+            TimingKind::Toppra | TimingKind::Hollerbach => self.offline.as_ref().map_or(duration, |p| p.duration()),
+            TimingKind::Error | TimingKind::Nearest => duration / s.scaler.min_rate,
+            TimingKind::TorqueLimited => duration / DEFAULT_MIN_RATE,
+        };
+        let natural = slowest + s.sim.extra_time + s.sim.dt;
+        self.max_time = s.sim.max_time.unwrap_or(natural);
+        if self.max_time / s.sim.dt > MAX_TICKS {
+            let key = if s.sim.max_time.is_some() { "sim.max_time" } else { "scaler.min_rate" };
+            return Err(KeyError::new(
+                key,
+                format!(
+                    "the run could last {:.3e} s, {:.3e} control ticks (at most {MAX_TICKS:e}); raise scaler.min_rate or bound it with a smaller sim.max_time",
+                    self.max_time,
+                    self.max_time / s.sim.dt
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn limits(&self) -> Vec<f64> {
+        self.settings.controller.torque_limits.clone().unwrap_or_else(|| self.robot.limits.clone())
+    }
+
+    /// Runs the closed loop into `trace` (reusing its allocations).
+    pub fn simulate_into(&self, trace: &mut Trace, cancel: &AtomicBool) -> Result<()> {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(Error::interrupted(&self.source));
+        }
+        self.run(trace).map_err(|e| Error::new(&self.source, e.key, format!("run {:?}: {}", self.name, e.message)))
+    }
+
+    fn run(&self, trace: &mut Trace) -> std::result::Result<(), KeyError> {
+        let s = &self.settings;
+        let n = self.robot.dof;
+        let plant_model = self.robot.plant(&s.plant, s.plant.payload.mass)?;
+        let after = match &s.plant.payload_change {
+            Some(change) => Some((change.t, self.robot.plant(&s.plant, change.mass)?)),
+            None => None,
+        };
+        let plant = Plant { model: plant_model, after };
+        let limits = self.limits();
+        let mut config =
+            ControllerConfig::triple_pole(s.controller.omega, &limits).map_err(|e| core("controller", e))?;
+        config.integral_limit = vec![s.controller.integral_limit; n];
+        let tl_config = TorqueLimitedConfig {
+            gain: s.torque_limited.gain,
+            ..TorqueLimitedConfig::from_controller(&config, s.torque_limited.margin, s.sim.dt)
+        };
+        let mut controller = ComputedTorque::new(self.robot.nominal(), config).map_err(|e| core("controller", e))?;
+        let plant_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
+        let cfg = SimConfig {
+            dt: s.sim.dt,
+            substeps: s.sim.substeps,
+            extra_time: s.sim.extra_time,
+            ..SimConfig::new(&plant_limits, self.max_time)
+        };
+        let q0 = s.sim.start.clone().unwrap_or_else(|| self.path.start.clone());
+        let dq0 = vec![0.0; n];
+        let faults =
+            Faults { noise_std: s.plant.sensor.noise_std, seed: s.plant.sensor.seed, dropout: s.plant.sensor.dropout };
+        let metric = build::metric(s, &self.robot, &self.path)?;
+        let tool = self.robot.tool();
+        let path = self.path.path.clone();
+        let mut go = |source: &mut dyn ReferenceSourceDyn| -> KeyResult<()> {
+            source.simulate(&plant, &mut controller, &tool, &q0, &dq0, &cfg, &faults, trace).map_err(|e| core("", e))
+        };
+        match self.timing {
+            TimingKind::None => go(&mut FixedTiming::new(path, metric)),
+            TimingKind::Toppra => go(&mut FixedTiming::new(self.offline.clone().unwrap_or(path), metric)),
+            TimingKind::Hollerbach => {
+                let samples = path.knots().len().saturating_sub(1).saturating_mul(10).saturating_add(1);
+                let rate =
+                    hollerbach_rate(&self.robot.nominal(), &path, &limits, samples).map_err(|e| core("timing", e))?;
+                go(&mut FixedTiming::new(path.time_scaled(rate).map_err(|e| core("timing", e))?, metric))
+            }
+            TimingKind::Error | TimingKind::Nearest => {
+                let scaler = scaler_config(s, path.duration())?;
+                let nearest = (self.timing == TimingKind::Nearest).then(|| NearestConfig {
+                    back: s.scaler.nearest.back,
+                    ahead: s.scaler.nearest.ahead.unwrap_or(f64::INFINITY),
+                    samples: s.scaler.nearest.samples,
+                });
+                let tracking =
+                    TrackingScaler::new(path, TimeScaler::new(scaler).map_err(|e| core("scaler", e))?, metric, nearest)
+                        .map_err(|e| core("scaler", e))?;
+                go(&mut ErrorScaling::new(tracking))
+            }
+            TimingKind::TorqueLimited => {
+                let mut source = TorqueLimited::new(path, self.robot.nominal(), metric, tl_config)
+                    .map_err(|e| core("torque_limited", e))?;
+                go(&mut source)
+            }
+        }
+    }
+}
+
+/// The scaler's configuration for a path of `duration` [s].
+fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
+    let c = &s.scaler;
+    let policy = if c.policy == "hyperbolic" {
+        Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor }
+    } else {
+        Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown }
+    };
+    let cfg = ScalerConfig {
+        mode: Mode::parse(&c.mode).map_err(|e| core("scaler.mode", e))?,
+        initial_check: c.initial_check,
+        min_rate: c.min_rate,
+        max_rate: c.max_rate,
+        rate_slew: c.rate_slew,
+        ..ScalerConfig::new(duration, c.t_check, policy)
+    };
+    cfg.validate().map_err(|e| core("scaler", e))?;
+    Ok(cfg)
+}
+
+type Controller = ComputedTorque<Box<dyn Dynamics>>;
+
+/// The simulation called on a source of any type (one call site for every timing).
+trait ReferenceSourceDyn {
+    #[allow(clippy::too_many_arguments)]
+    fn simulate(
+        &mut self,
+        plant: &Plant<Box<dyn Dynamics>>,
+        controller: &mut Controller,
+        tool: &Box<dyn trajscale::TaskMap + Send + Sync>,
+        q0: &[f64],
+        dq0: &[f64],
+        cfg: &SimConfig,
+        faults: &Faults,
+        trace: &mut Trace,
+    ) -> trajscale::Result<()>;
+}
+
+impl<R: ReferenceSource> ReferenceSourceDyn for R {
+    fn simulate(
+        &mut self,
+        plant: &Plant<Box<dyn Dynamics>>,
+        controller: &mut Controller,
+        tool: &Box<dyn trajscale::TaskMap + Send + Sync>,
+        q0: &[f64],
+        dq0: &[f64],
+        cfg: &SimConfig,
+        faults: &Faults,
+        trace: &mut Trace,
+    ) -> trajscale::Result<()> {
+        simulate(plant, controller, self, tool, q0, dq0, cfg, faults, trace)
+    }
+}

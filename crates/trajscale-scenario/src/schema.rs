@@ -1,0 +1,731 @@
+//! The scenario schema: the settings of one run, every table with its defaults and range checks
+//! naming the key path. Read by serde with `deny_unknown_fields`; written back (resolved) into
+//! `summary.json`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{KeyError, KeyResult};
+
+/// Everything that defines one run besides its name and timing (the scenario's tables, merged
+/// with the run's own).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// The robot: a shipped one or a URDF file, and its tool.
+    pub robot: RobotSpec,
+    /// The path to follow.
+    pub path: PathSpec,
+    /// The controller (nominal model, gains, limits).
+    #[serde(default)]
+    pub controller: ControllerSpec,
+    /// The real robot: what the controller does not know.
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// Where and in which unit the tracking error is measured.
+    #[serde(default)]
+    pub error: ErrorSpec,
+    /// The error-based scaler.
+    #[serde(default)]
+    pub scaler: ScalerSpec,
+    /// The torque-limited on-line baseline.
+    #[serde(default)]
+    pub torque_limited: TorqueLimitedSpec,
+    /// Control period, integration and length of the simulation.
+    #[serde(default)]
+    pub sim: SimSpec,
+}
+
+/// `[robot]`: exactly one of `name` (a shipped robot) and `urdf` (a file, relative to the scenario).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// A shipped robot (`positioning_tool`, or one of `trajscale robots`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// A URDF file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub urdf: Option<String>,
+    /// The frame of the tool (default: the robot's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool_frame: Option<String>,
+    /// The tool point in the tool frame [m] (len = 3).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tool_offset: Option<[f64; 3]>,
+}
+
+/// `[path]`: exactly one of its sub-tables.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PathSpec {
+    /// The paper's circle task (the positioning tool only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_circle: Option<PaperCircleSpec>,
+    /// A joint-space cubic spline through timed waypoints.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub waypoints: Option<WaypointsSpec>,
+    /// A sampled joint trajectory read from a CSV file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<CsvSpec>,
+    /// A Cartesian path of the tool, turned into a joint path by inverse kinematics.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cartesian: Option<CartesianSpec>,
+}
+
+/// `[path.paper_circle]`: the paper's task (docs/positioning-tool.md), its defaults the spec's.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PaperCircleSpec {
+    /// Samples of the joint path (≥ 2).
+    pub samples: usize,
+    /// Circle centre [m].
+    pub centre: [f64; 2],
+    /// Circle radius [m].
+    pub radius: f64,
+    /// Original travel time [s].
+    pub duration: f64,
+    /// Start at the path's first point instead of the task's offset start.
+    pub start_on_path: bool,
+}
+
+impl Default for PaperCircleSpec {
+    fn default() -> Self {
+        let task = trajscale::PaperTask::paper();
+        Self { samples: 401, centre: task.centre, radius: task.radius, duration: task.duration, start_on_path: false }
+    }
+}
+
+/// `[path.waypoints]`: joint positions at times, joined by a C² cubic spline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointsSpec {
+    /// Times [s], strictly increasing.
+    pub times: Vec<f64>,
+    /// Joint positions per time (each len = dof) [rad or m].
+    pub points: Vec<Vec<f64>>,
+    /// End conditions: `clamped` (rest to rest) or `natural`.
+    #[serde(default = "clamped")]
+    pub boundary: String,
+}
+
+fn clamped() -> String {
+    "clamped".into()
+}
+
+/// `[path.csv]`: rows `t, q1..qn[, dq1..dqn[, ddq1..ddqn]]` (a header line is allowed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CsvSpec {
+    /// The file, relative to the scenario.
+    pub file: String,
+}
+
+/// `[path.cartesian]`: a polyline through points or a circle, of the tool point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianSpec {
+    /// Original travel time [s] (a rest-to-rest minimum-jerk timing along the whole path).
+    pub duration: f64,
+    /// Joint positions to start the inverse kinematics from (len = dof; default: the robot's home).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<Vec<f64>>,
+    /// Samples of the joint path (≥ 2).
+    #[serde(default = "cartesian_samples")]
+    pub samples: usize,
+    /// Points of a polyline [m] (each len = 3), in the robot's base frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub points: Option<Vec<[f64; 3]>>,
+    /// A circle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub circle: Option<CircleSpec>,
+}
+
+fn cartesian_samples() -> usize {
+    401
+}
+
+/// `[path.cartesian.circle]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CircleSpec {
+    /// Centre [m] in the base frame.
+    pub centre: [f64; 3],
+    /// Radius [m].
+    pub radius: f64,
+    /// Normal of the circle's plane (counter-clockwise about it).
+    #[serde(default = "z_axis")]
+    pub normal: [f64; 3],
+    /// Angle of the start point [rad], from the plane's first axis.
+    #[serde(default)]
+    pub start_angle: f64,
+    /// Revolutions (≠ 0).
+    #[serde(default = "one")]
+    pub revolutions: f64,
+}
+
+fn z_axis() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `[controller]`: computed torque on the nominal model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControllerSpec {
+    /// `computed_torque`.
+    pub kind: String,
+    /// Triple pole [rad/s] giving `K_d = 3ω`, `K_p = 3ω²`, `K_i = ω³` for every joint.
+    pub omega: f64,
+    /// Bound on each integral of the error [rad·s or m·s].
+    pub integral_limit: f64,
+    /// The nominal torque limits [N·m or N] (len = dof; default: the robot's).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub torque_limits: Option<Vec<f64>>,
+}
+
+impl Default for ControllerSpec {
+    fn default() -> Self {
+        Self {
+            kind: "computed_torque".into(),
+            omega: 10.0,
+            integral_limit: trajscale::controller::DEFAULT_INTEGRAL_LIMIT,
+            torque_limits: None,
+        }
+    }
+}
+
+/// `[plant]`: the real robot differs from the controller's model by these.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantSpec {
+    /// A payload at the tool.
+    pub payload: PayloadSpec,
+    /// Joint friction.
+    pub friction: FrictionSpec,
+    /// Rotor inertia added to each joint's diagonal [kg·m² or kg] (len = dof).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub armature: Option<Vec<f64>>,
+    /// Real torque limits as a fraction of the nominal ones (> 0).
+    pub limit_scale: f64,
+    /// Sensor noise and dropout.
+    pub sensor: SensorSpec,
+    /// The payload changes mid-motion.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub payload_change: Option<PayloadChangeSpec>,
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        Self {
+            payload: PayloadSpec::default(),
+            friction: FrictionSpec::default(),
+            armature: None,
+            limit_scale: 1.0,
+            sensor: SensorSpec::default(),
+            payload_change: None,
+        }
+    }
+}
+
+/// `[plant.payload]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct PayloadSpec {
+    /// Mass [kg] (≥ 0), a point at the tool.
+    pub mass: f64,
+}
+
+/// `[plant.friction]`: per joint (len = dof; default none).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrictionSpec {
+    /// Viscous coefficients [N·m·s/rad or N·s/m] (≥ 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub viscous: Option<Vec<f64>>,
+    /// Coulomb friction [N·m or N] (≥ 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coulomb: Option<Vec<f64>>,
+}
+
+/// `[plant.sensor]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorSpec {
+    /// Standard deviation of white noise on each measured joint position and velocity (≥ 0).
+    pub noise_std: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Clock interval `[from, to)` [s] in which every reading fails.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dropout: Option<[f64; 2]>,
+}
+
+/// `[plant.payload_change]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadChangeSpec {
+    /// Clock time of the change [s] (≥ 0).
+    pub t: f64,
+    /// Payload mass from then on [kg] (≥ 0).
+    pub mass: f64,
+}
+
+/// `[error]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ErrorSpec {
+    /// `tool` (the tool point, by forward kinematics) or `joint`.
+    pub space: String,
+    /// `percent` (of `scale`), `mm` (tool) or `deg` (joint).
+    pub unit: String,
+    /// The length [m] or angle [rad] the error is a percentage of (default: the circle's radius).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
+}
+
+impl Default for ErrorSpec {
+    fn default() -> Self {
+        Self { space: "tool".into(), unit: "percent".into(), scale: None }
+    }
+}
+
+/// `[scaler]`: the error-based scaler (eqs. 19-29 of the paper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScalerSpec {
+    /// `semi_constant` (eq. 19) or `hyperbolic` (eq. 21).
+    pub policy: String,
+    /// Check period [s].
+    pub t_check: f64,
+    /// Lower error margin [error unit].
+    pub e1: f64,
+    /// Upper error margin [error unit].
+    pub e2: f64,
+    /// Rate factor below `e1` (≥ 1).
+    pub speedup: f64,
+    /// Rate factor above `e2` (in (0, 1]).
+    pub slowdown: f64,
+    /// Normal error of the hyperbolic policy [error unit].
+    pub e_ok: f64,
+    /// Smallest factor of the hyperbolic policy.
+    pub min_factor: f64,
+    /// Largest factor of the hyperbolic policy.
+    pub max_factor: f64,
+    /// `total`, `remaining` or `absolute`.
+    pub mode: String,
+    /// Check once at `t = 0`.
+    pub initial_check: bool,
+    /// Smallest rate [1].
+    pub min_rate: f64,
+    /// Largest rate [1].
+    pub max_rate: f64,
+    /// Ramp the rate with `|d²s/dt²| ≤ rate_slew` [1/s] (default: jump).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rate_slew: Option<f64>,
+    /// The nearest-point search (timing `nearest`).
+    pub nearest: NearestSpec,
+}
+
+impl Default for ScalerSpec {
+    fn default() -> Self {
+        let cfg = trajscale::ScalerConfig::new(
+            2.0,
+            0.5,
+            trajscale::Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.5, max_factor: 1.5 },
+        );
+        Self {
+            policy: "semi_constant".into(),
+            t_check: 0.5,
+            e1: 0.5,
+            e2: 10.0,
+            speedup: 1.05,
+            slowdown: 0.77,
+            e_ok: 2.0,
+            min_factor: 0.5,
+            max_factor: 1.5,
+            mode: "total".into(),
+            initial_check: false,
+            min_rate: cfg.min_rate,
+            max_rate: cfg.max_rate,
+            rate_slew: None,
+            nearest: NearestSpec::default(),
+        }
+    }
+}
+
+/// `[scaler.nearest]`: the search window around the current `s` and its grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NearestSpec {
+    /// How far back the search looks [s].
+    pub back: f64,
+    /// How far ahead [s] (default: the rest of the path).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ahead: Option<f64>,
+    /// Grid points of the search (≥ 2).
+    pub samples: usize,
+}
+
+impl Default for NearestSpec {
+    fn default() -> Self {
+        let d = trajscale::NearestConfig::default();
+        Self { back: d.back, ahead: d.ahead.is_finite().then_some(d.ahead), samples: d.samples }
+    }
+}
+
+/// `[torque_limited]`: the on-line torque-limited baseline.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TorqueLimitedSpec {
+    /// Fraction of each limit kept for feedback, in `[0, 1)`.
+    pub margin: f64,
+    /// Gain [1/s] of the rate's return to 1.
+    pub gain: f64,
+}
+
+impl Default for TorqueLimitedSpec {
+    fn default() -> Self {
+        Self { margin: 0.05, gain: trajscale::baselines::DEFAULT_GAIN }
+    }
+}
+
+/// `[sim]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimSpec {
+    /// Control period [s].
+    pub dt: f64,
+    /// RK4 steps of the plant per control period (≥ 1).
+    pub substeps: usize,
+    /// Time simulated after the motion's end [s].
+    pub extra_time: f64,
+    /// Hard end of the run [s] (default: the slowest motion the timing allows plus `extra_time`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_time: Option<f64>,
+    /// Joint positions the robot starts from, at rest (len = dof; default: the path's start).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub start: Option<Vec<f64>>,
+}
+
+impl Default for SimSpec {
+    fn default() -> Self {
+        Self { dt: 1e-3, substeps: 1, extra_time: 1.0, max_time: None, start: None }
+    }
+}
+
+// ---- range checks ------------------------------------------------------------------------------
+
+fn finite(key: &str, v: f64) -> KeyResult<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(KeyError::new(key, format!("must be a finite number, got {v}")))
+    }
+}
+
+pub(crate) fn at_least(key: &str, v: f64, lo: f64) -> KeyResult<()> {
+    finite(key, v)?;
+    if v >= lo {
+        Ok(())
+    } else {
+        Err(KeyError::new(key, format!("must be >= {lo}, got {v}")))
+    }
+}
+
+pub(crate) fn positive(key: &str, v: f64) -> KeyResult<()> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(KeyError::new(key, format!("must be > 0, got {v}")))
+    }
+}
+
+fn within(key: &str, v: f64, lo_open: f64, hi: f64) -> KeyResult<()> {
+    finite(key, v)?;
+    if v > lo_open && v <= hi {
+        Ok(())
+    } else {
+        Err(KeyError::new(key, format!("must be in ({lo_open}, {hi}], got {v}")))
+    }
+}
+
+fn all_at_least(key: &str, values: &[f64], lo: f64) -> KeyResult<()> {
+    for (i, v) in values.iter().enumerate() {
+        at_least(&format!("{key}[{i}]"), *v, lo)?;
+    }
+    Ok(())
+}
+
+pub(crate) fn choice(key: &str, v: &str, names: &[&str]) -> KeyResult<()> {
+    if names.contains(&v) {
+        Ok(())
+    } else {
+        Err(KeyError::new(key, format!("must be one of {}, got {v:?}", names.join(", "))))
+    }
+}
+
+impl Settings {
+    /// Checks every value's range (checks that need the robot or the path come when they are built).
+    pub(crate) fn validate(&self) -> KeyResult<()> {
+        self.robot.validate().map_err(|e| e.under("robot"))?;
+        self.path.validate().map_err(|e| e.under("path"))?;
+        self.controller.validate().map_err(|e| e.under("controller"))?;
+        self.plant.validate().map_err(|e| e.under("plant"))?;
+        self.error.validate().map_err(|e| e.under("error"))?;
+        self.scaler.validate().map_err(|e| e.under("scaler"))?;
+        self.torque_limited.validate().map_err(|e| e.under("torque_limited"))?;
+        self.sim.validate().map_err(|e| e.under("sim"))
+    }
+}
+
+impl RobotSpec {
+    fn validate(&self) -> KeyResult<()> {
+        match (&self.name, &self.urdf) {
+            (Some(_), Some(_)) => return Err(KeyError::new("urdf", "give either name or urdf, not both")),
+            (None, None) => return Err(KeyError::new("", "needs name (a shipped robot) or urdf (a file)")),
+            _ => {}
+        }
+        if let Some(offset) = &self.tool_offset {
+            for (i, v) in offset.iter().enumerate() {
+                finite(&format!("tool_offset[{i}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl PathSpec {
+    fn validate(&self) -> KeyResult<()> {
+        let given =
+            [self.paper_circle.is_some(), self.waypoints.is_some(), self.csv.is_some(), self.cartesian.is_some()];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(KeyError::new("", "needs exactly one of paper_circle, waypoints, csv, cartesian"));
+        }
+        if let Some(c) = &self.paper_circle {
+            c.validate().map_err(|e| e.under("paper_circle"))?;
+        }
+        if let Some(w) = &self.waypoints {
+            w.validate().map_err(|e| e.under("waypoints"))?;
+        }
+        if let Some(c) = &self.cartesian {
+            c.validate().map_err(|e| e.under("cartesian"))?;
+        }
+        Ok(())
+    }
+}
+
+impl PaperCircleSpec {
+    fn validate(&self) -> KeyResult<()> {
+        if self.samples < 2 {
+            return Err(KeyError::new("samples", format!("must be >= 2, got {}", self.samples)));
+        }
+        finite("centre[0]", self.centre[0])?;
+        finite("centre[1]", self.centre[1])?;
+        positive("radius", self.radius)?;
+        positive("duration", self.duration)
+    }
+}
+
+impl WaypointsSpec {
+    fn validate(&self) -> KeyResult<()> {
+        choice("boundary", &self.boundary, &["clamped", "natural"])?;
+        if self.times.len() < 2 {
+            return Err(KeyError::new("times", format!("needs at least 2 times, got {}", self.times.len())));
+        }
+        if self.points.len() != self.times.len() {
+            return Err(KeyError::new(
+                "points",
+                format!("has {} points for {} times", self.points.len(), self.times.len()),
+            ));
+        }
+        for (i, t) in self.times.iter().enumerate() {
+            finite(&format!("times[{i}]"), *t)?;
+            if i > 0 && !(*t > self.times[i - 1]) {
+                return Err(KeyError::new(
+                    format!("times[{i}]"),
+                    format!("must be after the previous time {}, got {t}", self.times[i - 1]),
+                ));
+            }
+        }
+        for (i, p) in self.points.iter().enumerate() {
+            if p.len() != self.points[0].len() {
+                return Err(KeyError::new(
+                    format!("points[{i}]"),
+                    format!("has {} joints, points[0] has {}", p.len(), self.points[0].len()),
+                ));
+            }
+            for (j, v) in p.iter().enumerate() {
+                finite(&format!("points[{i}][{j}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl CartesianSpec {
+    fn validate(&self) -> KeyResult<()> {
+        positive("duration", self.duration)?;
+        if self.samples < 2 {
+            return Err(KeyError::new("samples", format!("must be >= 2, got {}", self.samples)));
+        }
+        match (&self.points, &self.circle) {
+            (Some(_), Some(_)) => return Err(KeyError::new("circle", "give either points or circle, not both")),
+            (None, None) => return Err(KeyError::new("", "needs points (a polyline) or circle")),
+            (Some(points), None) => {
+                if points.len() < 2 {
+                    return Err(KeyError::new("points", format!("needs at least 2 points, got {}", points.len())));
+                }
+                for (i, p) in points.iter().enumerate() {
+                    for (j, v) in p.iter().enumerate() {
+                        finite(&format!("points[{i}][{j}]"), *v)?;
+                    }
+                }
+            }
+            (None, Some(circle)) => {
+                for (j, v) in circle.centre.iter().chain(&circle.normal).enumerate() {
+                    finite(&format!("circle.{}[{}]", if j < 3 { "centre" } else { "normal" }, j % 3), *v)?;
+                }
+                if circle.normal.iter().all(|v| *v == 0.0) {
+                    return Err(KeyError::new("circle.normal", "must not be zero"));
+                }
+                positive("circle.radius", circle.radius)?;
+                finite("circle.start_angle", circle.start_angle)?;
+                finite("circle.revolutions", circle.revolutions)?;
+                if circle.revolutions == 0.0 {
+                    return Err(KeyError::new("circle.revolutions", "must not be 0"));
+                }
+            }
+        }
+        if let Some(seed) = &self.seed {
+            for (i, v) in seed.iter().enumerate() {
+                finite(&format!("seed[{i}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl ControllerSpec {
+    fn validate(&self) -> KeyResult<()> {
+        choice("kind", &self.kind, &["computed_torque"])?;
+        positive("omega", self.omega)?;
+        at_least("integral_limit", self.integral_limit, 0.0)?;
+        if let Some(limits) = &self.torque_limits {
+            for (i, v) in limits.iter().enumerate() {
+                positive(&format!("torque_limits[{i}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl PlantSpec {
+    fn validate(&self) -> KeyResult<()> {
+        at_least("payload.mass", self.payload.mass, 0.0)?;
+        if let Some(v) = &self.friction.viscous {
+            all_at_least("friction.viscous", v, 0.0)?;
+        }
+        if let Some(c) = &self.friction.coulomb {
+            all_at_least("friction.coulomb", c, 0.0)?;
+        }
+        if let Some(a) = &self.armature {
+            all_at_least("armature", a, 0.0)?;
+        }
+        positive("limit_scale", self.limit_scale)?;
+        at_least("sensor.noise_std", self.sensor.noise_std, 0.0)?;
+        if let Some([from, to]) = self.sensor.dropout {
+            at_least("sensor.dropout[0]", from, 0.0)?;
+            finite("sensor.dropout[1]", to)?;
+            if !(to > from) {
+                return Err(KeyError::new("sensor.dropout[1]", format!("must be after dropout[0] = {from}, got {to}")));
+            }
+        }
+        if let Some(change) = &self.payload_change {
+            at_least("payload_change.t", change.t, 0.0)?;
+            at_least("payload_change.mass", change.mass, 0.0)?;
+        }
+        Ok(())
+    }
+}
+
+impl ErrorSpec {
+    fn validate(&self) -> KeyResult<()> {
+        choice("space", &self.space, &["tool", "joint"])?;
+        choice("unit", &self.unit, &["percent", "mm", "deg"])?;
+        match (self.space.as_str(), self.unit.as_str()) {
+            ("joint", "mm") => return Err(KeyError::new("unit", "mm is a unit of the tool's error, not the joints'")),
+            ("tool", "deg") => return Err(KeyError::new("unit", "deg is a unit of the joints' error, not the tool's")),
+            _ => {}
+        }
+        if let Some(scale) = self.scale {
+            if self.unit != "percent" {
+                return Err(KeyError::new("scale", format!("is only for unit = \"percent\", not {:?}", self.unit)));
+            }
+            positive("scale", scale)?;
+        }
+        Ok(())
+    }
+}
+
+impl ScalerSpec {
+    fn validate(&self) -> KeyResult<()> {
+        choice("policy", &self.policy, &["semi_constant", "hyperbolic"])?;
+        choice("mode", &self.mode, &["total", "remaining", "absolute"])?;
+        positive("t_check", self.t_check)?;
+        at_least("e1", self.e1, 0.0)?;
+        finite("e2", self.e2)?;
+        if !(self.e2 > self.e1) {
+            return Err(KeyError::new("e2", format!("must be > e1 = {}, got {}", self.e1, self.e2)));
+        }
+        at_least("speedup", self.speedup, 1.0)?;
+        within("slowdown", self.slowdown, 0.0, 1.0)?;
+        positive("e_ok", self.e_ok)?;
+        within("min_factor", self.min_factor, 0.0, 1.0)?;
+        at_least("max_factor", self.max_factor, 1.0)?;
+        within("min_rate", self.min_rate, 0.0, 1.0)?;
+        at_least("max_rate", self.max_rate, 1.0)?;
+        if let Some(slew) = self.rate_slew {
+            positive("rate_slew", slew)?;
+        }
+        at_least("nearest.back", self.nearest.back, 0.0)?;
+        if let Some(ahead) = self.nearest.ahead {
+            at_least("nearest.ahead", ahead, 0.0)?;
+        }
+        if self.nearest.samples < 2 {
+            return Err(KeyError::new("nearest.samples", format!("must be >= 2, got {}", self.nearest.samples)));
+        }
+        Ok(())
+    }
+}
+
+impl TorqueLimitedSpec {
+    fn validate(&self) -> KeyResult<()> {
+        at_least("margin", self.margin, 0.0)?;
+        if self.margin >= 1.0 {
+            return Err(KeyError::new("margin", format!("must be < 1, got {}", self.margin)));
+        }
+        positive("gain", self.gain)
+    }
+}
+
+impl SimSpec {
+    fn validate(&self) -> KeyResult<()> {
+        within("dt", self.dt, 0.0, 0.1)?;
+        if self.substeps < 1 {
+            return Err(KeyError::new("substeps", "must be >= 1"));
+        }
+        at_least("extra_time", self.extra_time, 0.0)?;
+        if let Some(t) = self.max_time {
+            positive("max_time", t)?;
+        }
+        if let Some(start) = &self.start {
+            for (i, v) in start.iter().enumerate() {
+                finite(&format!("start[{i}]"), *v)?;
+            }
+        }
+        Ok(())
+    }
+}
