@@ -201,7 +201,11 @@ pub(crate) fn deserialize<T: DeserializeOwned>(table: &Table) -> KeyResult<T> {
         {
             if let Some(rest) = message.strip_prefix(start) {
                 let field = rest.split(end).next().unwrap_or_default();
-                let key = if key.is_empty() { field.to_string() } else { format!("{key}.{field}") };
+                let key = match key.is_empty() {
+                    true => field.to_string(),
+                    false if key == field || key.ends_with(&format!(".{field}")) => key,
+                    false => format!("{key}.{field}"),
+                };
                 let hint = rest.split_once("expected ").map(|(_, e)| format!(" (expected {e})")).unwrap_or_default();
                 let hint = hint.replace("expected one of", "known:");
                 return KeyError::new(key, format!("{text}{hint}"));
