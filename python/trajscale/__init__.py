@@ -24,7 +24,8 @@ from trajscale._core import (
 )
 from trajscale.status import Status
 from trajscale import baselines, robots, scenario
-from trajscale.simulation import Trace, simulate, simulate_many, simulate_scenario
+from trajscale.scenario import ScenarioError, evaluate
+from trajscale.simulation import Trace, simulate, simulate_scenario
 
 __all__ = [
     "ConfigError",
@@ -36,6 +37,7 @@ __all__ = [
     "NonFiniteError",
     "Quintic",
     "Sampled",
+    "ScenarioError",
     "SemiConstant",
     "ShapeError",
     "Spline",
@@ -46,10 +48,10 @@ __all__ = [
     "TrajscaleError",
     "Trace",
     "baselines",
+    "evaluate",
     "robots",
     "scenario",
     "simulate",
-    "simulate_many",
     "simulate_scenario",
 ]
 

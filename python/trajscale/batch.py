@@ -1,35 +1,41 @@
-"""Many simulations in parallel (in Rust, across cores) in chunks, with a progress bar and a
-callback after each chunk so that finished results are never lost."""
+"""Helpers of many-run commands: thread counts, lazy chunks of rows, and the progress bar."""
 
 from __future__ import annotations
 
+import argparse
+import itertools
 import os
-from typing import Any, Callable, Mapping, Sequence
+from typing import Iterable, Iterator, TypeVar
 
-from tqdm import tqdm
-
-from trajscale.simulation import simulate_many
+T = TypeVar("T")
 
 
-def run_batch(
-    settings: Sequence[Mapping[str, Any]],
-    *,
-    threads: int = 0,
-    chunk: int = 0,
-    progress: bool = True,
-    desc: str = "simulations",
-    on_chunk: Callable[[int, list[dict[str, Any]]], None] | None = None,
-) -> list[dict[str, Any]]:
-    """Summaries of every run, in order. ``chunk`` runs go to Rust per call (default: 64 per
-    thread); ``on_chunk(first_index, summaries)`` is called after each."""
-    threads = threads or os.cpu_count() or 1
-    chunk = chunk or 64 * threads
-    results: list[dict[str, Any]] = []
-    with tqdm(total=len(settings), desc=desc, unit="run", disable=not progress, leave=False) as bar:
-        for start in range(0, len(settings), chunk):
-            part = simulate_many(list(settings[start : start + chunk]), threads=threads)
-            if on_chunk is not None:
-                on_chunk(start, part)
-            results.extend(part)
-            bar.update(len(part))
-    return results
+def cores() -> int:
+    """Cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover (not Linux)
+        return os.cpu_count() or 1
+
+
+def threads_for(threads: int) -> int:
+    """Worker threads for a request: 0 is every core, more than the cores are capped; a negative
+    count is an error."""
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 0:
+        raise ValueError(f"--threads {threads}: must be 0 (every core) or a positive number")
+    return min(threads or cores(), cores())
+
+
+def threads_argument(text: str) -> int:
+    """argparse type of ``--threads``."""
+    try:
+        return threads_for(int(text))
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err) if "--threads" in str(err) else f"{text!r} is not a whole number") from None
+
+
+def chunks(items: Iterable[T], size: int) -> Iterator[list[T]]:
+    """Consecutive lists of ``size`` items (the last may be shorter), taken lazily."""
+    iterator = iter(items)
+    while part := list(itertools.islice(iterator, size)):
+        yield part

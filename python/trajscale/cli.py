@@ -1,81 +1,42 @@
-"""The ``trajscale`` command line: subcommands for the project's jobs."""
+"""The ``trajscale`` command line: each subcommand registers itself from its own module.
+
+A user's mistake (a bad scenario, a file that cannot be read or written, a bad option) ends with
+one line naming the file and what is wrong and exit status 2; Ctrl-C or SIGTERM end with status
+130 or 143 and leave no partial output. A traceback means a bug.
+"""
 
 from __future__ import annotations
 
 import argparse
 import sys
 
+#: Modules that each register one subcommand with ``add_parser(sub)``.
+COMMANDS = ("reproduce", "simulation", "compare", "sweep", "shipped")
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
-    parser = argparse.ArgumentParser(prog="trajscale", description=__doc__)
+    import importlib
+
+    parser = argparse.ArgumentParser(prog="trajscale", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     sub = parser.add_subparsers(dest="command")
-    reproduce = sub.add_parser("reproduce", help="run the paper's two simulations; write CSVs, figures 5-8, summary.json")
-    reproduce.add_argument("--out", default="out/paper", help="output folder (replaced atomically) [default: out/paper]")
-    reproduce.add_argument("--no-figures", action="store_true", help="skip the figures")
-    run = sub.add_parser("run", help="run every run of a scenario file; write one CSV per run and summary.json")
-    run.add_argument("scenario", help="a scenario TOML file, or the name of a shipped one (paper_sim1, paper_sim2)")
-    run.add_argument("--out", required=True, help="output folder (replaced atomically)")
-    compare = sub.add_parser("compare", help="every time-scaling method over payload, friction and torque-limit unknowns")
-    compare.add_argument("--out", default="out/compare", help="output folder (replaced atomically) [default: out/compare]")
-    compare.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
-    compare.add_argument("--no-progress", action="store_true", help="no progress bar")
-    sweep = sub.add_parser("sweep", help="grid over the scaler's parameters; results, Pareto front and plot")
-    sweep.add_argument("scenario", help="a scenario TOML file, or a shipped one (paper_sim1, paper_sim2)")
-    sweep.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help="t_check=0.02,0.05 or e1=0.1:1:10 (repeatable)")
-    sweep.add_argument("--run", dest="run_name", help="which run of the scenario to vary [default: its first scaled run]")
-    sweep.add_argument("--metric", default="max_error_2nd_half", choices=["max_error_2nd_half", "max_error", "rms_error"], help="error axis of the Pareto front")
-    sweep.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")
-    sweep.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
-    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    for name in COMMANDS:
+        importlib.import_module(f"trajscale.{name}").add_parser(sub)
     return parser
 
 
-def _compare(args: argparse.Namespace) -> int:
-    from trajscale import compare
-
-    compare.run(args.out, threads=args.threads, progress=not args.no_progress)
-    return 0
-
-
-def _sweep(args: argparse.Namespace) -> int:
-    from trajscale import sweep
-
-    grid = sweep.parse_grid(args.grid)
-    sweep.run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, threads=args.threads, progress=not args.no_progress)
-    return 0
-
-
-def _reproduce(args: argparse.Namespace) -> int:
-    from trajscale import reproduce
-
-    reproduce.run(args.out, figures=not args.no_figures)
-    return 0
-
-
-def _run(args: argparse.Namespace) -> int:
-    import json
-    from pathlib import Path
-
-    from trajscale import scenario
-    from trajscale.reproduce import format_table, write_atomically
-    from trajscale.simulation import simulate_scenario
-
-    loaded = scenario.load(args.scenario)
-    traces = simulate_scenario(loaded)
-    summary = {name: trace.summary for name, trace in traces.items()}
-    with write_atomically(Path(args.out)) as tmp:
-        for name, trace in traces.items():
-            trace.to_csv(tmp / f"{name}.csv")
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    print(format_table({loaded.name: summary}))
-    print(f"\nwrote {args.out}/")
-    return 0
+def _os_error(err: OSError) -> str:
+    where = err.filename if err.filename is not None else ""
+    what = (err.strerror or str(err)).lower()
+    return f"{where}: {what}" if where else what
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``trajscale`` script."""
+    from trajscale.output import terminate_as_exit
+
+    terminate_as_exit()
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.version:
@@ -83,14 +44,20 @@ def main(argv: list[str] | None = None) -> int:
 
         print(__version__)
         return 0
-    handlers = {"reproduce": _reproduce, "run": _run, "compare": _compare, "sweep": _sweep}
-    if args.command not in handlers:
+    if args.command is None:
         parser.print_help()
-        return 0 if args.command is None else 2
+        return 0
+    name = f"trajscale {args.command}"
     try:
-        return handlers[args.command](args)
-    except ValueError as err:  # trajscale's errors are ValueErrors that name the field
-        print(f"trajscale {args.command}: error: {err}", file=sys.stderr)
+        return args.func(args)
+    except KeyboardInterrupt:
+        print(f"\n{name}: interrupted", file=sys.stderr)
+        return 130
+    except ValueError as err:  # trajscale's errors are ValueErrors that name the file and key
+        print(f"{name}: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:
+        print(f"{name}: error: {_os_error(err)}", file=sys.stderr)
         return 2
 
 

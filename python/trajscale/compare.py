@@ -1,96 +1,107 @@
-"""``trajscale compare``: every time-scaling method on the paper's task over a grid of what the
-user does not know (payload, revolute friction, real torque limits)."""
+"""``trajscale compare``: every run (method) of a scenario over a grid of what the user does not
+know: payload [kg], viscous friction of the revolute joints and the real torque limits."""
 
 from __future__ import annotations
 
+import argparse
 import csv
 import itertools
-import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
+from tqdm import tqdm
 
-from trajscale import baselines
-from trajscale.batch import run_batch
-from trajscale.reproduce import write_atomically
-from trajscale.robots import PositioningTool, paper_task
+from trajscale import scenario as scenarios
+from trajscale.batch import threads_argument
+from trajscale.output import AtomicDir, add_out_arguments, check_target, dumps
 
-#: The unknowns and their values.
+#: The default grid of unknowns.
 PAYLOADS = (0.0, 0.5, 1.0)  # kg
-FRICTIONS = (0.0, 1.5, 3.0)  # b2 [N·m·s/rad]
+FRICTIONS = (0.0, 1.5, 3.0)  # viscous friction of each revolute joint [N·m·s/rad]
 LIMIT_SCALES = (1.0, 0.8, 0.6)  # real limits / nominal
-NOMINAL_LIMITS = (250.0, 12.0)
-
-#: The error-based scaler as in the paper's simulation 2.
-PAPER_SCALER = {"policy": "semi_constant", "t_check": 0.05, "e1": 0.5, "e2": 10.0, "speedup": 1.05, "slowdown": 0.77, "initial_check": True}
-METHOD_NAMES = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "hyperbolic", "smooth", "nearest")
-ROW_KEYS = ("method", "payload", "b2", "limit_scale", "travel_time", "max_error_2nd_half", "max_error", "rms_error", "saturation_time", "path_length", "finished")
+UNKNOWNS = ("payload", "friction", "limit_scale")
+ROW_KEYS = ("method", *UNKNOWNS, "travel_time", "max_error_2nd_half", "max_error", "rms_error", "unit", "saturation_time", "path_length", "finished")
 
 
-def method_settings() -> dict[str, dict[str, Any]]:
-    """The settings of each method. Offline methods and the torque-limited one are given the
-    nominal model and the nominal limits only."""
-    robot, path = PositioningTool(), paper_task().joint_path()
-    optimal = baselines.toppra(robot, path, NOMINAL_LIMITS)
-    return {
-        "none": {"timing": "none"},
-        "hollerbach": {"timing": "hollerbach"},  # computed in Rust on the nominal model and limits
-        "toppra": {"timing": "offline", "offline_path": optimal.path},
-        "torque_limited": {"timing": "torque_limited"},
-        "semi_constant": {"timing": "error", **PAPER_SCALER},
-        "hyperbolic": {"timing": "error", **PAPER_SCALER, "policy": "hyperbolic", "e_ok": 2.0, "min_factor": 0.77, "max_factor": 1.05},
-        "smooth": {"timing": "error", **PAPER_SCALER, "rate_slew": 2.0},
-        "nearest": {"timing": "nearest", **PAPER_SCALER},
-    }
+def grid(payloads: Sequence[float] = PAYLOADS, frictions: Sequence[float] = FRICTIONS, limit_scales: Sequence[float] = LIMIT_SCALES) -> list[dict[str, float]]:
+    """Every combination of the unknowns, as overrides."""
+    return [dict(zip(UNKNOWNS, p)) for p in itertools.product(payloads, frictions, limit_scales)]
 
 
-def grid() -> list[tuple[float, float, float]]:
-    """Every (payload, b2, limit_scale) of the comparison."""
-    return list(itertools.product(PAYLOADS, FRICTIONS, LIMIT_SCALES))
-
-
-def run(out: str | Path = "out/compare", *, threads: int = 0, progress: bool = True, figures: bool = True, echo: bool = True) -> list[dict[str, Any]]:
-    """Simulates every method at every grid point; writes compare.csv, compare.json, figures."""
-    methods = method_settings()
-    cases = [(name, point) for name in methods for point in grid()]
-    settings = [{**methods[name], "payload": m, "friction": [0.0, b2], "limit_scale": k} for name, (m, b2, k) in cases]
-    summaries = run_batch(settings, threads=threads, progress=progress, desc="compare")
-    rows = [_row(name, point, s) for (name, point), s in zip(cases, summaries)]
-    with write_atomically(Path(out)) as tmp:
+def run(
+    scenario: str | scenarios.Scenario = "paper_compare",
+    out: str | Path = "out/compare",
+    *,
+    payloads: Sequence[float] = PAYLOADS,
+    frictions: Sequence[float] = FRICTIONS,
+    limit_scales: Sequence[float] = LIMIT_SCALES,
+    threads: int = 0,
+    progress: bool = True,
+    figures: bool = True,
+    echo: bool = True,
+    force: bool = False,
+) -> list[dict[str, Any]]:
+    """Simulates every run of ``scenario`` at every grid point; writes compare.csv,
+    compare.json and compare.png into ``out``; returns the rows."""
+    check_target(out, force=force)
+    loaded = scenario if isinstance(scenario, scenarios.Scenario) else scenarios.load(scenario)
+    points = grid(payloads, frictions, limit_scales)
+    rows = []
+    with tqdm(total=len(points) * len(loaded.runs), desc="compare", unit="run", disable=not progress, leave=False) as bar:
+        for method in loaded.runs:
+            for part in scenarios.evaluate_chunks(loaded, method, [{}], points, threads=threads, chunk=len(points)):
+                rows += [_row(loaded, method, point, s) for point, s in zip(points, part)]
+                bar.update(len(part))
+    with AtomicDir(out, force=force, command="compare") as tmp:
         with open(tmp / "compare.csv", "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=ROW_KEYS)
             writer.writeheader()
             writer.writerows(rows)
-        (tmp / "compare.json").write_text(json.dumps(rows, indent=1) + "\n")
+        (tmp / "compare.json").write_text(dumps(rows, indent=1) + "\n")
         if figures:
-            _figure(rows, tmp / "compare.png")
+            figure(rows, _own_values(loaded), tmp / "compare.png", title=loaded.name)
     if echo:
         print(format_table(rows))
-        print(f"\nwrote {out}/ (compare.csv, compare.json, compare.png)")
+        print(f"\nwrote {out}/ (compare.csv, compare.json{', compare.png' if figures else ''})")
     return rows
 
 
-def _row(method: str, point: tuple[float, float, float], summary: dict[str, Any]) -> dict[str, Any]:
-    payload, b2, limit_scale = point
+def _row(loaded: scenarios.Scenario, method: str, point: dict[str, float], summary: dict[str, Any]) -> dict[str, Any]:
     if "error" in summary:
-        raise RuntimeError(f"{method} at payload={payload}, b2={b2}, limits={limit_scale}: {summary['error']}")
-    return {"method": method, "payload": payload, "b2": b2, "limit_scale": limit_scale, **{k: summary[k] for k in ROW_KEYS[4:]}}
+        where = ", ".join(f"{k}={v:g}" for k, v in point.items())
+        raise scenarios.ScenarioError(f"{method} at {where}: {summary['error']}")
+    return {"method": method, **point, **{k: summary[k] for k in ROW_KEYS[4:] if k != "unit"}, "unit": loaded.unit(method)}
 
 
-def _figure(rows: list[dict[str, Any]], path: Path) -> None:
+def _own_values(loaded: scenarios.Scenario) -> dict[str, float]:
+    """The scenario's own values of the unknowns (those of its first run)."""
+    settings = scenarios.settings(loaded, loaded.runs[0])
+    _, _, _, revolute = loaded.robot(loaded.runs[0])
+    plant = settings["plant"]
+    viscous = plant.get("friction", {}).get("viscous") or [0.0] * len(revolute)
+    friction = max((b for b, r in zip(viscous, revolute) if r), default=0.0)
+    return {"payload": plant["payload"]["mass"], "friction": friction, "limit_scale": plant["limit_scale"]}
+
+
+def figure(rows: list[dict[str, Any]], own: dict[str, float], path: Path, title: str = "") -> None:
+    """Travel time against the 2nd-half error, one panel per unknown (the others at the
+    scenario's own values when in the grid, else their first)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import matplotlib.ticker
 
-    baseline = {"payload": 0.0, "b2": 1.5, "limit_scale": 1.0}
-    unknowns = [("payload", "payload m_p [kg]"), ("b2", "friction b2 [N·m·s/rad]"), ("limit_scale", "real limits / nominal")]
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    values = {k: sorted({r[k] for r in rows}) for k in UNKNOWNS}
+    baseline = {k: own[k] if own[k] in values[k] else rows[0][k] for k in UNKNOWNS}
+    labels = {"payload": "payload [kg]", "friction": "viscous friction [N·m·s/rad]", "limit_scale": "real limits / nominal"}
+    unit = rows[0]["unit"]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.8), sharey=True)
-    colors = dict(zip(METHOD_NAMES, plt.cm.tab10(np.arange(len(METHOD_NAMES)))))
-    for ax, (unknown, label) in zip(axes, unknowns):
-        for method in METHOD_NAMES:
+    colors = dict(zip(methods, plt.cm.tab10(np.arange(len(methods)) % 10)))
+    for ax, unknown in zip(axes, UNKNOWNS):
+        for method in methods:
             picked = [r for r in rows if r["method"] == method and all(r[k] == v for k, v in baseline.items() if k != unknown)]
             picked.sort(key=lambda r: r[unknown])
             x = [r["max_error_2nd_half"] for r in picked]
@@ -99,8 +110,9 @@ def _figure(rows: list[dict[str, Any]], path: Path) -> None:
             ax.annotate(f"{picked[-1][unknown]:g}", (x[-1], y[-1]), fontsize=7, color=colors[method])
         ax.set_xscale("log")
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("largest error, 2nd half of the motion [% of R]")
-        ax.set_title(f"varying {label}\n(others: {', '.join(f'{k}={v:g}' for k, v in baseline.items() if k != unknown)})", fontsize=9)
+        ax.set_xlabel(f"largest error, 2nd half of the motion [{unit}]")
+        others = ", ".join(f"{k}={v:g}" for k, v in baseline.items() if k != unknown)
+        ax.set_title(f"{title}: varying {labels[unknown]}\n(others: {others})", fontsize=9)
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("travel time [s]")
     axes[-1].legend(fontsize=8)
@@ -111,12 +123,41 @@ def _figure(rows: list[dict[str, Any]], path: Path) -> None:
 
 def format_table(rows: list[dict[str, Any]]) -> str:
     """Per method: mean and worst travel time and 2nd-half error over the grid, saturation."""
-    lines = [f"{'method':15} {'travel mean':>11} {'travel max':>10} {'err2 mean':>10} {'err2 max':>9} {'sat mean [s]':>12} {'finished':>8}"]
-    for method in METHOD_NAMES:
+    unit = rows[0]["unit"] if rows else "%"
+    lines = [f"{'method':15} {'travel mean':>11} {'travel max':>10} {'err2 mean':>10} {'err2 max':>9} {'sat mean [s]':>12} {'finished':>8}   (errors in {unit})"]
+    for method in dict.fromkeys(r["method"] for r in rows):
         picked = [r for r in rows if r["method"] == method]
-        travel = np.array([r["travel_time"] for r in picked])
-        err = np.array([r["max_error_2nd_half"] for r in picked])
-        sat = np.array([r["saturation_time"] for r in picked])
+        travel = np.array([r["travel_time"] for r in picked], dtype=float)
+        err = np.array([r["max_error_2nd_half"] for r in picked], dtype=float)
+        sat = np.array([r["saturation_time"] for r in picked], dtype=float)
         done = sum(r["finished"] for r in picked)
         lines.append(f"{method:15} {travel.mean():11.3f} {travel.max():10.3f} {err.mean():10.2f} {err.max():9.2f} {sat.mean():12.3f} {done:5d}/{len(picked)}")
     return "\n".join(lines)
+
+
+def _values(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected numbers separated by commas, e.g. 0,0.5,1") from None
+    if not values or not all(np.isfinite(values)):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected finite numbers")
+    return values
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``trajscale compare``."""
+    parser = sub.add_parser("compare", help="every run (method) of a scenario over payload, friction and torque-limit unknowns")
+    parser.add_argument("scenario", nargs="?", default="paper_compare", help="a scenario TOML file or a shipped one [default: paper_compare]")
+    add_out_arguments(parser, default="out/compare")
+    parser.add_argument("--payload", type=_values, default=list(PAYLOADS), metavar="KG,...", help=f"payloads [kg] [default: {','.join(map(str, PAYLOADS))}]")
+    parser.add_argument("--friction", type=_values, default=list(FRICTIONS), metavar="B,...", help=f"viscous friction of every revolute joint [N·m·s/rad] [default: {','.join(map(str, FRICTIONS))}]")
+    parser.add_argument("--limit-scale", type=_values, default=list(LIMIT_SCALES), metavar="K,...", help=f"real torque limits / nominal [default: {','.join(map(str, LIMIT_SCALES))}]")
+    parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads (0: every core; more are capped)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=_command)
+
+
+def _command(args: argparse.Namespace) -> int:
+    run(args.scenario, args.out, payloads=args.payload, frictions=args.friction, limit_scales=args.limit_scale, threads=args.threads, progress=not args.no_progress, force=args.force)
+    return 0

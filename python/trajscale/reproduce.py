@@ -3,15 +3,14 @@ written atomically into one folder."""
 
 from __future__ import annotations
 
-import json
+import argparse
 import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Iterator, Mapping
 
 from trajscale import plots, scenario
-from trajscale.simulation import Trace, simulate_scenario
+from trajscale.output import AtomicDir, add_out_arguments, dumps
+from trajscale.simulation import Trace, simulate_scenario, summaries
 
 #: The paper's circle (docs/positioning-tool.md), for the figures.
 CENTRE, RADIUS = (0.18, 0.75), 0.08
@@ -23,50 +22,34 @@ SIMULATIONS = {
 }
 
 
-def write_atomically(out: Path) -> "AtomicDir":
-    """A context manager yielding a temporary sibling folder that replaces ``out`` on success."""
-    return AtomicDir(out)
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``trajscale reproduce``."""
+    parser = sub.add_parser("reproduce", help="run the paper's two simulations; write CSVs, figures 5-8, summary.json")
+    add_out_arguments(parser, default="out/paper")
+    parser.add_argument("--no-figures", action="store_true", help="skip the figures")
+    parser.set_defaults(func=_command)
 
 
-class AtomicDir:
-    """Writes go to a temporary folder next to ``out``; on success it is renamed into place, so
-    ``out`` is always either the old complete result or the new complete one."""
-
-    def __init__(self, out: Path):
-        self.out = Path(out)
-
-    def __enter__(self) -> Path:
-        self.out.parent.mkdir(parents=True, exist_ok=True)
-        self.tmp = Path(tempfile.mkdtemp(prefix=f".{self.out.name}.partial-", dir=self.out.parent))
-        return self.tmp
-
-    def __exit__(self, kind, value, tb) -> bool:
-        if kind is not None:
-            shutil.rmtree(self.tmp, ignore_errors=True)
-            return False
-        old = None
-        if self.out.exists():
-            old = self.out.with_name(f".{self.out.name}.old-{os.getpid()}")
-            os.rename(self.out, old)
-        os.rename(self.tmp, self.out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-        return False
+def _command(args: argparse.Namespace) -> int:
+    run(args.out, figures=not args.no_figures, force=args.force)
+    return 0
 
 
-def run(out: str | os.PathLike[str] = "out/paper", *, figures: bool = True, echo: bool = True) -> dict:
-    """Runs both simulations and writes ``sim*/RUN.csv``, figures and ``summary.json`` into
-    ``out``; returns the summary."""
-    results = {sim: simulate_scenario(scenario.builtin(name)) for sim, (name, _, _) in SIMULATIONS.items()}
-    summary = {sim: {run: trace.summary for run, trace in runs.items()} for sim, runs in results.items()}
-    with write_atomically(Path(out)) as tmp:
+def run(out: str | os.PathLike[str] = "out/paper", *, figures: bool = True, echo: bool = True, force: bool = False) -> dict:
+    """Runs both simulations and writes ``sim*/RUN.csv``, figures and ``summary.json`` (each run's
+    figures of merit and resolved settings) into ``out``; returns the summary."""
+    AtomicDir(out, force=force)  # refuse a bad --out before simulating
+    loaded = {sim: scenario.builtin(name) for sim, (name, _, _) in SIMULATIONS.items()}
+    results = {sim: simulate_scenario(s) for sim, s in loaded.items()}
+    summary = {sim: summaries(loaded[sim], runs) for sim, runs in results.items()}
+    with AtomicDir(out, force=force, command="reproduce") as tmp:
         for sim, runs in results.items():
             (tmp / sim).mkdir()
             for name, trace in runs.items():
                 trace.to_csv(tmp / sim / f"{name}.csv")
         if figures:
             _figures(results, tmp)
-        (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+        (tmp / "summary.json").write_text(dumps(summary, indent=2) + "\n")
     if echo:
         print(format_table(summary))
         print(f"\nwrote {out}/ (sim1/, sim2/, fig5-8.png, summary.json)")
@@ -84,11 +67,12 @@ def _figures(results: Mapping[str, Mapping[str, Trace]], tmp: Path) -> None:
 
 COLUMNS = [
     ("travel_time", "travel [s]", "{:.3f}"),
-    ("max_error", "max err [%]", "{:.2f}"),
-    ("max_error_2nd_half", "max err 2nd half [%]", "{:.2f}"),
-    ("rms_error", "rms err [%]", "{:.2f}"),
-    ("path_length", "CoM path [m]", "{:.4f}"),
-    ("max_torque", "max |tau| [N, N·m]", None),
+    ("max_error", "max err", "{:.2f}"),
+    ("max_error_2nd_half", "max err 2nd half", "{:.2f}"),
+    ("rms_error", "rms err", "{:.2f}"),
+    ("unit", "unit", "{}"),
+    ("path_length", "tool path [m]", "{:.4f}"),
+    ("max_torque", "max |tau| per joint", None),
     ("saturation_time", "saturated [s]", "{:.3f}"),
 ]
 
@@ -99,7 +83,10 @@ def _rows(summary: Mapping[str, Mapping[str, dict]]) -> Iterator[list[str]]:
             cells = [sim, name]
             for key, _, fmt in COLUMNS:
                 value = s[key]
-                cells.append(f"{value[0]:.1f}, {value[1]:.2f}" if fmt is None else fmt.format(value))
+                if fmt is None:
+                    cells.append(", ".join("-" if v is None else f"{v:.3g}" for v in value))
+                else:
+                    cells.append("-" if value is None else fmt.format(value))
             yield cells
 
 

@@ -1,82 +1,89 @@
-"""Closed-loop simulation of the paper's task from Python: settings in, a :class:`Trace` out.
-
-The whole run executes in Rust (``trajscale._core.simulate_paper``); this module only wraps
-the arrays it returns.
-"""
+"""Closed-loop simulation of a scenario's runs: a :class:`Trace` of whole numpy columns per run
+(the loop runs in Rust), its CSV, and the ``trajscale run`` command."""
 
 from __future__ import annotations
 
+import argparse
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
-from trajscale import _core
+from trajscale import scenario as scenarios
 from trajscale.scenario import Scenario
-
-#: Columns of a trace's CSV, in order.
-CSV_COLUMNS = ("t", "s", "rate", "travel_time", "error", "q1", "q2", "q1_ref", "q2_ref", "tau1", "tau2", "x", "y", "x_ref", "y_ref")
 
 
 @dataclass
 class Trace:
-    """One row per control tick. Units: s, m, rad, N, N·m; ``error`` in % of the circle radius."""
+    """One row per control tick. Units: s, rad or m, N·m or N; ``error`` in the run's unit
+    (``unit``: % of its scale, mm or deg); ``p`` is the tool point [m]."""
 
     t: np.ndarray
     s: np.ndarray
     rate: np.ndarray
     travel_time: np.ndarray
     error: np.ndarray
-    q: np.ndarray  # (ticks, 2) joint positions [m, rad]
-    q_ref: np.ndarray  # (ticks, 2) joint references
-    tau: np.ndarray  # (ticks, 2) applied torques [N, N·m]
-    p: np.ndarray  # (ticks, 2) arm CoM [m]
-    p_ref: np.ndarray  # (ticks, 2) reference CoM [m]
+    q: np.ndarray  # (ticks, dof) joint positions
+    q_ref: np.ndarray  # (ticks, dof) joint references
+    tau: np.ndarray  # (ticks, dof) applied torques
+    p: np.ndarray  # (ticks, dim) tool point [m]
+    p_ref: np.ndarray  # (ticks, dim) reference tool point [m]
     saturated: np.ndarray  # (ticks,) a torque at its limit
     summary: dict[str, Any] = field(default_factory=dict)
     name: str = ""
+    unit: str = "%"
+
+    def columns(self) -> list[str]:
+        """The CSV's column names: ``t, s, rate, travel_time, error, q1.., q1_ref.., tau1..``,
+        the tool point (``x, y[, z]``), its reference (``x_ref, ...``) and ``saturated``."""
+        dof, dim = self.q.shape[1], self.p.shape[1]
+        axes = ["x", "y", "z"][:dim] if dim <= 3 else [f"p{i + 1}" for i in range(dim)]
+        joints = range(1, dof + 1)
+        return [
+            "t", "s", "rate", "travel_time", "error",
+            *(f"q{i}" for i in joints), *(f"q{i}_ref" for i in joints), *(f"tau{i}" for i in joints),
+            *axes, *(f"{a}_ref" for a in axes), "saturated",
+        ]  # fmt: skip
 
     def table(self) -> np.ndarray:
-        """The CSV's columns as one ``(ticks, 15)`` array."""
-        return np.column_stack([self.t, self.s, self.rate, self.travel_time, self.error, self.q, self.q_ref, self.tau, self.p, self.p_ref])
+        """The CSV's columns as one ``(ticks, columns)`` array (``saturated`` as 0 or 1)."""
+        return np.column_stack([self.t, self.s, self.rate, self.travel_time, self.error, self.q, self.q_ref, self.tau, self.p, self.p_ref, self.saturated.astype(float)])
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Writes the trace as CSV with :data:`CSV_COLUMNS`; every number reads back exactly
-        (17 significant digits)."""
+        """Writes the trace as CSV (:meth:`columns`); every number reads back exactly (17
+        significant digits)."""
         path = Path(path)
-        np.savetxt(path, self.table(), fmt="%.17g", delimiter=",", header=",".join(CSV_COLUMNS), comments="")
+        np.savetxt(path, self.table(), fmt="%.17g", delimiter=",", header=",".join(self.columns()), comments="")
         return path
 
     @classmethod
     def read_csv(cls, path: str | os.PathLike[str]) -> "Trace":
-        """Reads a trace written by :meth:`to_csv` (``saturated`` and ``summary`` are not stored)."""
+        """Reads a trace written by :meth:`to_csv` (every column; ``summary`` is not stored)."""
+        path = Path(path)
+        with open(path) as f:
+            header = f.readline().strip().split(",")
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        cols = [data[:, i] for i in range(5)]
-        pairs = [data[:, i : i + 2] for i in range(5, 15, 2)]
-        return cls(*cols, *pairs, saturated=np.zeros(len(data), dtype=bool), name=Path(path).stem)
+        dof = sum(1 for h in header if h.startswith("tau"))
+        dim = (len(header) - 6 - 3 * dof) // 2
+        at = 5
+        blocks = []
+        for width in (dof, dof, dof, dim, dim):
+            blocks.append(data[:, at : at + width])
+            at += width
+        return cls(*(data[:, i] for i in range(5)), *blocks, saturated=data[:, at] != 0, name=path.stem)
 
 
-def _run_settings(scenario: Scenario | Mapping[str, Any], run: str | None) -> tuple[str, dict[str, Any]]:
-    if isinstance(scenario, Scenario):
-        if run is None:
-            if len(scenario.runs) != 1:
-                raise _core.ConfigError(f"`run` must name one of {', '.join(scenario.runs)}")
-            run = next(iter(scenario.runs))
-        if run not in scenario.runs:
-            raise _core.ConfigError(f"`run` {run!r} is not in scenario {scenario.name!r}")
-        return run, dict(scenario.runs[run])
-    settings = dict(scenario)
-    return str(settings.pop("name", run or "")), settings
-
-
-def simulate(scenario: Scenario | Mapping[str, Any], run: str | None = None) -> Trace:
-    """Simulates one run: a settings dict (keys of ``trajscale.scenario.RUN_SCHEMA``), or a
-    run of a :class:`Scenario` (``run`` may be omitted when it has only one)."""
-    name, settings = _run_settings(scenario, run)
-    columns, summary = _core.simulate_paper(settings)
-    return Trace(**columns, summary=summary, name=name)
+def simulate(scenario: Scenario, run: str | None = None) -> Trace:
+    """Simulates one run of ``scenario`` (``run`` may be omitted when it has only one)."""
+    names = scenario.runs
+    if run is None:
+        if len(names) != 1:
+            raise scenarios.ScenarioError(f"{scenario.source}: runs: name one of {', '.join(names)}")
+        run = names[0]
+    columns, summary = scenario.simulate(run, scenarios.offline_path(scenario, run) if run in names else None)
+    return Trace(**columns, summary=summary, name=run, unit=scenario.unit(run))
 
 
 def simulate_scenario(scenario: Scenario) -> dict[str, Trace]:
@@ -84,6 +91,37 @@ def simulate_scenario(scenario: Scenario) -> dict[str, Trace]:
     return {name: simulate(scenario, name) for name in scenario.runs}
 
 
-def simulate_many(settings: list[Mapping[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
-    """Summaries of many runs, simulated in parallel in Rust (``threads = 0``: all cores)."""
-    return _core.simulate_paper_many([dict(s) for s in settings], threads)
+def summaries(scenario: Scenario, traces: dict[str, Trace]) -> dict[str, dict[str, Any]]:
+    """Each run's figures of merit with its timing, error unit and resolved settings (for
+    ``summary.json``)."""
+    return {
+        name: {**trace.summary, "timing": scenario.timing(name), "unit": trace.unit, "settings": scenarios.settings(scenario, name)}
+        for name, trace in traces.items()
+    }
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``trajscale run``."""
+    from trajscale.output import add_out_arguments
+
+    parser = sub.add_parser("run", help="run every run of a scenario; write one CSV per run and summary.json")
+    parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
+    add_out_arguments(parser, default=None)
+    parser.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from trajscale.output import AtomicDir, check_target, dumps
+    from trajscale.reproduce import format_table
+
+    check_target(args.out, force=args.force)
+    loaded = scenarios.load(args.scenario)
+    traces = simulate_scenario(loaded)
+    summary = summaries(loaded, traces)
+    with AtomicDir(args.out, force=args.force, command="run") as tmp:
+        for name, trace in traces.items():
+            trace.to_csv(tmp / f"{name}.csv")
+        (tmp / "summary.json").write_text(dumps(summary, indent=2) + "\n")
+    print(format_table({loaded.name: summary}))
+    print(f"\nwrote {args.out}/")
+    return 0

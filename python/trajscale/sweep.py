@@ -1,36 +1,60 @@
-"""``trajscale sweep``: a grid over the scaler's parameters on one run of a scenario, the Pareto
-front of travel time against largest error, resumable (results are appended as they finish)."""
+"""``trajscale sweep``: a grid over any settings of one run of a scenario, the Pareto front of
+travel time against an error, resumable (results are appended as they finish).
+
+The grid is iterated, never held whole; a large one says how long it will take before it starts.
+"""
 
 from __future__ import annotations
 
+import argparse
+import bisect
 import itertools
 import json
+import math
+import time
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Iterator
 
 import numpy as np
+from tqdm import tqdm
 
 from trajscale import scenario as scenarios
-from trajscale.batch import run_batch
-from trajscale.scenario import RUN_SCHEMA, ScenarioError
+from trajscale.batch import threads_argument, threads_for
+from trajscale.output import dumps, open_folder
+from trajscale.scenario import ScenarioError
 
-#: Parameters a sweep may vary.
-SWEEPABLE = ("t_check", "e1", "e2", "speedup", "slowdown", "mode", "rate_slew", "e_ok", "min_factor", "max_factor", "initial_check", "policy")
+#: Grids with more runs than this print an estimate of their duration first.
+LARGE_GRID = 10_000
+#: At most this many runs are drawn in the plot (besides the front).
+PLOTTED = 20_000
+METRICS = ("max_error_2nd_half", "max_error", "rms_error")
+
+
+class SweepError(ScenarioError):
+    """A sweep's options or its results file are invalid; the message names which."""
+
+
+def _error(key: str, message: str) -> SweepError:
+    error = SweepError(f"--grid {key}: {message}")
+    error.field, error.file = key, "--grid"
+    return error
 
 
 def parse_grid(specs: Iterable[str]) -> dict[str, list[Any]]:
-    """``KEY=v1,v2,...`` or ``KEY=lo:hi:n`` (n values, evenly spaced) → values per key.
-    ``none`` is a value of ``rate_slew`` (no slew limit)."""
+    """``KEY=v1,v2,...`` or ``KEY=lo:hi:n`` (n ≥ 1 values, evenly spaced) → values per key. A key
+    is a key path of the scenario or a key of ``[scaler]``; ``none`` removes a key (e.g.
+    ``rate_slew=none,2``). The values are checked against the scenario by :func:`run`."""
     grid: dict[str, list[Any]] = {}
     for spec in specs:
         key, sep, text = spec.partition("=")
-        if not sep or not text:
-            raise ScenarioError(f"--grid `{spec}`: expected KEY=v1,v2 or KEY=lo:hi:n")
-        if key not in SWEEPABLE:
-            raise _error(key, f"cannot be swept (choose from {', '.join(SWEEPABLE)})")
+        key = key.strip()
+        if not sep or not text or not key:
+            raise SweepError(f"--grid {spec!r}: expected KEY=v1,v2 or KEY=lo:hi:n")
+        if key in grid:
+            raise _error(key, "is given twice")
         grid[key] = _values(key, text)
     if not grid:
-        raise ScenarioError("--grid: give at least one KEY=values")
+        raise SweepError("--grid: give at least one KEY=values")
     return grid
 
 
@@ -38,19 +62,19 @@ def _values(key: str, text: str) -> list[Any]:
     if text.count(":") == 2:
         lo, hi, n = text.split(":")
         try:
-            values: list[Any] = [float(v) for v in np.linspace(float(lo), float(hi), int(n))]
+            lo_v, hi_v, count = float(lo), float(hi), int(n)
         except ValueError:
-            raise _error(key, f"range `{text}` must be lo:hi:n with numbers") from None
-    else:
-        values = [_scalar(key, v.strip()) for v in text.split(",")]
-    for v in values:
-        if v is not None and (message := RUN_SCHEMA[key](v)):
-            raise _error(key, f"value {v!r} {message}")
-    return values
+            raise _error(key, f"range {text!r} must be lo:hi:n with numbers lo, hi and a whole n") from None
+        if count < 1:
+            raise _error(key, f"range {text!r} has n = {count}; it must be at least 1")
+        if not (math.isfinite(lo_v) and math.isfinite(hi_v)):
+            raise _error(key, f"range {text!r} must have finite ends")
+        return [lo_v] if count == 1 else [float(v) for v in np.linspace(lo_v, hi_v, count)]
+    return [_scalar(v.strip()) for v in text.split(",")]
 
 
-def _scalar(key: str, text: str) -> Any:
-    if key == "rate_slew" and text.lower() == "none":
+def _scalar(text: str) -> Any:
+    if text.lower() == "none":
         return None
     if text.lower() in ("true", "false"):
         return text.lower() == "true"
@@ -60,16 +84,25 @@ def _scalar(key: str, text: str) -> Any:
         return text
 
 
-def _error(key: str, message: str) -> ScenarioError:
-    error = ScenarioError(f"--grid `{key}` {message}")
-    error.field = key
-    return error
+def size(grid: dict[str, list[Any]]) -> int:
+    """Number of combinations of the grid."""
+    return math.prod(len(v) for v in grid.values())
 
 
-def combinations(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
-    """Every combination of the grid's values."""
+def combinations(grid: dict[str, list[Any]]) -> Iterator[dict[str, Any]]:
+    """Every combination of the grid's values, lazily."""
     keys = list(grid)
-    return [dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys))]
+    return (dict(zip(keys, values)) for values in itertools.product(*(grid[k] for k in keys)))
+
+
+def check_grid(loaded: scenarios.Scenario, run_name: str, grid: dict[str, list[Any]]) -> None:
+    """Each value of each key against the scenario's schema (one at a time, the run's other
+    settings as they are); the error names the key."""
+    for key, values in grid.items():
+        try:
+            loaded.check(run_name, [{key: v} for v in values])
+        except ScenarioError as err:
+            raise _error(key, str(err).removeprefix(f"{loaded.source}: ")) from None
 
 
 def _key(params: dict[str, Any]) -> str:
@@ -77,7 +110,7 @@ def _key(params: dict[str, Any]) -> str:
 
 
 def run(
-    scenario_path: str,
+    scenario_path: str | scenarios.Scenario,
     grid: dict[str, list[Any]],
     out: str | Path,
     *,
@@ -86,75 +119,118 @@ def run(
     threads: int = 0,
     progress: bool = True,
     echo: bool = True,
+    force: bool = False,
 ) -> list[dict[str, Any]]:
-    """Runs the grid on ``run_name`` (default: the scenario's first scaled run), appending each
-    finished chunk to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes the
-    Pareto front of travel time against ``metric`` (``pareto.csv``, ``pareto.png``) at the end.
-    The default metric leaves out the first half of the motion, where a robot that starts off
-    the path has the same large error under every setting."""
-    loaded = scenarios.load(scenario_path)
-    base_name = run_name or next((n for n, s in loaded.runs.items() if s.get("timing") in ("error", "nearest")), None)
-    if base_name not in loaded.runs:
-        raise _error("run", f"{base_name!r} is not a scaled run of {loaded.source}")
-    base = loaded.runs[base_name]
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    results_path = out / "results.jsonl"
-    _end_last_line(results_path)
-    done = {_key(r["params"]): r for r in _read_results(results_path)}
-    todo = [p for p in combinations(grid) if _key(p) not in done]
-
-    def save(start: int, summaries: list[dict[str, Any]]) -> None:
-        with open(results_path, "a") as f:
-            for params, summary in zip(todo[start : start + len(summaries)], summaries):
-                f.write(json.dumps({"params": params, **summary}) + "\n")
-
-    if todo:
-        run_batch([{**base, **p} for p in todo], threads=threads, progress=progress, desc="sweep", on_chunk=save)
-    results = list(_read_results(results_path))
-    front = pareto_front(results, y=metric)
-    _write_front(front, out, metric)
+    """Runs the grid on ``run_name`` (default: the scenario's first error-based run), appending
+    each finished chunk to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes
+    the Pareto front of travel time against ``metric`` (``pareto.csv``, ``pareto.png``) at the end
+    and returns every result. The default metric leaves out the first half of the motion, where a
+    robot that starts off the path has the same large error under every setting."""
+    threads = threads_for(threads)
+    loaded = scenario_path if isinstance(scenario_path, scenarios.Scenario) else scenarios.load(scenario_path)
+    base_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)
+    if base_name is None:
+        raise SweepError(f"{loaded.source}: runs: has no error-based run to sweep; name one with --run")
+    loaded.timing(base_name)  # a ScenarioError if there is no such run
+    check_grid(loaded, base_name, grid)
+    folder = open_folder(out, force=force, command="sweep")
+    results_path = folder / "results.jsonl"
+    done = {_key(r["params"]) for r in read_results(results_path)}
+    total = size(grid)
+    todo = total - sum(1 for p in combinations(grid) if _key(p) in done) if done else total
+    if todo > LARGE_GRID:
+        print(estimate(loaded, base_name, todo, threads), flush=True)
+    pending = (p for p in combinations(grid) if _key(p) not in done)
+    with tqdm(total=todo, desc="sweep", unit="run", disable=not progress, leave=False) as bar:
+        chunk: list[dict[str, Any]] = []
+        for part in scenarios.evaluate_chunks(loaded, base_name, _recording(pending, chunk), threads=threads):
+            with open(results_path, "a") as f:
+                for params, summary in zip(chunk[: len(part)], part):
+                    f.write(dumps({"params": params, **summary}) + "\n")
+            del chunk[: len(part)]
+            bar.update(len(part))
+    results = list(read_results(results_path))
+    front = _write_front(results, folder, metric, loaded.unit(base_name))
     if echo:
-        print(f"{len(results)} runs ({len(todo)} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs):")
+        print(f"{len(results)} runs ({todo} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs):")
         for r in front:
-            print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} %  {r['params']}")
+            print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {loaded.unit(base_name)}  {r['params']}")
         print(f"wrote {out}/ (results.jsonl, pareto.csv, pareto.png)")
     return results
 
 
-def _end_last_line(path: Path) -> None:
-    """Terminates a line an interruption cut short, so that new results start on their own line."""
-    if path.exists() and path.stat().st_size:
-        with open(path, "rb+") as f:
-            f.seek(-1, 2)
-            if f.read(1) != b"\n":
-                f.write(b"\n")
+def _recording(params: Iterator[dict[str, Any]], seen: list[dict[str, Any]]) -> Iterator[dict[str, Any]]:
+    """Yields ``params`` and keeps those not yet written in ``seen`` (to pair them with results)."""
+    for p in params:
+        seen.append(p)
+        yield p
 
 
-def _read_results(path: Path) -> Iterable[dict[str, Any]]:
+def estimate(loaded: scenarios.Scenario, run_name: str, count: int, threads: int) -> str:
+    """How long ``count`` runs take, from the time of one run of ``run_name`` as it is."""
+    start = time.perf_counter()
+    loaded.evaluate(run_name, [{}], None, 1)
+    one = time.perf_counter() - start
+    seconds = count * one / threads
+    for unit, length in (("days", 86400), ("hours", 3600), ("minutes", 60), ("seconds", 1)):
+        if seconds >= length or unit == "seconds":
+            return f"sweep: {count} runs, about {seconds / length:.1f} {unit} on {threads} threads ({one * 1e3:.1f} ms per run); Ctrl-C stops, and the same command resumes"
+    return ""
+
+
+def read_results(path: Path) -> list[dict[str, Any]]:
+    """The results written so far. A last line cut short by an interruption is removed from the
+    file (its run is done again); any other line that is not a result is an error naming it."""
     if not path.exists():
         return []
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        cut = data.rfind(b"\n") + 1
+        with open(path, "r+b") as f:
+            f.truncate(cut)
+        data = data[:cut]
     rows = []
-    for line in path.read_text().splitlines():
+    for number, line in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
         try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:  # a line cut short by an interruption: run it again
-            continue
+            row = json.loads(line)
+            if not isinstance(row, dict) or not isinstance(row.get("params"), dict):
+                raise ValueError("no params")
+        except ValueError:
+            raise SweepError(f"{path}: line {number}: is not a sweep result; remove the line (or the file) to run it again") from None
+        rows.append(row)
     return rows
 
 
-def pareto_front(results: list[dict[str, Any]], x: str = "travel_time", y: str = "max_error") -> list[dict[str, Any]]:
-    """The runs no other run beats in both ``x`` and ``y`` (both minimized), sorted by ``x``."""
-    ok = sorted((r for r in results if "error" not in r and r.get("finished")), key=lambda r: (r[x], r[y]))
-    front, best = [], np.inf
-    for r in ok:
-        if r[y] < best:
-            front.append(r)
-            best = r[y]
-    return front
+class Front:
+    """The Pareto front of points ``(x, y)`` (both minimized), kept as points arrive: sorted by
+    ``x`` with ``y`` strictly falling."""
+
+    def __init__(self) -> None:
+        self.xs: list[float] = []
+        self.ys: list[float] = []
+        self.items: list[Any] = []
+
+    def add(self, x: float, y: float, item: Any) -> None:
+        """Adds a point unless a point of the front is at least as good in both."""
+        i = bisect.bisect_right(self.xs, x)
+        if i > 0 and self.ys[i - 1] <= y:
+            return
+        j = i
+        while j < len(self.xs) and self.ys[j] >= y:
+            j += 1
+        self.xs[i:j], self.ys[i:j], self.items[i:j] = [x], [y], [item]
 
 
-def _write_front(front: list[dict[str, Any]], out: Path, metric: str) -> None:
+def pareto_front(results: Iterable[dict[str, Any]], x: str = "travel_time", y: str = "max_error") -> list[dict[str, Any]]:
+    """The finished runs no other run beats in both ``x`` and ``y`` (both minimized), sorted by ``x``."""
+    front = Front()
+    for r in results:
+        if "error" not in r and r.get("finished") and r.get(x) is not None and r.get(y) is not None:
+            front.add(r[x], r[y], r)
+    return front.items
+
+
+def _write_front(results: list[dict[str, Any]], out: Path, metric: str, unit: str) -> list[dict[str, Any]]:
     import csv
 
     import matplotlib
@@ -162,22 +238,43 @@ def _write_front(front: list[dict[str, Any]], out: Path, metric: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    front = pareto_front(results, y=metric)
     keys = sorted({k for r in front for k in r["params"]})
     with open(out / "pareto.csv", "w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(["travel_time", "max_error", "max_error_2nd_half", "rms_error", *keys])
+        writer.writerow(["travel_time", *METRICS, *keys])
         for r in front:
-            writer.writerow([r["travel_time"], r["max_error"], r["max_error_2nd_half"], r["rms_error"], *(r["params"].get(k) for k in keys)])
-    results = list(_read_results(out / "results.jsonl"))
+            writer.writerow([r["travel_time"], *(r[m] for m in METRICS), *(r["params"].get(k) for k in keys)])
+    ok = [r for r in itertools.islice((r for r in results if "error" not in r and r.get(metric) is not None), PLOTTED)]
     fig, ax = plt.subplots(figsize=(7, 5))
-    ok = [r for r in results if "error" not in r]
-    ax.scatter([r["travel_time"] for r in ok], [r[metric] for r in ok], s=6, alpha=0.4, label="all runs")
+    ax.scatter([r["travel_time"] for r in ok], [r[metric] for r in ok], s=6, alpha=0.4, label="runs")
     ax.plot([r["travel_time"] for r in front], [r[metric] for r in front], "-o", color="tab:red", ms=4, label="Pareto front")
     ax.set_xlabel("travel time [s]")
-    ax.set_ylabel(f"{metric} [% of R]")
+    ax.set_ylabel(f"{metric} [{unit}]")
     ax.set_yscale("log")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "pareto.png", dpi=120)
     plt.close(fig)
+    return front
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``trajscale sweep``."""
+    parser = sub.add_parser("sweep", help="grid over a run's settings; results, Pareto front and plot (resumable)")
+    parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
+    parser.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help="t_check=0.02,0.05, e1=0.1:1:10, plant.payload.mass=0,1 (repeatable)")
+    parser.add_argument("--run", dest="run_name", help="which run to vary [default: its first error-based run]")
+    parser.add_argument("--metric", default="max_error_2nd_half", choices=list(METRICS), help="error axis of the Pareto front")
+    parser.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")
+    parser.add_argument("--force", action="store_true", help="write into --out even if it is not an earlier trajscale output")
+    parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads (0: every core; more are capped)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=_command)
+
+
+def _command(args: argparse.Namespace) -> int:
+    grid = parse_grid(args.grid)
+    run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, threads=args.threads, progress=not args.no_progress, force=args.force)
+    return 0

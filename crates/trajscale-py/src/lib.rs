@@ -31,10 +31,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robots::paper_joint_path, m)?)?;
     m.add_function(wrap_pyfunction!(robots::paper_com_reference, m)?)?;
     m.add_function(wrap_pyfunction!(baselines::hollerbach, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::check_paper_run, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::simulate_paper, m)?)?;
-    m.add_function(wrap_pyfunction!(sim::simulate_paper_many, m)?)?;
-    m.add("RUN_KEYS", sim::RUN_KEYS.to_vec())?;
+    sim::register(m)?;
     m.add("STATUS_WORKING", trajscale::Status::Working as i32)?;
     m.add("STATUS_FINISHED", trajscale::Status::Finished as i32)?;
     m.add("STATUS_CLOCK_IGNORED", trajscale::Status::ClockIgnored as i32)?;

@@ -1,194 +1,279 @@
-//! Python adapters of the closed-loop simulation: one paper run from a flat dict of settings
-//! (whole numpy columns back), and many runs in parallel (summaries back).
+//! Python adapter of `trajscale-scenario`: a loaded scenario, one run's whole trace as numpy
+//! columns, many runs' figures of merit in parallel, and Ctrl-C answered while Rust works.
 
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1};
+use pyo3::create_exception;
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
-use trajscale::sim::{Faults, PaperRun, PayloadChange, Summary, Timing, Trace};
-use trajscale::{Mode, NearestConfig, PiecewisePath, Policy, ScalerConfig};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use trajscale::sim::Trace;
+use trajscale::{Dynamics, PiecewisePath};
+use trajscale_scenario::{self as scenario, Metrics, Prepared, Value};
 
-use crate::errors::{config_error, IntoPyResult};
-use crate::paths::rows;
+use crate::errors::ConfigError;
+use crate::paths::NativePath;
 
-/// Every key a run's settings may have.
-pub const RUN_KEYS: &[&str] = &[
-    "timing",
-    "t_check",
-    "policy",
-    "e1",
-    "e2",
-    "speedup",
-    "slowdown",
-    "e_ok",
-    "min_factor",
-    "max_factor",
-    "mode",
-    "initial_check",
-    "min_rate",
-    "max_rate",
-    "rate_slew",
-    "nearest_back",
-    "nearest_ahead",
-    "nearest_samples",
-    "payload",
-    "friction",
-    "limit_scale",
-    "omega",
-    "dt",
-    "substeps",
-    "extra_time",
-    "path_samples",
-    "start_on_path",
-    "noise_std",
-    "seed",
-    "dropout",
-    "payload_change_t",
-    "payload_change_mass",
-    "offline_path",
-    "tl_margin",
-    "tl_gain",
-];
+create_exception!(
+    _core,
+    ScenarioError,
+    ConfigError,
+    "A scenario is invalid: `file` names the file, `field` the key path; the message is one line."
+);
 
-/// Typed reads from the settings dict, each error naming its key.
-struct Settings<'a, 'py>(&'a Bound<'py, PyDict>);
-
-impl<'py> Settings<'_, 'py> {
-    fn get<T: for<'a> FromPyObject<'a, 'py>>(&self, key: &'static str, default: T) -> PyResult<T> {
-        match self.0.get_item(key)? {
-            None => Ok(default),
-            Some(value) if value.is_none() => Ok(default),
-            Some(value) => value.extract().map_err(|_| {
-                config_error(
-                    key,
-                    format!(
-                        "has the wrong type ({})",
-                        value.get_type().name().map_or_else(|_| "?".into(), |n| n.to_string())
-                    ),
-                )
-            }),
-        }
+/// A scenario error as [`ScenarioError`] (or `KeyboardInterrupt` if the run was cancelled).
+fn to_py(err: scenario::Error) -> PyErr {
+    if err.interrupted {
+        return PyKeyboardInterrupt::new_err("interrupted");
     }
+    let py_err = ScenarioError::new_err(err.to_string());
+    Python::attach(|py| {
+        let value = py_err.value(py);
+        let _ = value.setattr("field", &err.key);
+        let _ = value.setattr("file", &err.file);
+    });
+    py_err
+}
 
-    fn optional<T: for<'a> FromPyObject<'a, 'py>>(&self, key: &'static str) -> PyResult<Option<T>> {
-        match self.0.get_item(key)? {
-            None => Ok(None),
-            Some(value) if value.is_none() => Ok(None),
-            Some(value) => value.extract().map(Some).map_err(|_| config_error(key, "has the wrong type")),
-        }
+/// Runs `work` without the GIL on a thread of its own while this thread answers signals
+/// (Ctrl-C, SIGTERM) every 50 ms: a signal sets `cancel`, which the work checks between runs,
+/// and its Python exception is raised once the work has stopped.
+fn interruptible<T: Send>(py: Python<'_>, work: impl FnOnce(&AtomicBool) -> T + Send) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    let mut signal = None;
+    let result = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done, wait) = mpsc::channel();
+            let cancel = &cancel;
+            scope.spawn(move || {
+                let _ = done.send(work(cancel));
+            });
+            loop {
+                match wait.recv_timeout(Duration::from_millis(50)) {
+                    Ok(value) => return Some(value),
+                    Err(mpsc::RecvTimeoutError::Disconnected) => return None,
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if signal.is_none() {
+                            if let Err(err) = Python::attach(|py| py.check_signals()) {
+                                signal = Some(err);
+                                cancel.store(true, Ordering::Relaxed);
+                            }
+                        }
+                    }
+                }
+            }
+        })
+    });
+    match (signal, result) {
+        (Some(err), _) => Err(err),
+        (None, Some(value)) => Ok(value),
+        (None, None) => Err(pyo3::exceptions::PyRuntimeError::new_err("the simulation thread failed")),
     }
 }
 
-/// Builds a [`PaperRun`] from a flat settings dict (unknown keys are an error naming the key).
-pub fn paper_run(settings: &Bound<'_, PyDict>) -> PyResult<PaperRun> {
-    for key in settings.keys() {
-        let key: String = key.extract()?;
-        if !RUN_KEYS.contains(&key.as_str()) && key != "name" {
-            return Err(config_error("key", format!("unknown setting {key:?}")));
+/// A scenario file, loaded and checked (`trajscale.scenario.load` wraps it).
+#[pyclass(module = "trajscale._core", frozen)]
+pub struct Scenario {
+    inner: scenario::Scenario,
+}
+
+#[pymethods]
+impl Scenario {
+    /// Reads and checks the scenario at `path`; a `ScenarioError` names the file and the key.
+    #[staticmethod]
+    fn load(path: std::path::PathBuf) -> PyResult<Self> {
+        scenario::Scenario::load(&path).map(|inner| Self { inner }).map_err(to_py)
+    }
+
+    /// Checks a scenario given as TOML text; `source` names it, relative paths start at `base_dir`.
+    #[staticmethod]
+    #[pyo3(signature = (text, source = "<memory>", base_dir = "."))]
+    fn parse(text: &str, source: &str, base_dir: &str) -> PyResult<Self> {
+        scenario::Scenario::parse(text, source, std::path::Path::new(base_dir)).map(|inner| Self { inner }).map_err(to_py)
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+
+    /// Its description.
+    #[getter]
+    fn description(&self) -> &str {
+        &self.inner.description
+    }
+
+    /// The file it was read from.
+    #[getter]
+    fn source(&self) -> &str {
+        &self.inner.source
+    }
+
+    /// The names of its runs, in file order.
+    #[getter]
+    fn runs(&self) -> Vec<String> {
+        self.inner.runs.iter().map(|r| r.name.clone()).collect()
+    }
+
+    /// The timing of run `run` (`none`, `error`, `nearest`, `hollerbach`, `torque_limited`, `toppra`).
+    fn timing(&self, run: &str) -> PyResult<&'static str> {
+        Ok(self.inner.find(run).map_err(to_py)?.timing.name())
+    }
+
+    /// The resolved settings of run `run` as JSON text (every table, defaults filled in).
+    fn settings_json(&self, run: &str) -> PyResult<String> {
+        let run = self.inner.find(run).map_err(to_py)?;
+        serde_json::to_string(&run.settings).map_err(|e| ScenarioError::new_err(e.to_string()))
+    }
+
+    /// Unit of run `run`'s error: `%`, `mm` or `deg`.
+    fn unit(&self, run: &str) -> PyResult<&'static str> {
+        Ok(scenario::unit_label(&self.inner.find(run).map_err(to_py)?.settings))
+    }
+
+    /// Run `run`'s robot: `(name, dof, nominal torque limits, revolute joints)`.
+    fn robot(&self, run: &str) -> PyResult<(String, usize, Vec<f64>, Vec<bool>)> {
+        let prepared = self.prepared(run, None)?;
+        let r = &prepared.robot;
+        let limits = prepared.settings.controller.torque_limits.clone().unwrap_or_else(|| r.limits.clone());
+        Ok((r.name.clone(), r.dof, limits, r.revolute.clone()))
+    }
+
+    /// Run `run`'s joint path (as a `Sampled`-like native path).
+    fn joint_path(&self, run: &str) -> PyResult<NativePath> {
+        Ok(NativePath { inner: self.prepared(run, None)?.path().clone() })
+    }
+
+    /// The nominal model's inverse dynamics `τ = M(q)·q̈ + h(q, q̇)` [N·m or N] of run `run`'s robot.
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        run: &str,
+        q: PyReadonlyArray1<'py, f64>,
+        dq: PyReadonlyArray1<'py, f64>,
+        ddq: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let prepared = self.prepared(run, None)?;
+        let model = prepared.nominal_model();
+        let mut tau = vec![0.0; model.dof()];
+        trajscale::inverse_dynamics(&model, q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau)
+            .map_err(crate::errors::to_py)?;
+        Ok(tau.into_pyarray(py))
+    }
+
+    /// Simulates run `run` (`offline`: the path a `toppra` timing runs); returns
+    /// `(columns, summary)`, the columns numpy arrays (matrices `(ticks, dof)` / `(ticks, dim)`).
+    #[pyo3(signature = (run, offline = None))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        run: &str,
+        offline: Option<PyRef<'py, NativePath>>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+        let prepared = self.prepared(run, offline.map(|p| p.inner.clone()))?;
+        let result = interruptible(py, |cancel| {
+            let mut trace = Trace::default();
+            prepared.simulate_into(&mut trace, cancel).map(|_| {
+                let metrics = Metrics::of(&trace, prepared.settings.sim.dt);
+                (trace, metrics)
+            })
+        })?;
+        let (trace, metrics) = result.map_err(to_py)?;
+        Ok((trace_dict(py, trace)?, metrics_dict(py, &metrics)?))
+    }
+
+    /// Figures of merit of run `run` under every row of `rows` (dicts of overrides: a key path
+    /// such as `scaler.t_check` or `plant.payload.mass`, a `[scaler]` key, or `payload`,
+    /// `friction`, `limit_scale`; `None` removes a key), on `threads` threads (0: every core;
+    /// more are capped). A row whose settings are invalid, or whose run fails, gives
+    /// `{"error": message}` (the message names the key).
+    #[pyo3(signature = (run, rows, offline = None, threads = 0))]
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        run: &str,
+        rows: &Bound<'py, PyList>,
+        offline: Option<PyRef<'py, NativePath>>,
+        threads: usize,
+    ) -> PyResult<Bound<'py, PyList>> {
+        let overrides: Vec<Vec<(String, Option<Value>)>> =
+            rows.iter().map(|row| overrides_of(row.cast::<PyDict>()?)).collect::<PyResult<_>>()?;
+        let the_run = self.inner.find(run).map_err(to_py)?;
+        let offline = offline.map(|p| p.inner.clone());
+        let prepared = py.detach(|| self.inner.variants(the_run, &overrides, offline)).map_err(to_py)?;
+        let results = interruptible(py, |cancel| scenario::simulate_many(&prepared, threads, cancel))?;
+        let out = PyList::empty(py);
+        for result in results {
+            match result {
+                Ok(metrics) => out.append(metrics_dict(py, &metrics)?)?,
+                Err(err) if err.interrupted => return Err(PyKeyboardInterrupt::new_err("interrupted")),
+                Err(err) => {
+                    let d = PyDict::new(py);
+                    d.set_item("error", err.to_string())?;
+                    out.append(d)?;
+                }
+            }
         }
+        Ok(out)
     }
-    let s = Settings(settings);
-    let timing_name: String = s.get("timing", "none".to_string())?;
-    let timing = match timing_name.as_str() {
-        "none" => Timing::Nominal,
-        "offline" => Timing::Offline(offline_path(settings)?),
-        "error" | "nearest" => Timing::ErrorBased {
-            scaler: scaler_config(&s)?,
-            nearest: (timing_name == "nearest").then(|| nearest_config(&s)).transpose()?,
-        },
-        // Replaced below, once the task's path settings are read.
-        "hollerbach" => Timing::Nominal,
-        "torque_limited" => Timing::TorqueLimited {
-            margin: s.get("tl_margin", 0.05)?,
-            gain: s.get("tl_gain", trajscale::baselines::DEFAULT_GAIN)?,
-        },
-        other => {
-            return Err(config_error(
-                "timing",
-                format!("must be none, error, nearest, offline, hollerbach or torque_limited, got {other:?}"),
-            ))
-        }
-    };
-    let mut run = PaperRun::new(timing);
-    run.payload = s.get("payload", run.payload)?;
-    run.friction = s.get("friction", run.friction)?;
-    run.limit_scale = s.get("limit_scale", run.limit_scale)?;
-    run.omega = s.get("omega", run.omega)?;
-    run.dt = s.get("dt", run.dt)?;
-    run.substeps = s.get("substeps", run.substeps)?;
-    run.extra_time = s.get("extra_time", run.extra_time)?;
-    run.path_samples = s.get("path_samples", run.path_samples)?;
-    run.start_on_path = s.get("start_on_path", run.start_on_path)?;
-    run.faults =
-        Faults { noise_std: s.get("noise_std", 0.0)?, seed: s.get("seed", 0)?, dropout: s.optional("dropout")? };
-    if let Some(t) = s.optional::<f64>("payload_change_t")? {
-        run.payload_change = Some(PayloadChange { t, payload: s.get("payload_change_mass", run.payload)? });
+
+    /// Checks rows of overrides as [`Scenario::evaluate`] would, without running anything; the
+    /// first bad row raises `ScenarioError` naming its key. Returns each row's resolved settings
+    /// as JSON text.
+    fn check<'py>(&self, py: Python<'py>, run: &str, rows: &Bound<'py, PyList>) -> PyResult<Vec<String>> {
+        let overrides: Vec<Vec<(String, Option<Value>)>> =
+            rows.iter().map(|row| overrides_of(row.cast::<PyDict>()?)).collect::<PyResult<_>>()?;
+        let the_run = self.inner.find(run).map_err(to_py)?;
+        let prepared = py.detach(|| self.inner.variants(the_run, &overrides, None)).map_err(to_py)?;
+        prepared
+            .into_iter()
+            .map(|p| p.map(|p| serde_json::to_string(&p.settings).unwrap_or_default()).map_err(to_py))
+            .collect()
     }
-    if timing_name == "hollerbach" {
-        run.timing = run.hollerbach_timing().py()?;
-    }
-    Ok(run)
-}
 
-fn scaler_config(s: &Settings<'_, '_>) -> PyResult<ScalerConfig> {
-    let policy_name: String = s.get("policy", "semi_constant".to_string())?;
-    let policy = match policy_name.as_str() {
-        "semi_constant" => Policy::SemiConstant {
-            e1: s.get("e1", 0.5)?,
-            e2: s.get("e2", 10.0)?,
-            speedup: s.get("speedup", 1.05)?,
-            slowdown: s.get("slowdown", 0.77)?,
-        },
-        "hyperbolic" => Policy::Hyperbolic {
-            e_ok: s.get("e_ok", 2.0)?,
-            min_factor: s.get("min_factor", 0.5)?,
-            max_factor: s.get("max_factor", 1.5)?,
-        },
-        other => return Err(config_error("policy", format!("must be semi_constant or hyperbolic, got {other:?}"))),
-    };
-    let mode: String = s.get("mode", "total".to_string())?;
-    let defaults = ScalerConfig::new(2.0, s.get("t_check", 0.5)?, policy);
-    let cfg = ScalerConfig {
-        mode: Mode::parse(&mode).py()?,
-        initial_check: s.get("initial_check", false)?,
-        min_rate: s.get("min_rate", defaults.min_rate)?,
-        max_rate: s.get("max_rate", defaults.max_rate)?,
-        rate_slew: s.optional("rate_slew")?,
-        ..defaults
-    };
-    cfg.validate().py()?;
-    Ok(cfg)
-}
-
-fn nearest_config(s: &Settings<'_, '_>) -> PyResult<NearestConfig> {
-    let d = NearestConfig::default();
-    let cfg = NearestConfig {
-        back: s.get("nearest_back", d.back)?,
-        ahead: s.get("nearest_ahead", d.ahead)?,
-        samples: s.get("nearest_samples", d.samples)?,
-    };
-    cfg.validate().py()?;
-    Ok(cfg)
-}
-
-fn offline_path(settings: &Bound<'_, PyDict>) -> PyResult<PiecewisePath> {
-    let Some(path) = settings.get_item("offline_path")? else {
-        return Err(config_error("offline_path", "timing \"offline\" needs an offline_path (a Sampled path)"));
-    };
-    match path.cast::<crate::paths::NativePath>() {
-        Ok(native) => Ok(native.get().inner.clone()),
-        Err(_) => {
-            let get = |k: &str| path.get_item(k);
-            let s: PyReadonlyArray1<'_, f64> = get("s")?.extract()?;
-            let (q, dof) = rows(&get("q")?.extract::<PyReadonlyArray2<'_, f64>>()?);
-            let (dq, _) = rows(&get("dq")?.extract::<PyReadonlyArray2<'_, f64>>()?);
-            let (ddq, _) = rows(&get("ddq")?.extract::<PyReadonlyArray2<'_, f64>>()?);
-            PiecewisePath::sampled(s.as_slice()?, &q, &dq, &ddq, dof).py()
-        }
+    fn __repr__(&self) -> String {
+        format!("<Scenario {:?} from {} ({} runs)>", self.inner.name, self.inner.source, self.inner.runs.len())
     }
 }
 
-/// Columns of a trace as numpy arrays (matrices `(ticks, dof)`).
+impl Scenario {
+    fn prepared(&self, run: &str, offline: Option<PiecewisePath>) -> PyResult<Prepared> {
+        let the_run = self.inner.find(run).map_err(to_py)?;
+        self.inner.prepare(the_run, the_run.settings.clone(), offline).map_err(to_py)
+    }
+}
+
+/// A dict of overrides as key paths and TOML values.
+fn overrides_of(row: &Bound<'_, PyDict>) -> PyResult<Vec<(String, Option<Value>)>> {
+    row.iter().map(|(k, v)| Ok((k.extract::<String>()?, value_of(&v)?))).collect()
+}
+
+fn value_of(v: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
+    Ok(Some(if v.is_none() {
+        return Ok(None);
+    } else if v.is_instance_of::<PyBool>() {
+        Value::Boolean(v.extract()?)
+    } else if v.is_instance_of::<PyInt>() {
+        Value::Integer(v.extract()?)
+    } else if v.is_instance_of::<PyFloat>() {
+        Value::Float(v.extract()?)
+    } else if v.is_instance_of::<PyString>() {
+        Value::String(v.extract()?)
+    } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        Value::Array(items.iter().map(|i| value_of(i).map(|o| o.unwrap_or(Value::Float(f64::NAN)))).collect::<PyResult<_>>()?)
+    } else if let Ok(f) = v.extract::<f64>() {
+        Value::Float(f)
+    } else {
+        return Err(ScenarioError::new_err(format!("an override must be a number, bool, string or list, got {v}")));
+    }))
+}
+
+/// Columns of a trace as numpy arrays (matrices `(ticks, dof)` / `(ticks, dim)`).
 fn trace_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     let n = trace.len();
@@ -210,75 +295,44 @@ fn trace_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDict>
     Ok(out)
 }
 
-fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
+/// Figures of merit as a dict (a non-finite number is `None`, so that JSON stays strict).
+fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
-    out.set_item("travel_time", s.travel_time)?;
-    out.set_item("finished", s.finished)?;
-    out.set_item("max_error", s.max_error)?;
-    out.set_item("max_error_2nd_half", s.max_error_2nd_half)?;
-    out.set_item("rms_error", s.rms_error)?;
-    out.set_item("path_length", s.path_length)?;
-    out.set_item("max_torque", s.max_torque.to_vec())?;
-    out.set_item("saturation_time", s.saturation_time)?;
+    let number = |v: f64| v.is_finite().then_some(v);
+    out.set_item("travel_time", number(m.travel_time))?;
+    out.set_item("finished", m.finished)?;
+    out.set_item("max_error", number(m.max_error))?;
+    out.set_item("max_error_2nd_half", number(m.max_error_2nd_half))?;
+    out.set_item("rms_error", number(m.rms_error))?;
+    out.set_item("path_length", number(m.path_length))?;
+    out.set_item("max_torque", m.max_torque.iter().map(|v| number(*v)).collect::<Vec<_>>())?;
+    out.set_item("saturation_time", number(m.saturation_time))?;
     Ok(out)
 }
 
-/// Checks a run's settings without simulating it (cross-field rules such as `e1 < e2` included).
+/// The shipped robots: `name, dof, tool_frame, limits, revolute` of each.
 #[pyfunction]
-pub fn check_paper_run(settings: &Bound<'_, PyDict>) -> PyResult<()> {
-    paper_run(settings).map(|_| ())
-}
-
-/// Simulates one run of the paper's task; returns `(columns, summary)`.
-#[pyfunction]
-pub fn simulate_paper<'py>(
-    py: Python<'py>,
-    settings: &Bound<'py, PyDict>,
-) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-    let run = paper_run(settings)?;
-    let (trace, summary) = py
-        .detach(|| -> trajscale::Result<(Trace, Summary)> {
-            let trace = run.simulate()?;
-            let summary = trace.summary(run.dt);
-            Ok((trace, summary))
-        })
-        .py()?;
-    Ok((trace_dict(py, trace)?, summary_dict(py, &summary)?))
-}
-
-/// Simulates many runs in parallel on `threads` threads (0: all cores) and returns their
-/// summaries in order (a failed run gives `None` and its message under `"error"`).
-#[pyfunction]
-#[pyo3(signature = (settings, threads = 0))]
-pub fn simulate_paper_many<'py>(
-    py: Python<'py>,
-    settings: &Bound<'py, PyList>,
-    threads: usize,
-) -> PyResult<Bound<'py, PyList>> {
-    let runs: Vec<PaperRun> = settings.iter().map(|d| paper_run(d.cast::<PyDict>()?)).collect::<PyResult<_>>()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| config_error("threads", e.to_string()))?;
-    let results: Vec<Result<Summary, String>> = py.detach(|| {
-        pool.install(|| {
-            runs.par_iter()
-                .map_init(Trace::default, |trace, run| {
-                    run.simulate_into(trace).map(|_| trace.summary(run.dt)).map_err(|e| e.to_string())
-                })
-                .collect()
-        })
-    });
+pub fn robots<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
     let out = PyList::empty(py);
-    for result in results {
-        match result {
-            Ok(summary) => out.append(summary_dict(py, &summary)?)?,
-            Err(message) => {
-                let d = PyDict::new(py);
-                d.set_item("error", message)?;
-                out.append(d)?;
-            }
-        }
+    for r in scenario::shipped_robots() {
+        let d = PyDict::new(py);
+        d.set_item("name", &r.name)?;
+        d.set_item("dof", r.dof)?;
+        d.set_item("tool_frame", &r.tool_frame)?;
+        d.set_item("limits", r.limits.clone())?;
+        d.set_item("revolute", r.revolute.clone())?;
+        out.append(d)?;
     }
     Ok(out)
+}
+
+/// Registers the scenario classes and functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
+    m.add_class::<Scenario>()?;
+    m.add_function(wrap_pyfunction!(robots, m)?)?;
+    m.add("TIMINGS", scenario::TIMINGS.iter().map(|(n, _)| *n).collect::<Vec<_>>())?;
+    m.add("SCALER_KEYS", scenario::SCALER_KEYS.to_vec())?;
+    m.add("MAX_TICKS", scenario::MAX_TICKS)?;
+    Ok(())
 }

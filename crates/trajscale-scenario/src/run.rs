@@ -140,22 +140,23 @@ impl Scenario {
         Ok((trace, metrics))
     }
 
-    /// The settings of `run` for every row of `rows` (each a list of overrides, see
-    /// [`Scenario::expand`]), checked before anything runs: the first bad row is the error.
+    /// Run `run` prepared for every row of `rows` (each a list of overrides, see
+    /// [`Scenario::expand`]); a row whose settings are invalid is its error (naming the key).
     pub fn variants(
         &self,
         run: &Run,
         rows: &[Vec<(String, Option<Value>)>],
         offline: Option<PiecewisePath>,
-    ) -> Result<Vec<Prepared>> {
+    ) -> Result<Vec<Result<Prepared>>> {
         let base = self.prepare(run, run.settings.clone(), offline)?;
-        rows.iter()
+        Ok(rows
+            .iter()
             .map(|row| {
                 let row = self.expand(&base.robot, row).map_err(|e| e.in_file(&self.source))?;
                 let settings = run.with_overrides(&row).map_err(|e| e.in_file(&self.source))?;
                 self.prepare_like(&base, run, settings)
             })
-            .collect()
+            .collect())
     }
 
     /// Short names of overrides as full key paths: `payload` → `plant.payload.mass`, `limit_scale`
@@ -196,12 +197,13 @@ impl Scenario {
 /// Simulates every prepared run on `threads` threads (0: every core; more than the cores are
 /// capped) and returns their figures of merit in order, a failed run as its error. Stops early
 /// (the rest `Err(interrupted)`) once `cancel` is set.
-pub fn simulate_many(runs: &[Prepared], threads: usize, cancel: &AtomicBool) -> Vec<Result<Metrics>> {
+pub fn simulate_many(runs: &[Result<Prepared>], threads: usize, cancel: &AtomicBool) -> Vec<Result<Metrics>> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let threads = if threads == 0 { cores } else { threads.min(cores) };
     let work = || {
         runs.par_iter()
             .map_init(Trace::default, |trace, run| {
+                let run = run.as_ref().map_err(Clone::clone)?;
                 run.simulate_into(trace, cancel)?;
                 Ok(Metrics::of(trace, run.settings.sim.dt))
             })
@@ -217,6 +219,11 @@ impl Prepared {
     /// Latest clock time the run can reach [s].
     pub fn max_time(&self) -> f64 {
         self.max_time
+    }
+
+    /// The controller's (nominal) model of the robot.
+    pub fn nominal_model(&self) -> Box<dyn Dynamics> {
+        self.robot.nominal()
     }
 
     /// The joint path.
@@ -246,9 +253,6 @@ impl Prepared {
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
-        if self.timing == TimingKind::Toppra && self.offline.is_none() {
-            return Err(KeyError::new("timing", "toppra is computed by Python's toppra (trajscale.scenario.evaluate)"));
-        }
         let duration = self.path.path.duration();
         let slowest = match self.timing {
             TimingKind::None => duration,
@@ -285,6 +289,9 @@ impl Prepared {
     }
 
     fn run(&self, trace: &mut Trace) -> std::result::Result<(), KeyError> {
+        if self.timing == TimingKind::Toppra && self.offline.is_none() {
+            return Err(KeyError::new("timing", "toppra needs its time-optimal path, computed by Python's toppra (trajscale.scenario)"));
+        }
         let s = &self.settings;
         let n = self.robot.dof;
         let plant_model = self.robot.plant(&s.plant, s.plant.payload.mass)?;
