@@ -75,14 +75,15 @@ class Trace:
         return cls(*(data[:, i] for i in range(5)), *blocks, saturated=data[:, at] != 0, name=path.stem)
 
 
-def simulate(scenario: Scenario, run: str | None = None) -> Trace:
-    """Simulates one run of ``scenario`` (``run`` may be omitted when it has only one)."""
+def simulate(scenario: Scenario, run: str | None = None, overrides: dict[str, Any] | None = None) -> Trace:
+    """Simulates one run of ``scenario`` (``run`` may be omitted when it has only one), with
+    ``overrides`` of its settings as in :func:`trajscale.scenario.evaluate`."""
     names = scenario.runs
     if run is None:
         if len(names) != 1:
             raise scenarios.ScenarioError(f"{scenario.source}: runs: name one of {', '.join(names)}")
         run = names[0]
-    columns, summary = scenario.simulate(run, scenarios.offline_path(scenario, run) if run in names else None)
+    columns, summary = scenario.simulate(run, scenarios.offline_path(scenario, run) if run in names else None, overrides)
     return Trace(**columns, summary=summary, name=run, unit=scenario.unit(run))
 
 

@@ -30,7 +30,7 @@ import pytest
 
 pytest.importorskip("scipy")
 
-from trajscale import _core  # noqa: E402
+from trajscale import scenario, simulation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("plain_python_sim", ROOT / "benchmarks" / "plain_python_sim.py")
@@ -41,13 +41,13 @@ HORIZON = 0.5  # [s]
 TICKS = int(round(HORIZON / pp.DT)) + 1
 Q_TOL = 1e-10  # [m, rad]
 TAU_TOL = 1e-5  # [N, N·m]
-SIM2 = {"t_check": 0.05, "e1": 0.5, "e2": 10.0, "speedup": 1.05, "slowdown": 0.77, "mode": "total", "initial_check": True}
 
 
 def rust(scaled: bool, start_on_path: bool, **extra):
-    settings = dict(SIM2, timing="error" if scaled else "none", start_on_path=start_on_path, friction=[0.0, 1.5], **extra)
-    columns, _ = _core.simulate_paper(settings)
-    return {k: np.asarray(v)[:TICKS] for k, v in columns.items()}
+    """paper_sim2's run (``scaled``, or ``none``), with overrides (``sim__substeps=16``)."""
+    overrides = {"path.paper_circle.start_on_path": start_on_path, **{k.replace("__", "."): v for k, v in extra.items()}}
+    trace = simulation.simulate(scenario.builtin("paper_sim2"), "scaled" if scaled else "none", overrides)
+    return {k: np.asarray(getattr(trace, k))[:TICKS] for k in ("t", "s", "rate", "travel_time", "error", "q", "q_ref", "tau", "saturated")}
 
 
 @pytest.mark.parametrize(
@@ -72,7 +72,7 @@ def test_closed_loop_agrees_with_the_plain_python_baseline(scaled, start_on_path
 
 def test_tolerance_covers_the_rust_integrator():
     """Rust's own RK4 error at 1 ms (against 16 substeps) is at least 10× below Q_TOL."""
-    coarse, fine = rust(True, False), rust(True, False, substeps=16)
+    coarse, fine = rust(True, False), rust(True, False, sim__substeps=16)
     assert np.abs(coarse["q"] - fine["q"]).max() < Q_TOL / 10
 
 

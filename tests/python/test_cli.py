@@ -19,7 +19,7 @@ def run(*args, check=True):
 
 def test_help_lists_the_subcommands():
     out = run("--help").stdout
-    for command in ("reproduce", "run"):
+    for command in ("reproduce", "run", "compare", "sweep", "robots"):
         assert command in out
 
 
@@ -31,6 +31,7 @@ def test_reproduce_writes_every_file_and_is_deterministic(tmp_path):
         assert (first / name).is_file(), name
     summary = json.loads((first / "summary.json").read_text())
     assert set(summary) == {"sim1", "sim2"} and set(summary["sim2"]) == {"none", "scaled", "nearest"}
+    assert summary["sim2"]["nearest"]["settings"]["scaler"]["t_check"] == 0.05
     reproduce.run(second, figures=False, echo=False)
     for name in CSVS:
         assert (first / name).read_bytes() == (second / name).read_bytes(), name
@@ -38,7 +39,7 @@ def test_reproduce_writes_every_file_and_is_deterministic(tmp_path):
 
 def test_a_failed_reproduce_leaves_the_old_results_untouched(tmp_path, monkeypatch):
     out = tmp_path / "paper"
-    out.mkdir()
+    reproduce.run(out, figures=False, echo=False)
     (out / "marker").write_text("old")
 
     def broken(*args, **kwargs):
@@ -47,19 +48,22 @@ def test_a_failed_reproduce_leaves_the_old_results_untouched(tmp_path, monkeypat
     monkeypatch.setattr(reproduce, "_figures", broken)
     with pytest.raises(RuntimeError):
         reproduce.run(out, echo=False)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["paper"]  # nothing partial left
     assert (out / "marker").read_text() == "old"
 
 
 def test_run_a_scenario_file(tmp_path):
     path = tmp_path / "mine.toml"
-    path.write_text('name = "mine"\n[[runs]]\nname = "fast"\ntiming = "error"\nt_check = 0.1\nspeedup = 1.5\n')
+    path.write_text('name = "mine"\n[robot]\nname = "positioning_tool"\n[path.paper_circle]\n[[runs]]\nname = "fast"\ntiming = "error"\nscaler = { t_check = 0.1, speedup = 1.5 }\n')
     run("run", str(path), "--out", str(tmp_path / "out"))
     assert (tmp_path / "out" / "fast.csv").is_file()
-    assert json.loads((tmp_path / "out" / "summary.json").read_text())["fast"]["finished"] is True
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())["fast"]
+    assert summary["finished"] is True and summary["timing"] == "error"
+    assert summary["settings"]["scaler"]["speedup"] == 1.5 and summary["settings"]["scaler"]["e1"] == 0.5
 
 
-def test_run_reports_a_bad_scenario_with_its_key():
-    result = run("run", "/nonexistent.toml", "--out", "/tmp/never", check=False)
+def test_run_reports_a_missing_scenario_in_one_line(tmp_path):
+    result = run("run", "/nonexistent.toml", "--out", str(tmp_path / "never"), check=False)
     assert result.returncode == 2
-    assert "`file`" in result.stderr
+    assert result.stderr.strip() == "trajscale run: error: /nonexistent.toml: cannot be read: no such file"
+    assert not (tmp_path / "never").exists()

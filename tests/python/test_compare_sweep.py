@@ -9,18 +9,19 @@ import pytest
 from trajscale import compare, sweep
 from trajscale.scenario import ScenarioError
 
-ROW_KEYS = {"method", "payload", "b2", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished"}
+ROW_KEYS = {"method", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit"}
+METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "hyperbolic", "smooth", "nearest")
 
 
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory):
     out = tmp_path_factory.mktemp("compare") / "out"
-    rows = compare.run(out, progress=False, echo=False)
+    rows = compare.run("paper_compare", out, progress=False, echo=False)
     return out, rows
 
 
-def pick(rows, method, payload=0.0, b2=1.5, limit_scale=1.0):
-    (row,) = [r for r in rows if (r["method"], r["payload"], r["b2"], r["limit_scale"]) == (method, payload, b2, limit_scale)]
+def pick(rows, method, payload=0.0, friction=1.5, limit_scale=1.0):
+    (row,) = [r for r in rows if (r["method"], r["payload"], r["friction"], r["limit_scale"]) == (method, payload, friction, limit_scale)]
     return row
 
 
@@ -30,7 +31,7 @@ def test_compare_writes_every_method_at_every_grid_point(compared):
     data = json.loads((out / "compare.json").read_text())
     assert data == rows and len(rows) == 8 * 27
     assert ROW_KEYS <= set(rows[0])
-    assert {r["method"] for r in rows} == set(compare.METHOD_NAMES)
+    assert [r["method"] for r in rows[::27]] == list(METHODS)
     with open(out / "compare.csv") as f:
         assert len(list(csv.DictReader(f))) == len(rows)
     assert all(r["finished"] for r in rows)
@@ -56,6 +57,13 @@ def test_pareto_front_matches_brute_force():
     assert [r["params"]["i"] for r in front] == [r["params"]["i"] for r in sorted(runs, key=lambda r: r["travel_time"]) if not dominated(r)]
 
 
+def test_compare_takes_its_unknowns_as_options(tmp_path):
+    rows = compare.run("paper_sim2", tmp_path / "c", payloads=[0.0, 2.0], frictions=[0.0], limit_scales=[1.0], progress=False, figures=False, echo=False)
+    assert [(r["method"], r["payload"]) for r in rows] == [(m, p) for m in ("none", "scaled", "nearest") for p in (0.0, 2.0)]
+    heavy, light = pick(rows, "none", 2.0, 0.0), pick(rows, "none", 0.0, 0.0)
+    assert heavy["max_error_2nd_half"] > light["max_error_2nd_half"]
+
+
 def test_sweep_resumes_without_losing_or_repeating_results(tmp_path):
     grid = {"t_check": [0.05, 0.1], "slowdown": [0.7, 0.9]}
     out = tmp_path / "sweep"
@@ -73,14 +81,22 @@ def test_sweep_resumes_without_losing_or_repeating_results(tmp_path):
     assert by[(0.05, 0.7)]["travel_time"] > by[(0.05, 0.9)]["travel_time"]
 
 
-@pytest.mark.parametrize("spec, key", [(["colour=1,2"], "colour"), (["t_check=-1,0.1"], "t_check"), (["e1=a:b:3"], "e1")])
-def test_bad_grids_name_the_key(spec, key):
+@pytest.mark.parametrize("spec, key", [(["colour=1,2"], "colour"), (["t_check=-1,0.1"], "t_check"), (["e1=a:b:3"], "e1"), (["e1=0:1:0"], "e1")])
+def test_bad_grids_name_the_key(tmp_path, spec, key):
     with pytest.raises(ScenarioError) as info:
-        sweep.parse_grid(spec)
-    assert info.value.field == key
+        sweep.run("paper_sim2", sweep.parse_grid(spec), tmp_path / "s", progress=False, echo=False)
+    assert info.value.field == key and f"--grid {key}" in str(info.value)
+    assert not (tmp_path / "s").exists()
 
 
 def test_grid_syntax():
-    grid = sweep.parse_grid(["t_check=0.1:0.3:3", "mode=total,remaining", "rate_slew=none,2"])
-    assert grid == {"t_check": pytest.approx([0.1, 0.2, 0.3]), "mode": ["total", "remaining"], "rate_slew": [None, 2.0]}
-    assert len(sweep.combinations(grid)) == 12
+    grid = sweep.parse_grid(["t_check=0.1:0.3:3", "mode=total,remaining", "rate_slew=none,2", "plant.payload.mass=1:1:1"])
+    assert grid == {"t_check": pytest.approx([0.1, 0.2, 0.3]), "mode": ["total", "remaining"], "rate_slew": [None, 2.0], "plant.payload.mass": [1.0]}
+    assert sweep.size(grid) == 12 and len(list(sweep.combinations(grid))) == 12
+
+
+def test_a_huge_grid_is_iterated_not_held():
+    grid = sweep.parse_grid(["e1=0:1:10000", "e2=10:20:10000"])
+    assert sweep.size(grid) == 10**8
+    first = next(iter(sweep.combinations(grid)))
+    assert first == {"e1": 0.0, "e2": 10.0}

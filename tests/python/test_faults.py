@@ -4,17 +4,15 @@ finishes, and the trace shows what happened."""
 import numpy as np
 import pytest
 
-import trajscale as ts
-
-SCALED = {"timing": "error", "t_check": 0.05, "initial_check": True}
+ON_PATH = {"path__paper_circle__start_on_path": True}
 
 
 def finite(trace):
     return all(np.isfinite(getattr(trace, c)).all() for c in ("s", "rate", "travel_time", "q", "q_ref", "tau", "p", "p_ref"))
 
 
-def test_sensor_dropout_slows_the_scaler_and_everything_stays_finite():
-    trace = ts.simulate({**SCALED, "start_on_path": True, "dropout": [1.0, 1.2]})
+def test_sensor_dropout_slows_the_scaler_and_everything_stays_finite(paper):
+    trace = paper("error", **ON_PATH, plant__sensor__dropout=[1.0, 1.2])
     assert finite(trace) and trace.summary["finished"]
     during = (trace.t >= 1.0) & (trace.t < 1.2)
     assert np.isnan(trace.error[during]).all()  # the trace shows the failed readings
@@ -28,20 +26,20 @@ def test_sensor_dropout_slows_the_scaler_and_everything_stays_finite():
     assert trace.travel_time[last] > 1.5 * trace.travel_time[first - 1]  # four slowdowns: ×1/0.77⁴ ≈ 2.8
 
 
-def test_measurement_noise_is_seeded_and_reproducible():
-    a = ts.simulate({**SCALED, "noise_std": 1e-4, "seed": 7})
-    b = ts.simulate({**SCALED, "noise_std": 1e-4, "seed": 7})
-    c = ts.simulate({**SCALED, "noise_std": 1e-4, "seed": 8})
-    quiet = ts.simulate(SCALED)
+def test_measurement_noise_is_seeded_and_reproducible(paper):
+    a = paper("error", plant__sensor={"noise_std": 1e-4, "seed": 7})
+    b = paper("error", plant__sensor={"noise_std": 1e-4, "seed": 7})
+    c = paper("error", plant__sensor={"noise_std": 1e-4, "seed": 8})
+    quiet = paper("error")
     np.testing.assert_array_equal(a.table(), b.table())
     assert not np.array_equal(a.table(), c.table())
     assert finite(a) and a.summary["finished"]
     assert a.summary["rms_error"] != quiet.summary["rms_error"]
 
 
-def test_payload_change_mid_motion_shows_in_the_torque():
-    before = ts.simulate({**SCALED, "friction": [0.0, 0.0]})
-    heavier = ts.simulate({**SCALED, "friction": [0.0, 0.0], "payload_change_t": 1.0, "payload_change_mass": 1.0})
+def test_payload_change_mid_motion_shows_in_the_torque(paper):
+    before = paper("error", friction=0.0)
+    heavier = paper("error", friction=0.0, plant__payload_change={"t": 1.0, "mass": 1.0})
     assert finite(heavier) and heavier.summary["finished"]
     early = int(round(1.0 / 1e-3))
     np.testing.assert_array_equal(heavier.tau[:early], before.tau[:early])  # identical until the change
@@ -50,8 +48,7 @@ def test_payload_change_mid_motion_shows_in_the_torque():
 
 
 @pytest.mark.parametrize("timing", ["none", "error", "nearest", "hollerbach", "torque_limited"])
-def test_every_method_survives_every_fault(timing):
-    settings = {"timing": timing, "t_check": 0.05, "dropout": [0.5, 0.6], "noise_std": 1e-4, "seed": 1, "payload_change_t": 1.0, "payload_change_mass": 0.5}
-    trace = ts.simulate(settings)
+def test_every_method_survives_every_fault(paper, timing):
+    trace = paper(timing, plant__sensor={"dropout": [0.5, 0.6], "noise_std": 1e-4, "seed": 1}, plant__payload_change={"t": 1.0, "mass": 0.5})
     assert finite(trace)
     assert trace.summary["finished"]

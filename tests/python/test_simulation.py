@@ -6,21 +6,21 @@ import pytest
 import trajscale as ts
 from trajscale import scenario
 
-PERFECT = {"timing": "none", "friction": [0.0, 0.0], "start_on_path": True}
+PERFECT = {"friction": 0.0, "path__paper_circle__start_on_path": True}
 
 
-def test_perfect_model_leaves_only_the_zero_order_hold_error():
-    coarse = ts.simulate({**PERFECT, "dt": 1e-3})
-    fine = ts.simulate({**PERFECT, "dt": 5e-4})
+def test_perfect_model_leaves_only_the_zero_order_hold_error(paper):
+    coarse = paper("none", **PERFECT, sim__dt=1e-3)
+    fine = paper("none", **PERFECT, sim__dt=5e-4)
     assert not coarse.saturated.any()
     assert coarse.summary["max_error"] < 0.1  # percent of R
     ratio = coarse.summary["max_error"] / fine.summary["max_error"]
     assert 1.7 < ratio < 2.3  # first order in the control period: the hold's error
 
 
-def test_friction_makes_the_error_larger_and_scaling_reacts():
-    perfect = ts.simulate(PERFECT)
-    rubbing = ts.simulate({**PERFECT, "friction": [0.0, 1.5]})
+def test_friction_makes_the_error_larger_and_scaling_reacts(paper):
+    perfect = paper("none", **PERFECT)
+    rubbing = paper("none", **{**PERFECT, "friction": 1.5})
     assert rubbing.summary["max_error"] > 5 * perfect.summary["max_error"]
 
 
@@ -67,21 +67,24 @@ def test_runs_are_deterministic_and_csv_round_trips(tmp_path):
     np.testing.assert_array_equal(a.table(), b.table())
     path = a.to_csv(tmp_path / "a.csv")
     header = path.read_text().splitlines()[0]
-    assert header == "t,s,rate,travel_time,error,q1,q2,q1_ref,q2_ref,tau1,tau2,x,y,x_ref,y_ref"
-    np.testing.assert_array_equal(ts.Trace.read_csv(path).table(), a.table())
+    assert header == "t,s,rate,travel_time,error,q1,q2,q1_ref,q2_ref,tau1,tau2,x,y,x_ref,y_ref,saturated"
+    back = ts.Trace.read_csv(path)
+    for column in ("t", "s", "rate", "travel_time", "error", "q", "q_ref", "tau", "p", "p_ref", "saturated"):
+        np.testing.assert_array_equal(getattr(back, column), getattr(a, column), err_msg=column)
+    assert back.saturated.dtype == bool and back.saturated.any() and not back.saturated.all()
 
 
-def test_torques_respect_the_actuator_limits():
-    trace = ts.simulate({"timing": "none", "limit_scale": 0.6})
+def test_torques_respect_the_actuator_limits(paper):
+    trace = paper("none", limit_scale=0.6)
     assert np.all(np.abs(trace.tau) <= np.array([250.0, 12.0]) * 0.6 + 1e-12)
     assert trace.saturated.any()
 
 
-def test_many_runs_in_parallel_match_single_runs():
-    settings = [{"timing": "error", "t_check": tc} for tc in (0.05, 0.1, 0.5)]
-    many = ts.simulate_many(settings, threads=2)
-    for s, summary in zip(settings, many):
-        assert summary == ts.simulate(s).summary
+def test_many_runs_in_parallel_match_single_runs(paper):
+    rows = [{"t_check": tc} for tc in (0.05, 0.1, 0.5)]
+    many = ts.evaluate(paper.scenario, "error", rows, threads=2)
+    for row, summary in zip(rows, many):
+        assert summary == paper("error", **row).summary
 
 
 def test_robot_model_from_python_is_consistent():

@@ -165,16 +165,26 @@ impl Scenario {
         Ok(tau.into_pyarray(py))
     }
 
-    /// Simulates run `run` (`offline`: the path a `toppra` timing runs); returns
-    /// `(columns, summary)`, the columns numpy arrays (matrices `(ticks, dof)` / `(ticks, dim)`).
-    #[pyo3(signature = (run, offline = None))]
+    /// Simulates run `run` (`offline`: the path a `toppra` timing runs; `overrides`: as a row of
+    /// [`Scenario::evaluate`]); returns `(columns, summary)`, the columns numpy arrays (matrices
+    /// `(ticks, dof)` / `(ticks, dim)`).
+    #[pyo3(signature = (run, offline = None, overrides = None))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
         run: &str,
         offline: Option<PyRef<'py, NativePath>>,
+        overrides: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
-        let prepared = self.prepared(run, offline.map(|p| p.inner.clone()))?;
+        let offline = offline.map(|p| p.inner.clone());
+        let prepared = match overrides {
+            None => self.prepared(run, offline)?,
+            Some(row) => {
+                let the_run = self.inner.find(run).map_err(to_py)?;
+                let mut variants = self.inner.variants(the_run, &[overrides_of(row)?], offline).map_err(to_py)?;
+                variants.remove(0).map_err(to_py)?
+            }
+        };
         let result = interruptible(py, |cancel| {
             let mut trace = Trace::default();
             prepared.simulate_into(&mut trace, cancel).map(|_| {
@@ -263,6 +273,14 @@ fn value_of(v: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
         Value::Float(v.extract()?)
     } else if v.is_instance_of::<PyString>() {
         Value::String(v.extract()?)
+    } else if let Ok(dict) = v.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (key, value) in dict.iter() {
+            if let Some(value) = value_of(&value)? {
+                table.insert(key.extract()?, value);
+            }
+        }
+        Value::Table(table)
     } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
         Value::Array(items.iter().map(|i| value_of(i).map(|o| o.unwrap_or(Value::Float(f64::NAN)))).collect::<PyResult<_>>()?)
