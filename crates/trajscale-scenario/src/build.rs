@@ -3,13 +3,27 @@
 
 use std::f64::consts::PI;
 use std::path::PathBuf;
+use std::sync::Arc;
 
+use trajscale::robot::multibody::{cartesian_path, circle, polyline};
 use trajscale::{
-    ArmCom, Boundary, Dynamics, ErrorMetric, JointSpace, PaperTask, Path, PiecewisePath, PositioningTool, TaskMap,
+    ArmCom, Boundary, Dynamics, ErrorMetric, FrameId, FramePoint, JointSpace, Multibody, PaperTask, Path,
+    PiecewisePath, PlantEffects, PlantEffectsConfig, PositioningTool, TaskMap,
 };
 
 use crate::error::{core, KeyError, KeyResult};
+use crate::load::io_message;
 use crate::schema::{PathSpec, PlantSpec, RobotSpec, Settings};
+
+/// The shipped robots' table (name → URDF file and tool frame), shared with Python.
+const SHIPPED: &str = include_str!("../../../python/trajscale/data/robots/robots.toml");
+
+/// The shipped URDF files, by file name.
+const URDFS: &[(&str, &str)] = &[
+    ("ur5.urdf", include_str!("../../../python/trajscale/data/robots/ur5.urdf")),
+    ("panda.urdf", include_str!("../../../python/trajscale/data/robots/panda.urdf")),
+    ("iiwa.urdf", include_str!("../../../python/trajscale/data/robots/iiwa.urdf")),
+];
 
 /// A robot the scenario can name, and what it offers.
 #[derive(Debug, Clone)]
@@ -31,46 +45,98 @@ pub struct Robot {
 enum Model {
     /// The paper's positioning tool; its tool point is the arm's centre of mass.
     Paper,
+    /// A URDF multibody with its tool point at `offset` [m] in `frame`.
+    Urdf { model: Arc<Multibody>, frame: FrameId, offset: [f64; 3] },
 }
 
-/// The robots shipped with trajscale, by name.
+/// The robots shipped with trajscale: the paper's positioning tool and the URDF robots of
+/// `python/trajscale/data/robots/robots.toml`.
 pub fn shipped_robots() -> Vec<Robot> {
-    vec![Robot {
+    let none = |file: &str| PathBuf::from(file);
+    shipped_names()
+        .into_iter()
+        .filter_map(|name| robot(&RobotSpec { name: Some(name), ..RobotSpec::default() }, &none).ok())
+        .collect()
+}
+
+fn positioning_tool() -> Robot {
+    Robot {
         name: "positioning_tool".into(),
         dof: 2,
         limits: trajscale::robot::constants::TAU_MAX.to_vec(),
         revolute: vec![false, true],
         tool_frame: "arm_com".into(),
         model: Model::Paper,
-    }]
+    }
+}
+
+fn shipped_table() -> toml::Table {
+    SHIPPED.parse().unwrap_or_default()
+}
+
+fn shipped_names() -> Vec<String> {
+    std::iter::once("positioning_tool".to_string()).chain(shipped_table().keys().cloned()).collect()
 }
 
 /// The robot of `[robot]`.
-pub(crate) fn robot(spec: &RobotSpec, _resolve: &dyn Fn(&str) -> PathBuf) -> KeyResult<Robot> {
-    if spec.urdf.is_some() {
-        return Err(KeyError::new("robot.urdf", "URDF robots are not available in this build"));
-    }
-    let name = spec.name.as_deref().unwrap_or_default();
-    let robots = shipped_robots();
-    let Some(robot) = robots.into_iter().find(|r| r.name == name) else {
-        let names: Vec<String> = shipped_robots().into_iter().map(|r| r.name).collect();
-        return Err(KeyError::new(
-            "robot.name",
-            format!("{name:?} is not a shipped robot (have: {})", names.join(", ")),
-        ));
-    };
-    match robot.model {
-        Model::Paper => {
-            if spec.tool_frame.as_deref().is_some_and(|f| f != robot.tool_frame) {
-                return Err(KeyError::new(
-                    "robot.tool_frame",
-                    "the positioning tool's tool point is its arm's centre of mass (arm_com)",
-                ));
-            }
-            if spec.tool_offset.is_some() {
-                return Err(KeyError::new("robot.tool_offset", "the positioning tool's tool point has no offset"));
-            }
+pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyResult<Robot> {
+    let (xml, default_frame, key) = match (&spec.name, &spec.urdf) {
+        (Some(name), _) if name == "positioning_tool" => return paper_robot(spec),
+        (Some(name), _) => {
+            let table = shipped_table();
+            let Some(entry) = table.get(name).and_then(|e| e.as_table()) else {
+                let names = shipped_names().join(", ");
+                return Err(KeyError::new("robot.name", format!("{name:?} is not a shipped robot (have: {names})")));
+            };
+            let file = entry.get("urdf").and_then(|v| v.as_str()).unwrap_or_default();
+            let xml = URDFS.iter().find(|(f, _)| *f == file).map(|(_, x)| x.to_string());
+            let xml = xml.ok_or_else(|| KeyError::new("robot.name", format!("{name:?}: its URDF {file} is not built in")))?;
+            (xml, entry.get("tool_frame").and_then(|v| v.as_str()).map(str::to_string), "robot.name")
         }
+        (None, Some(file)) => {
+            let path = resolve(file);
+            let xml = std::fs::read_to_string(&path)
+                .map_err(|e| KeyError::new("robot.urdf", format!("{}: cannot be read: {}", path.display(), io_message(&e))))?;
+            (xml, None, "robot.urdf")
+        }
+        (None, None) => return Err(KeyError::new("robot", "needs name (a shipped robot) or urdf (a file)")),
+    };
+    let model = Multibody::from_urdf_str(&xml).map_err(|e| core(key, e))?;
+    let frame_name = match spec.tool_frame.clone().or(default_frame) {
+        Some(f) => f,
+        None => model.frame_names().last().cloned().unwrap_or_default(),
+    };
+    let frame = model.frame(&frame_name).map_err(|_| {
+        KeyError::new("robot.tool_frame", format!("{frame_name:?} is not a link of the robot (have: {})", model.frame_names().join(", ")))
+    })?;
+    let dof = model.dof();
+    let limits: Vec<f64> = model.effort_limits().to_vec();
+    let revolute = model.joint_names().iter().map(|name| is_revolute(&xml, name)).collect();
+    Ok(Robot {
+        name: spec.name.clone().unwrap_or_else(|| model.name().to_string()),
+        dof,
+        limits,
+        revolute,
+        tool_frame: frame_name,
+        model: Model::Urdf { model: Arc::new(model), frame, offset: spec.tool_offset.unwrap_or_default() },
+    })
+}
+
+/// Whether the URDF declares joint `name` revolute or continuous (else it moves, so prismatic).
+fn is_revolute(xml: &str, name: &str) -> bool {
+    xml.split("<joint").skip(1).any(|j| {
+        let head = j.split('>').next().unwrap_or_default();
+        head.contains(&format!("name=\"{name}\"")) && (head.contains("\"revolute\"") || head.contains("\"continuous\""))
+    })
+}
+
+fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
+    let robot = positioning_tool();
+    if spec.tool_frame.as_deref().is_some_and(|f| f != robot.tool_frame) {
+        return Err(KeyError::new("robot.tool_frame", "the positioning tool's tool point is its arm's centre of mass (arm_com)"));
+    }
+    if spec.tool_offset.is_some() {
+        return Err(KeyError::new("robot.tool_offset", "the positioning tool's tool point has no offset"));
     }
     Ok(robot)
 }
@@ -78,41 +144,56 @@ pub(crate) fn robot(spec: &RobotSpec, _resolve: &dyn Fn(&str) -> PathBuf) -> Key
 impl Robot {
     /// The controller's model: the robot as described.
     pub(crate) fn nominal(&self) -> Box<dyn Dynamics> {
-        match self.model {
+        match &self.model {
             Model::Paper => Box::new(PositioningTool::nominal()),
+            Model::Urdf { model, .. } => Box::new(model.as_ref().clone()),
         }
     }
 
-    /// The real robot: the nominal one with a payload of `mass` [kg] and the plant's friction and armature.
+    /// The real robot: the nominal one with a payload of `mass` [kg] at the tool and the plant's
+    /// friction and armature.
     pub(crate) fn plant(&self, spec: &PlantSpec, mass: f64) -> KeyResult<Box<dyn Dynamics>> {
         let viscous = per_joint("plant.friction.viscous", spec.friction.viscous.as_deref(), self.dof)?;
-        per_joint("plant.friction.coulomb", spec.friction.coulomb.as_deref(), self.dof)?;
-        per_joint("plant.armature", spec.armature.as_deref(), self.dof)?;
-        match self.model {
+        let coulomb = per_joint("plant.friction.coulomb", spec.friction.coulomb.as_deref(), self.dof)?;
+        let armature = per_joint("plant.armature", spec.armature.as_deref(), self.dof)?;
+        let extra = |viscous: Vec<f64>| PlantEffectsConfig {
+            viscous,
+            coulomb: coulomb.clone(),
+            smoothing: spec.friction.smoothing,
+            armature: armature.clone(),
+        };
+        let effects = |e: trajscale::Error| core("plant", e);
+        match &self.model {
             Model::Paper => {
-                if spec.friction.coulomb.as_ref().is_some_and(|c| c.iter().any(|v| *v != 0.0)) {
-                    return Err(KeyError::new(
-                        "plant.friction.coulomb",
-                        "the positioning tool's model has viscous friction only",
-                    ));
-                }
-                if spec.armature.as_ref().is_some_and(|a| a.iter().any(|v| *v != 0.0)) {
-                    return Err(KeyError::new("plant.armature", "the positioning tool's model has no armature"));
-                }
+                // The tool's own viscous friction (the paper's model, bit for bit); the rest on top.
                 let model = PositioningTool::nominal()
                     .with_payload(mass)
                     .map_err(|e| core("plant.payload.mass", e))?
                     .with_friction([viscous[0], viscous[1]])
                     .map_err(|e| core("plant.friction.viscous", e))?;
-                Ok(Box::new(model))
+                if coulomb.iter().chain(&armature).all(|v| *v == 0.0) {
+                    return Ok(Box::new(model));
+                }
+                Ok(Box::new(PlantEffects::new(model, &extra(vec![])).map_err(effects)?))
+            }
+            Model::Urdf { model, frame, offset } => {
+                let loaded = model.with_payload(mass, *frame, *offset).map_err(|e| core("plant.payload.mass", e))?;
+                Ok(Box::new(PlantEffects::new(loaded, &extra(viscous)).map_err(effects)?))
             }
         }
     }
 
     /// The map from joints to the tool point.
     pub(crate) fn tool(&self) -> Box<dyn TaskMap + Send + Sync> {
-        match self.model {
+        match &self.model {
             Model::Paper => Box::new(ArmCom),
+            Model::Urdf { model, offset, .. } => {
+                // The frame was found when the robot was built.
+                match FramePoint::new(model.clone(), &self.tool_frame, *offset) {
+                    Ok(point) => Box::new(point),
+                    Err(_) => Box::new(JointSpace { dof: self.dof }),
+                }
+            }
         }
     }
 }
@@ -139,10 +220,7 @@ pub(crate) struct BuiltPath {
 pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> PathBuf) -> KeyResult<BuiltPath> {
     if let Some(c) = &spec.paper_circle {
         if !matches!(robot.model, Model::Paper) {
-            return Err(KeyError::new(
-                "path.paper_circle",
-                "is the positioning tool's task; use robot.name = \"positioning_tool\"",
-            ));
+            return Err(KeyError::new("path.paper_circle", "is the positioning tool's task; use robot.name = \"positioning_tool\""));
         }
         let task = PaperTask { centre: c.centre, radius: c.radius, duration: c.duration, ..PaperTask::paper() };
         let path = task.joint_path(c.samples).map_err(|e| core("path.paper_circle", e))?;
@@ -154,12 +232,10 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
         .map_err(|e| core("path.paper_circle", e))?;
         return Ok(BuiltPath { path, start, scale: Some(c.radius) });
     }
+    let mut scale = None;
     let path = if let Some(w) = &spec.waypoints {
         if w.points[0].len() != robot.dof {
-            return Err(KeyError::new(
-                "path.waypoints.points[0]",
-                format!("has {} joints, the robot {}", w.points[0].len(), robot.dof),
-            ));
+            return Err(KeyError::new("path.waypoints.points[0]", format!("has {} joints, the robot {}", w.points[0].len(), robot.dof)));
         }
         let boundary = if w.boundary == "natural" { Boundary::Natural } else { Boundary::Clamped };
         let points: Vec<f64> = w.points.concat();
@@ -170,13 +246,37 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
             let place = if row == 0 { String::new() } else { format!(" row {row}") };
             KeyError::new("path.csv.file", format!("{}{place}: {message}", file.display()))
         })?
+    } else if let Some(c) = &spec.cartesian {
+        let Model::Urdf { model, frame, offset } = &robot.model else {
+            return Err(KeyError::new("path.cartesian", "needs a URDF robot (its tool frame and inverse kinematics)"));
+        };
+        let seed = c.seed.clone().unwrap_or_else(|| vec![0.0; robot.dof]);
+        if seed.len() != robot.dof {
+            return Err(KeyError::new("path.cartesian.seed", format!("has {} values for a robot of {} joints", seed.len(), robot.dof)));
+        }
+        let samples = match (&c.circle, &c.points) {
+            (Some(circle_spec), _) => {
+                scale = Some(circle_spec.radius);
+                circle(circle_spec.centre, circle_spec.radius, circle_spec.normal, c.duration, c.samples.unwrap_or(401))
+                    .map_err(|e| core("path.cartesian.circle", e))?
+            }
+            (None, points) => polyline(points.as_deref().unwrap_or_default(), c.duration, c.samples.unwrap_or(100))
+                .map_err(|e| core("path.cartesian.points", e))?,
+        };
+        cartesian_path(model, *frame, *offset, &samples.points, &samples.times, &seed).map_err(|e| match e {
+            trajscale::Error::InvalidConfig { field: "path.points", reason } => {
+                let what = if c.circle.is_some() { "the circle's" } else { "the polyline's" };
+                KeyError::new("path.cartesian", format!("{what} {reason}"))
+            }
+            e => core("path.cartesian", e),
+        })?
     } else {
-        return Err(KeyError::new("path.cartesian", "Cartesian paths are not available in this build"));
+        return Err(KeyError::new("path", "needs exactly one of paper_circle, waypoints, csv, cartesian"));
     };
     let n = robot.dof;
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     path.eval(0.0, &mut q, &mut dq, &mut ddq);
-    Ok(BuiltPath { path, start: q, scale: None })
+    Ok(BuiltPath { path, start: q, scale })
 }
 
 /// The error metric of `[error]`: the tool point or the joints, in % of a scale, mm or degrees.

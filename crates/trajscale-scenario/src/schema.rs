@@ -128,10 +128,11 @@ pub struct CartesianSpec {
     /// Joint positions to start the inverse kinematics from (len = dof; default: the robot's home).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<Vec<f64>>,
-    /// Samples of the joint path (≥ 2).
-    #[serde(default = "cartesian_samples")]
-    pub samples: usize,
-    /// Points of a polyline [m] (each len = 3), in the robot's base frame.
+    /// Samples of the Cartesian path: of the circle (default 401), or of each segment of the
+    /// polyline (default 100); inverse kinematics at each, a C² spline between them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<usize>,
+    /// Points of a polyline [m] (each len = 3), in the robot's base frame; the tool rests at each.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub points: Option<Vec<[f64; 3]>>,
     /// A circle.
@@ -139,11 +140,8 @@ pub struct CartesianSpec {
     pub circle: Option<CircleSpec>,
 }
 
-fn cartesian_samples() -> usize {
-    401
-}
-
-/// `[path.cartesian.circle]`.
+/// `[path.cartesian.circle]`: one revolution, starting on the base's x axis projected into its
+/// plane (the y axis if the normal is along x).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CircleSpec {
@@ -154,20 +152,10 @@ pub struct CircleSpec {
     /// Normal of the circle's plane (counter-clockwise about it).
     #[serde(default = "z_axis")]
     pub normal: [f64; 3],
-    /// Angle of the start point [rad], from the plane's first axis.
-    #[serde(default)]
-    pub start_angle: f64,
-    /// Revolutions (≠ 0).
-    #[serde(default = "one")]
-    pub revolutions: f64,
 }
 
 fn z_axis() -> [f64; 3] {
     [0.0, 0.0, 1.0]
-}
-
-fn one() -> f64 {
-    1.0
 }
 
 /// `[controller]`: computed torque on the nominal model.
@@ -238,15 +226,23 @@ pub struct PayloadSpec {
 }
 
 /// `[plant.friction]`: per joint (len = dof; default none).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionSpec {
     /// Viscous coefficients [N·m·s/rad or N·s/m] (≥ 0).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub viscous: Option<Vec<f64>>,
-    /// Coulomb friction [N·m or N] (≥ 0).
+    /// Coulomb friction [N·m or N] (≥ 0), smoothed as `f_c·tanh(q̇ / smoothing)`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub coulomb: Option<Vec<f64>>,
+    /// Velocity over which the Coulomb friction changes sign [rad/s or m/s] (> 0).
+    pub smoothing: f64,
+}
+
+impl Default for FrictionSpec {
+    fn default() -> Self {
+        Self { viscous: None, coulomb: None, smoothing: trajscale::robot::PlantEffectsConfig::default().smoothing }
+    }
 }
 
 /// `[plant.sensor]`.
@@ -568,8 +564,9 @@ impl WaypointsSpec {
 impl CartesianSpec {
     fn validate(&self) -> KeyResult<()> {
         positive("duration", self.duration)?;
-        if self.samples < 2 {
-            return Err(KeyError::new("samples", format!("must be >= 2, got {}", self.samples)));
+        let fewest = if self.circle.is_some() { 3 } else { 2 };
+        if let Some(samples) = self.samples.filter(|n| *n < fewest) {
+            return Err(KeyError::new("samples", format!("must be >= {fewest}, got {samples}")));
         }
         match (&self.points, &self.circle) {
             (Some(_), Some(_)) => return Err(KeyError::new("circle", "give either points or circle, not both")),
@@ -592,11 +589,6 @@ impl CartesianSpec {
                     return Err(KeyError::new("circle.normal", "must not be zero"));
                 }
                 positive("circle.radius", circle.radius)?;
-                finite("circle.start_angle", circle.start_angle)?;
-                finite("circle.revolutions", circle.revolutions)?;
-                if circle.revolutions == 0.0 {
-                    return Err(KeyError::new("circle.revolutions", "must not be 0"));
-                }
             }
         }
         if let Some(seed) = &self.seed {
@@ -631,6 +623,7 @@ impl PlantSpec {
         if let Some(c) = &self.friction.coulomb {
             all_at_least("friction.coulomb", c, 0.0)?;
         }
+        positive("friction.smoothing", self.friction.smoothing)?;
         if let Some(a) = &self.armature {
             all_at_least("armature", a, 0.0)?;
         }
