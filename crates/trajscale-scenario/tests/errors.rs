@@ -149,3 +149,53 @@ fn quintic(s: f64) -> (f64, f64, f64) {
     let s2 = s * s;
     (s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - 2.0 * s + s2), 60.0 * s * (1.0 - 3.0 * s + 2.0 * s2))
 }
+
+const PANDA: &str = r#"
+name = "panda"
+[robot]
+name = "panda"
+[path.cartesian]
+duration = 3.0
+seed = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+circle = { centre = [0.5, 0.0, 0.3], radius = 0.05 }
+[error]
+unit = "mm"
+[[runs]]
+name = "a"
+timing = "error"
+"#;
+
+#[test]
+fn an_unreachable_cartesian_point_names_the_point() {
+    let (key, message, line) = error_of("far", &PANDA.replace("[0.5, 0.0, 0.3]", "[2.5, 0.0, 0.3]"), None);
+    assert_eq!(key, "path.cartesian", "{line}");
+    assert!(message.contains("circle's point 0") && message.contains("out of reach"), "{line}");
+    let (key, message, line) = error_of("tool", &PANDA.replace("name = \"panda\"\n[path", "name = \"panda\"\ntool_frame = \"nose\"\n[path"), None);
+    assert_eq!(key, "robot.tool_frame", "{line}");
+    assert!(message.contains("panda_hand_tcp"), "{line}");
+    let (key, _, line) = error_of("seed", &PANDA.replace("1.571, 0.785]", "1.571]"), None);
+    assert_eq!(key, "path.cartesian.seed", "{line}");
+}
+
+#[test]
+fn the_panda_circle_is_drawn_within_a_millimetre_of_its_reference() {
+    // Forward kinematics of the joint path from IK: the tool on the circle (independent of the
+    // simulation), and the closed loop's tool error reported in mm.
+    let dir = folder("panda_ok");
+    std::fs::write(dir.join("ok.toml"), PANDA).unwrap();
+    let scenario = Scenario::load(&dir.join("ok.toml")).unwrap();
+    let (trace, metrics) = scenario.simulate("a", None, &AtomicBool::new(false)).unwrap();
+    for row in trace.p_ref.chunks_exact(3).step_by(97) {
+        let r = ((row[0] - 0.5).powi(2) + row[1].powi(2)).sqrt();
+        assert!((r - 0.05).abs() < 1e-4 && (row[2] - 0.3).abs() < 1e-4, "{row:?}");
+    }
+    let worst = trace
+        .p
+        .chunks_exact(3)
+        .zip(trace.p_ref.chunks_exact(3))
+        .zip(&trace.error)
+        .map(|((p, r), e)| (1000.0 * trajscale::distance(p, r) - e).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-9, "the error is the tool distance in mm: {worst}");
+    assert!(metrics.finished && metrics.max_error < 5.0, "{metrics:?}");
+}
