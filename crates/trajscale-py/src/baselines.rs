@@ -2,7 +2,7 @@
 
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
-use trajscale::baselines::hollerbach_rate;
+use trajscale::hollerbach_rate;
 
 use crate::errors::IntoPyResult;
 use crate::paths::{NativePath, Sampled};

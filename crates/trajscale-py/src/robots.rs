@@ -4,8 +4,7 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
-use trajscale::robot::{Dynamics, PaperTask as CorePaperTask, PositioningTool as CoreTool};
-use trajscale::{ArmCom, Error, PiecewisePath};
+use trajscale::{ArmCom, Dynamics, Error, PaperTask as CorePaperTask, PiecewisePath, PositioningTool as CoreTool};
 
 use crate::errors::{to_py, IntoPyResult, ShapeError};
 use crate::paths::{NativePath, Sampled};

@@ -5,8 +5,10 @@ use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
-use trajscale::sim::{Faults, PaperRun, PayloadChange, Summary, Timing, Trace};
-use trajscale::{Mode, NearestConfig, PiecewisePath, Policy, ScalerConfig};
+use trajscale::source::DEFAULT_GAIN;
+use trajscale::{
+    Faults, Mode, NearestConfig, PaperRun, PayloadChange, PiecewisePath, Policy, ScalerConfig, Summary, Timing, Trace,
+};
 
 use crate::errors::{config_error, IntoPyResult};
 use crate::paths::rows;
@@ -98,10 +100,9 @@ pub fn paper_run(settings: &Bound<'_, PyDict>) -> PyResult<PaperRun> {
         },
         // Replaced below, once the task's path settings are read.
         "hollerbach" => Timing::Nominal,
-        "torque_limited" => Timing::TorqueLimited {
-            margin: s.get("tl_margin", 0.05)?,
-            gain: s.get("tl_gain", trajscale::baselines::DEFAULT_GAIN)?,
-        },
+        "torque_limited" => {
+            Timing::TorqueLimited { margin: s.get("tl_margin", 0.05)?, gain: s.get("tl_gain", DEFAULT_GAIN)? }
+        }
         other => {
             return Err(config_error(
                 "timing",

@@ -8,8 +8,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use trajscale::sim::{PaperRun, Timing, Trace};
-use trajscale::{Mode, NearestConfig, Policy, ScalerConfig};
+use trajscale::{Mode, NearestConfig, PaperRun, Policy, ScalerConfig, Timing, Trace};
 
 /// paper_sim2's scaler: `T_check = 0.05 s`, semi-constant (0.5 %, 10 %, 1.05, 0.77), total
 /// mode, initial check.

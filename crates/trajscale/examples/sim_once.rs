@@ -1,7 +1,6 @@
 //! One run of paper_sim2 (`none`, `scaled` or `nearest`), for profilers: the README counts its
 //! instructions with `valgrind --tool=callgrind target/release/examples/sim_once scaled`.
-use trajscale::sim::{PaperRun, Timing};
-use trajscale::{Policy, ScalerConfig};
+use trajscale::{PaperRun, Policy, ScalerConfig, Timing};
 fn main() {
     let which = std::env::args().nth(1).unwrap_or_else(|| "scaled".into());
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };

@@ -7,22 +7,45 @@
 #![allow(rustdoc::broken_intra_doc_links)]
 #![warn(missing_docs)]
 
-pub mod baselines;
-pub mod controller;
+//
+// Layers, each using only the ones before it (`tests/layers.rs` enforces it):
+// algorithm (error, path, time_scaler, tracking, nearest, metric) → models (robot) →
+// controllers (controller) → reference sources (source) → simulation (sim) → presets.
+
+// Algorithm.
 mod error;
 mod metric;
 mod nearest;
 pub mod path;
-pub mod robot;
-pub mod sim;
 mod time_scaler;
 mod tracking;
+// Models.
+pub mod robot;
+// Controllers.
+pub mod controller;
+// Reference sources.
+pub mod source;
+// Simulation.
+pub mod sim;
+// Presets.
+pub mod presets;
 
-pub use controller::{ComputedTorque, ControllerConfig};
 pub use error::{Error, Result, Status};
 pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid};
 pub use path::{Boundary, Path, PiecewisePath};
-pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PaperTask, PositioningTool};
 pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, Tick, TimeScaler, CHECK_SLACK};
 pub use tracking::{Reference, TrackingScaler};
+
+pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};
+
+pub use controller::{ComputedTorque, ControllerConfig};
+
+pub use source::{
+    hollerbach_rate, retime_uniform, ErrorScaling, FixedTiming, ReferenceSource, SourceSample, TorqueLimited,
+    TorqueLimitedConfig,
+};
+
+pub use sim::{simulate, Faults, PayloadChange, Plant, SimConfig, Summary, Trace};
+
+pub use presets::{paper_controller_config, PaperRun, PaperTask, Timing};

@@ -2,8 +2,10 @@
 //! zero-order hold), against the triple pole's analytic error response, plus saturation and
 //! anti-windup.
 
-use trajscale::robot::{Dynamics, PaperTask, PositioningTool};
-use trajscale::{forward_dynamics, inverse_dynamics, ArmCom, ComputedTorque, ControllerConfig, Error, Path, TaskMap};
+use trajscale::{
+    forward_dynamics, inverse_dynamics, paper_controller_config, ArmCom, ComputedTorque, ControllerConfig, Dynamics,
+    Error, PaperTask, Path, PositioningTool, TaskMap,
+};
 
 const DT: f64 = 1e-3;
 const SUBSTEPS: usize = 4;
@@ -36,12 +38,12 @@ fn plant_step_for(plant: &PositioningTool, x: &State, tau: &[f64; 2], dt: f64) -
 }
 
 fn paper_controller() -> ComputedTorque<PositioningTool> {
-    ComputedTorque::new(PositioningTool::nominal(), ControllerConfig::paper()).unwrap()
+    ComputedTorque::new(PositioningTool::nominal(), paper_controller_config()).unwrap()
 }
 
 #[test]
 fn paper_gains_from_triple_pole() {
-    let c = ControllerConfig::paper();
+    let c = paper_controller_config();
     assert_eq!((c.kd.clone(), c.kp.clone(), c.ki.clone()), (vec![30.0; 2], vec![300.0; 2], vec![1000.0; 2]));
     assert_eq!(c.tau_max, vec![250.0, 12.0]);
     assert!(c.conditional_integration);
@@ -146,7 +148,7 @@ fn anti_windup_bounds_the_integral() {
     let (q, dq, q_ref) = ([0.1, 0.5], [0.0; 2], [0.3, 0.9]);
     let mut tau = [0.0; 2];
 
-    let mut config = ControllerConfig::paper();
+    let mut config = paper_controller_config();
     config.conditional_integration = false;
     let mut clamped = ComputedTorque::new(PositioningTool::nominal(), config).unwrap();
     for _ in 0..5000 {
@@ -201,7 +203,7 @@ fn rejects_bad_input_and_config() {
     assert_eq!(ctl.step(DT, &z, &z, &z, &z, &z, &mut [0.0; 3]).unwrap_err().field(), "tau");
     let one_joint = ControllerConfig::triple_pole(10.0, &[1.0]).unwrap();
     assert!(ComputedTorque::new(PositioningTool::nominal(), one_joint).is_err());
-    let mut bad = ControllerConfig::paper();
+    let mut bad = paper_controller_config();
     bad.kp[1] = -1.0;
     assert_eq!(bad.validate().unwrap_err().field(), "kp");
     assert!(ControllerConfig::triple_pole(0.0, &[1.0]).is_err());

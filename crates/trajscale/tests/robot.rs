@@ -4,8 +4,9 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use proptest::prelude::*;
-use trajscale::robot::{torque_coefficients, Dynamics, PaperTask, PositioningTool};
+use trajscale::robot::torque_coefficients;
 use trajscale::{forward_dynamics, inverse_dynamics, ArmCom, Error, Path, TaskMap};
+use trajscale::{Dynamics, PaperTask, PositioningTool};
 
 // ---------------------------------------------------------------------------------------------
 // Independent reference: the spec's four bodies (plus payload) from positions alone.

@@ -3,10 +3,8 @@
 //! Joint-space quantities use each joint's own unit: positions [m] or [rad], velocities
 //! [m/s] or [rad/s], accelerations [m/s²] or [rad/s²], generalized forces [N] or [N·m].
 
-mod paper_task;
 mod positioning_tool;
 
-pub use paper_task::{ComState, JointSamples, PaperTask};
 pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
 
 use crate::error::{check_finite, check_len, Error, Result};

@@ -1,20 +1,17 @@
 //! Closed-loop simulation: plant, controller and reference source at a fixed control period,
 //! the plant integrated by classical RK4 between samples with the torque held (zero-order hold).
 
-mod paper;
 mod sensor;
-mod source;
 mod trace;
 
-pub use paper::{PaperRun, Timing};
 pub use sensor::{Faults, PayloadChange};
-pub use source::{ErrorScaling, FixedTiming, ReferenceSource, SourceSample};
 pub use trace::{Summary, Trace};
 
 use crate::controller::ComputedTorque;
 use crate::error::{check_len, check_positive, Error, Result};
 use crate::metric::TaskMap;
 use crate::robot::{accelerations, Dynamics, MAX_DOF};
+use crate::source::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
 use sensor::Sensor;
 

@@ -16,7 +16,6 @@
 //!   the error, e.g. during the paper's large initial error.
 
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
-use crate::robot::constants::TAU_MAX;
 use crate::robot::Dynamics;
 use crate::tracking::Reference;
 
@@ -57,12 +56,6 @@ impl ControllerConfig {
         };
         config.validate()?;
         Ok(config)
-    }
-
-    /// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
-    /// `K_i = 1000`), limits `[250 N, 12 N·m]`.
-    pub fn paper() -> Self {
-        Self::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
     }
 
     /// Number of joints.

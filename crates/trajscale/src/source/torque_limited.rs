@@ -70,15 +70,14 @@
 //! the path's first point at rest), so every output stays finite; the reported error is then
 //! measured from those held values.
 
+use super::hollerbach::first_exit;
+use super::{ReferenceSource, SourceSample};
 use crate::controller::ControllerConfig;
 use crate::error::{check_len, check_non_negative, check_positive, Error, Result};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::path::Path;
 use crate::robot::{torque_coefficients, Dynamics};
-use crate::sim::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
-
-use super::hollerbach::first_exit;
 
 /// Default gain of the rate's return to nominal, `s̈_des = gain·(1 − ṡ)` [1/s].
 pub const DEFAULT_GAIN: f64 = 10.0;

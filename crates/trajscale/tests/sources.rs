@@ -1,4 +1,4 @@
-//! The baselines: Hollerbach's uniform rate against hand-solved single-joint models, a scan over
+//! The reference sources' baselines: Hollerbach's uniform rate against hand-solved single-joint models, a scan over
 //! the rate and the positioning tool's torques; the torque-limited on-line source in closed loop
 //! (no saturation with exact knowledge, nominal timing with ample limits, slower with low limits,
 //! finite through a sensor dropout) and allocation-free per tick.
@@ -7,12 +7,11 @@
 mod alloc_counter;
 use alloc_counter::allocations_in;
 
-use trajscale::baselines::{hollerbach_rate, retime_uniform, TorqueLimited, TorqueLimitedConfig};
 use trajscale::robot::constants::TAU_MAX;
-use trajscale::robot::{Dynamics, PaperTask, PositioningTool};
-use trajscale::sim::{simulate, Faults, FixedTiming, PaperRun, Plant, ReferenceSource, SimConfig, Timing, Trace};
 use trajscale::{
-    inverse_dynamics, ArmCom, ComputedTorque, ControllerConfig, Error, ErrorMetric, Path, PiecewisePath, Reference,
+    hollerbach_rate, inverse_dynamics, paper_controller_config, retime_uniform, simulate, ArmCom, ComputedTorque,
+    ControllerConfig, Dynamics, Error, ErrorMetric, Faults, FixedTiming, PaperTask, Path, PiecewisePath, Plant,
+    PositioningTool, Reference, ReferenceSource, SimConfig, TorqueLimited, TorqueLimitedConfig, Trace,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -289,7 +288,7 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
 #[test]
 fn torque_limited_speed_limit_curve_is_one_for_the_paper_task_and_lower_for_a_fast_one() {
     let metric = || ErrorMetric::new(ArmCom, 0.08).unwrap();
-    let config = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
+    let config = TorqueLimitedConfig::from_controller(&paper_controller_config(), 0.05, 1e-3);
     let task = PaperTask::paper();
     let source =
         TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), config.clone())
@@ -355,7 +354,7 @@ fn torque_limited_outputs_stay_finite_through_a_sensor_dropout() {
     assert!(trace.summary(1e-3).finished);
     // Direct calls with NaN and infinite measurements and a bad clock.
     let path = task.joint_path(101).unwrap();
-    let config = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
+    let config = TorqueLimitedConfig::from_controller(&paper_controller_config(), 0.05, 1e-3);
     let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
     let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, config).unwrap();
     let mut out = Reference::new(2);
@@ -386,7 +385,7 @@ fn torque_limited_outputs_stay_finite_through_a_sensor_dropout() {
 fn torque_limited_step_allocates_nothing() {
     let task = PaperTask::paper();
     let path = task.joint_path(101).unwrap();
-    let config = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
+    let config = TorqueLimitedConfig::from_controller(&paper_controller_config(), 0.05, 1e-3);
     let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
     let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, config).unwrap();
     let mut out = Reference::new(2);
@@ -409,7 +408,7 @@ fn torque_limited_rejects_bad_config_naming_the_field() {
         let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
         TorqueLimited::new(task.joint_path(11).unwrap(), PositioningTool::nominal(), metric, config).map(|_| ())
     };
-    let base = TorqueLimitedConfig::from_controller(&ControllerConfig::paper(), 0.05, 1e-3);
+    let base = TorqueLimitedConfig::from_controller(&paper_controller_config(), 0.05, 1e-3);
     assert!(make(base.clone()).is_ok());
     let cases: Vec<(&str, TorqueLimitedConfig)> = vec![
         ("margin", TorqueLimitedConfig { margin: 1.0, ..base.clone() }),
@@ -431,29 +430,4 @@ fn torque_limited_rejects_bad_config_naming_the_field() {
     for (field, config) in cases {
         assert_eq!(make(config).unwrap_err().field(), field);
     }
-}
-
-// ---------------------------------------------------------------------------------------------
-// The paper runs.
-
-#[test]
-fn paper_runs_with_both_baselines() {
-    let mut run = PaperRun::new(Timing::Nominal);
-    let Timing::Offline(retimed) = run.hollerbach_timing().unwrap() else { panic!("an offline timing") };
-    let c = run.task.duration / retimed.duration();
-    assert!(c > 1.0 && c < 2.0, "c = {c}");
-    run.timing = Timing::Offline(retimed.clone());
-    let summary = run.simulate().unwrap().summary(run.dt);
-    assert!(summary.finished && (summary.travel_time - retimed.duration()).abs() < 1.5e-3, "{summary:?}");
-    println!("paper, hollerbach: c = {c:.9}, T = {:.6} s, {summary:?}", retimed.duration());
-    // The rate is the nominal model's: the plant's friction, payload and limit scale do not enter.
-    let other = PaperRun { payload: 2.0, limit_scale: 0.5, friction: [1.0, 3.0], ..run.clone() };
-    assert_eq!(other.hollerbach_timing().unwrap(), run.hollerbach_timing().unwrap());
-
-    let run = PaperRun::new(Timing::TorqueLimited { margin: 0.05, gain: 10.0 });
-    let summary = run.simulate().unwrap().summary(run.dt);
-    assert!(summary.finished, "{summary:?}");
-    println!("paper, torque_limited (margin 0.05): {summary:?}");
-    let bad = PaperRun::new(Timing::TorqueLimited { margin: 1.0, gain: 10.0 });
-    assert_eq!(bad.simulate().unwrap_err().field(), "margin");
 }

@@ -1,16 +1,23 @@
 //! One run of the paper's task on the positioning tool, from a plain description: the piece
 //! that scenario files, `reproduce`, comparisons and sweeps all call.
 
-use super::{simulate, ErrorScaling, Faults, FixedTiming, PayloadChange, Plant, SimConfig, Trace};
-use crate::baselines::{hollerbach_rate, TorqueLimited, TorqueLimitedConfig};
+use super::PaperTask;
 use crate::controller::{ComputedTorque, ControllerConfig};
 use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
 use crate::nearest::NearestConfig;
 use crate::path::{Path, PiecewisePath};
-use crate::robot::{constants::TAU_MAX, ArmCom, PaperTask, PositioningTool};
+use crate::robot::{constants::TAU_MAX, ArmCom, PositioningTool};
+use crate::sim::{simulate, Faults, PayloadChange, Plant, SimConfig, Trace};
+use crate::source::{hollerbach_rate, ErrorScaling, FixedTiming, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE};
 use crate::time_scaler::{ScalerConfig, TimeScaler};
 use crate::tracking::TrackingScaler;
+
+/// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
+/// `K_i = 1000`), limits `[250 N, 12 N·m]`.
+pub fn paper_controller_config() -> ControllerConfig {
+    ControllerConfig::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
+}
 
 /// How the reference is timed in a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,7 +105,7 @@ impl PaperRun {
             Timing::Nominal => self.task.duration,
             Timing::Offline(path) => path.duration(),
             Timing::ErrorBased { scaler, .. } => scaler.duration / scaler.min_rate,
-            Timing::TorqueLimited { .. } => self.task.duration / crate::baselines::DEFAULT_MIN_RATE,
+            Timing::TorqueLimited { .. } => self.task.duration / DEFAULT_MIN_RATE,
         };
         slowest + self.extra_time + self.dt
     }

@@ -2,9 +2,9 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, TAU};
 
-use super::positioning_tool::{JointState, PositioningTool};
 use crate::error::{check_positive, Error, Result};
 use crate::path::PiecewisePath;
+use crate::robot::{JointState, PositioningTool};
 
 /// A task-space point `[x, y]` [m] with its velocity [m/s] and acceleration [m/s²].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
