@@ -6,8 +6,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::Serialize;
 use toml::Value;
-use trajscale::baselines::{hollerbach_rate, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE};
-use trajscale::sim::{simulate, ErrorScaling, Faults, FixedTiming, Plant, ReferenceSource, SimConfig, Trace};
+use trajscale::sim::{simulate, Faults, Plant, SimConfig, Trace};
+use trajscale::source::{
+    hollerbach_rate, ErrorScaling, FixedTiming, ReferenceSource, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE,
+};
 use trajscale::{
     ComputedTorque, ControllerConfig, Dynamics, Mode, NearestConfig, Path, PiecewisePath, Policy, ScalerConfig,
     TimeScaler, TrackingScaler,

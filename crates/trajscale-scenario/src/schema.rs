@@ -383,7 +383,7 @@ pub struct TorqueLimitedSpec {
 
 impl Default for TorqueLimitedSpec {
     fn default() -> Self {
-        Self { margin: 0.05, gain: trajscale::baselines::DEFAULT_GAIN }
+        Self { margin: 0.05, gain: trajscale::source::DEFAULT_GAIN }
     }
 }
 

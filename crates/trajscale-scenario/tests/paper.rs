@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
-use trajscale::sim::{PaperRun, Timing};
+use trajscale::presets::{PaperRun, Timing};
 use trajscale::{Mode, NearestConfig, Policy, ScalerConfig};
 use trajscale_scenario::Scenario;
 
@@ -58,7 +58,7 @@ fn baselines_match_the_core_description() {
     let (tl, _) = scenario.simulate("tl", None, &cancel).unwrap();
     let reference = PaperRun {
         payload: 0.5,
-        ..PaperRun::new(Timing::TorqueLimited { margin: 0.05, gain: trajscale::baselines::DEFAULT_GAIN })
+        ..PaperRun::new(Timing::TorqueLimited { margin: 0.05, gain: trajscale::source::DEFAULT_GAIN })
     }
     .simulate()
     .unwrap();
