@@ -308,6 +308,11 @@ typedef int32_t TsBoundary;
  */
 #define TS_ERR_PANIC -7
 
+/**
+ * A long computation was stopped by its interrupt hook.
+ */
+#define TS_ERR_INTERRUPTED -8
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus

@@ -35,6 +35,8 @@ pub const TS_ERR_NOT_INCREASING: TsStatus = -5;
 pub const TS_ERR_TOO_FEW_POINTS: TsStatus = -6;
 /// A Rust panic was caught at the boundary (a bug in trajscale: please report it).
 pub const TS_ERR_PANIC: TsStatus = -7;
+/// A long computation was stopped by its interrupt hook.
+pub const TS_ERR_INTERRUPTED: TsStatus = -8;
 
 const _: () = assert!(
     TS_WORKING == Status::Working as i32
@@ -203,6 +205,7 @@ pub extern "C" fn ts_status_string(code: TsStatus) -> *const c_char {
         TS_ERR_NOT_INCREASING => c"not strictly increasing",
         TS_ERR_TOO_FEW_POINTS => c"too few points",
         TS_ERR_PANIC => c"panic caught",
+        TS_ERR_INTERRUPTED => c"interrupted",
         _ => c"unknown status",
     };
     text.as_ptr()
@@ -234,6 +237,7 @@ mod tests {
             (Error::NonFinite { field: "f", index: 0 }, TS_ERR_NON_FINITE),
             (Error::NotIncreasing { field: "f", index: 0 }, TS_ERR_NOT_INCREASING),
             (Error::TooFewPoints { field: "f", min: 2, got: 0 }, TS_ERR_TOO_FEW_POINTS),
+            (Error::Interrupted { t: 1.0 }, TS_ERR_INTERRUPTED),
         ];
         for (err, code) in errors {
             assert_eq!(err.code(), code, "{err}");
@@ -271,7 +275,7 @@ mod tests {
 
     #[test]
     fn every_code_has_a_name() {
-        for code in -7..=2 {
+        for code in -8..=2 {
             let name = unsafe { CStr::from_ptr(ts_status_string(code)) };
             assert_ne!(name.to_bytes(), b"unknown status", "code {code}");
         }

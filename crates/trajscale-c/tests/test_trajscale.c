@@ -655,12 +655,12 @@ static void test_status_codes(void) {
     CHECK(TS_OK == 0 && TS_WORKING == 0 && TS_FINISHED == 1 && TS_CLOCK_IGNORED == 2);
     CHECK(TS_ERR_NULL == -1 && TS_ERR_INVALID_CONFIG == -2 && TS_ERR_SIZE_MISMATCH == -3);
     CHECK(TS_ERR_NON_FINITE == -4 && TS_ERR_NOT_INCREASING == -5 && TS_ERR_TOO_FEW_POINTS == -6);
-    CHECK(TS_ERR_PANIC == -7);
+    CHECK(TS_ERR_PANIC == -7 && TS_ERR_INTERRUPTED == -8);
     CHECK(strcmp(ts_status_string(TS_WORKING), "working") == 0);
     CHECK(strcmp(ts_status_string(TS_CLOCK_IGNORED), "clock ignored") == 0);
     CHECK(strcmp(ts_status_string(TS_ERR_SIZE_MISMATCH), "size mismatch") == 0);
     CHECK(strcmp(ts_status_string(42), "unknown status") == 0);
-    for (int a = -7; a <= 2; ++a) {
+    for (int a = -8; a <= 2; ++a) {
         CHECK(strcmp(ts_status_string(a), "unknown status") != 0);
         for (int b = a + 1; b <= 2; ++b) CHECK(strcmp(ts_status_string(a), ts_status_string(b)) != 0);
     }

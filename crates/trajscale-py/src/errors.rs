@@ -1,7 +1,7 @@
 //! The one place where core errors become Python exceptions (each carries a `field` attribute).
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use trajscale::Error;
 
@@ -10,11 +10,13 @@ create_exception!(_core, ConfigError, TrajscaleError, "A configuration value is 
 create_exception!(_core, ShapeError, TrajscaleError, "An array has the wrong length or shape; `field` names it.");
 create_exception!(_core, NonFiniteError, TrajscaleError, "An input that must be finite is NaN or infinite.");
 
-/// Converts a core error into the matching Python exception, with `field` set.
+/// Converts a core error into the matching Python exception, with `field` set (an interrupted
+/// run is Python's own `KeyboardInterrupt`, the usual outcome of Ctrl-C).
 pub fn to_py(err: Error) -> PyErr {
     let message = err.to_string();
     let field = err.field();
     let py_err = match err {
+        Error::Interrupted { .. } => return PyKeyboardInterrupt::new_err(message),
         Error::SizeMismatch { .. } => ShapeError::new_err(message),
         Error::NonFinite { .. } => NonFiniteError::new_err(message),
         _ => ConfigError::new_err(message),

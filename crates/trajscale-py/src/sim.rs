@@ -218,8 +218,9 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     out.set_item("max_error", s.max_error)?;
     out.set_item("max_error_2nd_half", s.max_error_2nd_half)?;
     out.set_item("rms_error", s.rms_error)?;
+    out.set_item("non_finite_errors", s.non_finite_errors)?;
     out.set_item("path_length", s.path_length)?;
-    out.set_item("max_torque", s.max_torque.to_vec())?;
+    out.set_item("max_torque", &s.max_torque)?;
     out.set_item("saturation_time", s.saturation_time)?;
     Ok(out)
 }
@@ -239,7 +240,10 @@ pub fn simulate_paper<'py>(
     let run = paper_run(settings)?;
     let (trace, summary) = py
         .detach(|| -> trajscale::Result<(Trace, Summary)> {
-            let trace = run.simulate()?;
+            // Ctrl-C stops a long run: a pending signal interrupts it (KeyboardInterrupt).
+            let interrupt = || Python::attach(|py| py.check_signals().is_err());
+            let mut trace = Trace::default();
+            run.simulate_into(&mut trace, &interrupt)?;
             let summary = trace.summary(run.dt);
             Ok((trace, summary))
         })
@@ -265,7 +269,7 @@ pub fn simulate_paper_many<'py>(
         pool.install(|| {
             runs.par_iter()
                 .map_init(Trace::default, |trace, run| {
-                    run.simulate_into(trace).map(|_| trace.summary(run.dt)).map_err(|e| e.to_string())
+                    run.simulate_into(trace, &|| false).map(|_| trace.summary(run.dt)).map_err(|e| e.to_string())
                 })
                 .collect()
         })

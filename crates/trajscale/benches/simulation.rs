@@ -34,14 +34,14 @@ fn bench_paper_sim2(c: &mut Criterion) {
     let mut report = Vec::new();
     for (name, run) in runs() {
         let mut trace = Trace::default();
-        run.simulate_into(&mut trace).expect("the paper's run simulates");
+        run.simulate_into(&mut trace, &|| false).expect("the paper's run simulates");
         let simulated = trace.len() as f64 * run.dt;
         let (total, iters) = (Cell::new(Duration::ZERO), Cell::new(0u64));
         group.bench_function(name, |b| {
             b.iter_custom(|n| {
                 let start = Instant::now();
                 for _ in 0..n {
-                    run.simulate_into(black_box(&mut trace)).expect("the paper's run simulates");
+                    run.simulate_into(black_box(&mut trace), &|| false).expect("the paper's run simulates");
                 }
                 let elapsed = start.elapsed();
                 total.set(total.get() + elapsed);

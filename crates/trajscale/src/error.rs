@@ -62,6 +62,13 @@ pub enum Error {
         /// The number given.
         got: usize,
     },
+    /// A long computation was stopped by its interrupt hook (e.g. Ctrl-C); its `field` is
+    /// `"interrupt"`.
+    #[error("interrupted at t = {t} s")]
+    Interrupted {
+        /// Clock time [s] the computation had reached.
+        t: f64,
+    },
 }
 
 impl Error {
@@ -73,10 +80,11 @@ impl Error {
             | Error::NonFinite { field, .. }
             | Error::NotIncreasing { field, .. }
             | Error::TooFewPoints { field, .. } => field,
+            Error::Interrupted { .. } => "interrupt",
         }
     }
 
-    /// The C ABI's (negative) status code for this error.
+    /// The C ABI's (negative) status code for this error (-7 is the C ABI's own: a caught panic).
     pub fn code(&self) -> i32 {
         match self {
             Error::InvalidConfig { .. } => -2,
@@ -84,6 +92,7 @@ impl Error {
             Error::NonFinite { .. } => -4,
             Error::NotIncreasing { .. } => -5,
             Error::TooFewPoints { .. } => -6,
+            Error::Interrupted { .. } => -8,
         }
     }
 

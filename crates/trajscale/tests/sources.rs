@@ -227,8 +227,19 @@ fn run_torque_limited_with(
     let q0 = if on_path { task.joint_reference(0.0).unwrap().q } else { task.start_joint_positions().unwrap() };
     let cfg = SimConfig::new(&limits, task.duration / 0.05 + 2.0);
     let mut trace = Trace::default();
-    simulate(&Plant::new(plant), &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, faults, &mut trace)
-        .unwrap();
+    simulate(
+        &Plant::new(plant),
+        &mut controller,
+        &mut source,
+        &ArmCom,
+        &q0,
+        &[0.0; 2],
+        &cfg,
+        faults,
+        &mut trace,
+        &|| false,
+    )
+    .unwrap();
     trace
 }
 
@@ -242,8 +253,19 @@ fn run_nominal(task: &PaperTask, limits: [f64; 2]) -> Trace {
     let cfg = SimConfig::new(&limits, task.duration + 2.0);
     let mut trace = Trace::default();
     let plant = Plant::new(PositioningTool::nominal());
-    simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &Faults::default(), &mut trace)
-        .unwrap();
+    simulate(
+        &plant,
+        &mut controller,
+        &mut source,
+        &ArmCom,
+        &q0,
+        &[0.0; 2],
+        &cfg,
+        &Faults::default(),
+        &mut trace,
+        &|| false,
+    )
+    .unwrap();
     trace
 }
 

@@ -125,12 +125,13 @@ impl PaperRun {
     /// Runs the closed loop and returns its trace.
     pub fn simulate(&self) -> Result<Trace> {
         let mut trace = Trace::default();
-        self.simulate_into(&mut trace)?;
+        self.simulate_into(&mut trace, &|| false)?;
         Ok(trace)
     }
 
-    /// Runs the closed loop into `trace` (reusing its allocations).
-    pub fn simulate_into(&self, trace: &mut Trace) -> Result<()> {
+    /// Runs the closed loop into `trace` (reusing its allocations); `interrupt` as in
+    /// [`simulate`].
+    pub fn simulate_into(&self, trace: &mut Trace, interrupt: &dyn Fn() -> bool) -> Result<()> {
         check_positive("limit_scale", self.limit_scale)?;
         check_positive("omega", self.omega)?;
         let plant_model = PositioningTool::nominal().with_payload(self.payload)?.with_friction(self.friction)?;
@@ -155,11 +156,33 @@ impl PaperRun {
         match &self.timing {
             Timing::Nominal => {
                 let mut source = FixedTiming::new(path, metric);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::Offline(retimed) => {
                 let mut source = FixedTiming::new(retimed.clone(), metric);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::ErrorBased { scaler, nearest } => {
                 if (scaler.duration - path.duration()).abs() > 1e-12 {
@@ -167,7 +190,18 @@ impl PaperRun {
                 }
                 let tracking = TrackingScaler::new(path, TimeScaler::new(*scaler)?, metric, *nearest)?;
                 let mut source = ErrorScaling::new(tracking);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::TorqueLimited { margin, gain } => {
                 let config = TorqueLimitedConfig {
@@ -175,7 +209,18 @@ impl PaperRun {
                     ..TorqueLimitedConfig::from_controller(controller.config(), *margin, self.dt)
                 };
                 let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, config)?;
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
         }
     }

@@ -15,8 +15,12 @@ use crate::source::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
 use sensor::Sensor;
 
-/// Most rows a trace reserves up front; longer runs grow it as they go.
-const MAX_RESERVED_TICKS: usize = 1 << 20;
+/// Most control ticks a run may have (`max_time / dt`): 10⁸, a day at 1 kHz, whose trace of a
+/// 2-joint arm already takes 12 GB. Longer runs are refused before they start.
+pub const MAX_TICKS: usize = 100_000_000;
+
+/// Ticks between two calls of a run's interrupt hook.
+pub const INTERRUPT_EVERY: usize = 1000;
 
 /// Timing of a closed-loop run.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,7 +57,21 @@ impl SimConfig {
         if let Some(bad) = self.plant_limits.iter().find(|l| !(**l > 0.0)) {
             return Err(Error::invalid("plant_limits", format!("must be > 0, got {bad}")));
         }
+        let ticks = self.max_time / self.dt;
+        if !(ticks < MAX_TICKS as f64) {
+            return Err(Error::invalid(
+                "max_time",
+                format!(
+                    "max_time / dt = {ticks:.3e} ticks, at most {MAX_TICKS} allowed (shorten max_time or raise dt)"
+                ),
+            ));
+        }
         Ok(())
+    }
+
+    /// Most ticks the run can record: every `k·dt ≤ max_time` plus the one that ends the loop.
+    fn max_ticks(&self) -> usize {
+        (self.max_time / self.dt) as usize + 2
     }
 }
 
@@ -80,9 +98,13 @@ impl<D: Dynamics> Plant<D> {
     }
 }
 
-/// Runs plant, controller and source from rest state `(q0, dq0)` until the source finishes plus
-/// `extra_time` (or `max_time`), appending one row per tick to `trace` (cleared first; `task`
-/// gives the task-space columns). Fails on bad sizes or if the plant's state diverges.
+/// Runs plant, controller and source from state `(q0, dq0)` until the source finishes plus
+/// `extra_time` (or `max_time`), appending one row per tick to `trace` (cleared first, its room
+/// for the longest possible run reserved up front; `task` gives the task-space columns).
+/// `interrupt` is called every [`INTERRUPT_EVERY`] ticks: `true` stops the run with
+/// [`Error::Interrupted`], the trace holding the ticks so far (pass `&|| false` for none).
+/// Fails on bad sizes, on a run longer than [`MAX_TICKS`] or whose trace does not fit in memory,
+/// or if the plant's state diverges.
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
     plant: &Plant<Pl>,
@@ -94,6 +116,7 @@ pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
     cfg: &SimConfig,
     faults: &Faults,
     trace: &mut Trace,
+    interrupt: &dyn Fn() -> bool,
 ) -> Result<()> {
     cfg.validate()?;
     let n = plant.model.dof();
@@ -110,16 +133,23 @@ pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
     source.reset();
     trace.clear();
     *trace = Trace { dof: n, dim: task.dim(), ..std::mem::take(trace) };
-    // Room for the longest possible run (memory the run never reaches is never touched).
-    trace.reserve(((cfg.max_time / cfg.dt) as usize + 2).min(MAX_RESERVED_TICKS));
+    // Room for the longest possible run, so that no push reallocates (memory the run never
+    // reaches is never touched); an impossible size is an error here, not an abort later.
+    trace.try_reserve(cfg.max_ticks()).map_err(|_| {
+        Error::invalid("max_time", format!("no memory for the trace of {} ticks (max_time / dt)", cfg.max_ticks()))
+    })?;
     let mut end = cfg.max_time;
     for k in 0.. {
         let t = k as f64 * cfg.dt;
         if t > end + 1e-9 {
             break;
         }
+        if k % INTERRUPT_EVERY == 0 && k > 0 && interrupt() {
+            return Err(Error::Interrupted { t });
+        }
         let sample = sim.control(t, cfg, controller, source);
-        if sample.finished && end == cfg.max_time {
+        if sample.finished && trace.finish_time.is_none() {
+            trace.finish_time = Some(t);
             end = (t + cfg.extra_time).min(cfg.max_time);
         }
         sim.record(t, &sample, task, trace);
