@@ -90,13 +90,15 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
             };
             let file = entry.get("urdf").and_then(|v| v.as_str()).unwrap_or_default();
             let xml = URDFS.iter().find(|(f, _)| *f == file).map(|(_, x)| x.to_string());
-            let xml = xml.ok_or_else(|| KeyError::new("robot.name", format!("{name:?}: its URDF {file} is not built in")))?;
+            let xml =
+                xml.ok_or_else(|| KeyError::new("robot.name", format!("{name:?}: its URDF {file} is not built in")))?;
             (xml, entry.get("tool_frame").and_then(|v| v.as_str()).map(str::to_string), "robot.name")
         }
         (None, Some(file)) => {
             let path = resolve(file);
-            let xml = std::fs::read_to_string(&path)
-                .map_err(|e| KeyError::new("robot.urdf", format!("{}: cannot be read: {}", path.display(), io_message(&e))))?;
+            let xml = std::fs::read_to_string(&path).map_err(|e| {
+                KeyError::new("robot.urdf", format!("{}: cannot be read: {}", path.display(), io_message(&e)))
+            })?;
             (xml, None, "robot.urdf")
         }
         (None, None) => return Err(KeyError::new("robot", "needs name (a shipped robot) or urdf (a file)")),
@@ -107,7 +109,10 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
         None => model.frame_names().last().cloned().unwrap_or_default(),
     };
     let frame = model.frame(&frame_name).map_err(|_| {
-        KeyError::new("robot.tool_frame", format!("{frame_name:?} is not a link of the robot (have: {})", model.frame_names().join(", ")))
+        KeyError::new(
+            "robot.tool_frame",
+            format!("{frame_name:?} is not a link of the robot (have: {})", model.frame_names().join(", ")),
+        )
     })?;
     let dof = model.dof();
     let limits: Vec<f64> = model.effort_limits().to_vec();
@@ -133,7 +138,10 @@ fn is_revolute(xml: &str, name: &str) -> bool {
 fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
     let robot = positioning_tool();
     if spec.tool_frame.as_deref().is_some_and(|f| f != robot.tool_frame) {
-        return Err(KeyError::new("robot.tool_frame", "the positioning tool's tool point is its arm's centre of mass (arm_com)"));
+        return Err(KeyError::new(
+            "robot.tool_frame",
+            "the positioning tool's tool point is its arm's centre of mass (arm_com)",
+        ));
     }
     if spec.tool_offset.is_some() {
         return Err(KeyError::new("robot.tool_offset", "the positioning tool's tool point has no offset"));
@@ -220,7 +228,10 @@ pub(crate) struct BuiltPath {
 pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> PathBuf) -> KeyResult<BuiltPath> {
     if let Some(c) = &spec.paper_circle {
         if !matches!(robot.model, Model::Paper) {
-            return Err(KeyError::new("path.paper_circle", "is the positioning tool's task; use robot.name = \"positioning_tool\""));
+            return Err(KeyError::new(
+                "path.paper_circle",
+                "is the positioning tool's task; use robot.name = \"positioning_tool\"",
+            ));
         }
         let task = PaperTask { centre: c.centre, radius: c.radius, duration: c.duration, ..PaperTask::paper() };
         let path = task.joint_path(c.samples).map_err(|e| core("path.paper_circle", e))?;
@@ -235,7 +246,10 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     let mut scale = None;
     let path = if let Some(w) = &spec.waypoints {
         if w.points[0].len() != robot.dof {
-            return Err(KeyError::new("path.waypoints.points[0]", format!("has {} joints, the robot {}", w.points[0].len(), robot.dof)));
+            return Err(KeyError::new(
+                "path.waypoints.points[0]",
+                format!("has {} joints, the robot {}", w.points[0].len(), robot.dof),
+            ));
         }
         let boundary = if w.boundary == "natural" { Boundary::Natural } else { Boundary::Clamped };
         let points: Vec<f64> = w.points.concat();
@@ -252,7 +266,10 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
         };
         let seed = c.seed.clone().unwrap_or_else(|| vec![0.0; robot.dof]);
         if seed.len() != robot.dof {
-            return Err(KeyError::new("path.cartesian.seed", format!("has {} values for a robot of {} joints", seed.len(), robot.dof)));
+            return Err(KeyError::new(
+                "path.cartesian.seed",
+                format!("has {} values for a robot of {} joints", seed.len(), robot.dof),
+            ));
         }
         let samples = match (&c.circle, &c.points) {
             (Some(circle_spec), _) => {

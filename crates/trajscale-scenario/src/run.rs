@@ -4,7 +4,6 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
-use serde::Serialize;
 use toml::Value;
 use trajscale::sim::{simulate, Faults, Plant, SimConfig, Trace};
 use trajscale::source::{
@@ -22,7 +21,7 @@ use crate::schema::Settings;
 
 /// Most control ticks a run may have (memory of its trace grows with them): longer runs are
 /// refused before they start unless `sim.max_time` bounds them.
-pub const MAX_TICKS: f64 = 2e6;
+pub const MAX_TICKS: f64 = 1e7;
 
 /// A run ready to simulate: its settings and the objects built from them.
 #[derive(Debug, Clone)]
@@ -41,49 +40,8 @@ pub struct Prepared {
     source: String,
 }
 
-/// A run's figures of merit (errors in the run's error unit).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Metrics {
-    /// Clock time at which the path's end was reached [s] (the last travel time if never).
-    pub travel_time: f64,
-    /// Whether the path's end was reached.
-    pub finished: bool,
-    /// Largest error.
-    pub max_error: f64,
-    /// Largest error in the second half of the motion.
-    pub max_error_2nd_half: f64,
-    /// Root-mean-square error over the motion.
-    pub rms_error: f64,
-    /// Length of the tool point's path [m].
-    pub path_length: f64,
-    /// Largest `|τ_i|` per joint [N·m or N] (len = dof).
-    pub max_torque: Vec<f64>,
-    /// Time with a torque at a limit [s].
-    pub saturation_time: f64,
-}
-
-impl Metrics {
-    /// The figures of merit of a trace with control period `dt` [s].
-    pub fn of(trace: &Trace, dt: f64) -> Self {
-        let s = trace.summary(dt);
-        let mut max_torque = vec![0.0f64; trace.dof];
-        for row in trace.tau.chunks_exact(trace.dof.max(1)) {
-            for (m, v) in max_torque.iter_mut().zip(row) {
-                *m = m.max(v.abs());
-            }
-        }
-        Self {
-            travel_time: s.travel_time,
-            finished: s.finished,
-            max_error: s.max_error,
-            max_error_2nd_half: s.max_error_2nd_half,
-            rms_error: s.rms_error,
-            path_length: s.path_length,
-            max_torque,
-            saturation_time: s.saturation_time,
-        }
-    }
-}
+/// A run's figures of merit (errors in the run's error unit), as the core computes them.
+pub type Metrics = trajscale::Summary;
 
 impl Scenario {
     /// Builds run `run` with `settings` (its own, or with overrides); `offline` is the path a
@@ -138,7 +96,7 @@ impl Scenario {
         let prepared = self.prepare(run, run.settings.clone(), offline)?;
         let mut trace = Trace::default();
         prepared.simulate_into(&mut trace, cancel)?;
-        let metrics = Metrics::of(&trace, prepared.settings.sim.dt);
+        let metrics = trace.summary(prepared.settings.sim.dt);
         Ok((trace, metrics))
     }
 
@@ -207,7 +165,7 @@ pub fn simulate_many(runs: &[Result<Prepared>], threads: usize, cancel: &AtomicB
             .map_init(Trace::default, |trace, run| {
                 let run = run.as_ref().map_err(Clone::clone)?;
                 run.simulate_into(trace, cancel)?;
-                Ok(Metrics::of(trace, run.settings.sim.dt))
+                Ok(trace.summary(run.settings.sim.dt))
             })
             .collect()
     };
@@ -265,11 +223,15 @@ impl Prepared {
         let natural = slowest + s.sim.extra_time + s.sim.dt;
         self.max_time = s.sim.max_time.unwrap_or(natural);
         if self.max_time / s.sim.dt > MAX_TICKS {
-            let key = if s.sim.max_time.is_some() { "sim.max_time" } else { "scaler.min_rate" };
+            let key = match s.sim.max_time {
+                Some(_) => "sim.max_time",
+                None if self.timing.error_based() && slowest > s.sim.extra_time => "scaler.min_rate",
+                None => "sim.extra_time",
+            };
             return Err(KeyError::new(
                 key,
                 format!(
-                    "the run could last {:.3e} s, {:.3e} control ticks (at most {MAX_TICKS:e}); raise scaler.min_rate or bound it with a smaller sim.max_time",
+                    "the run could last {:.3e} s, {:.3e} control ticks (at most {MAX_TICKS:e} are simulated); bound it with a smaller sim.max_time",
                     self.max_time,
                     self.max_time / s.sim.dt
                 ),
@@ -287,12 +249,19 @@ impl Prepared {
         if cancel.load(Ordering::Relaxed) {
             return Err(Error::interrupted(&self.source));
         }
-        self.run(trace).map_err(|e| Error::new(&self.source, e.key, format!("run {:?}: {}", self.name, e.message)))
+        let interrupt = || cancel.load(Ordering::Relaxed);
+        self.run(trace, &interrupt).map_err(|e| match cancel.load(Ordering::Relaxed) {
+            true => Error::interrupted(&self.source),
+            false => Error::new(&self.source, e.key, format!("run {:?}: {}", self.name, e.message)),
+        })
     }
 
-    fn run(&self, trace: &mut Trace) -> std::result::Result<(), KeyError> {
+    fn run(&self, trace: &mut Trace, interrupt: &dyn Fn() -> bool) -> std::result::Result<(), KeyError> {
         if self.timing == TimingKind::Toppra && self.offline.is_none() {
-            return Err(KeyError::new("timing", "toppra needs its time-optimal path, computed by Python's toppra (trajscale.scenario)"));
+            return Err(KeyError::new(
+                "timing",
+                "toppra needs its time-optimal path, computed by Python's toppra (trajscale.scenario)",
+            ));
         }
         let s = &self.settings;
         let n = self.robot.dof;
@@ -326,7 +295,9 @@ impl Prepared {
         let tool = self.robot.tool();
         let path = self.path.path.clone();
         let mut go = |source: &mut dyn ReferenceSourceDyn| -> KeyResult<()> {
-            source.simulate(&plant, &mut controller, &tool, &q0, &dq0, &cfg, &faults, trace).map_err(|e| core("", e))
+            source
+                .simulate(&plant, &mut controller, &tool, &q0, &dq0, &cfg, &faults, trace, interrupt)
+                .map_err(|e| core("", e))
         };
         match self.timing {
             TimingKind::None => go(&mut FixedTiming::new(path, metric)),
@@ -393,6 +364,7 @@ trait ReferenceSourceDyn {
         cfg: &SimConfig,
         faults: &Faults,
         trace: &mut Trace,
+        interrupt: &dyn Fn() -> bool,
     ) -> trajscale::Result<()>;
 }
 
@@ -407,7 +379,8 @@ impl<R: ReferenceSource> ReferenceSourceDyn for R {
         cfg: &SimConfig,
         faults: &Faults,
         trace: &mut Trace,
+        interrupt: &dyn Fn() -> bool,
     ) -> trajscale::Result<()> {
-        simulate(plant, controller, self, tool, q0, dq0, cfg, faults, trace)
+        simulate(plant, controller, self, tool, q0, dq0, cfg, faults, trace, interrupt)
     }
 }

@@ -34,11 +34,12 @@ fn paper_scenarios_match_the_core_description_of_the_experiment() {
     ];
     for (scenario, run, timing) in cases {
         let (trace, metrics) = shipped(scenario).simulate(run, None, &cancel).unwrap();
-        let reference = PaperRun::new(timing).simulate().unwrap();
+        let mut reference = trajscale::Trace::default();
+        PaperRun::new(timing).simulate_into(&mut reference, &|| false).unwrap();
         assert_eq!(trace, reference, "{scenario}/{run}");
         let summary = reference.summary(1e-3);
         assert_eq!(metrics.travel_time, summary.travel_time);
-        assert_eq!(metrics.max_torque, summary.max_torque.to_vec());
+        assert_eq!(metrics, summary);
     }
 }
 
