@@ -34,25 +34,29 @@ def _os_error(err: OSError) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``trajscale`` script."""
-    from trajscale.output import terminate_as_exit
+    from trajscale.output import Terminated, terminate_as_exit
 
     terminate_as_exit()
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.version:
-        from trajscale import __version__
-
-        print(__version__)
-        return 0
-    if args.command is None:
-        parser.print_help()
-        return 0
-    name = f"trajscale {args.command}"
+    name = "trajscale"
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if args.version:
+            from trajscale import __version__
+
+            print(__version__)
+            return 0
+        if args.command is None:
+            parser.print_help()
+            return 0
+        name = f"trajscale {args.command}"
         return args.func(args)
     except KeyboardInterrupt:
         print(f"\n{name}: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print(f"\n{name}: interrupted (terminated)", file=sys.stderr)
+        return 143
     except ValueError as err:  # trajscale's errors are ValueErrors that name the file and key
         print(f"{name}: error: {err}", file=sys.stderr)
         return 2

@@ -136,12 +136,16 @@ def dumps(value: Any, **kwargs: Any) -> str:
     return json.dumps(strict(value), allow_nan=False, **kwargs)
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived (see :func:`terminate_as_exit`); like ``KeyboardInterrupt``, not an error."""
+
+
 def terminate_as_exit() -> None:
-    """SIGTERM raises ``SystemExit(143)`` in the main thread, so that ``finally`` blocks and
+    """SIGTERM raises :class:`Terminated` in the main thread, so that ``finally`` blocks and
     :class:`AtomicDir` clean up as on Ctrl-C."""
 
     def handler(signum, frame):
-        raise SystemExit(128 + signum)
+        raise Terminated()
 
     signal.signal(signal.SIGTERM, handler)
 

@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 from typing import Iterator, Mapping
 
-from trajscale import plots, scenario
+from trajscale import scenario
 from trajscale.output import AtomicDir, add_out_arguments, dumps
 from trajscale.simulation import Trace, simulate_scenario, summaries
 
@@ -57,6 +57,8 @@ def run(out: str | os.PathLike[str] = "out/paper", *, figures: bool = True, echo
 
 
 def _figures(results: Mapping[str, Mapping[str, Trace]], tmp: Path) -> None:
+    from trajscale import plots
+
     for sim, (name, paths_fig, times_fig) in SIMULATIONS.items():
         runs = results[sim]
         label = f"{sim} ({name})"
