@@ -43,6 +43,9 @@ def check_target(out: str | os.PathLike[str], *, force: bool = False, resume: bo
     cwd = Path.cwd().resolve()
     if resolved == Path(resolved.anchor) or resolved == cwd or resolved in cwd.parents:
         raise OutputError(f"--out {text}: refusing to replace {resolved} (the working folder, one above it, or /); give a new folder")
+    for parent in path.absolute().parents:
+        if parent.exists() and not parent.is_dir():
+            raise OutputError(f"{parent}: is a file, not a folder (in --out {text})")
     if path.is_symlink() or (path.exists() and not path.is_dir()):
         raise OutputError(f"{text}: exists and is not a folder; give another --out")
     if path.is_dir() and not force and any(path.iterdir()) and not (path / MARKER).is_file():
