@@ -150,7 +150,8 @@ impl Multibody {
     }
 
     /// Position [m] of the point at `offset` [m] in `frame`'s coordinates, in the world, at joint
-    /// positions `q` (`len = dof`). Allocates nothing.
+    /// positions `q` (`len = dof`). Allocates nothing. Unchecked like the [`Dynamics`] methods:
+    /// `q` of the wrong length or a frame of another model may panic.
     pub fn frame_position(&self, q: &[f64], frame: FrameId, offset: [f64; 3], out: &mut [f64; 3]) {
         self.point_kinematics(q, frame, offset, out, None);
     }
@@ -168,12 +169,18 @@ impl Multibody {
         check_non_negative("payload.mass", &[mass])?;
         check_finite("payload.offset", &offset)?;
         let Some(f) = self.frames.get(frame.0) else {
-            return Err(Error::invalid("payload.frame", format!("frame {} does not exist in `{}`", frame.0, self.name)));
+            return Err(Error::invalid(
+                "payload.frame",
+                format!("frame {} does not exist in `{}`", frame.0, self.name),
+            ));
         };
         if f.slot == 0 {
             return Err(Error::invalid(
                 "payload.frame",
-                format!("frame `{}` is fixed to the world; a payload there moves with no joint", self.frame_names[frame.0]),
+                format!(
+                    "frame `{}` is fixed to the world; a payload there moves with no joint",
+                    self.frame_names[frame.0]
+                ),
             ));
         }
         let mut model = self.clone();
