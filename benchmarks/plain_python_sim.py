@@ -1,6 +1,6 @@
 """The paper's closed loop written the way a Python user would: numpy model, scipy integrator.
 
-An independent baseline for the Rust engine (``trajscale._core.simulate_paper``): the 2-DOF
+An independent baseline for the Rust engine (``trajscale.simulate`` on ``paper_sim2``): the 2-DOF
 positioning tool of ``docs/positioning-tool.md`` written from the spec (no code shared with
 ``crates/trajscale/src/robot``), the computed-torque PID controller with the Rust controller's
 anti-windup, a 1 kHz zero-order hold with ``scipy.integrate.solve_ivp`` (RK45, adaptive) between

@@ -2,13 +2,13 @@
 
 Measures, in one run on this machine:
 
-(a) the Rust engine from Python, ``trajscale._core.simulate_paper``, for each run of paper_sim2
+(a) the Rust engine from Python, ``Scenario.simulate`` (trajscale-scenario), for each run of paper_sim2
     (``none``, ``scaled``, ``nearest``): best of ``--repeat`` wall times, as × real time
     (simulated seconds per wall second; simulated seconds = ticks × 1 ms);
 (b) the plain-Python baseline (``benchmarks/plain_python_sim.py``: numpy model, scipy
     ``solve_ivp`` per control period, ``trajscale.TimeScaler``) for the scaled run, one run
     (``--baseline-duration`` shortens its horizon; the rate is then that of the shorter run);
-(c) ``trajscale._core.simulate_paper_many`` throughput on 1 and 2 threads: runs per second, and
+(c) ``Scenario.evaluate`` throughput on 1 and 2 threads: runs per second, and
     per second per thread (≈ per core when there are at least that many cores).
 
 Prints a table and writes ``benchmarks/results/simulation_speed.json``. Usage::
@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 import trajscale
-from trajscale import _core
 from trajscale.scenario import builtin
 
 HERE = Path(__file__).resolve().parent
@@ -52,10 +51,10 @@ def best_of(fn, repeat: int) -> tuple[float, object]:
 def rust_runs(repeat: int) -> dict[str, dict]:
     scenario = builtin("paper_sim2")
     results = {}
-    for name, settings in scenario.runs.items():
-        settings = dict(settings)
-        _core.simulate_paper(settings)  # warm-up (page faults, caches)
-        wall, (columns, summary) = best_of(lambda: _core.simulate_paper(settings), repeat)
+    for name in scenario.runs:
+        settings = scenario.settings_json(name)
+        scenario.simulate(name)  # warm-up (page faults, caches)
+        wall, (columns, summary) = best_of(lambda: scenario.simulate(name), repeat)
         simulated = len(columns["t"]) * DT
         results[name] = {
             "settings": settings,
@@ -87,12 +86,12 @@ def baseline_run(duration: float | None) -> dict:
 
 
 def many_runs(batch: int, threads: list[int], simulated_per_run: float) -> dict[str, dict]:
-    settings = dict(builtin("paper_sim2").runs["scaled"])
-    batch_settings = [dict(settings) for _ in range(batch)]
-    _core.simulate_paper_many(batch_settings[: max(threads)], max(threads))  # warm-up
+    scenario = builtin("paper_sim2")
+    rows = [{} for _ in range(batch)]
+    scenario.evaluate("scaled", rows[: max(threads)], None, max(threads))  # warm-up
     out = {}
     for n in threads:
-        wall, summaries = best_of(lambda: _core.simulate_paper_many(batch_settings, n), 3)
+        wall, summaries = best_of(lambda: scenario.evaluate("scaled", rows, None, n), 3)
         assert all("error" not in s for s in summaries), summaries
         out[str(n)] = {
             "threads": n,
@@ -108,7 +107,7 @@ def many_runs(batch: int, threads: list[int], simulated_per_run: float) -> dict[
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=20, help="best of N for the Rust runs")
-    ap.add_argument("--batch", type=int, default=40, help="runs per simulate_paper_many call")
+    ap.add_argument("--batch", type=int, default=40, help="runs per Scenario.evaluate call")
     ap.add_argument("--baseline-duration", type=float, default=None, help="shorten the baseline run [s]")
     ap.add_argument("--out", type=Path, default=HERE / "results" / "simulation_speed.json")
     args = ap.parse_args()
@@ -121,7 +120,7 @@ def main() -> None:
         print("    (the machine is busy: wall times include contention from other processes)")
 
     rust = rust_runs(args.repeat)
-    print(f"\n(a) Rust engine via trajscale._core.simulate_paper (best of {args.repeat}):")
+    print(f"\n(a) Rust engine via Scenario.simulate (best of {args.repeat}):")
     print(f"    {'run':<8} {'ticks':>6} {'sim [s]':>8} {'wall [ms]':>10} {'µs/tick':>8} {'× real time':>12}")
     for name, r in rust.items():
         print(f"    {name:<8} {r['ticks']:>6} {r['simulated_s']:>8.3f} {r['best_wall_s'] * 1e3:>10.2f} {r['us_per_tick']:>8.3f} {r['x_real_time']:>12.0f}")
@@ -135,7 +134,7 @@ def main() -> None:
 
     threads = [1, 2]
     many = many_runs(args.batch, threads, rust["scaled"]["simulated_s"])
-    print(f"\n(c) trajscale._core.simulate_paper_many, {args.batch} scaled runs per call (best of 3):")
+    print(f"\n(c) Scenario.evaluate, {args.batch} scaled runs per call (best of 3):")
     for n, r in many.items():
         print(f"    {n} thread(s): {r['runs_per_s']:.1f} runs/s, {r['runs_per_s_per_thread']:.1f} runs/s per thread,"
               f" {r['x_real_time_total']:.0f} × real time in total")
@@ -146,10 +145,10 @@ def main() -> None:
         "machine": {"platform": platform.platform(), "processor": platform.processor(), "cpus": cores,
                     "load_average_at_start": load, "load_average_at_end": os.getloadavg()[0],
                     "python": platform.python_version(), "numpy": np.__version__, "trajscale": trajscale.__version__},
-        "rust_simulate_paper": rust,
+        "rust_simulate": rust,
         "plain_python_baseline": base,
         "rust_over_baseline_scaled": ratio,
-        "simulate_paper_many": many,
+        "evaluate_many": many,
     }
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps(results, indent=2, default=str) + "\n")

@@ -7,21 +7,22 @@ import os
 import time
 from pathlib import Path
 
+import itertools
+
 from trajscale import scenario, sweep
-from trajscale.batch import run_batch
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--runs", type=int, default=10_000, help="simulations at 2 threads (1 thread gets a fifth)")
     args = parser.parse_args()
-    base = scenario.builtin("paper_sim2").runs["scaled"]
+    loaded = scenario.builtin("paper_sim2")
     grid = {"t_check": [0.02 + 0.02 * i for i in range(10)], "e1": [0.1 * (i + 1) for i in range(10)], "e2": [2.0 * (i + 1) for i in range(10)], "slowdown": [0.5 + 0.05 * i for i in range(10)]}
-    settings = [{**base, **p} for p in sweep.combinations(grid)][: args.runs]
+    settings = list(itertools.islice(sweep.combinations(grid), args.runs))
     results = {}
     for threads, count in ((1, len(settings) // 5), (2, len(settings))):
         start = time.perf_counter()
-        summaries = run_batch(settings[:count], threads=threads, progress=False)
+        summaries = scenario.evaluate(loaded, "scaled", settings[:count], threads=threads)
         elapsed = time.perf_counter() - start
         simulated = sum(s["travel_time"] + 1.0 for s in summaries)
         results[threads] = {"runs": count, "seconds": elapsed, "runs_per_s": count / elapsed, "runs_per_s_per_core": count / elapsed / threads, "x_real_time": simulated / elapsed}
