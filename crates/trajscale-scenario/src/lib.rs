@@ -5,6 +5,9 @@
 //! Unlike the core, this crate reads files: the scenario, the URDF and CSV files it names
 //! (relative to the scenario's folder).
 
+// `!(x > y)` is also true for NaN: the range checks rely on it.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 mod build;
 mod csv;
 mod error;

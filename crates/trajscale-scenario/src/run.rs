@@ -351,6 +351,9 @@ fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
 
 type Controller = ComputedTorque<Box<dyn Dynamics>>;
 
+/// The tool map, boxed: the core's `simulate` takes a sized task map.
+type Tool = Box<dyn trajscale::TaskMap + Send + Sync>;
+
 /// The simulation called on a source of any type (one call site for every timing).
 trait ReferenceSourceDyn {
     #[allow(clippy::too_many_arguments)]
@@ -358,7 +361,7 @@ trait ReferenceSourceDyn {
         &mut self,
         plant: &Plant<Box<dyn Dynamics>>,
         controller: &mut Controller,
-        tool: &Box<dyn trajscale::TaskMap + Send + Sync>,
+        tool: &Tool,
         q0: &[f64],
         dq0: &[f64],
         cfg: &SimConfig,
@@ -373,7 +376,7 @@ impl<R: ReferenceSource> ReferenceSourceDyn for R {
         &mut self,
         plant: &Plant<Box<dyn Dynamics>>,
         controller: &mut Controller,
-        tool: &Box<dyn trajscale::TaskMap + Send + Sync>,
+        tool: &Tool,
         q0: &[f64],
         dq0: &[f64],
         cfg: &SimConfig,
