@@ -3,7 +3,7 @@
 use std::sync::Mutex;
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use trajscale::Error;
 
@@ -23,11 +23,13 @@ create_exception!(
     "A Python path object or task map raised; `field` names the call, `__cause__` is its exception."
 );
 
-/// Converts a core error into the matching Python exception, with `field` set.
+/// Converts a core error into the matching Python exception, with `field` set (an interrupted
+/// run is Python's own `KeyboardInterrupt`, the usual outcome of Ctrl-C).
 pub fn to_py(err: Error) -> PyErr {
     let message = err.to_string();
     let field = err.field();
     let py_err = match err {
+        Error::Interrupted { .. } => return PyKeyboardInterrupt::new_err(message),
         Error::SizeMismatch { .. } => ShapeError::new_err(message),
         Error::NonFinite { .. } => NonFiniteError::new_err(message),
         _ => ConfigError::new_err(message),

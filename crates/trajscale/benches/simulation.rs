@@ -8,8 +8,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use trajscale::sim::{PaperRun, Timing, Trace};
-use trajscale::{Mode, NearestConfig, Policy, ScalerConfig};
+use trajscale::{Mode, NearestConfig, PaperRun, Policy, ScalerConfig, Timing, Trace};
 
 /// paper_sim2's scaler: `T_check = 0.05 s`, semi-constant (0.5 %, 10 %, 1.05, 0.77), total
 /// mode, initial check.
@@ -35,14 +34,14 @@ fn bench_paper_sim2(c: &mut Criterion) {
     let mut report = Vec::new();
     for (name, run) in runs() {
         let mut trace = Trace::default();
-        run.simulate_into(&mut trace).expect("the paper's run simulates");
+        run.simulate_into(&mut trace, &|| false).expect("the paper's run simulates");
         let simulated = trace.len() as f64 * run.dt;
         let (total, iters) = (Cell::new(Duration::ZERO), Cell::new(0u64));
         group.bench_function(name, |b| {
             b.iter_custom(|n| {
                 let start = Instant::now();
                 for _ in 0..n {
-                    run.simulate_into(black_box(&mut trace)).expect("the paper's run simulates");
+                    run.simulate_into(black_box(&mut trace), &|| false).expect("the paper's run simulates");
                 }
                 let elapsed = start.elapsed();
                 total.set(total.get() + elapsed);

@@ -5,12 +5,10 @@
 //! [m/s] or [rad/s], accelerations [m/s²] or [rad/s²], generalized forces [N] or [N·m].
 
 pub mod multibody;
-mod paper_task;
 mod plant_effects;
 mod positioning_tool;
 
 pub use multibody::{FrameId, FramePoint, Multibody};
-pub use paper_task::{ComState, JointSamples, PaperTask};
 pub use plant_effects::{PlantEffects, PlantEffectsConfig};
 pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
 

@@ -1,16 +1,23 @@
 //! One run of the paper's task on the positioning tool, from a plain description: the piece
 //! that scenario files, `reproduce`, comparisons and sweeps all call.
 
-use super::{simulate, ErrorScaling, Faults, FixedTiming, PayloadChange, Plant, SimConfig, Trace};
-use crate::baselines::{hollerbach_rate, TorqueLimited, TorqueLimitedConfig};
+use super::PaperTask;
 use crate::controller::{ComputedTorque, ControllerConfig};
 use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
 use crate::nearest::NearestConfig;
 use crate::path::{Path, PiecewisePath};
-use crate::robot::{constants::TAU_MAX, ArmCom, PaperTask, PositioningTool};
+use crate::robot::{constants::TAU_MAX, ArmCom, PositioningTool};
+use crate::sim::{simulate, Faults, PayloadChange, Plant, SimConfig, Trace};
+use crate::source::{hollerbach_rate, ErrorScaling, FixedTiming, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE};
 use crate::time_scaler::{ScalerConfig, TimeScaler};
 use crate::tracking::TrackingScaler;
+
+/// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
+/// `K_i = 1000`), limits `[250 N, 12 N·m]`.
+pub fn paper_controller_config() -> ControllerConfig {
+    ControllerConfig::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
+}
 
 /// How the reference is timed in a run.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,7 +105,7 @@ impl PaperRun {
             Timing::Nominal => self.task.duration,
             Timing::Offline(path) => path.duration(),
             Timing::ErrorBased { scaler, .. } => scaler.duration / scaler.min_rate,
-            Timing::TorqueLimited { .. } => self.task.duration / crate::baselines::DEFAULT_MIN_RATE,
+            Timing::TorqueLimited { .. } => self.task.duration / DEFAULT_MIN_RATE,
         };
         slowest + self.extra_time + self.dt
     }
@@ -118,12 +125,13 @@ impl PaperRun {
     /// Runs the closed loop and returns its trace.
     pub fn simulate(&self) -> Result<Trace> {
         let mut trace = Trace::default();
-        self.simulate_into(&mut trace)?;
+        self.simulate_into(&mut trace, &|| false)?;
         Ok(trace)
     }
 
-    /// Runs the closed loop into `trace` (reusing its allocations).
-    pub fn simulate_into(&self, trace: &mut Trace) -> Result<()> {
+    /// Runs the closed loop into `trace` (reusing its allocations); `interrupt` as in
+    /// [`simulate`].
+    pub fn simulate_into(&self, trace: &mut Trace, interrupt: &dyn Fn() -> bool) -> Result<()> {
         check_positive("limit_scale", self.limit_scale)?;
         check_positive("omega", self.omega)?;
         let plant_model = PositioningTool::nominal().with_payload(self.payload)?.with_friction(self.friction)?;
@@ -148,11 +156,33 @@ impl PaperRun {
         match &self.timing {
             Timing::Nominal => {
                 let mut source = FixedTiming::new(path, metric);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::Offline(retimed) => {
                 let mut source = FixedTiming::new(retimed.clone(), metric);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::ErrorBased { scaler, nearest } => {
                 if (scaler.duration - path.duration()).abs() > 1e-12 {
@@ -160,7 +190,18 @@ impl PaperRun {
                 }
                 let tracking = TrackingScaler::new(path, TimeScaler::new(*scaler)?, metric, *nearest)?;
                 let mut source = ErrorScaling::new(tracking);
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
             Timing::TorqueLimited { margin, gain } => {
                 let config = TorqueLimitedConfig {
@@ -168,7 +209,18 @@ impl PaperRun {
                     ..TorqueLimitedConfig::from_controller(controller.config(), *margin, self.dt)
                 };
                 let mut source = TorqueLimited::new(path, PositioningTool::nominal(), metric, config)?;
-                simulate(&plant, &mut controller, &mut source, &ArmCom, &q0, &[0.0; 2], &cfg, &self.faults, trace)
+                simulate(
+                    &plant,
+                    &mut controller,
+                    &mut source,
+                    &ArmCom,
+                    &q0,
+                    &[0.0; 2],
+                    &cfg,
+                    &self.faults,
+                    trace,
+                    interrupt,
+                )
             }
         }
     }
