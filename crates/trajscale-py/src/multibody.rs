@@ -290,7 +290,7 @@ impl Multibody {
             Some(name) => name,
             None => return Err(config_error("frame", "this robot has no tool frame; name a frame")),
         };
-        Ok(NativeTaskMap { inner: Arc::new(FramePoint::new(self.inner.clone(), name, offset).py()?) })
+        Ok(NativeTaskMap { inner: Arc::new(FramePoint::new(self.inner.clone(), name, offset).py()?), factory: None })
     }
 
     fn __repr__(&self) -> String {
