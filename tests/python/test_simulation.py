@@ -112,3 +112,14 @@ def test_robot_rejects_bad_states_with_typed_errors():
         robot.mass_matrix(np.zeros(3))
     with pytest.raises(ts.NonFiniteError):
         robot.inverse_dynamics(np.zeros(2), np.zeros(2), np.array([np.inf, 0.0]))
+
+
+def test_a_seven_joint_trace_round_trips_through_csv(tmp_path):
+    trace = ts.simulate(scenario.builtin("panda_circle"), "none", {"sim.extra_time": 0.0})
+    path = trace.to_csv(tmp_path / "panda.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[5:8] == ["q1", "q2", "q3"] and header[-7:] == ["x", "y", "z", "x_ref", "y_ref", "z_ref", "saturated"]
+    back = ts.Trace.read_csv(path)
+    assert back.q.shape == (len(trace.t), 7) and back.p.shape == (len(trace.t), 3)
+    np.testing.assert_array_equal(back.table(), trace.table())
+    np.testing.assert_array_equal(back.saturated, trace.saturated)
