@@ -39,7 +39,7 @@ pub use tracking::{Reference, TrackingScaler};
 
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};
 
-pub use controller::{ComputedTorque, ControllerConfig};
+pub use controller::{ComputedTorque, Controller, IndependentPid, PdConfig, PdGravity, PidConfig};
 
 pub use source::{
     hollerbach_rate, retime_uniform, ErrorScaling, FixedTiming, ReferenceSource, SourceSample, TorqueLimited,

@@ -1,10 +1,16 @@
-//! The computed-torque controller in closed loop with the positioning tool (RK4 plant, 1 kHz
-//! zero-order hold), against the triple pole's analytic error response, plus saturation and
-//! anti-windup.
+//! The controllers in closed loop with the positioning tool or decoupled masses (RK4 plant, 1 kHz
+//! zero-order hold): computed torque against the triple pole's analytic error response, plus
+//! saturation and anti-windup; independent-joint PID against the same response on decoupled
+//! joints and the plant's gravity when holding; PD with gravity compensation against its
+//! equilibrium `K_p·e = g(q) − ĝ(q)`; every law saturating at its configured limits, allocation-free.
+
+#[path = "common/alloc_counter.rs"]
+mod alloc_counter;
+use alloc_counter::allocations_in;
 
 use trajscale::{
-    forward_dynamics, inverse_dynamics, paper_controller_config, ArmCom, ComputedTorque, ControllerConfig, Dynamics,
-    Error, PaperTask, Path, PositioningTool, TaskMap,
+    forward_dynamics, inverse_dynamics, paper_controller_config, ArmCom, ComputedTorque, Controller, Dynamics, Error,
+    IndependentPid, PaperTask, Path, PdConfig, PdGravity, PidConfig, PositioningTool, TaskMap,
 };
 
 const DT: f64 = 1e-3;
@@ -47,7 +53,7 @@ fn paper_gains_from_triple_pole() {
     assert_eq!((c.kd.clone(), c.kp.clone(), c.ki.clone()), (vec![30.0; 2], vec![300.0; 2], vec![1000.0; 2]));
     assert_eq!(c.tau_max, vec![250.0, 12.0]);
     assert!(c.conditional_integration);
-    let c = ControllerConfig::triple_pole(4.0, &[1.0]).unwrap();
+    let c = PidConfig::triple_pole(4.0, &[1.0]).unwrap();
     assert_eq!((c.kd[0], c.kp[0], c.ki[0]), (12.0, 48.0, 64.0));
 }
 
@@ -201,11 +207,220 @@ fn rejects_bad_input_and_config() {
     assert!(matches!(err, Error::NonFinite { field: "q_ref", index: 0 }));
     assert_eq!(ctl.step(-1.0, &z, &z, &z, &z, &z, &mut tau).unwrap_err().field(), "dt");
     assert_eq!(ctl.step(DT, &z, &z, &z, &z, &z, &mut [0.0; 3]).unwrap_err().field(), "tau");
-    let one_joint = ControllerConfig::triple_pole(10.0, &[1.0]).unwrap();
+    let one_joint = PidConfig::triple_pole(10.0, &[1.0]).unwrap();
     assert!(ComputedTorque::new(PositioningTool::nominal(), one_joint).is_err());
     let mut bad = paper_controller_config();
     bad.kp[1] = -1.0;
     assert_eq!(bad.validate().unwrap_err().field(), "kp");
-    assert!(ControllerConfig::triple_pole(0.0, &[1.0]).is_err());
+    assert!(PidConfig::triple_pole(0.0, &[1.0]).is_err());
     assert_eq!(ctl.model().dof(), 2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Independent-joint PID and PD with gravity compensation.
+
+/// Decoupled point masses `m_i` [kg], no gravity: `τ = diag(m)·q̈` (for the model-based laws).
+struct Masses(Vec<f64>);
+
+impl Dynamics for Masses {
+    fn dof(&self) -> usize {
+        self.0.len()
+    }
+    fn mass_matrix(&self, _q: &[f64], out: &mut [f64]) {
+        let n = self.0.len();
+        out.fill(0.0);
+        for (i, m) in self.0.iter().enumerate() {
+            out[i * n + i] = *m;
+        }
+    }
+    fn bias(&self, _q: &[f64], _dq: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+    fn gravity(&self, _q: &[f64], out: &mut [f64]) {
+        out.fill(0.0);
+    }
+}
+
+/// A constant torque held over `DT` moves a free mass exactly: `q += v·DT + a·DT²/2`, `v += a·DT`.
+fn masses_step(masses: &[f64], q: &mut [f64], dq: &mut [f64], tau: &[f64]) {
+    for i in 0..masses.len() {
+        let a = tau[i] / masses[i];
+        q[i] += dq[i] * DT + 0.5 * a * DT * DT;
+        dq[i] += a * DT;
+    }
+}
+
+/// Independent-joint PID with the triple-pole gains times each joint's mass, on free masses:
+/// the error follows `e(t) = e0·(1 + ωt − ω²t²)·e^{−ωt}`, the computed-torque law's response, to
+/// 1.5 % of `e0` (sampling at `ω·Δt = 0.01` and the rectangular integral).
+#[test]
+fn independent_pid_on_free_masses_follows_the_triple_pole() {
+    let (omega, masses, e0) = (10.0, [2.0, 0.5, 8.0], [0.004, -0.003, 0.002]);
+    let config = PidConfig::triple_pole(omega, &[1e3; 3]).unwrap().times_inertia(&masses).unwrap();
+    assert_eq!((config.kp[2], config.kd[1], config.ki[0]), (8.0 * 300.0, 0.5 * 30.0, 2.0 * 1000.0));
+    let mut ctl = IndependentPid::new(config).unwrap();
+    let (mut q, mut dq, mut tau) = ([0.1, -0.2, 0.3], [0.0; 3], [0.0; 3]);
+    let q_ref: Vec<f64> = q.iter().zip(&e0).map(|(a, e)| a + e).collect();
+    let mut worst = 0.0f64;
+    for k in 0..1000 {
+        let t = k as f64 * DT;
+        for i in 0..3 {
+            let expected = e0[i] * (1.0 + omega * t - omega * omega * t * t) * (-omega * t).exp();
+            worst = worst.max((q_ref[i] - q[i] - expected).abs() / e0[i].abs());
+        }
+        assert!(!ctl.step(DT, &q, &dq, &q_ref, &[0.0; 3], &[0.0; 3], &mut tau).unwrap());
+        masses_step(&masses, &mut q, &mut dq, &tau);
+    }
+    assert!(worst < 0.015, "relative deviation {worst}");
+}
+
+/// Independent-joint PID holding a point of the positioning tool (coupled, with gravity, a gas
+/// spring, friction and a 1 kg payload, none of it known to the law): the integral takes over
+/// the static torque, so the error settles below 1e-6 and the torque is the plant's own
+/// `g(q_ref)` to 1e-4 relative.
+#[test]
+fn independent_pid_integral_holds_the_plants_gravity() {
+    let plant = PositioningTool::plant().with_payload(1.0).unwrap();
+    let inertia = [plant.total_mass(), 0.6];
+    let mut config = PidConfig::triple_pole(10.0, &[250.0, 12.0]).unwrap().times_inertia(&inertia).unwrap();
+    config.integral_limit = vec![1.0; 2];
+    let mut ctl = IndependentPid::new(config).unwrap();
+    let q_ref = [0.2, 0.6];
+    let mut g = [0.0; 2];
+    plant.gravity(&q_ref, &mut g);
+    let (mut x, mut tau) = ([0.198, 0.598, 0.0, 0.0], [0.0; 2]);
+    for _ in 0..6000 {
+        ctl.step(DT, &x[..2], &x[2..], &q_ref, &[0.0; 2], &[0.0; 2], &mut tau).unwrap();
+        x = plant_step(&plant, &x, &tau);
+    }
+    assert!((x[0] - q_ref[0]).abs() < 1e-6 && (x[1] - q_ref[1]).abs() < 1e-6, "{x:?}");
+    for i in 0..2 {
+        assert!((tau[i] - g[i]).abs() < 1e-4 * g[i].abs(), "joint {i}: {tau:?} vs g = {g:?}");
+    }
+}
+
+/// PD with gravity compensation holding a point: with the plant's own model the error vanishes
+/// (Takegaki & Arimoto); with a payload the model lacks it settles where `K_p·e = g(q) − ĝ(q)`,
+/// the equilibrium of the law, checked at the final state to 1e-6 relative.
+#[test]
+fn pd_gravity_settles_at_its_equilibrium() {
+    let config = PdConfig { kp: vec![3000.0, 150.0], kd: vec![600.0, 12.0], tau_max: vec![250.0, 12.0] };
+    let q_ref = [0.2, 0.6];
+    for payload in [0.0, 1.0] {
+        let plant = PositioningTool::nominal().with_payload(payload).unwrap();
+        let mut ctl = PdGravity::new(PositioningTool::nominal(), config.clone()).unwrap();
+        let (mut x, mut tau) = ([0.19, 0.58, 0.0, 0.0], [0.0; 2]);
+        for _ in 0..8000 {
+            ctl.step(DT, &x[..2], &x[2..], &q_ref, &[0.0; 2], &[0.0; 2], &mut tau).unwrap();
+            x = plant_step(&plant, &x, &tau);
+        }
+        let (mut g, mut g_model) = ([0.0; 2], [0.0; 2]);
+        plant.gravity(&x[..2], &mut g);
+        PositioningTool::nominal().gravity(&x[..2], &mut g_model);
+        for i in 0..2 {
+            let e = q_ref[i] - x[i];
+            let expected = (g[i] - g_model[i]) / config.kp[i];
+            assert!(
+                (e - expected).abs() < 1e-6 * expected.abs() + 1e-10,
+                "payload {payload}, joint {i}: {e} vs {expected}"
+            );
+        }
+        if payload == 0.0 {
+            assert!((x[0] - q_ref[0]).abs() < 1e-10 && (x[1] - q_ref[1]).abs() < 1e-10, "{x:?}");
+        } else {
+            // The payload's weight on the slider alone: 9.81 N over K_p = 3000 N/m.
+            assert!((q_ref[0] - x[0] - 9.81 / 3000.0).abs() < 1e-3 * 9.81 / 3000.0, "{x:?}");
+        }
+    }
+}
+
+/// Every law, far from its reference, puts each torque at its configured limit (either sign) and
+/// reports it; near it, none.
+#[test]
+fn every_controller_saturates_at_its_configured_limits() {
+    let limits = [7.0, 0.5];
+    let ct = ComputedTorque::new(PositioningTool::nominal(), PidConfig::triple_pole(10.0, &limits).unwrap()).unwrap();
+    let pid = IndependentPid::new(PidConfig::triple_pole(10.0, &limits).unwrap().times_inertia(&[12.0, 0.5]).unwrap())
+        .unwrap();
+    let pd = PdGravity::new(
+        Masses(vec![1.0, 1.0]),
+        PdConfig { kp: vec![100.0; 2], kd: vec![20.0; 2], tau_max: limits.to_vec() },
+    )
+    .unwrap();
+    let controllers: Vec<Box<dyn Controller>> = vec![Box::new(ct), Box::new(pid), Box::new(pd)];
+    for (k, mut ctl) in controllers.into_iter().enumerate() {
+        assert_eq!((ctl.dof(), ctl.limits()), (2, &limits[..]));
+        let (q, zero, mut tau) = ([0.1, 0.5], [0.0; 2], [0.0; 2]);
+        assert!(ctl.step(DT, &q, &zero, &[0.6, 1.5], &zero, &zero, &mut tau).unwrap(), "law {k}");
+        assert_eq!(tau, limits, "law {k}");
+        assert!(ctl.step(DT, &q, &zero, &[-0.4, -0.5], &zero, &zero, &mut tau).unwrap(), "law {k}");
+        assert_eq!(tau, [-7.0, -0.5], "law {k}");
+        ctl.reset();
+    }
+    // Near the reference the PD law on massless-gravity joints gives exactly K_p·e + K_d·ė.
+    let mut pd =
+        PdGravity::new(Masses(vec![1.0]), PdConfig { kp: vec![100.0], kd: vec![20.0], tau_max: vec![7.0] }).unwrap();
+    let mut tau = [0.0];
+    assert!(!pd.step(DT, &[0.1], &[0.05], &[0.11], &[0.0], &[3.0], &mut tau).unwrap());
+    assert!((tau[0] - (100.0 * 0.01 - 20.0 * 0.05)).abs() < 1e-12, "{tau:?}");
+}
+
+#[test]
+fn independent_pid_and_pd_gravity_reject_bad_input_naming_the_field() {
+    let base = PidConfig::triple_pole(10.0, &[1.0, 2.0]).unwrap();
+    assert_eq!(base.clone().times_inertia(&[1.0]).unwrap_err().field(), "inertia");
+    assert_eq!(base.clone().times_inertia(&[1.0, 0.0]).unwrap_err().field(), "inertia");
+    assert_eq!(base.clone().times_inertia(&[1.0, f64::NAN]).unwrap_err().field(), "inertia");
+    let mut bad = base.clone();
+    bad.ki = vec![1.0];
+    assert!(matches!(IndependentPid::new(bad), Err(Error::SizeMismatch { field: "ki", .. })));
+    let mut pid = IndependentPid::new(base).unwrap();
+    let (z, mut tau) = ([0.0; 2], [0.0; 2]);
+    assert_eq!(pid.step(DT, &z, &z, &z, &z, &[f64::INFINITY, 0.0], &mut tau).unwrap_err().field(), "ddq_ref");
+    assert_eq!(pid.step(f64::NAN, &z, &z, &z, &z, &z, &mut tau).unwrap_err().field(), "dt");
+
+    let good = PdConfig { kp: vec![1.0; 2], kd: vec![1.0; 2], tau_max: vec![1.0; 2] };
+    let cases = [
+        ("kp", PdConfig { kp: vec![-1.0, 1.0], ..good.clone() }),
+        ("kd", PdConfig { kd: vec![1.0, f64::NAN], ..good.clone() }),
+        ("kd", PdConfig { kd: vec![1.0], ..good.clone() }),
+        ("tau_max", PdConfig { tau_max: vec![1.0, 0.0], ..good.clone() }),
+        ("tau_max", PdConfig { kp: vec![], kd: vec![], tau_max: vec![] }),
+        ("config", PdConfig { kp: vec![1.0; 3], kd: vec![1.0; 3], tau_max: vec![1.0; 3] }),
+    ];
+    for (field, config) in cases {
+        assert_eq!(PdGravity::new(PositioningTool::nominal(), config).unwrap_err().field(), field);
+    }
+    let mut pd = PdGravity::new(PositioningTool::nominal(), good).unwrap();
+    assert_eq!(pd.step(DT, &z, &z, &z, &z, &z, &mut [0.0; 3]).unwrap_err().field(), "tau");
+    assert_eq!(pd.step(DT, &[0.0], &z, &z, &z, &z, &mut tau).unwrap_err().field(), "q");
+}
+
+#[test]
+fn every_controller_step_allocates_nothing() {
+    let limits = [250.0, 12.0];
+    let mut controllers: Vec<Box<dyn Controller>> = vec![
+        Box::new(
+            ComputedTorque::new(PositioningTool::nominal(), PidConfig::triple_pole(10.0, &limits).unwrap()).unwrap(),
+        ),
+        Box::new(IndependentPid::new(PidConfig::triple_pole(10.0, &limits).unwrap()).unwrap()),
+        Box::new(
+            PdGravity::new(
+                PositioningTool::nominal(),
+                PdConfig { kp: vec![1e3; 2], kd: vec![50.0; 2], tau_max: limits.to_vec() },
+            )
+            .unwrap(),
+        ),
+    ];
+    let references: Vec<[f64; 2]> = (0..2000).map(|k| [0.2 + 1e-4 * k as f64, 0.5 - 1e-3 * (k % 300) as f64]).collect();
+    for ctl in &mut controllers {
+        let (q, dq, mut tau) = ([0.2, 0.5], [0.01, -0.02], [0.0; 2]);
+        let count = allocations_in(|| {
+            for q_ref in &references {
+                let _ = ctl.step(DT, &q, &dq, q_ref, &dq, &dq, &mut tau);
+            }
+            ctl.reset();
+        });
+        assert_eq!(count, 0);
+    }
 }

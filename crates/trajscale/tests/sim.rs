@@ -3,8 +3,9 @@
 //! when errors are not finite or a source pauses, the interrupt hook, and runs refused for size.
 
 use trajscale::{
-    simulate, ComputedTorque, ControllerConfig, Dynamics, Error, ErrorMetric, Faults, FixedTiming, JointSpace,
-    PiecewisePath, Plant, Reference, ReferenceSource, SimConfig, SourceSample, Trace,
+    simulate, ComputedTorque, Controller, Dynamics, Error, ErrorMetric, Faults, FixedTiming, IndependentPid,
+    JointSpace, PdConfig, PdGravity, PidConfig, PiecewisePath, Plant, Reference, ReferenceSource, SimConfig,
+    SourceSample, Trace,
 };
 
 const DT: f64 = 1e-3;
@@ -43,8 +44,7 @@ fn run_masses(limits: &[f64], faults: &Faults, interrupt: &dyn Fn() -> bool) -> 
     let path = PiecewisePath::quintic(&START, &GOAL, DURATION).unwrap();
     let mut source = FixedTiming::new(path, ErrorMetric::new(JointSpace { dof: 3 }, 1.0).unwrap());
     let model = Masses(MASSES.to_vec());
-    let mut controller =
-        ComputedTorque::new(model.clone(), ControllerConfig::triple_pole(10.0, limits).unwrap()).unwrap();
+    let mut controller = ComputedTorque::new(model.clone(), PidConfig::triple_pole(10.0, limits).unwrap()).unwrap();
     let cfg = SimConfig { extra_time: 0.5, ..SimConfig::new(limits, DURATION + 1.0) };
     let mut trace = Trace::default();
     let task = JointSpace { dof: 3 };
@@ -91,6 +91,49 @@ fn three_joints_track_a_quintic_with_its_analytic_torque_peak() {
     // The task path of the identity map is the joint path: its length is at least the straight line.
     let line = START.iter().zip(&GOAL).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
     assert!(summary.path_length >= line * (1.0 - 1e-6) && summary.path_length < line * 1.001, "{summary:?}");
+}
+
+/// Every controller plugs into the same loop (here as `Box<dyn Controller>`): the feedback-only
+/// laws lag the moving reference (errors over 100 times the computed-torque law's, which has the
+/// exact model), yet each brings the masses to the goal, to 1 µm, within the 1.5 s extra time.
+#[test]
+fn every_controller_runs_in_the_loop_and_reaches_the_goal() {
+    let limits = [100.0; 3];
+    let pid = PidConfig::triple_pole(10.0, &limits).unwrap().times_inertia(&MASSES).unwrap();
+    let pd = PdConfig {
+        kp: MASSES.iter().map(|m| 400.0 * m).collect(),
+        kd: MASSES.iter().map(|m| 40.0 * m).collect(),
+        tau_max: limits.to_vec(),
+    };
+    let laws: Vec<(&str, Box<dyn Controller>)> = vec![
+        (
+            "computed torque",
+            Box::new(
+                ComputedTorque::new(Masses(MASSES.to_vec()), PidConfig::triple_pole(10.0, &limits).unwrap()).unwrap(),
+            ),
+        ),
+        ("independent PID", Box::new(IndependentPid::new(pid).unwrap())),
+        ("PD + gravity", Box::new(PdGravity::new(Masses(MASSES.to_vec()), pd).unwrap())),
+    ];
+    let mut motion_error = f64::NAN;
+    for (name, mut controller) in laws {
+        let path = PiecewisePath::quintic(&START, &GOAL, DURATION).unwrap();
+        let mut source = FixedTiming::new(path, ErrorMetric::new(JointSpace { dof: 3 }, 1.0).unwrap());
+        let cfg = SimConfig { extra_time: 1.5, ..SimConfig::new(&limits, DURATION + 2.0) };
+        let (task, faults, mut trace) = (JointSpace { dof: 3 }, Faults::default(), Trace::default());
+        let plant = Plant::new(Masses(MASSES.to_vec()));
+        simulate(&plant, &mut controller, &mut source, &task, &START, &[0.0; 3], &cfg, &faults, &mut trace, &|| false)
+            .unwrap();
+        let summary = trace.summary(DT);
+        let last = &trace.q[trace.q.len() - 3..];
+        let miss = last.iter().zip(&GOAL).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        if name == "computed torque" {
+            motion_error = summary.max_error;
+        } else {
+            assert!(summary.max_error > 100.0 * motion_error, "{name} lags: {summary:?}");
+        }
+        assert!(summary.finished && miss < 1e-6, "{name}: misses the goal by {miss} m");
+    }
 }
 
 #[test]
@@ -142,8 +185,7 @@ impl ReferenceSource for Pausing {
 
 fn run_pausing(source: &mut Pausing) -> Trace {
     let model = Masses(vec![1.0]);
-    let mut controller =
-        ComputedTorque::new(model.clone(), ControllerConfig::triple_pole(10.0, &[50.0]).unwrap()).unwrap();
+    let mut controller = ComputedTorque::new(model.clone(), PidConfig::triple_pole(10.0, &[50.0]).unwrap()).unwrap();
     let cfg = SimConfig::new(&[50.0], 2.0);
     let mut trace = Trace::default();
     let (task, faults) = (JointSpace { dof: 1 }, Faults::default());
@@ -191,8 +233,7 @@ fn runs_too_long_for_a_trace_are_refused_before_they_start() {
     let path = PiecewisePath::quintic(&[0.0], &[1.0], 1.0).unwrap();
     let mut source = FixedTiming::new(path, ErrorMetric::new(JointSpace { dof: 1 }, 1.0).unwrap());
     let model = Masses(vec![1.0]);
-    let mut controller =
-        ComputedTorque::new(model.clone(), ControllerConfig::triple_pole(10.0, &[5.0]).unwrap()).unwrap();
+    let mut controller = ComputedTorque::new(model.clone(), PidConfig::triple_pole(10.0, &[5.0]).unwrap()).unwrap();
     let (task, faults) = (JointSpace { dof: 1 }, Faults::default());
     let mut trace = Trace::default();
     // 10⁹ ticks: more than MAX_TICKS, refused naming max_time, without simulating anything.

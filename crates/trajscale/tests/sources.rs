@@ -10,7 +10,7 @@ use alloc_counter::allocations_in;
 use trajscale::robot::constants::TAU_MAX;
 use trajscale::{
     hollerbach_rate, inverse_dynamics, paper_controller_config, retime_uniform, simulate, ArmCom, ComputedTorque,
-    ControllerConfig, Dynamics, Error, ErrorMetric, Faults, FixedTiming, PaperTask, Path, PiecewisePath, Plant,
+    Dynamics, Error, ErrorMetric, Faults, FixedTiming, PaperTask, Path, PidConfig, PiecewisePath, Plant,
     PositioningTool, Reference, ReferenceSource, SimConfig, TorqueLimited, TorqueLimitedConfig, Trace,
 };
 
@@ -218,7 +218,7 @@ fn run_torque_limited_with(
     speed_limit: bool,
 ) -> Trace {
     let path = task.joint_path(401).unwrap();
-    let config = ControllerConfig::triple_pole(10.0, &limits).unwrap();
+    let config = PidConfig::triple_pole(10.0, &limits).unwrap();
     let source_config =
         TorqueLimitedConfig { speed_limit, ..TorqueLimitedConfig::from_controller(&config, margin, 1e-3) };
     let metric = ErrorMetric::new(ArmCom, task.radius).unwrap();
@@ -246,7 +246,7 @@ fn run_torque_limited_with(
 /// The same loop with the path at its own timing.
 fn run_nominal(task: &PaperTask, limits: [f64; 2]) -> Trace {
     let path = task.joint_path(401).unwrap();
-    let config = ControllerConfig::triple_pole(10.0, &limits).unwrap();
+    let config = PidConfig::triple_pole(10.0, &limits).unwrap();
     let mut source = FixedTiming::new(path, ErrorMetric::new(ArmCom, task.radius).unwrap());
     let mut controller = ComputedTorque::new(PositioningTool::nominal(), config).unwrap();
     let q0 = task.joint_reference(0.0).unwrap().q;

@@ -1,35 +1,110 @@
-//! Computed-torque control with a PID-like tracking law, integral anti-windup and saturation.
+//! Controllers: the [`Controller`] trait (joint references in, saturated torques out, once per
+//! control sample) and three laws for any number of joints: the paper's computed-torque PID on a
+//! nominal model ([`ComputedTorque`]), PD with the nominal model's gravity ([`PdGravity`]) and
+//! independent-joint PID without a model ([`IndependentPid`], what most industrial drives do).
+//! Each clamps its torque to its configured limits `tau_max`.
 //!
-//! `τ = M̂(q)·(q̈_ref + K_d·ė + K_p·e + K_i·∫e) + ĥ(q, q̇)`, `e = q_ref − q`, then each `τ_i` is
-//! clamped to `±τ_max,i`. With an exact model and no saturation the error obeys
-//! `e⃛ + K_d·ë + K_p·ė + K_i·e = 0` (per joint, in the integral's derivative).
-//!
-//! Anti-windup, two parts:
+//! The PID laws share their anti-windup, two parts:
 //! - every `∫e_i` is clamped to `±integral_limit_i`. The default, [`DEFAULT_INTEGRAL_LIMIT`]
-//!   (0.02 m·s or rad·s), gives `K_i·0.02 = 20` m/s² or rad/s² with the default gains: about
-//!   the acceleration the paper's actuators can add beyond the model (250 N / 12.4 kg ≈ 20 m/s²,
-//!   12 N·m / 0.5 kg·m² ≈ 24 rad/s²), so the integral alone never asks for much more than full
-//!   torque, yet can cancel the plant's unmodelled friction and a few kg of payload;
+//!   (0.02 m·s or rad·s), gives `K_i·0.02 = 20` m/s² or rad/s² with the default computed-torque
+//!   gains: about the acceleration the paper's actuators can add beyond the model (250 N / 12.4 kg
+//!   ≈ 20 m/s², 12 N·m / 0.5 kg·m² ≈ 24 rad/s²), so the integral alone never asks for much more
+//!   than full torque, yet can cancel the plant's unmodelled friction and a few kg of payload;
 //! - conditional integration (on by default): in a sample whose torque saturates, no `|∫e_i|` is
 //!   allowed to grow (that sample's increment is dropped for the growing components and the
 //!   torque recomputed). The integral thus does not accumulate while the actuators cannot act on
 //!   the error, e.g. during the paper's large initial error.
 
+mod computed_torque;
+mod independent_pid;
+mod pd_gravity;
+
+pub use computed_torque::ComputedTorque;
+pub use independent_pid::IndependentPid;
+pub use pd_gravity::{PdConfig, PdGravity};
+
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
-use crate::robot::Dynamics;
 use crate::tracking::Reference;
 
 /// Default bound on each integral of the error [m·s or rad·s]; see the module docs.
 pub const DEFAULT_INTEGRAL_LIMIT: f64 = 0.02;
 
-/// Gains, limits and anti-windup of a [`ComputedTorque`] controller (every vector `len = dof`).
+/// A feedback law run once per control sample. Implementations hold every buffer they need:
+/// [`Controller::step`] allocates nothing.
+pub trait Controller {
+    /// Number of joints.
+    fn dof(&self) -> usize;
+
+    /// Forgets the past (integrals), as at the start of a motion.
+    fn reset(&mut self);
+
+    /// The actuator limits `|τ_i| ≤ tau_max_i` it saturates at [N or N·m] (`len = dof`).
+    fn limits(&self) -> &[f64];
+
+    /// One control sample of period `dt` [s] (finite, ≥ 0): from the measured state `q`, `dq`
+    /// and the reference `q_ref`, `dq_ref`, `ddq_ref` (every slice `len = dof`, finite), writes
+    /// the applied torque [N or N·m], clamped to [`Controller::limits`], into `tau` and returns
+    /// whether any component was clamped. Fails naming the first bad input.
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        dt: f64,
+        q: &[f64],
+        dq: &[f64],
+        q_ref: &[f64],
+        dq_ref: &[f64],
+        ddq_ref: &[f64],
+        tau: &mut [f64],
+    ) -> Result<bool>;
+
+    /// [`Controller::step`] with the reference of a [`crate::tracking::TrackingScaler`].
+    fn step_reference(
+        &mut self,
+        dt: f64,
+        q: &[f64],
+        dq: &[f64],
+        reference: &Reference,
+        tau: &mut [f64],
+    ) -> Result<bool> {
+        self.step(dt, q, dq, &reference.q, &reference.dq, &reference.ddq, tau)
+    }
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn dof(&self) -> usize {
+        (**self).dof()
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn limits(&self) -> &[f64] {
+        (**self).limits()
+    }
+    fn step(
+        &mut self,
+        dt: f64,
+        q: &[f64],
+        dq: &[f64],
+        q_ref: &[f64],
+        dq_ref: &[f64],
+        ddq_ref: &[f64],
+        tau: &mut [f64],
+    ) -> Result<bool> {
+        (**self).step(dt, q, dq, q_ref, dq_ref, ddq_ref, tau)
+    }
+}
+
+/// Gains, limits and anti-windup of a PID law (every vector `len = dof`). The gains' units are
+/// the law's: [`ComputedTorque`] acts on accelerations (`K_p` [1/s²], `K_d` [1/s], `K_i`
+/// [1/s³]), [`IndependentPid`] on torques (`K_p` [N/m or N·m/rad], `K_d` [N·s/m or N·m·s/rad],
+/// `K_i` [N/(m·s) or N·m/(rad·s)]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ControllerConfig {
-    /// Proportional gains `K_p` [1/s²] (≥ 0).
+pub struct PidConfig {
+    /// Proportional gains `K_p` (≥ 0).
     pub kp: Vec<f64>,
-    /// Derivative gains `K_d` [1/s] (≥ 0).
+    /// Derivative gains `K_d` (≥ 0).
     pub kd: Vec<f64>,
-    /// Integral gains `K_i` [1/s³] (≥ 0).
+    /// Integral gains `K_i` (≥ 0).
     pub ki: Vec<f64>,
     /// Bounds on `|∫e_i|` [m·s or rad·s] (≥ 0, `f64::INFINITY` for none).
     pub integral_limit: Vec<f64>,
@@ -39,10 +114,11 @@ pub struct ControllerConfig {
     pub conditional_integration: bool,
 }
 
-impl ControllerConfig {
-    /// Gains from a triple pole at `−omega` [rad/s] for every joint: `K_d = 3ω`, `K_p = 3ω²`,
-    /// `K_i = ω³`; integral limit [`DEFAULT_INTEGRAL_LIMIT`], conditional integration on,
-    /// actuator limits `tau_max` [N or N·m] (`len = dof`).
+impl PidConfig {
+    /// Computed-torque gains from a triple pole at `−omega` [rad/s] for every joint: `K_d = 3ω`,
+    /// `K_p = 3ω²`, `K_i = ω³`; integral limit [`DEFAULT_INTEGRAL_LIMIT`], conditional integration
+    /// on, actuator limits `tau_max` [N or N·m] (`len = dof`). With a model error-free, the error
+    /// of each joint obeys `e⃛ + K_d·ë + K_p·ė + K_i·e = 0`.
     pub fn triple_pole(omega: f64, tau_max: &[f64]) -> Result<Self> {
         check_positive("omega", omega)?;
         let n = tau_max.len();
@@ -58,6 +134,23 @@ impl ControllerConfig {
         Ok(config)
     }
 
+    /// The same gains in torque units for joints of inertia `inertia_i` [kg or kg·m²] (each
+    /// finite, > 0): every gain times its joint's inertia. On decoupled joints of exactly that
+    /// inertia and no other force, [`IndependentPid`] with these gains gives the error dynamics
+    /// [`ComputedTorque`] gives with the original ones.
+    pub fn times_inertia(mut self, inertia: &[f64]) -> Result<Self> {
+        check_len("inertia", self.dof(), inertia.len())?;
+        if let Some(bad) = inertia.iter().find(|j| !(j.is_finite() && **j > 0.0)) {
+            return Err(Error::invalid("inertia", format!("must be finite and > 0, got {bad}")));
+        }
+        for gains in [&mut self.kp, &mut self.kd, &mut self.ki] {
+            for (k, j) in gains.iter_mut().zip(inertia) {
+                *k *= j;
+            }
+        }
+        Ok(self)
+    }
+
     /// Number of joints.
     pub fn dof(&self) -> usize {
         self.tau_max.len()
@@ -65,10 +158,7 @@ impl ControllerConfig {
 
     /// Checks lengths (all equal, ≥ 1) and ranges.
     pub fn validate(&self) -> Result<()> {
-        let n = self.dof();
-        if n == 0 {
-            return Err(Error::invalid("tau_max", "needs at least one joint"));
-        }
+        let n = check_limits(&self.tau_max)?;
         for (field, v) in
             [("kp", &self.kp), ("kd", &self.kd), ("ki", &self.ki), ("integral_limit", &self.integral_limit)]
         {
@@ -80,142 +170,62 @@ impl ControllerConfig {
         check_finite("kp", &self.kp)?;
         check_finite("kd", &self.kd)?;
         check_finite("ki", &self.ki)?;
-        if self.tau_max.iter().any(|x| x.is_nan() || *x <= 0.0) {
-            return Err(Error::invalid("tau_max", format!("must be > 0, got {:?}", self.tau_max)));
-        }
         Ok(())
     }
 }
 
-/// Computed-torque controller over a nominal model `D`; holds every buffer it needs, so
-/// [`ComputedTorque::step`] allocates nothing.
+/// Checks actuator limits (≥ 1 joint, each > 0); returns the number of joints.
+fn check_limits(tau_max: &[f64]) -> Result<usize> {
+    if tau_max.is_empty() {
+        return Err(Error::invalid("tau_max", "needs at least one joint"));
+    }
+    if tau_max.iter().any(|x| x.is_nan() || *x <= 0.0) {
+        return Err(Error::invalid("tau_max", format!("must be > 0, got {tau_max:?}")));
+    }
+    Ok(tau_max.len())
+}
+
+/// Checks a sample's period, the lengths and finiteness of its inputs and the output's length.
+fn check_sample(dof: usize, dt: f64, inputs: [(&'static str, &[f64]); 5], tau: &[f64]) -> Result<()> {
+    if !dt.is_finite() || dt < 0.0 {
+        return Err(Error::invalid("dt", format!("must be finite and ≥ 0, got {dt}")));
+    }
+    for (field, v) in inputs {
+        check_len(field, dof, v.len())?;
+        check_finite(field, v)?;
+    }
+    check_len("tau", dof, tau.len())
+}
+
+/// The errors `e = q_ref − q`, `ė = q̇_ref − q̇` and the clamped integral `∫e` of a PID law, with
+/// the previous integral kept for conditional integration.
 #[derive(Debug, Clone)]
-pub struct ComputedTorque<D> {
-    model: D,
-    config: ControllerConfig,
-    integral: Vec<f64>,
-    integral_before: Vec<f64>,
-    mass: Vec<f64>,
-    bias: Vec<f64>,
+struct PidState {
     error: Vec<f64>,
     error_rate: Vec<f64>,
+    integral: Vec<f64>,
+    integral_before: Vec<f64>,
 }
 
-impl<D: Dynamics> ComputedTorque<D> {
-    /// A controller for `model` (the controller's nominal model) with `config` of the same dof.
-    pub fn new(model: D, config: ControllerConfig) -> Result<Self> {
-        config.validate()?;
-        let n = model.dof();
-        check_len("config", n, config.dof())?;
-        Ok(Self {
-            model,
-            config,
-            integral: vec![0.0; n],
-            integral_before: vec![0.0; n],
-            mass: vec![0.0; n * n],
-            bias: vec![0.0; n],
-            error: vec![0.0; n],
-            error_rate: vec![0.0; n],
-        })
-    }
-
-    /// The nominal model.
-    pub fn model(&self) -> &D {
-        &self.model
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &ControllerConfig {
-        &self.config
-    }
-
-    /// The integral of the error `∫e` [m·s or rad·s] (`len = dof`).
-    pub fn integral(&self) -> &[f64] {
-        &self.integral
-    }
-
-    /// Clears the integral.
-    pub fn reset(&mut self) {
-        self.integral.fill(0.0);
-    }
-
-    /// One control sample: integrates the error over `dt` [s] (≥ 0), writes the applied
-    /// (saturated) torque [N or N·m] into `tau` and returns whether any component saturated.
-    /// `q`, `dq` are the measured state; `q_ref`, `dq_ref`, `ddq_ref` the reference (every slice
-    /// `len = dof`).
-    #[allow(clippy::too_many_arguments)]
-    pub fn step(
-        &mut self,
-        dt: f64,
-        q: &[f64],
-        dq: &[f64],
-        q_ref: &[f64],
-        dq_ref: &[f64],
-        ddq_ref: &[f64],
-        tau: &mut [f64],
-    ) -> Result<bool> {
-        self.check_inputs(dt, [("q", q), ("dq", dq), ("q_ref", q_ref), ("dq_ref", dq_ref), ("ddq_ref", ddq_ref)])?;
-        check_len("tau", self.integral.len(), tau.len())?;
-        self.model.mass_and_bias(q, dq, &mut self.mass, &mut self.bias);
-        self.integrate(dt, q, dq, q_ref, dq_ref);
-        self.torque(ddq_ref, tau);
-        if self.config.conditional_integration && self.saturates(tau) && self.drop_growth() {
-            self.torque(ddq_ref, tau);
+impl PidState {
+    fn new(dof: usize) -> Self {
+        Self {
+            error: vec![0.0; dof],
+            error_rate: vec![0.0; dof],
+            integral: vec![0.0; dof],
+            integral_before: vec![0.0; dof],
         }
-        Ok(self.saturate(tau))
     }
 
-    /// [`ComputedTorque::step`] with the reference of a [`crate::TrackingScaler`].
-    pub fn step_reference(
-        &mut self,
-        dt: f64,
-        q: &[f64],
-        dq: &[f64],
-        reference: &Reference,
-        tau: &mut [f64],
-    ) -> Result<bool> {
-        self.step(dt, q, dq, &reference.q, &reference.dq, &reference.ddq, tau)
-    }
-
-    fn check_inputs(&self, dt: f64, inputs: [(&'static str, &[f64]); 5]) -> Result<()> {
-        if !dt.is_finite() || dt < 0.0 {
-            return Err(Error::invalid("dt", format!("must be finite and ≥ 0, got {dt}")));
-        }
-        for (field, v) in inputs {
-            check_len(field, self.integral.len(), v.len())?;
-            check_finite(field, v)?;
-        }
-        Ok(())
-    }
-
-    /// Errors, and the clamped integral advanced by `e·dt` (the previous one kept).
-    fn integrate(&mut self, dt: f64, q: &[f64], dq: &[f64], q_ref: &[f64], dq_ref: &[f64]) {
+    /// Errors, and the integral advanced by `e·dt` and clamped to `±limit` (the previous one kept).
+    fn advance(&mut self, dt: f64, q: &[f64], dq: &[f64], q_ref: &[f64], dq_ref: &[f64], limit: &[f64]) {
         self.integral_before.copy_from_slice(&self.integral);
         for i in 0..self.integral.len() {
             self.error[i] = q_ref[i] - q[i];
             self.error_rate[i] = dq_ref[i] - dq[i];
-            let bound = self.config.integral_limit[i];
+            let bound = limit[i];
             self.integral[i] = (self.integral[i] + self.error[i] * dt).clamp(-bound, bound);
         }
-    }
-
-    /// Unsaturated `τ = M̂·(q̈_ref + K_d·ė + K_p·e + K_i·∫e) + ĥ`.
-    fn torque(&self, ddq_ref: &[f64], tau: &mut [f64]) {
-        let n = tau.len();
-        let c = &self.config;
-        for (i, t) in tau.iter_mut().enumerate() {
-            let row = &self.mass[i * n..(i + 1) * n];
-            *t = self.bias[i];
-            for (j, m) in row.iter().enumerate() {
-                let a =
-                    ddq_ref[j] + c.kd[j] * self.error_rate[j] + c.kp[j] * self.error[j] + c.ki[j] * self.integral[j];
-                *t += m * a;
-            }
-        }
-    }
-
-    fn saturates(&self, tau: &[f64]) -> bool {
-        tau.iter().zip(&self.config.tau_max).any(|(t, m)| t.abs() > *m)
     }
 
     /// Undoes this sample's growth of `|∫e_i|`; true if anything changed.
@@ -230,15 +240,30 @@ impl<D: Dynamics> ComputedTorque<D> {
         changed
     }
 
-    /// Clamps `tau` to the limits; true if any component was clamped.
-    fn saturate(&self, tau: &mut [f64]) -> bool {
-        let mut clamped = false;
-        for (t, m) in tau.iter_mut().zip(&self.config.tau_max) {
-            if t.abs() > *m {
-                *t = t.clamp(-m, *m);
-                clamped = true;
-            }
+    /// The PID law's torque from `torque(state, tau)`, the sample's integral growth dropped and
+    /// the torque recomputed if it saturates (conditional integration); then clamped to
+    /// `tau_max`. True if any component was clamped.
+    fn saturated_torque(&mut self, config: &PidConfig, tau: &mut [f64], torque: impl Fn(&Self, &mut [f64])) -> bool {
+        torque(self, tau);
+        if config.conditional_integration && exceeds(tau, &config.tau_max) && self.drop_growth() {
+            torque(self, tau);
         }
-        clamped
+        saturate(tau, &config.tau_max)
     }
+}
+
+fn exceeds(tau: &[f64], tau_max: &[f64]) -> bool {
+    tau.iter().zip(tau_max).any(|(t, m)| t.abs() > *m)
+}
+
+/// Clamps `tau` to `±tau_max`; true if any component was clamped.
+fn saturate(tau: &mut [f64], tau_max: &[f64]) -> bool {
+    let mut clamped = false;
+    for (t, m) in tau.iter_mut().zip(tau_max) {
+        if t.abs() > *m {
+            *t = t.clamp(-m, *m);
+            clamped = true;
+        }
+    }
+    clamped
 }

@@ -2,7 +2,7 @@
 //! that scenario files, `reproduce`, comparisons and sweeps all call.
 
 use super::PaperTask;
-use crate::controller::{ComputedTorque, ControllerConfig};
+use crate::controller::{ComputedTorque, PidConfig};
 use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
 use crate::nearest::NearestConfig;
@@ -15,8 +15,8 @@ use crate::tracking::TrackingScaler;
 
 /// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
 /// `K_i = 1000`), limits `[250 N, 12 N·m]`.
-pub fn paper_controller_config() -> ControllerConfig {
-    ControllerConfig::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
+pub fn paper_controller_config() -> PidConfig {
+    PidConfig::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
 }
 
 /// How the reference is timed in a run.
@@ -141,7 +141,7 @@ impl PaperRun {
         };
         let plant = Plant { model: plant_model, after };
         let mut controller =
-            ComputedTorque::new(PositioningTool::nominal(), ControllerConfig::triple_pole(self.omega, &TAU_MAX)?)?;
+            ComputedTorque::new(PositioningTool::nominal(), PidConfig::triple_pole(self.omega, &TAU_MAX)?)?;
         let limits = TAU_MAX.map(|l| l * self.limit_scale);
         let cfg = SimConfig {
             dt: self.dt,

@@ -7,7 +7,7 @@ mod trace;
 pub use sensor::{Faults, PayloadChange};
 pub use trace::{Summary, Trace};
 
-use crate::controller::ComputedTorque;
+use crate::controller::Controller;
 use crate::error::{check_len, check_positive, Error, Result};
 use crate::metric::TaskMap;
 use crate::robot::{accelerations, Dynamics, MAX_DOF};
@@ -106,9 +106,9 @@ impl<D: Dynamics> Plant<D> {
 /// Fails on bad sizes, on a run longer than [`MAX_TICKS`] or whose trace does not fit in memory,
 /// or if the plant's state diverges.
 #[allow(clippy::too_many_arguments)]
-pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
+pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
     plant: &Plant<Pl>,
-    controller: &mut ComputedTorque<C>,
+    controller: &mut C,
     source: &mut R,
     task: &K,
     q0: &[f64],
@@ -126,6 +126,7 @@ pub fn simulate<Pl: Dynamics, C: Dynamics, R: ReferenceSource, K: TaskMap>(
     for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("plant_limits", cfg.plant_limits.len())] {
         check_len(field, n, len)?;
     }
+    check_len("controller dof", n, controller.dof())?;
     check_len("source dof", n, source.dof())?;
     check_len("task dof", n, task.dof())?;
     let mut sim = Loop::new(n, task.dim(), q0, dq0, faults);
@@ -194,11 +195,11 @@ impl Loop {
     }
 
     /// Measure, get the reference, compute the torque to hold over the next period.
-    fn control<C: Dynamics, R: ReferenceSource>(
+    fn control<C: Controller, R: ReferenceSource>(
         &mut self,
         t: f64,
         cfg: &SimConfig,
-        controller: &mut ComputedTorque<C>,
+        controller: &mut C,
         source: &mut R,
     ) -> SourceSample {
         self.sensor.read(t, &self.q, &self.dq, &mut self.q_meas, &mut self.dq_meas);

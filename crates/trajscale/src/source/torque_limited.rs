@@ -72,7 +72,7 @@
 
 use super::hollerbach::first_exit;
 use super::{ReferenceSource, SourceSample};
-use crate::controller::ControllerConfig;
+use crate::controller::PidConfig;
 use crate::error::{check_len, check_non_negative, check_positive, Error, Result};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::path::Path;
@@ -122,10 +122,10 @@ pub struct TorqueLimitedConfig {
 }
 
 impl TorqueLimitedConfig {
-    /// Limits and `K_p`, `K_d` from the controller's configuration, with `margin` [1] and the
+    /// Limits and `K_p`, `K_d` from the computed-torque controller's configuration, with `margin` [1] and the
     /// control `period` [s]; gain [`DEFAULT_GAIN`], rates [`DEFAULT_MIN_RATE`] to
     /// [`DEFAULT_MAX_RATE`]. Not validated here: [`TorqueLimited::new`] does.
-    pub fn from_controller(controller: &ControllerConfig, margin: f64, period: f64) -> Self {
+    pub fn from_controller(controller: &PidConfig, margin: f64, period: f64) -> Self {
         Self {
             tau_max: controller.tau_max.clone(),
             margin,
