@@ -1,7 +1,8 @@
 //! The reference sources' baselines: Hollerbach's uniform rate against hand-solved single-joint models, a scan over
 //! the rate and the positioning tool's torques; the torque-limited on-line source in closed loop
 //! (no saturation with exact knowledge, nominal timing with ample limits, slower with low limits,
-//! finite through a sensor dropout) and allocation-free per tick.
+//! finite through a sensor dropout) and allocation-free per tick; the error-based source's
+//! reported error against a brute-force nearest point at checks and the reference between them.
 
 #[path = "common/alloc_counter.rs"]
 mod alloc_counter;
@@ -10,8 +11,9 @@ use alloc_counter::allocations_in;
 use trajscale::robot::constants::TAU_MAX;
 use trajscale::{
     hollerbach_rate, inverse_dynamics, paper_controller_config, retime_uniform, simulate, ArmCom, ComputedTorque,
-    Dynamics, Error, ErrorMetric, Faults, FixedTiming, PaperTask, Path, PidConfig, PiecewisePath, Plant,
-    PositioningTool, Reference, ReferenceSource, SimConfig, TorqueLimited, TorqueLimitedConfig, Trace,
+    Dynamics, Error, ErrorMetric, ErrorScaling, Faults, FixedTiming, JointSpace, NearestConfig, PaperTask, Path,
+    PidConfig, PiecewisePath, Plant, Policy, PositioningTool, Reference, ReferenceSource, ScalerConfig, SimConfig,
+    TimeScaler, TorqueLimited, TorqueLimitedConfig, Trace, TrackingScaler,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -452,4 +454,61 @@ fn torque_limited_rejects_bad_config_naming_the_field() {
     for (field, config) in cases {
         assert_eq!(make(config).unwrap_err().field(), field);
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The error-based source's reported error.
+
+/// With the nearest-point modification a check moves the reference to the nearest path point in
+/// its window `[s, T_orig]` and reports the error against it: that of a brute force over 20,001
+/// samples to within 1e-5 below (their resolution) and 0.1 % above (where the minimum lies within
+/// a grid step of the window's edge the search may stop at the edge). Between checks the error is
+/// against that tick's reference: so every tick's error is exactly the distance from its reference.
+#[test]
+fn error_scaling_reports_the_distance_from_each_ticks_reference() {
+    let times = [0.0, 0.5, 1.0, 1.5, 2.0];
+    let points = [0.0, 0.0, 0.3, 0.1, 0.5, 0.4, 0.6, 0.8, 0.9, 1.0];
+    let path = PiecewisePath::spline(&times, &points, 2, trajscale::Boundary::Clamped).unwrap();
+    let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
+    let (t_check, dt, scale) = (0.05, 1e-3, 0.1);
+    let config = ScalerConfig { initial_check: true, ..ScalerConfig::new(2.0, t_check, policy) };
+    let metric = ErrorMetric::new(JointSpace { dof: 2 }, scale).unwrap();
+    let nearest = Some(NearestConfig::default());
+    let tracking = TrackingScaler::new(path.clone(), TimeScaler::new(config).unwrap(), metric, nearest).unwrap();
+    let mut source = ErrorScaling::new(tracking);
+    let (mut out, mut last) = (Reference::new(2), Reference::new(2));
+    let distance = |a: &[f64], b: &[f64]| 100.0 * ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() / scale;
+    let (mut before, mut checks) = (None, 0);
+    for k in 0..2500 {
+        let t = k as f64 * dt;
+        // The robot lags behind the last reference and sits a little off the path.
+        let q = [last.q[0] - 0.004, last.q[1] + 0.003];
+        let sample = source.step(t, &q, &[0.0; 2], &mut out);
+        if sample.finished {
+            break;
+        }
+        assert!((sample.error - distance(&q, &out.q)).abs() <= 1e-12 * sample.error, "t = {t}: {sample:?}");
+        // At a check (every t_check, and at t = 0), the reference is the nearest point of the window.
+        if k % 50 == 0 {
+            let s_window = before.map_or(0.0, |(s, rate): (f64, f64)| s + rate * dt);
+            let (mut p, mut dp, mut ddp) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+            let nearest = (0..=20_000)
+                .map(|i| s_window + (2.0 - s_window) * i as f64 / 20_000.0)
+                .map(|s| {
+                    path.eval(s, &mut p, &mut dp, &mut ddp);
+                    distance(&q, &p)
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(sample.s >= s_window - 1e-12, "t = {t}: the window starts at {s_window}, {sample:?}");
+            assert!(
+                sample.error >= nearest * (1.0 - 1e-5) && sample.error <= nearest * (1.0 + 1e-3),
+                "t = {t}: {} vs brute force {nearest}",
+                sample.error
+            );
+            checks += 1;
+        }
+        before = Some((sample.s, sample.rate));
+        last = out.clone();
+    }
+    assert!(checks > 20, "{checks} checks");
 }

@@ -185,8 +185,25 @@ fn check_limits(tau_max: &[f64]) -> Result<usize> {
     Ok(tau_max.len())
 }
 
-/// Checks a sample's period, the lengths and finiteness of its inputs and the output's length.
+/// Checks a sample's period, the lengths and finiteness of its inputs and the output's length:
+/// one branch-light pass when all is well (the hot path of every law), the error named by
+/// [`sample_error`] otherwise.
+#[inline]
 fn check_sample(dof: usize, dt: f64, inputs: [(&'static str, &[f64]); 5], tau: &[f64]) -> Result<()> {
+    let fine = dt.is_finite()
+        && dt >= 0.0
+        && tau.len() == dof
+        && inputs.iter().all(|(_, v)| v.len() == dof && v.iter().all(|x| x.is_finite()));
+    if fine {
+        Ok(())
+    } else {
+        sample_error(dof, dt, inputs, tau)
+    }
+}
+
+/// The first problem of a sample, in order: `dt`, each input's length then finiteness, `tau`.
+#[cold]
+fn sample_error(dof: usize, dt: f64, inputs: [(&'static str, &[f64]); 5], tau: &[f64]) -> Result<()> {
     if !dt.is_finite() || dt < 0.0 {
         return Err(Error::invalid("dt", format!("must be finite and ≥ 0, got {dt}")));
     }
@@ -218,9 +235,10 @@ impl PidState {
     }
 
     /// Errors, and the integral advanced by `e·dt` and clamped to `±limit` (the previous one kept).
+    #[inline]
     fn advance(&mut self, dt: f64, q: &[f64], dq: &[f64], q_ref: &[f64], dq_ref: &[f64], limit: &[f64]) {
-        self.integral_before.copy_from_slice(&self.integral);
         for i in 0..self.integral.len() {
+            self.integral_before[i] = self.integral[i];
             self.error[i] = q_ref[i] - q[i];
             self.error_rate[i] = dq_ref[i] - dq[i];
             let bound = limit[i];

@@ -20,7 +20,8 @@ pub struct Trace {
     pub rate: Vec<f64>,
     /// Current travel time [s].
     pub travel_time: Vec<f64>,
-    /// Tracking error [%] against the reference in use.
+    /// Tracking error [%] against this tick's reference, or a check's own error at the tick it
+    /// fires ([`crate::source::SourceSample::error`]).
     pub error: Vec<f64>,
     /// Plant joint positions.
     pub q: Vec<f64>,

@@ -6,15 +6,23 @@ use crate::path::Path;
 use crate::tracking::{Reference, TrackingScaler};
 
 /// The error-based on-line scaler (optionally with the nearest-point modification).
+///
+/// The reported error is the check's own at a tick whose check fires (under the nearest-point
+/// modification: against the nearest path point, where the reference then moves) and, between
+/// checks, the error against this tick's reference: measuring it costs two task-map calls, where
+/// a nearest-point search every tick would cost a search over the path.
 #[derive(Debug, Clone)]
 pub struct ErrorScaling<P, K> {
     tracking: TrackingScaler<P, K>,
+    p: Vec<f64>,
+    p_ref: Vec<f64>,
 }
 
 impl<P: Path, K: TaskMap> ErrorScaling<P, K> {
     /// Wraps a tracking scaler.
     pub fn new(tracking: TrackingScaler<P, K>) -> Self {
-        Self { tracking }
+        let dim = tracking.metric().map().dim();
+        Self { tracking, p: vec![0.0; dim], p_ref: vec![0.0; dim] }
     }
 
     /// The tracking scaler inside.
@@ -37,10 +45,13 @@ impl<P: Path, K: TaskMap> ReferenceSource for ErrorScaling<P, K> {
         let tick = self.tracking.update(t, q, out).ok();
         let error = match tick {
             Some(tick) if tick.checked => self.tracking.last_error(),
-            _ => {
-                let s = self.tracking.scaler().s();
-                self.tracking.measure(s, q).map_or(f64::NAN, |m| m.error)
+            Some(_) => {
+                let metric = self.tracking.metric();
+                metric.map().point(q, &mut self.p);
+                metric.map().point(&out.q, &mut self.p_ref);
+                metric.percent(&self.p, &self.p_ref)
             }
+            None => f64::NAN,
         };
         let scaler = self.tracking.scaler();
         SourceSample {

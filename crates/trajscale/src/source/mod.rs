@@ -27,7 +27,10 @@ pub struct SourceSample {
     pub rate: f64,
     /// Current travel time [s].
     pub travel_time: f64,
-    /// Tracking error [%] against the reference in use (the one a check at this tick uses).
+    /// Tracking error [%] of the measured state against this tick's reference (NaN if the
+    /// measurement is not finite). A source with checks may report a check's own error at the
+    /// tick it fires ([`ErrorScaling`]: under the nearest-point modification, against the nearest
+    /// path point, where the reference then moves).
     pub error: f64,
     /// Whether `s` has reached the path's end.
     pub finished: bool,
