@@ -240,8 +240,14 @@ pub fn simulate_paper<'py>(
     let run = paper_run(settings)?;
     let (trace, summary) = py
         .detach(|| -> trajscale::Result<(Trace, Summary)> {
-            // Ctrl-C stops a long run: a pending signal interrupts it (KeyboardInterrupt).
-            let interrupt = || Python::attach(|py| py.check_signals().is_err());
+            // Ctrl-C stops a long run: a pending signal interrupts it (KeyboardInterrupt). Taking
+            // the GIL costs microseconds, so signals are polled at every 100th call of the hook
+            // (every 10⁵ ticks, some 50 ms): a run of a few thousand ticks never pays for it.
+            let calls = std::cell::Cell::new(0u32);
+            let interrupt = || {
+                calls.set(calls.get().wrapping_add(1));
+                calls.get() % 100 == 0 && Python::attach(|py| py.check_signals().is_err())
+            };
             let mut trace = Trace::default();
             run.simulate_into(&mut trace, &interrupt)?;
             let summary = trace.summary(run.dt);
