@@ -243,8 +243,6 @@ class Scenario:
 
 def robots() -> list[dict[str, Any]]: ...
 
-TIMINGS: list[str]
 SCALER_KEYS: list[str]
-MAX_TICKS: float
 
 def hollerbach(robot: PositioningTool, path: NativePath, torque_limits: Array, samples: int = 20001) -> tuple[float, Sampled]: ...

@@ -264,7 +264,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers ``trajscale sweep``."""
     parser = sub.add_parser("sweep", help="grid over a run's settings; results, Pareto front and plot (resumable)")
     parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
-    parser.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help="t_check=0.02,0.05, e1=0.1:1:10, plant.payload.mass=0,1 (repeatable)")
+    from trajscale._core import SCALER_KEYS
+
+    keys = ", ".join(SCALER_KEYS)
+    parser.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help=f"t_check=0.02,0.05, e1=0.1:1:10, plant.payload.mass=0,1 (repeatable); KEY is a key path of the scenario or one of {keys}")
     parser.add_argument("--run", dest="run_name", help="which run to vary [default: its first error-based run]")
     parser.add_argument("--metric", default="max_error_2nd_half", choices=list(METRICS), help="error axis of the Pareto front")
     parser.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")

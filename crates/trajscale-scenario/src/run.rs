@@ -10,8 +10,8 @@ use trajscale::source::{
     hollerbach_rate, ErrorScaling, FixedTiming, ReferenceSource, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE,
 };
 use trajscale::{
-    ComputedTorque, ControllerConfig, Dynamics, Mode, NearestConfig, Path, PiecewisePath, Policy, ScalerConfig,
-    TimeScaler, TrackingScaler,
+    ComputedTorque, Controller, Dynamics, IndependentPid, Mode, NearestConfig, Path, PdConfig, PdGravity, PidConfig,
+    PiecewisePath, Policy, ScalerConfig, TimeScaler, TrackingScaler,
 };
 
 use crate::build::{self, BuiltPath, Robot};
@@ -272,14 +272,14 @@ impl Prepared {
         };
         let plant = Plant { model: plant_model, after };
         let limits = self.limits();
-        let mut config =
-            ControllerConfig::triple_pole(s.controller.omega, &limits).map_err(|e| core("controller", e))?;
+        let q0 = s.sim.start.clone().unwrap_or_else(|| self.path.start.clone());
+        let mut config = PidConfig::triple_pole(s.controller.omega, &limits).map_err(|e| core("controller", e))?;
         config.integral_limit = vec![s.controller.integral_limit; n];
         let tl_config = TorqueLimitedConfig {
             gain: s.torque_limited.gain,
             ..TorqueLimitedConfig::from_controller(&config, s.torque_limited.margin, s.sim.dt)
         };
-        let mut controller = ComputedTorque::new(self.robot.nominal(), config).map_err(|e| core("controller", e))?;
+        let mut controller = self.controller(config, &q0)?;
         let plant_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
         let cfg = SimConfig {
             dt: s.sim.dt,
@@ -287,7 +287,6 @@ impl Prepared {
             extra_time: s.sim.extra_time,
             ..SimConfig::new(&plant_limits, self.max_time)
         };
-        let q0 = s.sim.start.clone().unwrap_or_else(|| self.path.start.clone());
         let dq0 = vec![0.0; n];
         let faults =
             Faults { noise_std: s.plant.sensor.noise_std, seed: s.plant.sensor.seed, dropout: s.plant.sensor.dropout };
@@ -329,6 +328,33 @@ impl Prepared {
     }
 }
 
+impl Prepared {
+    /// The `[controller]` law with the triple pole's gains `pid`: computed torque on the nominal
+    /// model as they are; the model-free laws with each gain times the joint's inertia at the
+    /// start `q0` (the diagonal of `M(q0)`), PD + gravity with the double pole at `−ω`.
+    fn controller(&self, pid: PidConfig, q0: &[f64]) -> KeyResult<Box<dyn Controller>> {
+        let err = |e| core("controller", e);
+        let model = self.robot.nominal();
+        let n = model.dof();
+        let mut mass = vec![0.0; n * n];
+        model.mass_matrix(q0, &mut mass);
+        let inertia: Vec<f64> = (0..n).map(|i| mass[i * n + i]).collect();
+        Ok(match self.settings.controller.kind.as_str() {
+            "pd_gravity" => {
+                let w = self.settings.controller.omega;
+                let config = PdConfig {
+                    kp: inertia.iter().map(|j| w * w * j).collect(),
+                    kd: inertia.iter().map(|j| 2.0 * w * j).collect(),
+                    tau_max: pid.tau_max.clone(),
+                };
+                Box::new(PdGravity::new(model, config).map_err(err)?)
+            }
+            "independent_pid" => Box::new(IndependentPid::new(pid.times_inertia(&inertia).map_err(err)?).map_err(err)?),
+            _ => Box::new(ComputedTorque::new(model, pid).map_err(err)?),
+        })
+    }
+}
+
 /// The scaler's configuration for a path of `duration` [s].
 fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
     let c = &s.scaler;
@@ -349,7 +375,7 @@ fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
     Ok(cfg)
 }
 
-type Controller = ComputedTorque<Box<dyn Dynamics>>;
+type Law = Box<dyn Controller>;
 
 /// The tool map, boxed: the core's `simulate` takes a sized task map.
 type Tool = Box<dyn trajscale::TaskMap + Send + Sync>;
@@ -360,7 +386,7 @@ trait ReferenceSourceDyn {
     fn simulate(
         &mut self,
         plant: &Plant<Box<dyn Dynamics>>,
-        controller: &mut Controller,
+        controller: &mut Law,
         tool: &Tool,
         q0: &[f64],
         dq0: &[f64],
@@ -375,7 +401,7 @@ impl<R: ReferenceSource> ReferenceSourceDyn for R {
     fn simulate(
         &mut self,
         plant: &Plant<Box<dyn Dynamics>>,
-        controller: &mut Controller,
+        controller: &mut Law,
         tool: &Tool,
         q0: &[f64],
         dq0: &[f64],
