@@ -327,9 +327,7 @@ class Scenario:
 
 def robots() -> list[dict[str, Any]]: ...
 
-TIMINGS: list[str]
 SCALER_KEYS: list[str]
-MAX_TICKS: float
 
 def hollerbach(
     robot: PositioningTool, path: NativePath, torque_limits: _Array, samples: int = 20001

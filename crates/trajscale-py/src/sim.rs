@@ -354,8 +354,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(robots, m)?)?;
-    m.add("TIMINGS", scenario::TIMINGS.iter().map(|(n, _)| *n).collect::<Vec<_>>())?;
     m.add("SCALER_KEYS", scenario::SCALER_KEYS.to_vec())?;
-    m.add("MAX_TICKS", scenario::MAX_TICKS)?;
     Ok(())
 }

@@ -158,13 +158,15 @@ fn z_axis() -> [f64; 3] {
     [0.0, 0.0, 1.0]
 }
 
-/// `[controller]`: computed torque on the nominal model.
+/// `[controller]`: the feedback law and its gains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ControllerSpec {
-    /// `computed_torque`.
+    /// `computed_torque` (the paper's PID on the nominal model), `pd_gravity` (PD plus the
+    /// nominal gravity) or `independent_pid` (per-joint PID, no model).
     pub kind: String,
-    /// Triple pole [rad/s] giving `K_d = 3ω`, `K_p = 3ω²`, `K_i = ω³` for every joint.
+    /// Pole [rad/s]: computed torque `K_d = 3ω`, `K_p = 3ω²`, `K_i = ω³`; the model-free laws
+    /// the same gains times each joint's inertia at the start (PD + gravity: `2ω`, `ω²`).
     pub omega: f64,
     /// Bound on each integral of the error [rad·s or m·s].
     pub integral_limit: f64,
@@ -602,7 +604,7 @@ impl CartesianSpec {
 
 impl ControllerSpec {
     fn validate(&self) -> KeyResult<()> {
-        choice("kind", &self.kind, &["computed_torque"])?;
+        choice("kind", &self.kind, &["computed_torque", "pd_gravity", "independent_pid"])?;
         positive("omega", self.omega)?;
         at_least("integral_limit", self.integral_limit, 0.0)?;
         if let Some(limits) = &self.torque_limits {
