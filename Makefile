@@ -13,12 +13,12 @@ export HYPOTHESIS_PROFILE ?= ci
 
 setup: $(STAMP)
 
-# A fresh venv with maturin, the package's dependencies and its dev extras, and the package
+# A fresh venv with maturin, the package's dependencies, its dev and ray extras, and the package
 # itself installed in place (with the `trajscale` script); redone when pyproject changes.
 $(STAMP): pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip 'maturin>=1.5,<2'
-	$(VENV)/bin/maturin develop --release -E dev -q
+	$(VENV)/bin/maturin develop --release -E dev,ray -q
 	touch $(STAMP)
 
 # Rebuild the native module in place (incremental) so Python always sees the current Rust code.
@@ -45,6 +45,7 @@ bench: build
 	$(PY) benchmarks/python_update.py
 	$(PY) benchmarks/simulation_speed.py
 	$(PY) benchmarks/sweep_speed.py
+	$(PY) benchmarks/tune_speed.py
 
 clean:
 	rm -rf target $(VENV) out

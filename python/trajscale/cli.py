@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from trajscale import backends, tune
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every subcommand."""
@@ -29,6 +31,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")
     sweep.add_argument("--threads", type=int, default=0, help="worker threads (0: all cores)")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    backends.add_arguments(sweep)
+    tune.add_parser(sub)
     return parser
 
 
@@ -43,7 +47,8 @@ def _sweep(args: argparse.Namespace) -> int:
     from trajscale import sweep
 
     grid = sweep.parse_grid(args.grid)
-    sweep.run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, threads=args.threads, progress=not args.no_progress)
+    backend = backends.from_args(args)
+    sweep.run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, progress=not args.no_progress, backend=backend)
     return 0
 
 
@@ -83,7 +88,7 @@ def main(argv: list[str] | None = None) -> int:
 
         print(__version__)
         return 0
-    handlers = {"reproduce": _reproduce, "run": _run, "compare": _compare, "sweep": _sweep}
+    handlers = {"reproduce": _reproduce, "run": _run, "compare": _compare, "sweep": _sweep, "tune": tune.main}
     if args.command not in handlers:
         parser.print_help()
         return 0 if args.command is None else 2

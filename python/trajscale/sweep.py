@@ -11,7 +11,9 @@ from typing import Any, Iterable
 import numpy as np
 
 from trajscale import scenario as scenarios
+from trajscale.backends import Backend
 from trajscale.batch import run_batch
+from trajscale.results import write_table
 from trajscale.scenario import RUN_SCHEMA, ScenarioError
 
 #: Parameters a sweep may vary.
@@ -86,10 +88,13 @@ def run(
     threads: int = 0,
     progress: bool = True,
     echo: bool = True,
+    backend: Backend | None = None,
 ) -> list[dict[str, Any]]:
-    """Runs the grid on ``run_name`` (default: the scenario's first scaled run), appending each
-    finished chunk to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes the
-    Pareto front of travel time against ``metric`` (``pareto.csv``, ``pareto.png``) at the end.
+    """Runs the grid on ``run_name`` (default: the scenario's first scaled run) on ``backend``
+    (default: local, ``threads`` threads), appending each finished chunk, in order, to
+    ``OUT/results.jsonl``; runs already there are skipped (resume). Writes every result with all
+    its settings (``results.parquet``, ``results.csv``) and the Pareto front of travel time
+    against ``metric`` (``pareto.csv``, ``pareto.png``) at the end.
     The default metric leaves out the first half of the motion, where a robot that starts off
     the path has the same large error under every setting."""
     loaded = scenarios.load(scenario_path)
@@ -110,15 +115,16 @@ def run(
                 f.write(json.dumps({"params": params, **summary}) + "\n")
 
     if todo:
-        run_batch([{**base, **p} for p in todo], threads=threads, progress=progress, desc="sweep", on_chunk=save)
+        run_batch([{**base, **p} for p in todo], threads=threads, progress=progress, desc="sweep", on_chunk=save, backend=backend)
     results = list(_read_results(results_path))
+    write_table([{**base, **r["params"], **{k: v for k, v in r.items() if k != "params"}} for r in results], out / "results")
     front = pareto_front(results, y=metric)
     _write_front(front, out, metric)
     if echo:
         print(f"{len(results)} runs ({len(todo)} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs):")
         for r in front:
             print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} %  {r['params']}")
-        print(f"wrote {out}/ (results.jsonl, pareto.csv, pareto.png)")
+        print(f"wrote {out}/ (results.jsonl, results.parquet, results.csv, pareto.csv, pareto.png)")
     return results
 
 

@@ -1,0 +1,543 @@
+"""``trajscale tune``: a multi-objective search (Optuna) over the scaler's settings for the shortest
+motion with the smallest error, under hard constraints, optionally robust (each trial scored by
+its worst case over a grid of unknowns); the study lives in a journal file, so a rerun resumes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import signal
+import sys
+import threading
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Sequence
+
+from trajscale import backends
+from trajscale import scenario as scenarios
+from trajscale._core import ConfigError, check_paper_run
+from trajscale.backends import Backend
+from trajscale.batch import run_batch
+from trajscale.compare import FRICTIONS, LIMIT_SCALES, PAYLOADS
+from trajscale.results import write_table
+from trajscale.scenario import RUN_SCHEMA
+from trajscale.sweep import SWEEPABLE, _scalar, pareto_front
+
+#: The metrics of a simulation that objectives and constraints may name (all minimized by default).
+METRICS = ("travel_time", "max_error", "max_error_2nd_half", "rms_error", "saturation_time", "path_length")
+#: Keys of a ``[scaler]`` table, in the order written.
+SCALER_KEYS = ("policy", "t_check", "e1", "e2", "speedup", "slowdown", "e_ok", "min_factor", "max_factor", "mode", "initial_check", "min_rate", "max_rate", "rate_slew")
+STUDY_NAME = "trajscale-tune"
+#: Exit status after a Ctrl-C (the shell's convention for SIGINT).
+INTERRUPTED = 130
+
+
+class SpecError(ConfigError):
+    """A ``--space``, ``--constraint`` or unknowns option is invalid; ``field`` is the spec."""
+
+
+def _spec_error(option: str, spec: str, message: str) -> SpecError:
+    error = SpecError(f"{option} `{spec}`: {message}")
+    error.field = spec
+    return error
+
+
+@dataclass(frozen=True)
+class Dimension:
+    """One setting's range: ``low..high`` (log-uniform if ``log``) or one of ``choices``."""
+
+    key: str
+    low: float = 0.0
+    high: float = 0.0
+    log: bool = False
+    choices: tuple[Any, ...] = ()
+
+    def distribution(self) -> Any:
+        """The Optuna distribution of this range."""
+        import optuna
+
+        if self.choices:
+            return optuna.distributions.CategoricalDistribution(self.choices)
+        return optuna.distributions.FloatDistribution(self.low, self.high, log=self.log)
+
+
+def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
+    """``KEY=lo:hi`` (uniform), ``KEY=lo:hi:log`` (log-uniform) or ``KEY=a,b,c`` (one of; ``none``
+    is a value of ``rate_slew``) → the range per key. Every error names the spec."""
+    space: dict[str, Dimension] = {}
+    for spec in specs:
+        key, sep, text = (part.strip() for part in spec.partition("="))
+        if not sep or not text:
+            raise _spec_error("--space", spec, "expected KEY=lo:hi, KEY=lo:hi:log or KEY=a,b,c")
+        if key not in SWEEPABLE:
+            raise _spec_error("--space", spec, f"`{key}` cannot be tuned (choose from {', '.join(SWEEPABLE)})")
+        if key in space:
+            raise _spec_error("--space", spec, f"`{key}` is given twice")
+        space[key] = _range(spec, key, text) if ":" in text else _choices(spec, key, text)
+    if not space:
+        raise _spec_error("--space", "", "give at least one KEY=range")
+    return space
+
+
+def _range(spec: str, key: str, text: str) -> Dimension:
+    parts = text.split(":")
+    if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] != "log"):
+        raise _spec_error("--space", spec, "a range is lo:hi or lo:hi:log")
+    try:
+        low, high = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise _spec_error("--space", spec, "lo and hi must be numbers") from None
+    for bound in (low, high):
+        if message := RUN_SCHEMA[key](bound):
+            raise _spec_error("--space", spec, f"{bound:g} {message}")
+    if not low < high:
+        raise _spec_error("--space", spec, "lo must be below hi")
+    if len(parts) == 3 and low <= 0:
+        raise _spec_error("--space", spec, "a log range needs lo > 0")
+    return Dimension(key, low, high, log=len(parts) == 3)
+
+
+def _choices(spec: str, key: str, text: str) -> Dimension:
+    values = tuple(_scalar(key, v.strip()) for v in text.split(","))
+    for v in values:
+        if v is not None and (message := RUN_SCHEMA[key](v)):
+            raise _spec_error("--space", spec, f"{v!r} {message}")
+    if len(set(values)) != len(values):
+        raise _spec_error("--space", spec, "a value is given twice")
+    return Dimension(key, choices=values)
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """``metric <= bound`` or ``metric >= bound``, on the worst case over the unknowns."""
+
+    metric: str
+    op: str
+    bound: float
+
+    def violation(self, value: float) -> float:
+        """How far ``value`` is outside the bound (≤ 0: met), in the metric's unit."""
+        return value - self.bound if self.op == "<=" else self.bound - value
+
+    def worst(self, values: Sequence[float]) -> float:
+        """The worst of ``values`` for this constraint."""
+        return max(values) if self.op == "<=" else min(values)
+
+    def __str__(self) -> str:
+        return f"{self.metric}{self.op}{self.bound:g}"
+
+
+def parse_constraint(spec: str) -> Constraint:
+    """``METRIC<=VALUE`` or ``METRIC>=VALUE`` (a metric of :data:`METRICS`)."""
+    match = re.fullmatch(r"\s*([a-z0-9_]+)\s*(<=|>=)\s*(\S+)\s*", spec)
+    if not match:
+        raise _spec_error("--constraint", spec, "expected METRIC<=VALUE or METRIC>=VALUE")
+    metric, op, text = match.groups()
+    if metric not in METRICS:
+        raise _spec_error("--constraint", spec, f"`{metric}` is not a metric (choose from {', '.join(METRICS)})")
+    try:
+        bound = float(text)
+    except ValueError:
+        raise _spec_error("--constraint", spec, f"`{text}` is not a number") from None
+    if not math.isfinite(bound):
+        raise _spec_error("--constraint", spec, "the bound must be finite")
+    return Constraint(metric, op, bound)
+
+
+@dataclass(frozen=True)
+class Unknowns:
+    """The grid of what the user does not know, as in ``trajscale compare``: payload [kg],
+    revolute-joint friction b2 [N·m·s/rad], real torque limits / nominal."""
+
+    payloads: tuple[float, ...] = PAYLOADS
+    frictions: tuple[float, ...] = FRICTIONS
+    limit_scales: tuple[float, ...] = LIMIT_SCALES
+
+    def points(self, base: dict[str, Any]) -> list[dict[str, Any]]:
+        """Each grid point as settings that override ``base``'s (the prismatic joint's friction is
+        kept)."""
+        b1 = base.get("friction", [0.0, 0.0])[0]
+        return [{"payload": m, "friction": [b1, b2], "limit_scale": k} for m in self.payloads for b2 in self.frictions for k in self.limit_scales]
+
+
+def parse_values(option: str, key: str, text: str) -> tuple[float, ...]:
+    """A comma-separated list of values of setting ``key`` (``payload``, ``limit_scale``; the
+    friction's values are b2's)."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise _spec_error(option, text, "expected numbers separated by commas") from None
+    check = RUN_SCHEMA[key] if key != "friction" else RUN_SCHEMA["payload"]  # both: a number >= 0
+    for v in values:
+        if message := check(v):
+            raise _spec_error(option, text, f"{v:g} {message}")
+    return values
+
+
+@dataclass
+class Problem:
+    """What a study searches: the run's settings, the space, the objectives, the constraints and
+    the points every trial is simulated at (one point, no overrides, unless robust)."""
+
+    base: dict[str, Any]
+    space: dict[str, Dimension]
+    metric: str = "max_error_2nd_half"
+    constraints: list[Constraint] = field(default_factory=list)
+    points: list[dict[str, Any]] = field(default_factory=lambda: [{}])
+
+    def fingerprint(self) -> dict[str, Any]:
+        """What a resumed study must share with the one in the journal."""
+        return json.loads(json.dumps({"base": self.base, "space": [asdict(d) for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
+
+    def settings(self, params: dict[str, Any]) -> dict[str, Any]:
+        """The run's settings with a trial's parameters."""
+        return {**self.base, **params}
+
+    def score(self, summaries: list[dict[str, Any]]) -> dict[str, Any]:
+        """The worst case over the points: objectives (travel time, metric) and constraint
+        violations (≤ 0 met); a run that does not finish violates a constraint of its own."""
+        worst = {m: max(s[m] for s in summaries) for m in METRICS}
+        violations = {str(c): c.violation(c.worst([s[c.metric] for s in summaries])) for c in self.constraints}
+        unfinished = sum(not s["finished"] for s in summaries)
+        return {"values": [worst["travel_time"], worst[self.metric]], "worst": worst, "constraints": {**violations, "unfinished": float(unfinished)}}
+
+
+def evaluate(problem: Problem, params_list: Sequence[dict[str, Any]], backend: Backend, points: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+    """Scores each parameter set at every point (default: the problem's): the simulations of all
+    of them go to ``backend`` as one batch. A set the core rejects (e1 ≥ e2, ...) scores
+    ``{"invalid": message}``."""
+    points = problem.points if points is None else points
+    rows, valid = [], []
+    for params in params_list:
+        try:
+            check_paper_run(problem.settings(params))
+            valid.append(None)
+            rows.extend({**problem.settings(params), **p} for p in points)
+        except ConfigError as err:
+            valid.append(str(err))
+    summaries = run_batch(rows, backend=backend, progress=False) if rows else []
+    scores, start = [], 0
+    for params, invalid in zip(params_list, valid):
+        if invalid is not None:
+            scores.append({"invalid": invalid})
+            continue
+        mine = summaries[start : start + len(points)]
+        start += len(points)
+        error = next((s["error"] for s in mine if "error" in s), None)
+        scores.append({"invalid": error} if error else {**problem.score(mine), "points": mine})
+    return scores
+
+
+def open_study(problem: Problem, journal: Path, seed: int) -> Any:
+    """The study in ``journal`` (created, or resumed if it is one of the same problem). Trials an
+    earlier run left running (it was killed) are marked failed and their parameters queued again."""
+    import optuna
+    from optuna.storages import JournalStorage
+    from optuna.storages.journal import JournalFileBackend
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = JournalStorage(JournalFileBackend(str(journal)))
+    study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=["minimize", "minimize"], load_if_exists=True)
+    stored, wanted = study.user_attrs.get("problem"), problem.fingerprint()
+    if stored is None:
+        study.set_user_attr("problem", wanted)
+    elif stored != wanted:
+        differ = [k for k in wanted if stored.get(k) != wanted[k]]
+        raise _spec_error("--out", str(journal.parent), f"holds a study of another problem ({', '.join(differ)} differ); use another --out")
+    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+        study.enqueue_trial(trial.params)
+    # a resumed run draws other random numbers than the first one did
+    study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.get_trials(deepcopy=False)), multivariate=True)
+    return study
+
+
+def counted(study: Any) -> list[Any]:
+    """The trials that count against the budget: scored ones and those with invalid settings
+    (not those an interruption cut short)."""
+    import optuna
+
+    State = optuna.trial.TrialState
+    return [t for t in study.get_trials(deepcopy=False) if t.state == State.COMPLETE or (t.state == State.FAIL and "invalid" in t.user_attrs)]
+
+
+def run_trials(study: Any, problem: Problem, trials: int, backend: Backend, *, batch: int = 4, progress: bool = True) -> bool:
+    """Runs trials until ``trials`` count, ``batch`` at a time (their simulations go to the
+    backend together). Ctrl-C ends the run after the batch in flight (a second one at once);
+    returns False if interrupted."""
+    import optuna
+    from tqdm import tqdm
+
+    distributions = {k: d.distribution() for k, d in problem.space.items()}
+    with _StopOnInterrupt() as interrupt, tqdm(total=trials, initial=min(len(counted(study)), trials), desc="tune", unit="trial", disable=not progress, leave=False) as bar:
+        while not interrupt.stopped and (left := trials - len(counted(study))) > 0:
+            asked = [study.ask(distributions) for _ in range(min(batch, left))]
+            for trial, score in zip(asked, evaluate(problem, [t.params for t in asked], backend)):
+                if "invalid" in score:
+                    trial.set_user_attr("invalid", score["invalid"])
+                    study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                    continue
+                for key in ("worst", "points"):
+                    trial.set_user_attr(key, score[key])
+                for name, violation in score["constraints"].items():
+                    trial.set_constraint(name, violation)
+                study.tell(trial, score["values"])
+            bar.update(len(asked))
+            front = feasible_front(study)
+            bar.set_postfix(front=len(front), best=f"{front[0]['travel_time']:.3f}s" if front else "-")
+    return not interrupt.stopped
+
+
+class _StopOnInterrupt:
+    """Turns the first Ctrl-C into a request to stop (``stopped``) and a second into
+    KeyboardInterrupt; only in the main thread (signal handlers live there)."""
+
+    def __enter__(self) -> "_StopOnInterrupt":
+        self.stopped = False
+        self.previous = None
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        if self.stopped:
+            raise KeyboardInterrupt
+        self.stopped = True
+        print("\ntune: stopping after the trials in flight (Ctrl-C again to stop at once)", file=sys.stderr)
+
+    def __exit__(self, *exc: Any) -> None:
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+
+
+def trial_rows(study: Any) -> list[dict[str, Any]]:
+    """One row per scored trial: its number, parameters, worst-case metrics, feasibility."""
+    import optuna
+
+    rows = []
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+        feasible = all(v <= 0 for v in t.constraints.values())
+        # ``finished`` is what :func:`pareto_front` filters on: here, feasible
+        rows.append({"trial": t.number, "params": dict(t.params), **t.user_attrs["worst"], "feasible": feasible, "finished": feasible})
+    return rows
+
+
+def feasible_front(study: Any) -> list[dict[str, Any]]:
+    """The feasible trials no other feasible trial beats in both objectives, by travel time."""
+    metric = study.user_attrs["problem"]["metric"]
+    return pareto_front(trial_rows(study), y=metric)
+
+
+def choose(front: list[dict[str, Any]], metric: str, constrained: bool) -> dict[str, Any] | None:
+    """The chosen trial of the front: with constraints the shortest motion (they bound the error);
+    without, the knee (closest to the ideal point, each objective scaled to the front's range)."""
+    if not front or constrained:
+        return front[0] if front else None
+
+    def scaled(r: dict[str, Any], key: str) -> float:
+        lo, hi = min(f[key] for f in front), max(f[key] for f in front)
+        return (r[key] - lo) / (hi - lo) if hi > lo else 0.0
+
+    return min(front, key=lambda r: math.hypot(scaled(r, "travel_time"), scaled(r, metric)))
+
+
+def scaler_table(base: dict[str, Any], params: dict[str, Any], comment: str) -> str:
+    """A ``[scaler]`` table of the run's scaler settings with the chosen ``params``."""
+    settings = {**base, **params}
+    lines = [f"# {line}" for line in comment.splitlines()] + ["[scaler]"]
+    for key in SCALER_KEYS:
+        if key in settings and settings[key] is not None:
+            lines.append(f"{key} = {_toml(settings[key])}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)
+    return repr(float(value))
+
+
+def simulation_rows(problem: Problem, study: Any) -> list[dict[str, Any]]:
+    """One row per simulation of every scored trial: trial, point, every setting, every metric;
+    one row per trial whose settings were invalid, with its error."""
+    import optuna
+
+    rows = []
+    for t in study.get_trials(deepcopy=False):
+        if t.state == optuna.trial.TrialState.COMPLETE:
+            for i, (point, summary) in enumerate(zip(problem.points, t.user_attrs["points"])):
+                rows.append({"trial": t.number, "point": i, **problem.settings(t.params), **point, **summary})
+        elif "invalid" in t.user_attrs:
+            rows.append({"trial": t.number, "point": None, **problem.settings(t.params), "error": t.user_attrs["invalid"]})
+    return rows
+
+
+def run(
+    scenario_path: str,
+    space: dict[str, Dimension],
+    out: str | Path,
+    *,
+    trials: int = 100,
+    run_name: str | None = None,
+    metric: str = "max_error_2nd_half",
+    constraints: Sequence[Constraint] = (),
+    robust: bool = False,
+    unknowns: Unknowns = Unknowns(),
+    batch: int = 4,
+    seed: int = 0,
+    backend: Backend | None = None,
+    progress: bool = True,
+    echo: bool = True,
+) -> dict[str, Any]:
+    """Tunes ``space`` on ``run_name`` (default: the scenario's first scaled run) for ``trials``
+    trials, resuming the study in ``OUT/study.journal``. Writes ``simulations`` and ``trials``
+    (Parquet and CSV), the Pareto front (``pareto.csv``, ``pareto.parquet``, ``pareto.png``),
+    the chosen settings (``scaler.toml``), their check run over ``unknowns`` (``check.parquet``,
+    ``check.csv``) and ``tune.json``. Returns what ``tune.json`` holds, plus ``interrupted``."""
+    if metric not in METRICS[1:]:
+        raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
+    loaded = scenarios.load(scenario_path)
+    base_name = run_name or next((n for n, s in loaded.runs.items() if s.get("timing") in ("error", "nearest")), None)
+    if base_name not in loaded.runs or loaded.runs[base_name].get("timing") not in ("error", "nearest"):
+        raise _spec_error("--run", str(base_name), f"is not a scaled run of {loaded.source}")
+    base = dict(loaded.runs[base_name])
+    problem = Problem(base, dict(space), metric, list(constraints), unknowns.points(base) if robust else [{}])
+    backend = backend or Backend()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    study = open_study(problem, out / "study.journal", seed)
+    finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
+    report = write_outputs(study, problem, out, unknowns, backend, title=f"{loaded.name}/{base_name}")
+    report["interrupted"] = not finished
+    if echo:
+        _echo(report, out)
+    return report
+
+
+def write_outputs(study: Any, problem: Problem, out: Path, unknowns: Unknowns, backend: Backend, *, title: str) -> dict[str, Any]:
+    """Every output file of a study; returns the summary written to ``tune.json``."""
+    rows = trial_rows(study)
+    front = pareto_front(rows, y=problem.metric)
+    chosen = choose(front, problem.metric, bool(problem.constraints))
+    write_table(simulation_rows(problem, study), out / "simulations")
+    write_table([_flat_trial(r) for r in rows], out / "trials")
+    write_table([_flat_trial(r) for r in front], out / "pareto")
+    reference, check = evaluate(problem, [{}], backend)[0], None
+    if chosen is not None:
+        points = unknowns.points(problem.base)
+        (checked,) = evaluate(problem, [chosen["params"]], backend, points=points)
+        check = {k: checked[k] for k in ("worst", "constraints")}
+        check["meets_constraints"] = all(v <= 0 for v in checked["constraints"].values())
+        write_table([{**p, **s} for p, s in zip(points, checked["points"])], out / "check")
+        robust = "robust over the unknowns" if len(problem.points) > 1 else "nominal"
+        comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f}"
+        (out / "scaler.toml").write_text(scaler_table(problem.base, chosen["params"], comment))
+    report = {
+        "run": title,
+        "trials": len(counted(study)),
+        "front": [_flat_trial(r) for r in front],
+        "chosen": _flat_trial(chosen) if chosen else None,
+        "reference": {"params": {k: problem.base.get(k) for k in problem.space}, **{k: reference.get(k) for k in ("worst", "constraints")}},
+        "check": check,
+        "metric": problem.metric,
+        "constraints": [str(c) for c in problem.constraints],
+        "points": len(problem.points),
+    }
+    (out / "tune.json").write_text(json.dumps(report, indent=1) + "\n")
+    _figure(rows, front, chosen, report, out / "pareto.png")
+    return report
+
+
+def _flat_trial(row: dict[str, Any]) -> dict[str, Any]:
+    return {"trial": row["trial"], **row["params"], **{k: row[k] for k in (*METRICS, "feasible")}}
+
+
+def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dict[str, Any] | None, report: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    metric = report["metric"]
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for feasible, color, label in ((True, "tab:blue", "feasible trials"), (False, "0.7", "infeasible trials")):
+        picked = [r for r in rows if r["feasible"] == feasible]
+        ax.scatter([r["travel_time"] for r in picked], [r[metric] for r in picked], s=8, color=color, alpha=0.6, label=label)
+    ax.plot([r["travel_time"] for r in front], [r[metric] for r in front], "-o", color="tab:red", ms=4, label="Pareto front (feasible)")
+    ref = report["reference"].get("worst")
+    if ref:
+        ax.plot(ref["travel_time"], ref[metric], "k*", ms=12, label="the scenario's settings")
+    if chosen:
+        ax.plot(chosen["travel_time"], chosen[metric], "o", mfc="none", mec="tab:green", ms=14, mew=2, label="chosen")
+    for c in report["constraints"]:
+        name, bound = re.split(r"<=|>=", c)
+        if name == metric:
+            ax.axhline(float(bound), color="tab:green", ls="--", lw=1, label=c)
+    worst = " (worst case over the unknowns)" if report["points"] > 1 else ""
+    ax.set_xlabel(f"travel time [s]{worst}")
+    ax.set_ylabel(f"{metric} [% of R]")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    ax.set_title(f"trajscale tune {report['run']}: {report['trials']} trials", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _echo(report: dict[str, Any], out: Path) -> None:
+    metric = report["metric"]
+    print(f"{report['trials']} trials of {report['run']} ({report['points']} point(s) each); Pareto front of the feasible trials ({len(report['front'])}):")
+    for r in report["front"][:10]:
+        print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f}  trial {r['trial']}")
+    ref = report["reference"]
+    if ref.get("worst"):
+        print(f"the scenario's settings: travel {ref['worst']['travel_time']:.3f} s, {metric} {ref['worst'][metric]:.3f}")
+    if report["chosen"] is None:
+        print("no feasible trial: no settings chosen (widen the space, loosen the constraints or run more trials)")
+    else:
+        check = report["check"]
+        print(f"chosen (trial {report['chosen']['trial']}): travel {report['chosen']['travel_time']:.3f} s, {metric} {report['chosen'][metric]:.3f}")
+        print(f"check over the unknowns: worst travel {check['worst']['travel_time']:.3f} s, {metric} {check['worst'][metric]:.3f}, constraints {'met' if check['meets_constraints'] else 'NOT met'} everywhere")
+    if report["interrupted"]:
+        print("interrupted: the finished trials are kept in study.journal; rerun the same command to resume")
+    print(f"wrote {out}/ (study.journal, simulations, trials, pareto, check: .parquet/.csv; pareto.png, scaler.toml, tune.json)")
+
+
+def add_parser(sub: Any) -> argparse.ArgumentParser:
+    """Registers ``tune`` on the CLI's subcommands."""
+    tune = sub.add_parser("tune", help="multi-objective search (Optuna) over the scaler's settings, optionally robust over unknowns")
+    tune.add_argument("scenario", help="a scenario TOML file, or a shipped one (paper_sim1, paper_sim2)")
+    tune.add_argument("--space", action="append", required=True, metavar="KEY=RANGE", help="e1=0.1:2, t_check=0.01:0.5:log or policy=semi_constant,hyperbolic (repeatable)")
+    tune.add_argument("--constraint", action="append", default=[], metavar="METRIC<=VALUE", help="a hard constraint on the worst case, e.g. max_error_2nd_half<=3 (repeatable)")
+    tune.add_argument("--metric", default="max_error_2nd_half", choices=METRICS[1:], help="the error objective (the other is travel_time)")
+    tune.add_argument("--trials", type=int, default=100, help="trial budget of the study, counting resumed trials [default: 100]")
+    tune.add_argument("--batch", type=int, default=4, help="trials asked and simulated together [default: 4]")
+    tune.add_argument("--robust", action="store_true", help="score each trial by its worst case over the unknowns' grid")
+    tune.add_argument("--payloads", default=",".join(map(str, PAYLOADS)), help=f"payloads [kg] of the grid [default: {','.join(map(str, PAYLOADS))}]")
+    tune.add_argument("--frictions", default=",".join(map(str, FRICTIONS)), help=f"revolute friction b2 [N·m·s/rad] values [default: {','.join(map(str, FRICTIONS))}]")
+    tune.add_argument("--limit-scales", default=",".join(map(str, LIMIT_SCALES)), help=f"real torque limits / nominal [default: {','.join(map(str, LIMIT_SCALES))}]")
+    tune.add_argument("--run", dest="run_name", help="which run of the scenario to tune [default: its first scaled run]")
+    tune.add_argument("--seed", type=int, default=0, help="the sampler's seed [default: 0]")
+    tune.add_argument("--out", required=True, help="output folder; its study.journal is resumed")
+    tune.add_argument("--threads", type=int, default=0, help="worker threads, or Ray CPUs of a local runtime (0: all cores)")
+    tune.add_argument("--no-progress", action="store_true", help="no progress bar")
+    backends.add_arguments(tune)
+    return tune
+
+
+def main(args: argparse.Namespace) -> int:
+    """The ``tune`` subcommand: 0 done, 1 no feasible trial, 130 interrupted (resumable)."""
+    if args.trials < 1 or args.batch < 1:
+        raise _spec_error("--trials" if args.trials < 1 else "--batch", str(min(args.trials, args.batch)), "must be at least 1")
+    space = parse_space(args.space)
+    constraints = [parse_constraint(c) for c in args.constraint]
+    unknowns = Unknowns(parse_values("--payloads", "payload", args.payloads), parse_values("--frictions", "friction", args.frictions), parse_values("--limit-scales", "limit_scale", args.limit_scales))
+    report = run(args.scenario, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress)
+    if report["interrupted"]:
+        return INTERRUPTED
+    return 0 if report["chosen"] is not None else 1
