@@ -20,7 +20,6 @@ from trajscale import scenario as scenarios
 from trajscale._core import ConfigError, check_paper_run
 from trajscale.backends import Backend
 from trajscale.batch import run_batch
-from trajscale.compare import FRICTIONS, LIMIT_SCALES, PAYLOADS
 from trajscale.results import write_table
 from trajscale.scenario import RUN_SCHEMA
 from trajscale.sweep import SWEEPABLE, _scalar, pareto_front
@@ -148,12 +147,19 @@ def parse_constraint(spec: str) -> Constraint:
 
 @dataclass(frozen=True)
 class Unknowns:
-    """The grid of what the user does not know, as in ``trajscale compare``: payload [kg],
-    revolute-joint friction b2 [N·m·s/rad], real torque limits / nominal."""
+    """A grid of what the user does not know: payloads [kg], revolute-joint frictions b2
+    [N·m·s/rad], real torque limits / nominal."""
 
-    payloads: tuple[float, ...] = PAYLOADS
-    frictions: tuple[float, ...] = FRICTIONS
-    limit_scales: tuple[float, ...] = LIMIT_SCALES
+    payloads: tuple[float, ...]
+    frictions: tuple[float, ...]
+    limit_scales: tuple[float, ...]
+
+    @classmethod
+    def of_compare(cls) -> "Unknowns":
+        """The grid of ``trajscale compare``."""
+        from trajscale import compare
+
+        return cls(compare.PAYLOADS, compare.FRICTIONS, compare.LIMIT_SCALES)
 
     def points(self, base: dict[str, Any]) -> list[dict[str, Any]]:
         """Each grid point as settings that override ``base``'s (the prismatic joint's friction is
@@ -386,7 +392,7 @@ def run(
     metric: str = "max_error_2nd_half",
     constraints: Sequence[Constraint] = (),
     robust: bool = False,
-    unknowns: Unknowns = Unknowns(),
+    unknowns: Unknowns | None = None,
     batch: int = 4,
     seed: int = 0,
     backend: Backend | None = None,
@@ -397,7 +403,9 @@ def run(
     trials, resuming the study in ``OUT/study.journal``. Writes ``simulations`` and ``trials``
     (Parquet and CSV), the Pareto front (``pareto.csv``, ``pareto.parquet``, ``pareto.png``),
     the chosen settings (``scaler.toml``), their check run over ``unknowns`` (``check.parquet``,
-    ``check.csv``) and ``tune.json``. Returns what ``tune.json`` holds, plus ``interrupted``."""
+    ``check.csv``) and ``tune.json``. ``unknowns`` (default: ``compare``'s grid) is the grid of
+    the robust score and of the check run. Returns what ``tune.json`` holds, plus
+    ``interrupted``."""
     if metric not in METRICS[1:]:
         raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
     loaded = scenarios.load(scenario_path)
@@ -405,6 +413,7 @@ def run(
     if base_name not in loaded.runs or loaded.runs[base_name].get("timing") not in ("error", "nearest"):
         raise _spec_error("--run", str(base_name), f"is not a scaled run of {loaded.source}")
     base = dict(loaded.runs[base_name])
+    unknowns = unknowns or Unknowns.of_compare()
     problem = Problem(base, dict(space), metric, list(constraints), unknowns.points(base) if robust else [{}])
     backend = backend or Backend()
     out = Path(out)
@@ -518,9 +527,9 @@ def add_parser(sub: Any) -> argparse.ArgumentParser:
     tune.add_argument("--trials", type=int, default=100, help="trial budget of the study, counting resumed trials [default: 100]")
     tune.add_argument("--batch", type=int, default=4, help="trials asked and simulated together [default: 4]")
     tune.add_argument("--robust", action="store_true", help="score each trial by its worst case over the unknowns' grid")
-    tune.add_argument("--payloads", default=",".join(map(str, PAYLOADS)), help=f"payloads [kg] of the grid [default: {','.join(map(str, PAYLOADS))}]")
-    tune.add_argument("--frictions", default=",".join(map(str, FRICTIONS)), help=f"revolute friction b2 [N·m·s/rad] values [default: {','.join(map(str, FRICTIONS))}]")
-    tune.add_argument("--limit-scales", default=",".join(map(str, LIMIT_SCALES)), help=f"real torque limits / nominal [default: {','.join(map(str, LIMIT_SCALES))}]")
+    tune.add_argument("--payloads", metavar="KG,...", help="payloads of the unknowns' grid [default: compare's, 0,0.5,1]")
+    tune.add_argument("--frictions", metavar="B2,...", help="revolute-joint frictions [N·m·s/rad] of the grid [default: compare's, 0,1.5,3]")
+    tune.add_argument("--limit-scales", metavar="K,...", help="real torque limits / nominal of the grid [default: compare's, 1,0.8,0.6]")
     tune.add_argument("--run", dest="run_name", help="which run of the scenario to tune [default: its first scaled run]")
     tune.add_argument("--seed", type=int, default=0, help="the sampler's seed [default: 0]")
     tune.add_argument("--out", required=True, help="output folder; its study.journal is resumed")
@@ -536,7 +545,12 @@ def main(args: argparse.Namespace) -> int:
         raise _spec_error("--trials" if args.trials < 1 else "--batch", str(min(args.trials, args.batch)), "must be at least 1")
     space = parse_space(args.space)
     constraints = [parse_constraint(c) for c in args.constraint]
-    unknowns = Unknowns(parse_values("--payloads", "payload", args.payloads), parse_values("--frictions", "friction", args.frictions), parse_values("--limit-scales", "limit_scale", args.limit_scales))
+    grid = Unknowns.of_compare()
+    unknowns = Unknowns(
+        parse_values("--payloads", "payload", args.payloads) if args.payloads else grid.payloads,
+        parse_values("--frictions", "friction", args.frictions) if args.frictions else grid.frictions,
+        parse_values("--limit-scales", "limit_scale", args.limit_scales) if args.limit_scales else grid.limit_scales,
+    )
     report = run(args.scenario, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress)
     if report["interrupted"]:
         return INTERRUPTED

@@ -1,0 +1,71 @@
+"""The Ray backend on a local runtime (2 CPUs, no dashboard): a sweep and a tune give exactly the
+local backend's results, in the same order, and a chunk whose worker dies is run again."""
+
+import os
+import sys
+
+import pytest
+
+ray = pytest.importorskip("ray")
+
+from trajscale import sweep, tune  # noqa: E402
+from trajscale.backends import Backend, map_chunks  # noqa: E402
+from trajscale.results import read_table  # noqa: E402
+
+RAY = Backend("ray", chunk=5)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def runtime():
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    # the workers cannot import this test module: its functions travel by value
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])
+    yield
+    ray.shutdown()
+
+
+def test_a_sweep_gives_the_local_rows_in_the_same_order(tmp_path):
+    grid = {"e1": [0.1, 0.3, 0.6], "slowdown": [0.6, 0.75, 0.9], "mode": ["total", "remaining"]}
+    local = sweep.run("paper_sim2", grid, tmp_path / "local", progress=False, echo=False, backend=Backend(chunk=4))
+    on_ray = sweep.run("paper_sim2", grid, tmp_path / "ray", progress=False, echo=False, backend=RAY)
+    assert len(local) == 18 and on_ray == local
+    assert (tmp_path / "ray" / "results.jsonl").read_bytes() == (tmp_path / "local" / "results.jsonl").read_bytes()
+    assert read_table(tmp_path / "ray" / "results.parquet") == read_table(tmp_path / "local" / "results.parquet")
+
+
+def test_a_tune_gives_the_local_trials(tmp_path):
+    space = tune.parse_space(["e1=0.1:2", "slowdown=0.5:0.95"])
+    grid = tune.Unknowns((0.0, 0.5), (1.5,), (1.0,))
+    kwargs = dict(trials=6, batch=3, robust=True, unknowns=grid, constraints=[tune.parse_constraint("max_error_2nd_half<=6")], progress=False, echo=False)
+    local = tune.run("paper_sim2", space, tmp_path / "local", backend=Backend(), **kwargs)
+    on_ray = tune.run("paper_sim2", space, tmp_path / "ray", backend=RAY, **kwargs)
+    assert on_ray["trials"] == 6 and on_ray["front"] == local["front"] and on_ray["check"] == local["check"]
+    assert read_table(tmp_path / "ray" / "simulations.parquet") == read_table(tmp_path / "local" / "simulations.parquet")
+
+
+def die_once(part, threads):
+    """Kills its worker process the first time it sees a part (a lost worker), then answers."""
+    marker, value = part
+    if not os.path.exists(marker):
+        open(marker, "w").close()
+        os._exit(1)
+    return value * 10
+
+
+def test_a_chunk_whose_worker_dies_is_run_again(tmp_path):
+    parts = [(str(tmp_path / f"seen{i}"), i) for i in range(3)]
+    seen = []
+    assert map_chunks(die_once, parts, Backend("ray", retries=2), on_result=lambda i, r: seen.append(i)) == [0, 10, 20]
+    assert seen == [0, 1, 2] and all(os.path.exists(m) for m, _ in parts)
+    with pytest.raises(ray.exceptions.WorkerCrashedError):  # without retries the loss is an error
+        map_chunks(die_once, [(str(tmp_path / "again"), 0)], Backend("ray", retries=0))
+
+
+def fail_always(part, threads):
+    raise ValueError(f"bad part {part}")
+
+
+def test_bad_input_on_a_worker_is_raised_as_itself():
+    with pytest.raises(ValueError, match="bad part 1"):
+        map_chunks(fail_always, [1], Backend("ray"))
