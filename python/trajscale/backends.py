@@ -13,9 +13,11 @@ R = TypeVar("R")
 
 #: Default simulations per chunk and thread on the local backend (as many per Rust call).
 LOCAL_CHUNK_PER_THREAD = 64
-#: Default simulations per Ray task: large enough that Ray's per-task cost is a few per cent
-#: (see benchmarks/tune_speed.py and docs/tuning.md).
-RAY_CHUNK = 256
+#: Default simulations per Ray task: the work cut into one chunk per CPU of the cluster, but no
+#: fewer than RAY_MIN_CHUNK (Ray's cost per task stays a few per cent of the task) and no more
+#: than RAY_MAX_CHUNK (lost work stays small). Measured in benchmarks/tune_speed.py.
+RAY_MIN_CHUNK = 16
+RAY_MAX_CHUNK = 256
 
 
 @dataclass(frozen=True)
@@ -26,7 +28,8 @@ class Backend:
     Rust; 0: all cores) or ``"ray"`` (each chunk a Ray task on one CPU; ``address`` None starts a
     local Ray runtime with ``threads`` CPUs, else it joins that cluster, e.g. ``"auto"`` or
     ``"ray://host:10001"``). ``chunk`` is the number of items per chunk (0: the backend's
-    default); ``retries`` how often a chunk that failed or whose worker was lost is run again.
+    default, see :meth:`chunk_size`); ``retries`` how often a chunk that failed or whose worker
+    was lost is run again.
     """
 
     kind: str = "local"
@@ -42,11 +45,15 @@ class Backend:
             if getattr(self, name) < 0:
                 raise ValueError(f"backend `{name}` must be >= 0")
 
-    def chunk_size(self) -> int:
-        """Items per chunk."""
+    def chunk_size(self, items: int) -> int:
+        """Items per chunk when ``items`` are to be run (on Ray: one chunk per CPU of the
+        cluster, within [RAY_MIN_CHUNK, RAY_MAX_CHUNK])."""
         if self.chunk:
             return self.chunk
-        return RAY_CHUNK if self.kind == "ray" else LOCAL_CHUNK_PER_THREAD * self.local_threads()
+        if self.kind == "local":
+            return LOCAL_CHUNK_PER_THREAD * self.local_threads()
+        cpus = max(1, int(start_ray(self).cluster_resources().get("CPU", 1)))
+        return min(RAY_MAX_CHUNK, max(RAY_MIN_CHUNK, -(-items // cpus)))
 
     def local_threads(self) -> int:
         """Threads of a local chunk."""
@@ -56,7 +63,7 @@ class Backend:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """The backend's command-line options (``--threads`` is the command's own)."""
     parser.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS", help="run chunks as Ray tasks: on a local Ray runtime, or on the cluster at ADDRESS (e.g. auto)")
-    parser.add_argument("--chunk", type=int, default=0, metavar="N", help=f"simulations per chunk [default: {LOCAL_CHUNK_PER_THREAD} per thread, {RAY_CHUNK} with --ray]")
+    parser.add_argument("--chunk", type=int, default=0, metavar="N", help=f"simulations per chunk [default: {LOCAL_CHUNK_PER_THREAD} per thread; with --ray one chunk per CPU, {RAY_MIN_CHUNK} to {RAY_MAX_CHUNK}]")
     parser.add_argument("--retries", type=int, default=3, metavar="N", help="runs again a chunk that failed or whose worker was lost, up to N times [default: 3]")
 
 

@@ -26,7 +26,7 @@ def run_batch(
     ``chunk`` runs per Rust call) says where chunks run; ``on_chunk(first_index, summaries)`` is
     called after each, in order."""
     backend = backend or Backend(threads=threads, chunk=chunk)
-    size = backend.chunk_size()
+    size = backend.chunk_size(len(settings))
     with tqdm(total=len(settings), desc=desc, unit="run", disable=not progress, leave=False) as bar:
 
         def done(index: int, part: list[dict[str, Any]]) -> None:

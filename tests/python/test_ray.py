@@ -69,3 +69,12 @@ def fail_always(part, threads):
 def test_bad_input_on_a_worker_is_raised_as_itself():
     with pytest.raises(ValueError, match="bad part 1"):
         map_chunks(fail_always, [1], Backend("ray"))
+
+
+def test_default_chunks_give_each_cpu_one_within_bounds():
+    from trajscale.backends import RAY_MAX_CHUNK, RAY_MIN_CHUNK
+
+    ray_backend = Backend("ray")
+    assert ray_backend.chunk_size(100) == 50  # 2 CPUs
+    assert ray_backend.chunk_size(10) == RAY_MIN_CHUNK and ray_backend.chunk_size(10**5) == RAY_MAX_CHUNK
+    assert Backend("ray", chunk=7).chunk_size(100) == 7
