@@ -492,7 +492,8 @@ def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dic
     ax.set_yscale("log")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    ax.set_title(f"trajscale tune {report['run']}: {report['trials']} trials", fontsize=10)
+    over = f", worst case over {report['points']} unknowns" if report["points"] > 1 else ", nominal robot"
+    ax.set_title(f"trajscale tune {report['run']}: {report['trials']} trials{over}", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
