@@ -9,16 +9,30 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 
-def flatten(row: Mapping[str, Any]) -> dict[str, Any]:
-    """A row with every list value spread over columns ``key_0, key_1, ...`` (``friction`` →
-    ``friction_0, friction_1``), so that every column holds a number, a string, a bool or None."""
+def flatten(row: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """A row with every nested table spread over key paths (``{"scaler": {"e1": 1}}`` →
+    ``scaler.e1``) and every list over columns ``key_0, key_1, ...`` (``max_torque`` →
+    ``max_torque_0, max_torque_1``), so that every column holds a number, a string, a bool or
+    None."""
     flat: dict[str, Any] = {}
     for key, value in row.items():
-        if isinstance(value, (list, tuple)):
-            flat.update({f"{key}_{i}": v for i, v in enumerate(value)})
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, f"{name}."))
+        elif isinstance(value, (list, tuple)):
+            for i, v in enumerate(value):
+                flat.update(flatten({f"{name}_{i}": v}))
         else:
-            flat[key] = value
+            flat[name] = value
     return flat
+
+
+def settings_columns(settings: Mapping[str, Any]) -> dict[str, Any]:
+    """Settings (resolved tables, or overrides) as flat columns named by key path; a key of
+    ``[scaler]`` given alone (``t_check``) is ``scaler.t_check``, as the scenario reads it."""
+    from trajscale._core import SCALER_KEYS
+
+    return flatten({f"scaler.{k}" if k in SCALER_KEYS else k: v for k, v in settings.items()})
 
 
 def columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:

@@ -11,47 +11,49 @@ import re
 import signal
 import sys
 import threading
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 from trajscale import backends
 from trajscale import scenario as scenarios
-from trajscale._core import ConfigError, check_paper_run
+from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
-from trajscale.batch import run_batch
-from trajscale.results import write_table
-from trajscale.scenario import RUN_SCHEMA
-from trajscale.sweep import SWEEPABLE, _scalar, pareto_front
+from trajscale.batch import threads_argument
+from trajscale.output import dumps, open_folder
+from trajscale.results import settings_columns, write_table
+from trajscale.scenario import Scenario, ScenarioError
+from trajscale.sweep import _scalar, pareto_front
 
-#: The metrics of a simulation that objectives and constraints may name (all minimized by default).
+#: The metrics of a simulation that objectives and constraints may name (all minimized).
 METRICS = ("travel_time", "max_error", "max_error_2nd_half", "rms_error", "saturation_time", "path_length")
-#: Keys of a ``[scaler]`` table, in the order written.
-SCALER_KEYS = ("policy", "t_check", "e1", "e2", "speedup", "slowdown", "e_ok", "min_factor", "max_factor", "mode", "initial_check", "min_rate", "max_rate", "rate_slew")
 STUDY_NAME = "trajscale-tune"
 #: Exit status after a Ctrl-C (the shell's convention for SIGINT).
 INTERRUPTED = 130
 
 
-class SpecError(ConfigError):
-    """A ``--space``, ``--constraint`` or unknowns option is invalid; ``field`` is the spec."""
+class SpecError(ScenarioError):
+    """A ``--space``, ``--constraint`` or other option of ``tune`` is invalid; ``field`` is the
+    spec, ``file`` the option."""
 
 
 def _spec_error(option: str, spec: str, message: str) -> SpecError:
     error = SpecError(f"{option} `{spec}`: {message}")
-    error.field = spec
+    error.field, error.file = spec, option
     return error
 
 
 @dataclass(frozen=True)
 class Dimension:
-    """One setting's range: ``low..high`` (log-uniform if ``log``) or one of ``choices``."""
+    """One setting's range: ``low..high`` (log-uniform if ``log``) or one of ``choices``. ``key``
+    is an override key of the scenario (a key path, or a key of ``[scaler]``)."""
 
     key: str
     low: float = 0.0
     high: float = 0.0
     log: bool = False
     choices: tuple[Any, ...] = ()
+    spec: str = field(default="", compare=False)  # as the user wrote it, for messages
 
     def distribution(self) -> Any:
         """The Optuna distribution of this range."""
@@ -63,21 +65,40 @@ class Dimension:
 
 
 def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
-    """``KEY=lo:hi`` (uniform), ``KEY=lo:hi:log`` (log-uniform) or ``KEY=a,b,c`` (one of; ``none``
-    is a value of ``rate_slew``) → the range per key. Every error names the spec."""
+    """``KEY=lo:hi`` (uniform), ``KEY=lo:hi:log`` (log-uniform) or ``KEY=a,b,c`` (one of;
+    ``none`` removes the key, e.g. ``rate_slew=none,2``) → the range per key. The form is checked
+    here, the values against a scenario by :func:`check_space`; every error names the spec."""
     space: dict[str, Dimension] = {}
     for spec in specs:
         key, sep, text = (part.strip() for part in spec.partition("="))
-        if not sep or not text:
+        if not sep or not text or not key:
             raise _spec_error("--space", spec, "expected KEY=lo:hi, KEY=lo:hi:log or KEY=a,b,c")
-        if key not in SWEEPABLE:
-            raise _spec_error("--space", spec, f"`{key}` cannot be tuned (choose from {', '.join(SWEEPABLE)})")
         if key in space:
             raise _spec_error("--space", spec, f"`{key}` is given twice")
         space[key] = _range(spec, key, text) if ":" in text else _choices(spec, key, text)
     if not space:
         raise _spec_error("--space", "", "give at least one KEY=range")
     return space
+
+
+def check_space(scenario: Scenario, run: str, space: dict[str, Dimension]) -> None:
+    """Each range's ends (or each choice) against the scenario's schema. A value is refused only
+    if it is invalid both with the run's other settings as they are and with every end of every
+    other range (``e1=0.1:10`` with ``e2=0.5:10`` is fine: trials that draw e1 ≥ e2 fail on their
+    own); the error names the spec and says why."""
+    ends = {d.key: d.choices or (d.low, d.high) for d in space.values()}
+    for dimension in space.values():
+        for value in ends[dimension.key]:
+            rows = [{dimension.key: value}, *({dimension.key: value, key: end} for key in ends if key != dimension.key for end in ends[key])]
+            errors = []
+            for row in rows:
+                try:
+                    scenario.check(run, [row])
+                    break
+                except ScenarioError as err:
+                    errors.append(err)
+            if len(errors) == len(rows):
+                raise _spec_error("--space", dimension.spec, str(errors[0]).removeprefix(f"{scenario.source}: "))
 
 
 def _range(spec: str, key: str, text: str) -> Dimension:
@@ -88,24 +109,20 @@ def _range(spec: str, key: str, text: str) -> Dimension:
         low, high = float(parts[0]), float(parts[1])
     except ValueError:
         raise _spec_error("--space", spec, "lo and hi must be numbers") from None
-    for bound in (low, high):
-        if message := RUN_SCHEMA[key](bound):
-            raise _spec_error("--space", spec, f"{bound:g} {message}")
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise _spec_error("--space", spec, "lo and hi must be finite")
     if not low < high:
         raise _spec_error("--space", spec, "lo must be below hi")
     if len(parts) == 3 and low <= 0:
         raise _spec_error("--space", spec, "a log range needs lo > 0")
-    return Dimension(key, low, high, log=len(parts) == 3)
+    return Dimension(key, low, high, log=len(parts) == 3, spec=spec)
 
 
 def _choices(spec: str, key: str, text: str) -> Dimension:
-    values = tuple(_scalar(key, v.strip()) for v in text.split(","))
-    for v in values:
-        if v is not None and (message := RUN_SCHEMA[key](v)):
-            raise _spec_error("--space", spec, f"{v!r} {message}")
+    values = tuple(_scalar(v.strip()) for v in text.split(","))
     if len(set(values)) != len(values):
         raise _spec_error("--space", spec, "a value is given twice")
-    return Dimension(key, choices=values)
+    return Dimension(key, choices=values, spec=spec)
 
 
 @dataclass(frozen=True)
@@ -145,98 +162,66 @@ def parse_constraint(spec: str) -> Constraint:
     return Constraint(metric, op, bound)
 
 
-@dataclass(frozen=True)
-class Unknowns:
-    """A grid of what the user does not know: payloads [kg], revolute-joint frictions b2
-    [N·m·s/rad], real torque limits / nominal."""
+def unknowns_grid(payloads: Sequence[float] | None = None, frictions: Sequence[float] | None = None, limit_scales: Sequence[float] | None = None) -> list[dict[str, float]]:
+    """The grid of unknowns as overrides, as in ``trajscale compare`` (whose values are the
+    defaults): payload [kg], viscous friction of every revolute joint [N·m·s/rad], real torque
+    limits / nominal."""
+    from trajscale import compare
 
-    payloads: tuple[float, ...]
-    frictions: tuple[float, ...]
-    limit_scales: tuple[float, ...]
-
-    @classmethod
-    def of_compare(cls) -> "Unknowns":
-        """The grid of ``trajscale compare``."""
-        from trajscale import compare
-
-        return cls(compare.PAYLOADS, compare.FRICTIONS, compare.LIMIT_SCALES)
-
-    def points(self, base: dict[str, Any]) -> list[dict[str, Any]]:
-        """Each grid point as settings that override ``base``'s (the prismatic joint's friction is
-        kept)."""
-        b1 = base.get("friction", [0.0, 0.0])[0]
-        return [{"payload": m, "friction": [b1, b2], "limit_scale": k} for m in self.payloads for b2 in self.frictions for k in self.limit_scales]
-
-
-def parse_values(option: str, key: str, text: str) -> tuple[float, ...]:
-    """A comma-separated list of values of setting ``key`` (``payload``, ``limit_scale``; the
-    friction's values are b2's)."""
-    try:
-        values = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise _spec_error(option, text, "expected numbers separated by commas") from None
-    check = RUN_SCHEMA[key] if key != "friction" else RUN_SCHEMA["payload"]  # both: a number >= 0
-    for v in values:
-        if message := check(v):
-            raise _spec_error(option, text, f"{v:g} {message}")
-    return values
+    return compare.grid(payloads or compare.PAYLOADS, frictions or compare.FRICTIONS, limit_scales or compare.LIMIT_SCALES)
 
 
 @dataclass
 class Problem:
-    """What a study searches: the run's settings, the space, the objectives, the constraints and
-    the points every trial is simulated at (one point, no overrides, unless robust)."""
+    """What a study searches: a run of a scenario, the space, the objectives, the constraints and
+    the points (overrides of unknowns) every trial is simulated at: one point, no overrides,
+    unless robust."""
 
-    base: dict[str, Any]
+    scenario: Scenario
+    run: str
     space: dict[str, Dimension]
     metric: str = "max_error_2nd_half"
     constraints: list[Constraint] = field(default_factory=list)
     points: list[dict[str, Any]] = field(default_factory=lambda: [{}])
 
+    def settings(self) -> dict[str, Any]:
+        """The run's resolved settings (every table)."""
+        return scenarios.settings(self.scenario, self.run)
+
     def fingerprint(self) -> dict[str, Any]:
         """What a resumed study must share with the one in the journal."""
-        return json.loads(json.dumps({"base": self.base, "space": [asdict(d) for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
-
-    def settings(self, params: dict[str, Any]) -> dict[str, Any]:
-        """The run's settings with a trial's parameters."""
-        return {**self.base, **params}
+        return json.loads(dumps({"settings": self.settings(), "space": [[d.key, d.low, d.high, d.log, list(d.choices)] for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
 
     def score(self, summaries: list[dict[str, Any]]) -> dict[str, Any]:
         """The worst case over the points: objectives (travel time, metric) and constraint
         violations (≤ 0 met); a run that does not finish violates a constraint of its own."""
-        worst = {m: max(s[m] for s in summaries) for m in METRICS}
-        violations = {str(c): c.violation(c.worst([s[c.metric] for s in summaries])) for c in self.constraints}
+        worst = {m: max(_finite(s[m]) for s in summaries) for m in METRICS}
+        violations = {str(c): c.violation(c.worst([_finite(s[c.metric]) for s in summaries])) for c in self.constraints}
         unfinished = sum(not s["finished"] for s in summaries)
         return {"values": [worst["travel_time"], worst[self.metric]], "worst": worst, "constraints": {**violations, "unfinished": float(unfinished)}}
 
 
+def _finite(value: float | None) -> float:
+    """A metric the core gave as None (not finite) counts as infinitely bad."""
+    return math.inf if value is None else value
+
+
 def evaluate(problem: Problem, params_list: Sequence[dict[str, Any]], backend: Backend, points: list[dict[str, Any]] | None = None) -> list[dict[str, Any]]:
     """Scores each parameter set at every point (default: the problem's): the simulations of all
-    of them go to ``backend`` as one batch. A set the core rejects (e1 ≥ e2, ...) scores
-    ``{"invalid": message}``."""
+    of them go to ``backend`` together. A set whose settings the core rejects (e1 ≥ e2, ...) or
+    whose run fails scores ``{"invalid": message}``."""
     points = problem.points if points is None else points
-    rows, valid = [], []
-    for params in params_list:
-        try:
-            check_paper_run(problem.settings(params))
-            valid.append(None)
-            rows.extend({**problem.settings(params), **p} for p in points)
-        except ConfigError as err:
-            valid.append(str(err))
-    summaries = run_batch(rows, backend=backend, progress=False) if rows else []
-    scores, start = [], 0
-    for params, invalid in zip(params_list, valid):
-        if invalid is not None:
-            scores.append({"invalid": invalid})
-            continue
-        mine = summaries[start : start + len(points)]
-        start += len(points)
+    count = len(params_list) * len(points)
+    summaries = [r for part in backends.evaluate_chunks(problem.scenario, problem.run, params_list, points, backend=backend, count=count) for r in part]
+    scores = []
+    for i in range(len(params_list)):
+        mine = summaries[i * len(points) : (i + 1) * len(points)]
         error = next((s["error"] for s in mine if "error" in s), None)
-        scores.append({"invalid": error} if error else {**problem.score(mine), "points": mine})
+        scores.append({"invalid": error.removeprefix(f"{problem.scenario.source}: ")} if error else {**problem.score(mine), "points": mine})
     return scores
 
 
-def open_study(problem: Problem, journal: Path, seed: int) -> Any:
+def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
     """The study in ``journal`` (created, or resumed if it is one of the same problem). Trials an
     earlier run left running (it was killed) are marked failed and their parameters queued again."""
     import optuna
@@ -326,7 +311,7 @@ def trial_rows(study: Any) -> list[dict[str, Any]]:
     for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
         feasible = all(v <= 0 for v in t.constraints.values())
         # ``finished`` is what :func:`pareto_front` filters on: here, feasible
-        rows.append({"trial": t.number, "params": dict(t.params), **t.user_attrs["worst"], "feasible": feasible, "finished": feasible})
+        rows.append({"trial": t.number, "params": dict(t.params), **{m: _finite(v) for m, v in t.user_attrs["worst"].items()}, "feasible": feasible, "finished": feasible})
     return rows
 
 
@@ -349,13 +334,25 @@ def choose(front: list[dict[str, Any]], metric: str, constrained: bool) -> dict[
     return min(front, key=lambda r: math.hypot(scaled(r, "travel_time"), scaled(r, metric)))
 
 
-def scaler_table(base: dict[str, Any], params: dict[str, Any], comment: str) -> str:
-    """A ``[scaler]`` table of the run's scaler settings with the chosen ``params``."""
-    settings = {**base, **params}
-    lines = [f"# {line}" for line in comment.splitlines()] + ["[scaler]"]
-    for key in SCALER_KEYS:
-        if key in settings and settings[key] is not None:
-            lines.append(f"{key} = {_toml(settings[key])}")
+def chosen_tables(settings: dict[str, Any], params: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The tables to paste into a scenario: the run's whole ``[scaler]`` table with the chosen
+    values, and any other tuned key path in its own table."""
+    tables: dict[str, dict[str, Any]] = {"scaler": {k: v for k, v in settings["scaler"].items() if not isinstance(v, dict)}}
+    for key, value in params.items():
+        path = ["scaler", key] if key in SCALER_KEYS else key.split(".")
+        table = tables.setdefault(".".join(path[:-1]), {})
+        if value is None:
+            table.pop(path[-1], None)
+        else:
+            table[path[-1]] = value
+    return tables
+
+
+def toml_tables(tables: dict[str, dict[str, Any]], comment: str) -> str:
+    """TOML text of ``{table: {key: value}}`` (numbers, strings, bools) under ``# comment``."""
+    lines = [f"# {line}" for line in comment.splitlines()]
+    for name, table in tables.items():
+        lines += ["", f"[{name}]", *(f"{key} = {_toml(value)}" for key, value in table.items())]
     return "\n".join(lines) + "\n"
 
 
@@ -364,26 +361,32 @@ def _toml(value: Any) -> str:
         return "true" if value else "false"
     if isinstance(value, str):
         return json.dumps(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
     return repr(float(value))
 
 
 def simulation_rows(problem: Problem, study: Any) -> list[dict[str, Any]]:
-    """One row per simulation of every scored trial: trial, point, every setting, every metric;
-    one row per trial whose settings were invalid, with its error."""
+    """One row per simulation of every scored trial: trial, point, every setting (by key path),
+    every metric; one row per trial whose settings were invalid, with its error."""
     import optuna
 
+    base = settings_columns(problem.settings())
     rows = []
     for t in study.get_trials(deepcopy=False):
+        settings = {**base, **settings_columns(t.params)}
         if t.state == optuna.trial.TrialState.COMPLETE:
             for i, (point, summary) in enumerate(zip(problem.points, t.user_attrs["points"])):
-                rows.append({"trial": t.number, "point": i, **problem.settings(t.params), **point, **summary})
+                rows.append({"trial": t.number, "point": i, **settings, **point, **summary})
         elif "invalid" in t.user_attrs:
-            rows.append({"trial": t.number, "point": None, **problem.settings(t.params), "error": t.user_attrs["invalid"]})
+            rows.append({"trial": t.number, "point": None, **settings, "error": t.user_attrs["invalid"]})
     return rows
 
 
 def run(
-    scenario_path: str,
+    scenario: str | Scenario,
     space: dict[str, Dimension],
     out: str | Path,
     *,
@@ -392,43 +395,46 @@ def run(
     metric: str = "max_error_2nd_half",
     constraints: Sequence[Constraint] = (),
     robust: bool = False,
-    unknowns: Unknowns | None = None,
+    unknowns: list[dict[str, Any]] | None = None,
     batch: int = 4,
     seed: int = 0,
     backend: Backend | None = None,
     progress: bool = True,
     echo: bool = True,
+    force: bool = False,
 ) -> dict[str, Any]:
-    """Tunes ``space`` on ``run_name`` (default: the scenario's first scaled run) for ``trials``
-    trials, resuming the study in ``OUT/study.journal``. Writes ``simulations`` and ``trials``
-    (Parquet and CSV), the Pareto front (``pareto.csv``, ``pareto.parquet``, ``pareto.png``),
-    the chosen settings (``scaler.toml``), their check run over ``unknowns`` (``check.parquet``,
-    ``check.csv``) and ``tune.json``. ``unknowns`` (default: ``compare``'s grid) is the grid of
-    the robust score and of the check run. Returns what ``tune.json`` holds, plus
-    ``interrupted``."""
+    """Tunes ``space`` on ``run_name`` (default: the scenario's first error-based run) for
+    ``trials`` trials, resuming the study in ``OUT/study.journal``. Writes ``simulations`` and
+    ``trials`` (Parquet and CSV), the Pareto front (``pareto.csv``, ``pareto.parquet``,
+    ``pareto.png``), the chosen settings (``scaler.toml``), their check run over ``unknowns``
+    (``check.parquet``, ``check.csv``) and ``tune.json``. ``unknowns`` (overrides; default:
+    ``compare``'s grid, :func:`unknowns_grid`) is the grid of the robust score and of the check
+    run. Returns what ``tune.json`` holds, plus ``interrupted``."""
     if metric not in METRICS[1:]:
         raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
-    loaded = scenarios.load(scenario_path)
-    base_name = run_name or next((n for n, s in loaded.runs.items() if s.get("timing") in ("error", "nearest")), None)
-    if base_name not in loaded.runs or loaded.runs[base_name].get("timing") not in ("error", "nearest"):
-        raise _spec_error("--run", str(base_name), f"is not a scaled run of {loaded.source}")
-    base = dict(loaded.runs[base_name])
-    unknowns = unknowns or Unknowns.of_compare()
-    problem = Problem(base, dict(space), metric, list(constraints), unknowns.points(base) if robust else [{}])
+    if trials < 1 or batch < 1:
+        raise _spec_error("--trials" if trials < 1 else "--batch", str(min(trials, batch)), "must be at least 1")
+    loaded = scenario if isinstance(scenario, Scenario) else scenarios.load(scenario)
+    run_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)
+    if run_name is None or run_name not in loaded.runs or loaded.timing(run_name) not in ("error", "nearest"):
+        raise _spec_error("--run", str(run_name), f"is not an error-based run of {loaded.source} (runs: {', '.join(loaded.runs)})")
+    check_space(loaded, run_name, space)
+    unknowns = unknowns or unknowns_grid()
+    problem = Problem(loaded, run_name, dict(space), metric, list(constraints), unknowns if robust else [{}])
     backend = backend or Backend()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    study = open_study(problem, out / "study.journal", seed)
+    folder = open_folder(out, force=force, command="tune")
+    study = open_study(problem, folder / "study.journal", seed)
     finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
-    report = write_outputs(study, problem, out, unknowns, backend, title=f"{loaded.name}/{base_name}")
+    report = write_outputs(study, problem, folder, unknowns, backend)
     report["interrupted"] = not finished
     if echo:
-        _echo(report, out)
+        _echo(report, folder)
     return report
 
 
-def write_outputs(study: Any, problem: Problem, out: Path, unknowns: Unknowns, backend: Backend, *, title: str) -> dict[str, Any]:
+def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[str, Any]], backend: Backend) -> dict[str, Any]:
     """Every output file of a study; returns the summary written to ``tune.json``."""
+    title = f"{problem.scenario.name}/{problem.run}"
     rows = trial_rows(study)
     front = pareto_front(rows, y=problem.metric)
     chosen = choose(front, problem.metric, bool(problem.constraints))
@@ -437,26 +443,26 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: Unknowns, b
     write_table([_flat_trial(r) for r in front], out / "pareto")
     reference, check = evaluate(problem, [{}], backend)[0], None
     if chosen is not None:
-        points = unknowns.points(problem.base)
-        (checked,) = evaluate(problem, [chosen["params"]], backend, points=points)
-        check = {k: checked[k] for k in ("worst", "constraints")}
-        check["meets_constraints"] = all(v <= 0 for v in checked["constraints"].values())
-        write_table([{**p, **s} for p, s in zip(points, checked["points"])], out / "check")
-        robust = "robust over the unknowns" if len(problem.points) > 1 else "nominal"
-        comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f}"
-        (out / "scaler.toml").write_text(scaler_table(problem.base, chosen["params"], comment))
+        (checked,) = evaluate(problem, [chosen["params"]], backend, points=unknowns)
+        check = {k: checked[k] for k in ("worst", "constraints")} if "invalid" not in checked else dict(checked)
+        check["meets_constraints"] = "invalid" not in checked and all(v <= 0 for v in checked["constraints"].values())
+        write_table([{**p, **s} for p, s in zip(unknowns, checked.get("points", []))], out / "check")
+        robust = f"robust over {len(problem.points)} unknowns" if len(problem.points) > 1 else "nominal"
+        comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f} {problem.scenario.unit(problem.run)}"
+        (out / "scaler.toml").write_text(toml_tables(chosen_tables(problem.settings(), chosen["params"]), comment))
     report = {
         "run": title,
         "trials": len(counted(study)),
         "front": [_flat_trial(r) for r in front],
         "chosen": _flat_trial(chosen) if chosen else None,
-        "reference": {"params": {k: problem.base.get(k) for k in problem.space}, **{k: reference.get(k) for k in ("worst", "constraints")}},
+        "reference": {k: reference.get(k) for k in ("worst", "constraints", "invalid") if k in reference},
         "check": check,
         "metric": problem.metric,
         "constraints": [str(c) for c in problem.constraints],
         "points": len(problem.points),
+        "unit": problem.scenario.unit(problem.run),
     }
-    (out / "tune.json").write_text(json.dumps(report, indent=1) + "\n")
+    (out / "tune.json").write_text(dumps(report, indent=1) + "\n")
     _figure(rows, front, chosen, report, out / "pareto.png")
     return report
 
@@ -488,7 +494,7 @@ def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dic
             ax.axhline(float(bound), color="tab:green", ls="--", lw=1, label=c)
     worst = " (worst case over the unknowns)" if report["points"] > 1 else ""
     ax.set_xlabel(f"travel time [s]{worst}")
-    ax.set_ylabel(f"{metric} [% of R]")
+    ax.set_ylabel(f"{metric} [{report['unit']}]")
     ax.set_yscale("log")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
@@ -500,59 +506,59 @@ def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dic
 
 
 def _echo(report: dict[str, Any], out: Path) -> None:
-    metric = report["metric"]
-    print(f"{report['trials']} trials of {report['run']} ({report['points']} point(s) each); Pareto front of the feasible trials ({len(report['front'])}):")
+    metric, unit = report["metric"], report["unit"]
+    each = f"worst case over {report['points']} unknowns" if report["points"] > 1 else "nominal"
+    print(f"{report['trials']} trials of {report['run']} ({each}); Pareto front of the feasible trials ({len(report['front'])}):")
     for r in report["front"][:10]:
-        print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f}  trial {r['trial']}")
+        print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {unit}  trial {r['trial']}")
     ref = report["reference"]
     if ref.get("worst"):
-        print(f"the scenario's settings: travel {ref['worst']['travel_time']:.3f} s, {metric} {ref['worst'][metric]:.3f}")
+        print(f"the scenario's settings: travel {ref['worst']['travel_time']:.3f} s, {metric} {_finite(ref['worst'][metric]):.3f} {unit}")
     if report["chosen"] is None:
         print("no feasible trial: no settings chosen (widen the space, loosen the constraints or run more trials)")
     else:
         check = report["check"]
-        print(f"chosen (trial {report['chosen']['trial']}): travel {report['chosen']['travel_time']:.3f} s, {metric} {report['chosen'][metric]:.3f}")
-        print(f"check over the unknowns: worst travel {check['worst']['travel_time']:.3f} s, {metric} {check['worst'][metric]:.3f}, constraints {'met' if check['meets_constraints'] else 'NOT met'} everywhere")
+        print(f"chosen (trial {report['chosen']['trial']}): travel {report['chosen']['travel_time']:.3f} s, {metric} {report['chosen'][metric]:.3f} {unit}")
+        if "invalid" in check:
+            print(f"check over the unknowns failed: {check['invalid']}")
+        else:
+            print(f"check over the unknowns: worst travel {check['worst']['travel_time']:.3f} s, {metric} {_finite(check['worst'][metric]):.3f} {unit}, constraints {'met' if check['meets_constraints'] else 'NOT met'} everywhere")
     if report["interrupted"]:
         print("interrupted: the finished trials are kept in study.journal; rerun the same command to resume")
     print(f"wrote {out}/ (study.journal, simulations, trials, pareto, check: .parquet/.csv; pareto.png, scaler.toml, tune.json)")
 
 
-def add_parser(sub: Any) -> argparse.ArgumentParser:
-    """Registers ``tune`` on the CLI's subcommands."""
-    tune = sub.add_parser("tune", help="multi-objective search (Optuna) over the scaler's settings, optionally robust over unknowns")
-    tune.add_argument("scenario", help="a scenario TOML file, or a shipped one (paper_sim1, paper_sim2)")
-    tune.add_argument("--space", action="append", required=True, metavar="KEY=RANGE", help="e1=0.1:2, t_check=0.01:0.5:log or policy=semi_constant,hyperbolic (repeatable)")
-    tune.add_argument("--constraint", action="append", default=[], metavar="METRIC<=VALUE", help="a hard constraint on the worst case, e.g. max_error_2nd_half<=3 (repeatable)")
-    tune.add_argument("--metric", default="max_error_2nd_half", choices=METRICS[1:], help="the error objective (the other is travel_time)")
-    tune.add_argument("--trials", type=int, default=100, help="trial budget of the study, counting resumed trials [default: 100]")
-    tune.add_argument("--batch", type=int, default=4, help="trials asked and simulated together [default: 4]")
-    tune.add_argument("--robust", action="store_true", help="score each trial by its worst case over the unknowns' grid")
-    tune.add_argument("--payloads", metavar="KG,...", help="payloads of the unknowns' grid [default: compare's, 0,0.5,1]")
-    tune.add_argument("--frictions", metavar="B2,...", help="revolute-joint frictions [N·m·s/rad] of the grid [default: compare's, 0,1.5,3]")
-    tune.add_argument("--limit-scales", metavar="K,...", help="real torque limits / nominal of the grid [default: compare's, 1,0.8,0.6]")
-    tune.add_argument("--run", dest="run_name", help="which run of the scenario to tune [default: its first scaled run]")
-    tune.add_argument("--seed", type=int, default=0, help="the sampler's seed [default: 0]")
-    tune.add_argument("--out", required=True, help="output folder; its study.journal is resumed")
-    tune.add_argument("--threads", type=int, default=0, help="worker threads, or Ray CPUs of a local runtime (0: all cores)")
-    tune.add_argument("--no-progress", action="store_true", help="no progress bar")
-    backends.add_arguments(tune)
-    return tune
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Registers ``trajscale tune``."""
+    from trajscale import compare
+
+    parser = sub.add_parser("tune", help="multi-objective search (Optuna) over a run's settings, optionally robust over unknowns (resumable)")
+    parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
+    parser.add_argument("--space", action="append", required=True, metavar="KEY=RANGE", help="e1=0.1:2, t_check=0.01:0.5:log, policy=semi_constant,hyperbolic; a key of [scaler] or any key path (repeatable)")
+    parser.add_argument("--constraint", action="append", default=[], metavar="METRIC<=VALUE", help="a hard constraint on the worst case, e.g. max_error_2nd_half<=3 (repeatable)")
+    parser.add_argument("--metric", default="max_error_2nd_half", choices=METRICS[1:], help="the error objective (the other is travel_time)")
+    parser.add_argument("--trials", type=int, default=100, help="trial budget of the study, counting resumed trials [default: 100]")
+    parser.add_argument("--batch", type=int, default=4, help="trials asked and simulated together [default: 4]")
+    parser.add_argument("--robust", action="store_true", help="score each trial by its worst case over the unknowns' grid")
+    parser.add_argument("--payload", type=compare._values, default=list(compare.PAYLOADS), metavar="KG,...", help=f"payloads [kg] of the unknowns' grid [default: {','.join(map(str, compare.PAYLOADS))}]")
+    parser.add_argument("--friction", type=compare._values, default=list(compare.FRICTIONS), metavar="B,...", help=f"viscous friction of every revolute joint [N·m·s/rad] [default: {','.join(map(str, compare.FRICTIONS))}]")
+    parser.add_argument("--limit-scale", type=compare._values, default=list(compare.LIMIT_SCALES), metavar="K,...", help=f"real torque limits / nominal [default: {','.join(map(str, compare.LIMIT_SCALES))}]")
+    parser.add_argument("--run", dest="run_name", help="which run to tune [default: its first error-based run]")
+    parser.add_argument("--seed", type=int, default=0, help="the sampler's seed [default: 0]")
+    parser.add_argument("--out", required=True, help="output folder; its study.journal is resumed")
+    parser.add_argument("--force", action="store_true", help="write into --out even if it is not an earlier trajscale output")
+    parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads, or CPUs of a local Ray runtime (0: every core)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    backends.add_arguments(parser)
+    parser.set_defaults(func=_command)
 
 
-def main(args: argparse.Namespace) -> int:
-    """The ``tune`` subcommand: 0 done, 1 no feasible trial, 130 interrupted (resumable)."""
-    if args.trials < 1 or args.batch < 1:
-        raise _spec_error("--trials" if args.trials < 1 else "--batch", str(min(args.trials, args.batch)), "must be at least 1")
+def _command(args: argparse.Namespace) -> int:
+    """``trajscale tune``: 0 done, 1 no feasible trial, 130 interrupted (resumable)."""
     space = parse_space(args.space)
     constraints = [parse_constraint(c) for c in args.constraint]
-    grid = Unknowns.of_compare()
-    unknowns = Unknowns(
-        parse_values("--payloads", "payload", args.payloads) if args.payloads else grid.payloads,
-        parse_values("--frictions", "friction", args.frictions) if args.frictions else grid.frictions,
-        parse_values("--limit-scales", "limit_scale", args.limit_scales) if args.limit_scales else grid.limit_scales,
-    )
-    report = run(args.scenario, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress)
+    unknowns = unknowns_grid(args.payload, args.friction, args.limit_scale)
+    report = run(args.scenario, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress, force=args.force)
     if report["interrupted"]:
         return INTERRUPTED
     return 0 if report["chosen"] is not None else 1

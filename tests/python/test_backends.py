@@ -6,23 +6,20 @@ import json
 import pytest
 
 from trajscale import scenario, sweep
-from trajscale.backends import Backend, chunks, map_chunks
-from trajscale.batch import run_batch
-from trajscale.results import flatten, read_table, write_table
-from trajscale.simulation import simulate_many
+from trajscale.backends import Backend, evaluate_chunks, map_chunks
+from trajscale.batch import chunks
+from trajscale.results import flatten, read_table, settings_columns, write_table
 
 
 def square_all(part, threads):
     return [x * x for x in part]
 
 
-def test_chunks_come_back_in_order_and_on_result_follows_it():
-    seen = []
-    parts = chunks(list(range(23)), 5)
+def test_chunks_come_back_in_order():
+    parts = list(chunks(iter(range(23)), 5))
     assert [len(p) for p in parts] == [5, 5, 5, 5, 3]
-    result = map_chunks(square_all, parts, Backend(), on_result=lambda i, r: seen.append((i, r)))
+    result = list(map_chunks(square_all, iter(parts), Backend()))
     assert [x for part in result for x in part] == [x * x for x in range(23)]
-    assert seen == list(enumerate(result))
 
 
 def test_a_failing_chunk_is_retried_and_bad_input_is_not():
@@ -34,11 +31,11 @@ def test_a_failing_chunk_is_retried_and_bad_input_is_not():
             raise RuntimeError("worker lost")
         return part
 
-    assert map_chunks(flaky, ["a", "b"], Backend(retries=2)) == ["a", "b"]
+    assert list(map_chunks(flaky, ["a", "b"], Backend(retries=2))) == ["a", "b"]
     assert calls == ["a"] * 3 + ["b"] * 3
     calls.clear()
     with pytest.raises(RuntimeError):
-        map_chunks(flaky, ["a"], Backend(retries=1))
+        list(map_chunks(flaky, ["a"], Backend(retries=1)))
     assert len(calls) == 2
 
     def bad(part, threads):
@@ -47,15 +44,16 @@ def test_a_failing_chunk_is_retried_and_bad_input_is_not():
 
     calls.clear()
     with pytest.raises(ValueError, match="bad setting"):
-        map_chunks(bad, ["a"], Backend(retries=3))
+        list(map_chunks(bad, ["a"], Backend(retries=3)))
     assert calls == ["a"]
 
 
 def test_chunking_does_not_change_the_results():
-    base = scenario.builtin("paper_sim2").runs["scaled"]
-    settings = [{**base, "e1": 0.1 * (i + 1)} for i in range(7)]
-    whole = simulate_many(settings, threads=1)
-    assert run_batch(settings, progress=False, backend=Backend(chunk=3, threads=2)) == whole
+    paper = scenario.builtin("paper_sim2")
+    rows, points = [{"e1": 0.1 * (i + 1)} for i in range(4)], [{"payload": 0.0}, {"payload": 0.5}]
+    whole = paper.evaluate("scaled", [{**r, **p} for r in rows for p in points], None, 1)
+    parts = list(evaluate_chunks(paper, "scaled", rows, points, backend=Backend(chunk=3, threads=2)))
+    assert [len(p) for p in parts] == [3, 3, 2] and [r for p in parts for r in p] == whole
 
 
 def test_bad_backends_are_named():
@@ -68,6 +66,8 @@ def test_bad_backends_are_named():
 def test_tables_flatten_lists_and_read_back(tmp_path):
     rows = [{"a": 1, "friction": [0.0, 1.5], "name": "x", "slew": None}, {"a": 2.5, "friction": [0.1, 3.0], "name": "y", "slew": 2.0, "error": "boom"}]
     assert flatten(rows[0]) == {"a": 1, "friction_0": 0.0, "friction_1": 1.5, "name": "x", "slew": None}
+    assert flatten({"plant": {"payload": {"mass": 1.0}, "viscous": [0.0, 1.5]}}) == {"plant.payload.mass": 1.0, "plant.viscous_0": 0.0, "plant.viscous_1": 1.5}
+    assert settings_columns({"t_check": 0.1, "plant.limit_scale": 0.8, "payload": 1.0}) == {"scaler.t_check": 0.1, "plant.limit_scale": 0.8, "payload": 1.0}
     parquet, csv_path = write_table(rows, tmp_path / "t")
     back = read_table(parquet)
     assert back == [{"a": 1.0, "friction_0": 0.0, "friction_1": 1.5, "name": "x", "slew": None, "error": None}, {"a": 2.5, "friction_0": 0.1, "friction_1": 3.0, "name": "y", "slew": 2.0, "error": "boom"}]
@@ -79,10 +79,10 @@ def test_sweep_parquet_holds_every_setting_and_metric_of_every_run(tmp_path):
     grid = {"e1": [0.2, 0.4], "mode": ["total", "remaining"]}
     results = sweep.run("paper_sim2", grid, tmp_path, progress=False, echo=False)
     rows = read_table(tmp_path / "results.parquet")
-    base = scenario.builtin("paper_sim2").runs["scaled"]
     assert len(rows) == len(results) == 4
     lines = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     for row, line in zip(rows, lines):
-        assert {k: row[k] for k in line["params"]} == line["params"]
+        assert {k: row[f"scaler.{k}"] for k in line["params"]} == line["params"]
         assert row["travel_time"] == line["travel_time"] and row["max_error_2nd_half"] == line["max_error_2nd_half"]
-        assert row["t_check"] == base["t_check"] and row["friction_1"] == base["friction"][1] and row["timing"] == "error"
+        # the run's own settings, from paper_sim2.toml
+        assert row["scaler.t_check"] == 0.05 and row["plant.friction.viscous_1"] == 1.5 and row["robot.name"] == "positioning_tool"

@@ -36,7 +36,7 @@ def test_a_sweep_gives_the_local_rows_in_the_same_order(tmp_path):
 
 def test_a_tune_gives_the_local_trials(tmp_path):
     space = tune.parse_space(["e1=0.1:2", "slowdown=0.5:0.95"])
-    grid = tune.Unknowns((0.0, 0.5), (1.5,), (1.0,))
+    grid = tune.unknowns_grid((0.0, 0.5), (1.5,), (1.0,))
     kwargs = dict(trials=6, batch=3, robust=True, unknowns=grid, constraints=[tune.parse_constraint("max_error_2nd_half<=6")], progress=False, echo=False)
     local = tune.run("paper_sim2", space, tmp_path / "local", backend=Backend(), **kwargs)
     on_ray = tune.run("paper_sim2", space, tmp_path / "ray", backend=RAY, **kwargs)
@@ -55,11 +55,10 @@ def die_once(part, threads):
 
 def test_a_chunk_whose_worker_dies_is_run_again(tmp_path):
     parts = [(str(tmp_path / f"seen{i}"), i) for i in range(3)]
-    seen = []
-    assert map_chunks(die_once, parts, Backend("ray", retries=2), on_result=lambda i, r: seen.append(i)) == [0, 10, 20]
-    assert seen == [0, 1, 2] and all(os.path.exists(m) for m, _ in parts)
+    assert list(map_chunks(die_once, parts, Backend("ray", retries=2))) == [0, 10, 20]
+    assert all(os.path.exists(m) for m, _ in parts)
     with pytest.raises(ray.exceptions.WorkerCrashedError):  # without retries the loss is an error
-        map_chunks(die_once, [(str(tmp_path / "again"), 0)], Backend("ray", retries=0))
+        list(map_chunks(die_once, [(str(tmp_path / "again"), 0)], Backend("ray", retries=0)))
 
 
 def fail_always(part, threads):
@@ -68,7 +67,7 @@ def fail_always(part, threads):
 
 def test_bad_input_on_a_worker_is_raised_as_itself():
     with pytest.raises(ValueError, match="bad part 1"):
-        map_chunks(fail_always, [1], Backend("ray"))
+        list(map_chunks(fail_always, [1], Backend("ray")))
 
 
 def test_default_chunks_give_each_cpu_one_within_bounds():
@@ -78,3 +77,14 @@ def test_default_chunks_give_each_cpu_one_within_bounds():
     assert ray_backend.chunk_size(100) == 50  # 2 CPUs
     assert ray_backend.chunk_size(10) == RAY_MIN_CHUNK and ray_backend.chunk_size(10**5) == RAY_MAX_CHUNK
     assert Backend("ray", chunk=7).chunk_size(100) == 7
+
+
+def sleepy(part, threads):
+    import time
+
+    time.sleep(0.02 * (part * 7 % 5))  # later parts often finish first
+    return part
+
+
+def test_many_lazy_parts_come_back_in_order():
+    assert list(map_chunks(sleepy, iter(range(40)), Backend("ray"))) == list(range(40))

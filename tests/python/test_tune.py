@@ -2,26 +2,24 @@
 (checked by simulating them again), an interrupted study resumes, and bad specs are named."""
 
 import json
-import os
+import re
 import signal
 import subprocess
 import sys
 import time
-import tomllib
 from pathlib import Path
 
 import optuna
 import pytest
 
-import trajscale as ts
 from trajscale import scenario, tune
 from trajscale.backends import Backend
 from trajscale.results import read_table
 
 SCRIPT = Path(sys.executable).with_name("trajscale")
 SPACE = ["e1=0.1:2", "e2=2:20", "t_check=0.01:0.5:log", "slowdown=0.5:0.95", "speedup=1.01:1.5"]
-PAPER = scenario.builtin("paper_sim2").runs["scaled"]
-SMALL_GRID = tune.Unknowns(payloads=(0.0, 0.5), frictions=(0.0, 1.5), limit_scales=(1.0, 0.8))
+PAPER = scenario.builtin("paper_sim2")
+SMALL_GRID = tune.unknowns_grid(payloads=(0.0, 0.5), frictions=(0.0, 1.5), limit_scales=(1.0, 0.8))
 
 
 def study_of(out):
@@ -31,21 +29,21 @@ def study_of(out):
     return optuna.load_study(study_name=tune.STUDY_NAME, storage=JournalStorage(JournalFileBackend(str(out / "study.journal"))))
 
 
-def scenario_with(table, run=PAPER):
-    """A scenario file's content that uses a written [scaler] table (today's schema keeps the
-    scaler's keys in [defaults])."""
-    defaults = {**{k: v for k, v in run.items() if k not in tune.SCALER_KEYS}, **table["scaler"]}
-    return scenario.parse({"name": "tuned", "defaults": defaults, "runs": [{"name": "tuned"}]})
+def tuned(out):
+    """paper_sim2 with its [scaler] table replaced by the written scaler.toml, as a user would."""
+    source = Path(PAPER.source)
+    text = re.sub(r"^\[scaler\]\n(?:[^\[\n].*\n|\n)*", "", source.read_text(), flags=re.M)
+    assert "t_check" not in text
+    return scenario.Scenario.parse(text + (out / "scaler.toml").read_text(), "tuned.toml", str(source.parent))
 
 
 def test_a_small_tune_beats_the_papers_settings_at_no_larger_error(tmp_path):
-    paper = ts.simulate(PAPER).summary
+    (paper,) = PAPER.evaluate("scaled", [{}])
     bound = paper["max_error_2nd_half"]
     report = tune.run("paper_sim2", tune.parse_space(SPACE), tmp_path, trials=40, constraints=[tune.parse_constraint(f"max_error_2nd_half<={bound}")], progress=False, echo=False)
     assert report["trials"] == 40 and not report["interrupted"]
     # the written [scaler] table, simulated again from a scenario that uses it
-    table = tomllib.loads((tmp_path / "scaler.toml").read_text())
-    again = ts.simulate(scenario_with(table), "tuned").summary
+    (again,) = tuned(tmp_path).evaluate("scaled", [{}])
     assert again["finished"]
     assert again["travel_time"] < paper["travel_time"] - 0.5
     assert again["max_error_2nd_half"] <= bound
@@ -62,10 +60,8 @@ def test_a_small_tune_beats_the_papers_settings_at_no_larger_error(tmp_path):
 def test_robust_settings_meet_the_constraint_at_every_grid_point(tmp_path):
     constraint = tune.parse_constraint("max_error_2nd_half<=8")
     report = tune.run("paper_sim2", tune.parse_space(SPACE), tmp_path, trials=30, constraints=[constraint], robust=True, unknowns=SMALL_GRID, progress=False, echo=False)
-    table = tomllib.loads((tmp_path / "scaler.toml").read_text())
-    tuned = scenario_with(table).runs["tuned"]
-    points = SMALL_GRID.points(PAPER)
-    summaries = ts.simulate_many([{**tuned, **p} for p in points])
+    points = SMALL_GRID
+    summaries = tuned(tmp_path).evaluate("scaled", points)
     assert all(s["finished"] and s["max_error_2nd_half"] <= 8 for s in summaries)
     # the check run is those simulations; its worst case is the chosen trial's score
     check = read_table(tmp_path / "check.parquet")
@@ -74,16 +70,17 @@ def test_robust_settings_meet_the_constraint_at_every_grid_point(tmp_path):
     assert report["chosen"]["max_error_2nd_half"] == max(s["max_error_2nd_half"] for s in summaries)
     assert report["chosen"]["travel_time"] == max(s["travel_time"] for s in summaries)
     # the paper's settings do not hold over this grid: robustness had to be searched for
-    paper = ts.simulate_many([{**PAPER, **p} for p in points])
+    paper = PAPER.evaluate("scaled", points)
     assert max(s["max_error_2nd_half"] for s in paper) > 8
     # one row per simulation, every setting and every metric
     rows = read_table(tmp_path / "simulations.parquet")
     assert len(rows) == 30 * len(points)
-    assert {"trial", "point", "payload", "friction_1", "limit_scale", "e1", "t_check", "timing", "travel_time", "max_error_2nd_half", "max_torque_0"} <= set(rows[0])
+    assert {"trial", "point", "payload", "friction", "limit_scale", "scaler.e1", "scaler.t_check", "plant.friction.viscous_1", "robot.name", "travel_time", "max_error_2nd_half", "max_torque_0"} <= set(rows[0])
+    assert {r["scaler.e1"] for r in rows if r["trial"] == 0} == {study_of(tmp_path).trials[0].params["e1"]}
 
 
 def test_worst_case_score_is_the_max_over_points_and_constraints_use_it():
-    problem = tune.Problem(PAPER, {}, "rms_error", [tune.parse_constraint("max_error<=5"), tune.parse_constraint("path_length>=0.6")])
+    problem = tune.Problem(PAPER, "scaled", {}, "rms_error", [tune.parse_constraint("max_error<=5"), tune.parse_constraint("path_length>=0.6")])
     metrics = dict.fromkeys(tune.METRICS, 0.0)
     summaries = [{**metrics, "travel_time": 3, "rms_error": 1, "max_error": 4, "path_length": 0.7, "finished": True}, {**metrics, "travel_time": 2, "rms_error": 2, "max_error": 6, "path_length": 0.5, "finished": False}]
     score = problem.score(summaries)
@@ -93,15 +90,15 @@ def test_worst_case_score_is_the_max_over_points_and_constraints_use_it():
 
 def test_invalid_combinations_fail_their_trial_and_count_against_the_budget(tmp_path):
     # e1 must stay below e2: here about half the trials break that rule
-    report = tune.run("paper_sim2", tune.parse_space(["e1=0.1:10", "e2=0.5:10"]), tmp_path, trials=12, progress=False, echo=False)
+    report = tune.run("paper_sim2", tune.parse_space(["e1=0.1:10", "e2=0.5:12"]), tmp_path, trials=12, progress=False, echo=False)
     study = study_of(tmp_path)
     failed = [t for t in study.trials if t.state == optuna.trial.TrialState.FAIL]
-    assert failed and all(t.params["e1"] >= t.params["e2"] and "e1" in t.user_attrs["invalid"] for t in failed)
+    assert failed and all(t.params["e1"] >= t.params["e2"] and "scaler.e2" in t.user_attrs["invalid"] for t in failed)
     assert report["trials"] == 12 == len(study.trials)
 
 
 def test_a_killed_run_s_trials_in_flight_are_run_again(tmp_path):
-    problem = tune.Problem(PAPER, tune.parse_space(["e1=0.1:2"]))
+    problem = tune.Problem(PAPER, "scaled", tune.parse_space(["e1=0.1:2"]))
     study = tune.open_study(problem, tmp_path / "study.journal", seed=0)
     lost = study.ask({"e1": problem.space["e1"].distribution()})  # as if the process died here
     resumed = tune.open_study(problem, tmp_path / "study.journal", seed=0)
@@ -141,14 +138,22 @@ def test_resuming_another_problem_is_refused(tmp_path):
         tune.run("paper_sim2", tune.parse_space(["e1=0.1:3"]), tmp_path, trials=2, progress=False, echo=False)
 
 
-@pytest.mark.parametrize(
-    "spec",
-    ["e1", "e1=", "colour=1:2", "e1=a:b", "e1=2:1", "t_check=0:0.5:log", "e1=0.1:2:cubic", "slowdown=0.5:1.5", "policy=semi_constant,fast", "mode=1:2", "e2=3,3"],
-)
+@pytest.mark.parametrize("spec", ["e1", "e1=", "=1:2", "e1=a:b", "e1=2:1", "e1=0:inf", "t_check=0:0.5:log", "e1=0.1:2:cubic", "e2=3,3"])
 def test_bad_space_specs_are_named(spec):
     with pytest.raises(tune.SpecError) as info:
         tune.parse_space([spec])
     assert info.value.field == spec and f"`{spec}`" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "spec, why",
+    [("colour=1:2", "colour"), ("slowdown=0.5:1.5", "slowdown"), ("policy=semi_constant,fast", "policy"), ("mode=1:2", "mode"), ("t_check=-1:1", "t_check"), ("plant.payload.mass=-1:1", "mass")],
+)
+def test_ranges_the_scenario_rejects_are_named(spec, why):
+    space = tune.parse_space([spec])
+    with pytest.raises(tune.SpecError) as info:
+        tune.check_space(PAPER, "scaled", space)
+    assert info.value.field == spec and f"--space `{spec}`" in str(info.value) and why in str(info.value).split("`:", 1)[1]
 
 
 def test_a_key_given_twice_is_named():
@@ -167,6 +172,7 @@ def test_bad_constraints_are_named(spec):
 def test_good_specs_parse():
     space = tune.parse_space(["t_check=0.01:0.5:log", "policy=semi_constant,hyperbolic", "rate_slew=none,2"])
     assert space["t_check"] == tune.Dimension("t_check", 0.01, 0.5, log=True)
+    tune.check_space(PAPER, "scaled", space)
     assert space["policy"].choices == ("semi_constant", "hyperbolic") and space["rate_slew"].choices == (None, 2.0)
     assert tune.parse_constraint(" rms_error >= 1e-3 ") == tune.Constraint("rms_error", ">=", 1e-3)
 
@@ -180,7 +186,8 @@ def test_the_cli_names_a_bad_spec_and_exits_2(tmp_path):
 
 
 def test_cli_tune_writes_its_files(tmp_path):
-    result = subprocess.run([str(SCRIPT), "tune", "paper_sim2", "--space", "e1=0.1:2", "--space", "policy=semi_constant,hyperbolic", "--trials", "6", "--out", str(tmp_path), "--no-progress"], capture_output=True, text=True, timeout=120, env={**os.environ})
+    result = subprocess.run([str(SCRIPT), "tune", "paper_sim2", "--space", "e1=0.1:2", "--space", "policy=semi_constant,hyperbolic", "--trials", "6", "--out", str(tmp_path / "out"), "--no-progress"], capture_output=True, text=True, timeout=120)
+    tmp_path = tmp_path / "out"
     assert result.returncode == 0, result.stderr
     for name in ("study.journal", "simulations.parquet", "simulations.csv", "trials.parquet", "trials.csv", "pareto.parquet", "pareto.csv", "pareto.png", "check.parquet", "check.csv", "scaler.toml", "tune.json"):
         assert (tmp_path / name).is_file(), name
