@@ -15,11 +15,10 @@ import time
 from pathlib import Path
 
 from trajscale import scenario, tune
-from trajscale.backends import Backend, chunks, map_chunks, start_ray
-from trajscale.batch import simulate_chunk
+from trajscale.backends import Backend, evaluate_chunks, map_chunks, start_ray
 
 SPACE = ["e1=0.1:2", "e2=2:20", "t_check=0.01:0.5:log", "slowdown=0.5:0.95", "speedup=1.01:1.5"]
-BASE = scenario.builtin("paper_sim2").runs["scaled"]
+PAPER = scenario.builtin("paper_sim2")
 
 
 def tree_cpu_seconds() -> float:
@@ -56,8 +55,8 @@ def measured(f) -> tuple[float, float]:
 def tune_speed(backend: Backend, trials: int, robust: bool, batch: int) -> dict:
     """Trials per wall second and CPU seconds per trial of the search loop (Optuna and the
     simulations; no output files)."""
-    points = tune.Unknowns.of_compare().points(BASE) if robust else [{}]
-    problem = tune.Problem(BASE, tune.parse_space(SPACE), constraints=[tune.parse_constraint("max_error_2nd_half<=5")], points=points)
+    points = tune.unknowns_grid() if robust else [{}]
+    problem = tune.Problem(PAPER, "scaled", tune.parse_space(SPACE), constraints=[tune.parse_constraint("max_error_2nd_half<=5")], points=points)
     with tempfile.TemporaryDirectory() as tmp:
         study = tune.open_study(problem, Path(tmp) / "study.journal", seed=0)
         wall, cpu = measured(lambda: tune.run_trials(study, problem, trials, backend, batch=batch, progress=False))
@@ -67,14 +66,15 @@ def tune_speed(backend: Backend, trials: int, robust: bool, batch: int) -> dict:
 def chunk_cost(sims: int, sizes: list[int], repeats: int) -> dict:
     """``sims`` simulations locally (2 threads, one call) and on Ray cut into chunks of each size
     (best of ``repeats``, by CPU time)."""
-    settings = [{**BASE, "e1": 0.1 + 0.9 * i / sims} for i in range(sims)]
+    settings = [{"e1": 0.1 + 0.9 * i / sims} for i in range(sims)]
     best = lambda f: min((measured(f) for _ in range(repeats)), key=lambda m: m[1])  # noqa: E731
-    local_wall, local_cpu = best(lambda: map_chunks(simulate_chunk, [settings], Backend(threads=2)))
+    run = lambda backend: list(evaluate_chunks(PAPER, "scaled", settings, backend=backend))  # noqa: E731
+    local_wall, local_cpu = best(lambda: run(Backend(threads=2, chunk=sims)))
     rows = []
     for size in sizes:
-        parts = chunks(settings, size)
-        wall, cpu = best(lambda: map_chunks(simulate_chunk, parts, Backend("ray")))
-        rows.append({"chunk": size, "chunks": len(parts), "wall_s": wall, "cpu_s": cpu, "cpu_vs_local": cpu / local_cpu, "cpu_ms_per_chunk": 1e3 * (cpu - local_cpu) / len(parts)})
+        count = -(-sims // size)
+        wall, cpu = best(lambda: run(Backend("ray", chunk=size)))
+        rows.append({"chunk": size, "chunks": count, "wall_s": wall, "cpu_s": cpu, "cpu_vs_local": cpu / local_cpu, "cpu_ms_per_chunk": 1e3 * (cpu - local_cpu) / count})
     return {"sims": sims, "local_wall_s": local_wall, "local_cpu_s": local_cpu, "cpu_ms_per_sim": 1e3 * local_cpu / sims, "ray": rows}
 
 
@@ -94,8 +94,8 @@ def main() -> None:
     start_ray(Backend("ray", threads=2))
     ray_init = time.perf_counter() - start
     print(f"Ray local runtime (2 CPUs) started in {ray_init:.1f} s; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    map_chunks(simulate_chunk, [[BASE]] * 4, Backend("ray"))  # workers up
-    wall, cpu = min((measured(lambda: map_chunks(_length, [[]] * 1000, Backend("ray"))) for _ in range(args.repeats)), key=lambda m: m[1])
+    list(evaluate_chunks(PAPER, "scaled", [{}] * 4, backend=Backend("ray", chunk=1)))  # workers up
+    wall, cpu = min((measured(lambda: list(map_chunks(_length, [[]] * 1000, Backend("ray")))) for _ in range(args.repeats)), key=lambda m: m[1])
     empty = {"wall_ms": 1e3 * wall / 1000, "cpu_ms": 1e3 * cpu / 1000}
     print(f"ray, an empty chunk: {empty['cpu_ms']:.2f} ms CPU, {empty['wall_ms']:.2f} ms wall (1000 tasks on 2 CPUs)")
     tune_rows = []

@@ -21,7 +21,7 @@ LOCAL_CHUNK_PER_THREAD = 64
 #: Default simulations per Ray task: the work cut into one chunk per CPU of the cluster, but no
 #: fewer than RAY_MIN_CHUNK (Ray's cost per task stays a few per cent of the task) and no more
 #: than RAY_MAX_CHUNK (lost work stays small). Measured in benchmarks/tune_speed.py.
-RAY_MIN_CHUNK = 32
+RAY_MIN_CHUNK = 64
 RAY_MAX_CHUNK = 256
 
 

@@ -74,7 +74,7 @@ def test_default_chunks_give_each_cpu_one_within_bounds():
     from trajscale.backends import RAY_MAX_CHUNK, RAY_MIN_CHUNK
 
     ray_backend = Backend("ray")
-    assert ray_backend.chunk_size(100) == 50  # 2 CPUs
+    assert ray_backend.chunk_size(300) == 150  # 2 CPUs
     assert ray_backend.chunk_size(10) == RAY_MIN_CHUNK and ray_backend.chunk_size(10**5) == RAY_MAX_CHUNK
     assert Backend("ray", chunk=7).chunk_size(100) == 7
 
