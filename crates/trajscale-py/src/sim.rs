@@ -92,7 +92,9 @@ impl Scenario {
     #[staticmethod]
     #[pyo3(signature = (text, source = "<memory>", base_dir = "."))]
     fn parse(text: &str, source: &str, base_dir: &str) -> PyResult<Self> {
-        scenario::Scenario::parse(text, source, std::path::Path::new(base_dir)).map(|inner| Self { inner }).map_err(to_py)
+        scenario::Scenario::parse(text, source, std::path::Path::new(base_dir))
+            .map(|inner| Self { inner })
+            .map_err(to_py)
     }
 
     /// The scenario's name.
@@ -188,7 +190,7 @@ impl Scenario {
         let result = interruptible(py, |cancel| {
             let mut trace = Trace::default();
             prepared.simulate_into(&mut trace, cancel).map(|_| {
-                let metrics = Metrics::of(&trace, prepared.settings.sim.dt);
+                let metrics = trace.summary(prepared.settings.sim.dt);
                 (trace, metrics)
             })
         })?;
@@ -283,7 +285,9 @@ fn value_of(v: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
         Value::Table(table)
     } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
-        Value::Array(items.iter().map(|i| value_of(i).map(|o| o.unwrap_or(Value::Float(f64::NAN)))).collect::<PyResult<_>>()?)
+        Value::Array(
+            items.iter().map(|i| value_of(i).map(|o| o.unwrap_or(Value::Float(f64::NAN)))).collect::<PyResult<_>>()?,
+        )
     } else if let Ok(f) = v.extract::<f64>() {
         Value::Float(f)
     } else {
@@ -322,6 +326,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict
     out.set_item("max_error", number(m.max_error))?;
     out.set_item("max_error_2nd_half", number(m.max_error_2nd_half))?;
     out.set_item("rms_error", number(m.rms_error))?;
+    out.set_item("non_finite_errors", m.non_finite_errors)?;
     out.set_item("path_length", number(m.path_length))?;
     out.set_item("max_torque", m.max_torque.iter().map(|v| number(*v)).collect::<Vec<_>>())?;
     out.set_item("saturation_time", number(m.saturation_time))?;

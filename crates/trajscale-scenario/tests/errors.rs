@@ -71,7 +71,12 @@ fn each_bad_file_names_its_key() {
         ("payload", format!("{GOOD}plant.payload.mass = -1\n"), "runs[0].plant.payload.mass", "must be >= 0"),
         ("noise_inf", format!("{GOOD}plant.sensor.noise_std = inf\n"), "runs[0].plant.sensor.noise_std", "finite"),
         ("noise_neg", format!("{GOOD}plant.sensor.noise_std = -1\n"), "runs[0].plant.sensor.noise_std", ">= 0"),
-        ("dropout_nan", format!("{GOOD}plant.sensor.dropout = [nan, 1.0]\n"), "runs[0].plant.sensor.dropout[0]", "finite"),
+        (
+            "dropout_nan",
+            format!("{GOOD}plant.sensor.dropout = [nan, 1.0]\n"),
+            "runs[0].plant.sensor.dropout[0]",
+            "finite",
+        ),
         ("cross_field", format!("{GOOD}scaler.e1 = 20.0\n"), "scaler.e2", "must be > e1 = 20"),
         ("run_cross_field", format!("{GOOD}scaler.e2 = 0.1\n"), "runs[0].scaler.e2", "must be > e1"),
         ("timing", GOOD.replace("timing = \"error\"", "timing = \"magic\""), "runs[0].timing", "must be one of"),
@@ -82,10 +87,20 @@ fn each_bad_file_names_its_key() {
         ("file_name", GOOD.replace("name = \"a\"", "name = \"../a\""), "runs[0].name", "letters"),
         ("no_robot", GOOD.replace("[robot]\nname = \"positioning_tool\"", ""), "robot", "is missing"),
         ("robot_name", GOOD.replace("positioning_tool", "r2d2"), "robot.name", "not a shipped robot"),
-        ("two_paths", format!("{GOOD}path.waypoints.times = [0, 1]\npath.waypoints.points = [[0, 0], [0, 1]]\n"), "runs[0].path", "exactly one"),
+        (
+            "two_paths",
+            format!("{GOOD}path.waypoints.times = [0, 1]\npath.waypoints.points = [[0, 0], [0, 1]]\n"),
+            "runs[0].path",
+            "exactly one",
+        ),
         ("friction_len", format!("{GOOD}plant.friction.viscous = [1.0]\n"), "plant.friction.viscous", "2 joints"),
         ("dt", GOOD.replace("[scaler]", "[sim]\ndt = 0\n[scaler]"), "sim.dt", "must be in (0, 0.1]"),
-        ("min_rate", GOOD.replace("t_check = 0.1", "t_check = 0.1\nmin_rate = 1e-300"), "scaler.min_rate", "could last"),
+        (
+            "min_rate",
+            GOOD.replace("t_check = 0.1", "t_check = 0.1\nmin_rate = 1e-300"),
+            "scaler.min_rate",
+            "could last",
+        ),
         ("max_time", GOOD.replace("[scaler]", "[sim]\nmax_time = 1e9\n[scaler]"), "sim.max_time", "could last"),
         ("toml", "name = 'x'\nruns = [".into(), "", "line 2"),
         ("unit", GOOD.replace("[scaler]", "[error]\nunit = \"mm\"\nspace = \"joint\"\n[scaler]"), "error.unit", "mm"),
@@ -170,7 +185,11 @@ fn an_unreachable_cartesian_point_names_the_point() {
     let (key, message, line) = error_of("far", &PANDA.replace("[0.5, 0.0, 0.3]", "[2.5, 0.0, 0.3]"), None);
     assert_eq!(key, "path.cartesian", "{line}");
     assert!(message.contains("circle's point 0") && message.contains("out of reach"), "{line}");
-    let (key, message, line) = error_of("tool", &PANDA.replace("name = \"panda\"\n[path", "name = \"panda\"\ntool_frame = \"nose\"\n[path"), None);
+    let (key, message, line) = error_of(
+        "tool",
+        &PANDA.replace("name = \"panda\"\n[path", "name = \"panda\"\ntool_frame = \"nose\"\n[path"),
+        None,
+    );
     assert_eq!(key, "robot.tool_frame", "{line}");
     assert!(message.contains("panda_hand_tcp"), "{line}");
     let (key, _, line) = error_of("seed", &PANDA.replace("1.571, 0.785]", "1.571]"), None);
