@@ -86,3 +86,16 @@ def test_sweep_parquet_holds_every_setting_and_metric_of_every_run(tmp_path):
         assert row["travel_time"] == line["travel_time"] and row["max_error_2nd_half"] == line["max_error_2nd_half"]
         # the run's own settings, from paper_sim2.toml
         assert row["scaler.t_check"] == 0.05 and row["plant.friction.viscous_1"] == 1.5 and row["robot.name"] == "positioning_tool"
+
+
+def test_the_cli_options_name_the_backend():
+    import argparse
+
+    from trajscale import backends
+
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--threads", type=int, default=0)
+    backends.add_arguments(parser)
+    assert backends.from_args(parser.parse_args([])) == Backend()
+    assert backends.from_args(parser.parse_args(["--ray", "--chunk", "8"])) == Backend("ray", chunk=8)
+    assert backends.from_args(parser.parse_args(["--ray", "auto", "--retries", "1", "--threads", "2"])) == Backend("ray", address="auto", threads=2, retries=1)

@@ -192,3 +192,10 @@ def test_cli_tune_writes_its_files(tmp_path):
     for name in ("study.journal", "simulations.parquet", "simulations.csv", "trials.parquet", "trials.csv", "pareto.parquet", "pareto.csv", "pareto.png", "check.parquet", "check.csv", "scaler.toml", "tune.json"):
         assert (tmp_path / name).is_file(), name
     assert "chosen" in result.stdout and "[scaler]" in (tmp_path / "scaler.toml").read_text()
+
+
+def test_without_constraints_the_knee_of_the_front_is_chosen():
+    front = [{"travel_time": t, "rms_error": e} for t, e in [(1.0, 10.0), (2.0, 2.0), (10.0, 1.0)]]
+    assert tune.choose(front, "rms_error", constrained=False) == front[1]
+    assert tune.choose(front, "rms_error", constrained=True) == front[0]
+    assert tune.choose([], "rms_error", constrained=False) is None
