@@ -18,8 +18,11 @@ from typing import Any, Iterable, Iterator
 import numpy as np
 from tqdm import tqdm
 
+from trajscale import backends
 from trajscale import scenario as scenarios
+from trajscale.backends import Backend
 from trajscale.batch import threads_argument, threads_for
+from trajscale.results import settings_columns, write_table
 from trajscale.output import dumps, open_folder
 from trajscale.scenario import ScenarioError
 
@@ -120,11 +123,13 @@ def run(
     progress: bool = True,
     echo: bool = True,
     force: bool = False,
+    backend: Backend | None = None,
 ) -> list[dict[str, Any]]:
-    """Runs the grid on ``run_name`` (default: the scenario's first error-based run), appending
-    each finished chunk to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes
-    the Pareto front of travel time against ``metric`` (``pareto.csv``, ``pareto.png``) at the end
-    and returns every result. The default metric leaves out the first half of the motion, where a
+    """Runs the grid on ``run_name`` (default: the scenario's first error-based run) on
+    ``backend`` (default: local, ``threads`` threads), appending each finished chunk, in order,
+    to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes every result with
+    all its settings (``results.parquet``, ``results.csv``) and the Pareto front of travel time
+    against ``metric`` (``pareto.csv``, ``pareto.png``) at the end and returns every result. The default metric leaves out the first half of the motion, where a
     robot that starts off the path has the same large error under every setting."""
     threads = threads_for(threads)
     loaded = scenario_path if isinstance(scenario_path, scenarios.Scenario) else scenarios.load(scenario_path)
@@ -143,19 +148,21 @@ def run(
     pending = (p for p in combinations(grid) if _key(p) not in done)
     with tqdm(total=todo, desc="sweep", unit="run", disable=not progress, leave=False) as bar:
         chunk: list[dict[str, Any]] = []
-        for part in scenarios.evaluate_chunks(loaded, base_name, _recording(pending, chunk), threads=threads):
+        for part in backends.evaluate_chunks(loaded, base_name, _recording(pending, chunk), backend=backend or Backend(threads=threads), count=todo):
             with open(results_path, "a") as f:
                 for params, summary in zip(chunk[: len(part)], part):
                     f.write(dumps({"params": params, **summary}) + "\n")
             del chunk[: len(part)]
             bar.update(len(part))
     results = list(read_results(results_path))
+    base = settings_columns(scenarios.settings(loaded, base_name))
+    write_table([{**base, **settings_columns(r["params"]), **{k: v for k, v in r.items() if k != "params"}} for r in results], folder / "results")
     front = _write_front(results, folder, metric, loaded.unit(base_name))
     if echo:
         print(f"{len(results)} runs ({todo} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs):")
         for r in front:
             print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {loaded.unit(base_name)}  {r['params']}")
-        print(f"wrote {out}/ (results.jsonl, pareto.csv, pareto.png)")
+        print(f"wrote {out}/ (results.jsonl, results.parquet, results.csv, pareto.csv, pareto.png)")
     return results
 
 
@@ -274,10 +281,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     parser.add_argument("--force", action="store_true", help="write into --out even if it is not an earlier trajscale output")
     parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads (0: every core; more are capped)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    backends.add_arguments(parser)
     parser.set_defaults(func=_command)
 
 
 def _command(args: argparse.Namespace) -> int:
     grid = parse_grid(args.grid)
-    run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, threads=args.threads, progress=not args.no_progress, force=args.force)
+    run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, progress=not args.no_progress, force=args.force, backend=backends.from_args(args))
     return 0
