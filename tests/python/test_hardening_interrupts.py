@@ -140,13 +140,15 @@ def test_repeated_interrupts_during_array_calls_never_panic():
 
 
 def test_an_interrupt_pending_when_the_first_array_is_made_is_a_keyboard_interrupt_not_a_panic():
-    # A simulation runs without the GIL; the interrupt waits until it returns, when its result
-    # becomes the process's first numpy arrays. numpy's lazily loaded API then met the pending
-    # interrupt in its loader and rust-numpy panicked. (The simulation itself is not
-    # interruptible here, hence no bound on the exit time.)
+    # A simulation runs without the GIL; an interrupt that lands there used to wait until it
+    # returned, when its result became the process's first numpy arrays: numpy's lazily loaded
+    # API then met the pending interrupt in its loader and rust-numpy panicked. The run is long
+    # (2000 s simulated) so the interrupt lands inside it.
     result, _ = interrupt("""
+        from trajscale import scenario
+        paper = scenario.load("paper_sim2")
         ready()
-        ts._core.simulate_paper({"extra_time": 2000.0})
+        paper.simulate("none", overrides={"sim.extra_time": 2000.0})
     """)
     assert "KeyboardInterrupt" in result.stderr, result.stderr
     assert "panicked" not in result.stderr and "PanicException" not in result.stderr, result.stderr
