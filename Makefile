@@ -9,7 +9,7 @@ OUT     ?= out/paper
 export PROPTEST_CASES ?= 256
 export HYPOTHESIS_PROFILE ?= ci
 
-.PHONY: setup build test test-rust test-python test-c demo bench clean
+.PHONY: setup build test test-rust test-python test-c install demo bench clean
 
 setup: $(STAMP)
 
@@ -34,8 +34,17 @@ test-rust:
 test-python: build
 	$(PY) -m pytest -q tests/python
 
-test-c:
-	$(MAKE) -C crates/trajscale-c/tests CARGO=$(CARGO)
+test-c: $(STAMP)
+	$(MAKE) -C crates/trajscale-c/tests CARGO=$(CARGO) CMAKE=$(abspath $(VENV))/bin/cmake
+
+# The C/C++ package (libtrajscale.a/.so, trajscale.h, trajscale.hpp, the CMake package trajscale::trajscale)
+# into PREFIX, through cmake (from the venv unless CMAKE is given).
+PREFIX  ?= /usr/local
+CMAKE   ?= $(VENV)/bin/cmake
+install: $(if $(filter $(VENV)/bin/cmake,$(CMAKE)),$(STAMP))
+	$(CMAKE) -S crates/trajscale-c -B target/cmake
+	$(CMAKE) --build target/cmake
+	$(CMAKE) --install target/cmake --prefix $(PREFIX)
 
 demo: build
 	$(VENV)/bin/trajscale reproduce --out $(OUT)

@@ -1,0 +1,338 @@
+/*
+ * trajscale.hpp: a header-only C++17 wrapper over the C ABI in trajscale.h.
+ *
+ * RAII handles (move-only, freed by their destructor), status codes as `trajscale::Status`, and
+ * pointer + length views (`trajscale::Span`, which also takes a std::span under C++20). Nothing here
+ * throws or allocates: every call returns a Status (>= 0 success), and the message of the last
+ * failed call on this thread is `trajscale::last_error_message()`. Link as for trajscale.h (CMake:
+ * `find_package(trajscale CONFIG REQUIRED)`, target `trajscale::trajscale`).
+ */
+
+#ifndef TRAJSCALE_HPP
+#define TRAJSCALE_HPP
+
+#if __cplusplus < 201703L
+#error "trajscale.hpp needs C++17 or later"
+#endif
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <type_traits>
+#include <utility>
+
+#if __cplusplus >= 202002L
+#include <span>
+#endif
+
+#include "trajscale.h"
+
+namespace trajscale {
+
+/// The outcome of a call, the C codes `TS_*` as an enum (one vocabulary with Rust and Python).
+enum class Status : std::int32_t {
+    Ok = TS_OK,                       ///< Success of a call that is not an update (= Working).
+    Working = TS_WORKING,             ///< Update: the motion is in progress.
+    Finished = TS_FINISHED,           ///< Update: the end is reached; the reference holds it.
+    ClockIgnored = TS_CLOCK_IGNORED,  ///< Update: the clock went back or was not finite.
+    Null = TS_ERR_NULL,               ///< A pointer (or an empty handle) was NULL.
+    InvalidConfig = TS_ERR_INVALID_CONFIG,  ///< A setting is out of range (the message names it).
+    SizeMismatch = TS_ERR_SIZE_MISMATCH,    ///< A length does not match.
+    NonFinite = TS_ERR_NON_FINITE,          ///< A value that must be finite is not.
+    NotIncreasing = TS_ERR_NOT_INCREASING,  ///< Times are not strictly increasing.
+    TooFewPoints = TS_ERR_TOO_FEW_POINTS,   ///< Too few points for a path.
+    Panic = TS_ERR_PANIC,                   ///< A bug in trajscale (a caught Rust panic).
+};
+
+/// Whether `s` reports success (working, finished, clock ignored or ok).
+constexpr bool succeeded(Status s) noexcept { return static_cast<std::int32_t>(s) >= 0; }
+
+/// A static English name of `s` ("working", "size mismatch", ...); never NULL.
+inline const char *to_string(Status s) noexcept { return ts_status_string(static_cast<TsStatus>(s)); }
+
+/// End conditions of a spline through waypoints.
+enum class Boundary : TsBoundary {
+    Clamped = TS_BOUNDARY_CLAMPED,  ///< Zero velocity at both ends (rest to rest).
+    Natural = TS_BOUNDARY_NATURAL,  ///< Zero acceleration at both ends.
+};
+
+/// The C configuration and outcome types, used as they are (plain data, fields documented in trajscale.h).
+using Policy = TsPolicy;
+using ScalerConfig = TsScalerConfig;
+using NearestConfig = TsNearestConfig;
+using Tick = TsTick;
+
+/// Semi-constant policy (eq. 19): margins `e1 < e2` [%], factors `speedup >= 1`, `slowdown` in (0, 1].
+inline Policy semi_constant(double e1, double e2, double speedup, double slowdown) noexcept {
+    return ts_policy_semi_constant(e1, e2, speedup, slowdown);
+}
+
+/// Hyperbolic policy (eq. 21): normal error `e_ok > 0` [%], factor bounds `0 < min_factor <= 1 <= max_factor`.
+inline Policy hyperbolic(double e_ok, double min_factor, double max_factor) noexcept {
+    return ts_policy_hyperbolic(e_ok, min_factor, max_factor);
+}
+
+/// The defaults around `duration` [s], `t_check` [s] and `policy` (see ts_scaler_config_default).
+inline ScalerConfig scaler_config(double duration, double t_check, const Policy &policy) noexcept {
+    return ts_scaler_config_default(duration, t_check, policy);
+}
+
+/// The nearest-point modification turned off (set `enabled = true` to use the other defaults).
+inline NearestConfig nearest_off() noexcept { return ts_nearest_config_default(); }
+
+/// A view of `size()` contiguous values of type T (`const double` for inputs, `double` for outputs),
+/// built from a pointer and a length, a C array, or any container with `data()` and `size()`
+/// (std::vector, std::array, std::span). It never owns the memory.
+template <class T>
+class Span {
+public:
+    constexpr Span() noexcept = default;
+    constexpr Span(T *data, std::size_t size) noexcept : data_(data), size_(size) {}
+    template <std::size_t N>
+    constexpr Span(T (&array)[N]) noexcept : data_(array), size_(N) {}  // NOLINT: implicit by design
+    template <class C, class = std::enable_if_t<!std::is_array_v<std::remove_reference_t<C>> &&
+                                                std::is_convertible_v<decltype(std::declval<C &>().data()), T *>>>
+    constexpr Span(C &&c) noexcept : data_(c.data()), size_(c.size()) {}  // NOLINT: implicit by design
+
+    constexpr T *data() const noexcept { return data_; }
+    constexpr std::size_t size() const noexcept { return size_; }
+    constexpr bool empty() const noexcept { return size_ == 0; }
+    constexpr T &operator[](std::size_t i) const noexcept { return data_[i]; }
+    constexpr T *begin() const noexcept { return data_; }
+    constexpr T *end() const noexcept { return data_ + size_; }
+#if __cplusplus >= 202002L
+    /// The same view as a std::span.
+    constexpr operator std::span<T>() const noexcept { return {data_, size_}; }
+#endif
+
+private:
+    T *data_ = nullptr;
+    std::size_t size_ = 0;
+};
+
+namespace detail {
+
+/// This thread's copy of the last failure's message (the C side's is overwritten by the next C failure).
+inline char *message_buffer() noexcept {
+    thread_local char buffer[512] = {};
+    return buffer;
+}
+
+/// Passes `code` through; a failure also copies the C side's message (the cold path only).
+inline Status record(TsStatus code) noexcept {
+    if (code < 0) {
+        std::snprintf(message_buffer(), 512, "%s", ts_last_error_message());
+    }
+    return static_cast<Status>(code);
+}
+
+/// A size mismatch found by the wrapper itself, with a message in the C side's words.
+inline Status size_mismatch(const char *function, const char *field, std::size_t expected, std::size_t got) noexcept {
+    std::snprintf(message_buffer(), 512, "%s: `%s` has length %zu, expected %zu", function, field, got, expected);
+    return Status::SizeMismatch;
+}
+
+/// Whether `values` holds `rows * cols` values (false on overflow).
+inline bool holds(std::size_t values, std::size_t rows, std::size_t cols) noexcept {
+    return cols == 0 ? values == 0 : values % cols == 0 && values / cols == rows;
+}
+
+template <class H, void (*Free)(H *)>
+struct Deleter {
+    void operator()(H *h) const noexcept { Free(h); }
+};
+
+}  // namespace detail
+
+/// The message of the last failed call of this wrapper on this thread, naming the function and the
+/// offending field (e.g. "ts_time_scaler_new: invalid `slowdown`: must be in (0, 1], got 0"); "" before
+/// any failure. Valid until the next failing call on this thread.
+inline const char *last_error_message() noexcept { return detail::message_buffer(); }
+
+/// An on-line time scaler: clock time and a scalar tracking error [%] in, original time `s` [s] out.
+/// Move-only; an empty (default-constructed or moved-from) scaler answers `Status::Null` and NaN.
+class TimeScaler {
+public:
+    TimeScaler() noexcept = default;
+
+    /// Builds a scaler at rest at `s = 0` into `out` (left empty on failure): `Status::Ok` or
+    /// `Status::InvalidConfig` (the message names the field).
+    static Status create(TimeScaler &out, const ScalerConfig &cfg) noexcept {
+        TsTimeScaler *h = nullptr;
+        const Status status = detail::record(ts_time_scaler_new(&cfg, &h));
+        out.handle_.reset(h);
+        return status;
+    }
+
+    /// Advances to clock time `t` [s] with tracking error `error` [%] (read only when a check fires):
+    /// `Working`, `Finished`, `ClockIgnored`, or `Null` if empty. The outcome is `tick()`. No allocation.
+    Status update(double t, double error) noexcept {
+        return detail::record(ts_time_scaler_update(handle_.get(), t, error, &tick_));
+    }
+
+    /// Back to the state right after construction.
+    Status reset() noexcept { return detail::record(ts_time_scaler_reset(handle_.get())); }
+
+    /// The outcome of the last successful update (s [s], rate [1], rate_dot [1/s], checked, status).
+    const Tick &tick() const noexcept { return tick_; }
+    /// Rate `a = ds/dt` [1] (0 once finished).
+    double rate() const noexcept { return read(ts_time_scaler_rate); }
+    /// Offset `b` [s] of the map `s = a·t + b`.
+    double offset() const noexcept { return read(ts_time_scaler_offset); }
+    /// Travel time `T` [s] under the current map.
+    double travel_time() const noexcept { return read(ts_time_scaler_travel_time); }
+    /// Original time `s` [s] of the last update.
+    double s() const noexcept { return read(ts_time_scaler_s); }
+    /// Whether `s` has reached the end (false if empty).
+    bool finished() const noexcept {
+        bool out = false;
+        detail::record(ts_time_scaler_finished(handle_.get(), &out));
+        return out;
+    }
+    /// Whether this object holds a scaler.
+    explicit operator bool() const noexcept { return handle_ != nullptr; }
+    /// The C handle, still owned by this object.
+    TsTimeScaler *get() const noexcept { return handle_.get(); }
+
+private:
+    double read(TsStatus (*getter)(const TsTimeScaler *, double *)) const noexcept {
+        double out = NAN;
+        detail::record(getter(handle_.get(), &out));
+        return out;
+    }
+
+    std::unique_ptr<TsTimeScaler, detail::Deleter<TsTimeScaler, ts_time_scaler_free>> handle_;
+    Tick tick_{};
+};
+
+/// A tracking scaler: a fixed path, its time scaler and the joint-space error
+/// `e = 100·‖q − q_ref‖ / error_scale` [%]; measured joints in, `q_ref, dq_ref, ddq_ref` out.
+/// Move-only; an empty (default-constructed or moved-from) scaler answers `Status::Null` and NaN.
+class TrackingScaler {
+public:
+    TrackingScaler() noexcept = default;
+
+    /// On the rest-to-rest minimum-jerk quintic from `q0` to `q1` (len = dof each) over `duration` [s].
+    /// `cfg`'s duration is replaced by the path's; `error_scale` [rad or m, > 0] counts as 100 % error.
+    /// Into `out` (left empty on failure); the Status names the failure like `ts_tracking_new_quintic`.
+    static Status quintic(TrackingScaler &out, Span<const double> q0, Span<const double> q1, double duration,
+                          const ScalerConfig &cfg, double error_scale,
+                          const NearestConfig &nearest = nearest_off()) noexcept {
+        out.handle_.reset();
+        if (q1.size() != q0.size()) {
+            return detail::size_mismatch("trajscale::TrackingScaler::quintic", "q1", q0.size(), q1.size());
+        }
+        TsTrackingScaler *h = nullptr;
+        const TsStatus code =
+            ts_tracking_new_quintic(q0.data(), q1.data(), q0.size(), duration, &cfg, error_scale, &nearest, &h);
+        return out.adopt(h, code);
+    }
+
+    /// On the C² cubic spline through `times.size()` waypoints: `times` [s] strictly increasing and
+    /// `points` row-major (len = times.size() · dof), end conditions `boundary`. See `quintic`.
+    static Status spline(TrackingScaler &out, Span<const double> times, Span<const double> points, std::size_t dof,
+                         const ScalerConfig &cfg, double error_scale, Boundary boundary = Boundary::Clamped,
+                         const NearestConfig &nearest = nearest_off()) noexcept {
+        out.handle_.reset();
+        if (!detail::holds(points.size(), times.size(), dof)) {
+            return detail::size_mismatch("trajscale::TrackingScaler::spline", "points", times.size() * dof,
+                                         points.size());
+        }
+        TsTrackingScaler *h = nullptr;
+        const TsStatus code = ts_tracking_new_spline(times.data(), points.data(), times.size(), dof,
+                                                     static_cast<TsBoundary>(boundary), &cfg, error_scale, &nearest, &h);
+        return out.adopt(h, code);
+    }
+
+    /// On a path sampled at original times `s` [s] (strictly increasing) with positions `q`, velocities
+    /// `dq` [unit/s] and accelerations `ddq` [unit/s²] (each row-major, len = s.size() · dof); a quintic
+    /// between samples. See `quintic`.
+    static Status sampled(TrackingScaler &out, Span<const double> s, Span<const double> q, Span<const double> dq,
+                          Span<const double> ddq, std::size_t dof, const ScalerConfig &cfg, double error_scale,
+                          const NearestConfig &nearest = nearest_off()) noexcept {
+        out.handle_.reset();
+        const char *fields[3] = {"q", "dq", "ddq"};
+        const std::size_t sizes[3] = {q.size(), dq.size(), ddq.size()};
+        for (int i = 0; i < 3; ++i) {
+            if (!detail::holds(sizes[i], s.size(), dof)) {
+                return detail::size_mismatch("trajscale::TrackingScaler::sampled", fields[i], s.size() * dof,
+                                             sizes[i]);
+            }
+        }
+        TsTrackingScaler *h = nullptr;
+        const TsStatus code = ts_tracking_new_sampled(s.data(), q.data(), dq.data(), ddq.data(), s.size(), dof, &cfg,
+                                                      error_scale, &nearest, &h);
+        return out.adopt(h, code);
+    }
+
+    /// Advances to clock time `t` [s] with the measured joints `q` (len = dof) and writes this tick's
+    /// reference into `q_ref`, `dq_ref` [unit/s], `ddq_ref` [unit/s²] (len = dof each; they may be `q`'s
+    /// memory but not each other's). `Working`, `Finished`, `ClockIgnored` (the last reference again),
+    /// `SizeMismatch`, or `Null` if empty; on an error nothing is written. The outcome is `tick()`.
+    /// No allocation.
+    Status update(double t, Span<const double> q, Span<double> q_ref, Span<double> dq_ref,
+                  Span<double> ddq_ref) noexcept {
+        const std::size_t dof = q_ref.size();
+        if (dq_ref.size() != dof) {
+            return detail::size_mismatch("trajscale::TrackingScaler::update", "dq_ref", dof, dq_ref.size());
+        }
+        if (ddq_ref.size() != dof) {
+            return detail::size_mismatch("trajscale::TrackingScaler::update", "ddq_ref", dof, ddq_ref.size());
+        }
+        return detail::record(ts_tracking_update(handle_.get(), t, q.data(), q.size(), q_ref.data(), dq_ref.data(),
+                                                 ddq_ref.data(), dof, &tick_));
+    }
+
+    /// Back to the start of the motion.
+    Status reset() noexcept { return detail::record(ts_tracking_reset(handle_.get())); }
+
+    /// The outcome of the last successful update (s [s], rate [1], rate_dot [1/s], checked, status).
+    const Tick &tick() const noexcept { return tick_; }
+    /// Number of joints (0 if empty).
+    std::size_t dof() const noexcept {
+        std::size_t out = 0;
+        detail::record(ts_tracking_dof(handle_.get(), &out));
+        return out;
+    }
+    /// The path's original travel time `T_orig` [s].
+    double duration() const noexcept { return read(ts_tracking_duration); }
+    /// Travel time `T` [s] under the current map.
+    double travel_time() const noexcept { return read(ts_tracking_travel_time); }
+    /// Rate `ds/dt` [1] (0 once finished).
+    double rate() const noexcept { return read(ts_tracking_rate); }
+    /// Tracking error [%] at the last check (NaN before the first check).
+    double error() const noexcept { return read(ts_tracking_error); }
+    /// Whether the motion has finished (false if empty).
+    bool finished() const noexcept {
+        bool out = false;
+        detail::record(ts_tracking_finished(handle_.get(), &out));
+        return out;
+    }
+    /// Whether this object holds a scaler.
+    explicit operator bool() const noexcept { return handle_ != nullptr; }
+    /// The C handle, still owned by this object.
+    TsTrackingScaler *get() const noexcept { return handle_.get(); }
+
+private:
+    /// Takes ownership of the handle a `ts_tracking_new_*` call returned with `code` (NULL on failure).
+    Status adopt(TsTrackingScaler *h, TsStatus code) noexcept {
+        handle_.reset(h);
+        return detail::record(code);
+    }
+
+    double read(TsStatus (*getter)(const TsTrackingScaler *, double *)) const noexcept {
+        double out = NAN;
+        detail::record(getter(handle_.get(), &out));
+        return out;
+    }
+
+    std::unique_ptr<TsTrackingScaler, detail::Deleter<TsTrackingScaler, ts_tracking_free>> handle_;
+    Tick tick_{};
+};
+
+}  // namespace trajscale
+
+#endif /* TRAJSCALE_HPP */
