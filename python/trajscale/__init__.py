@@ -23,7 +23,7 @@ from trajscale._core import (
     TrajscaleError,
 )
 from trajscale.status import Status
-from trajscale import baselines, robots, scenario
+from trajscale import baselines, robots, ros, scenario
 from trajscale.simulation import Trace, simulate, simulate_many, simulate_scenario
 
 __all__ = [
@@ -47,6 +47,7 @@ __all__ = [
     "Trace",
     "baselines",
     "robots",
+    "ros",
     "scenario",
     "simulate",
     "simulate_many",
