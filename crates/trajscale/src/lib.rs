@@ -10,9 +10,11 @@
 pub mod baselines;
 pub mod controller;
 mod error;
+mod governor;
 mod metric;
 mod nearest;
 pub mod path;
+mod rate_profile;
 pub mod robot;
 pub mod sim;
 mod time_scaler;
@@ -20,9 +22,11 @@ mod tracking;
 
 pub use controller::{ComputedTorque, ControllerConfig};
 pub use error::{Error, Result, Status};
+pub use governor::{FactorUnit, Progress, RateLimits, SpeedCaps, StopReport};
 pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid};
 pub use path::{Boundary, Path, PiecewisePath};
+pub use rate_profile::{RateProfile, RateState};
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PaperTask, PositioningTool};
 pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, Tick, TimeScaler, CHECK_SLACK};
 pub use tracking::{Reference, TrackingScaler};

@@ -2,6 +2,7 @@
 //! (Section V, eqs. 24-29), exactly as `docs/algorithm.md` decides.
 
 use crate::error::{check_positive, Error, Result, Status};
+use crate::governor::{FactorUnit, Governor, Hold, Progress, RateLimits, SpeedCaps, StopReport};
 
 /// A check instant closer than this to `k·T_check` [s] counts as reached (floating-point slack).
 pub const CHECK_SLACK: f64 = 1e-9;
@@ -213,7 +214,7 @@ pub struct Tick {
     pub s: f64,
     /// Rate `ds/dt` [1] (0 once finished).
     pub rate: f64,
-    /// `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active.
+    /// `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active or under rate limits.
     pub rate_dot: f64,
     /// Whether a check fired at this update.
     pub checked: bool,
@@ -225,7 +226,7 @@ pub struct Tick {
 #[derive(Debug, Clone)]
 pub struct TimeScaler {
     cfg: ScalerConfig,
-    /// Current rate `a` [1].
+    /// Current rate `a` [1] (under rate limits: the last check's decision).
     rate: f64,
     /// Rate the slew ramp is heading to (equals `rate` without `rate_slew`).
     target: f64,
@@ -237,6 +238,8 @@ pub struct TimeScaler {
     t_next: f64,
     started: bool,
     finished: bool,
+    /// The governed rate, with `rate_limits`.
+    governor: Option<Governor>,
 }
 
 impl TimeScaler {
@@ -258,12 +261,31 @@ impl TimeScaler {
             t_next: cfg.t_check,
             started: false,
             finished: false,
+            governor: None,
         }
     }
 
-    /// Back to the state right after construction.
+    /// Builds a scaler whose rate is governed (`docs/smooth-scaling.md`): it starts at rest and
+    /// moves to each check's decision (times the override, below the caps) along the time-optimal
+    /// profile with `|s̈| ≤ limits.accel`, `|s⃛| ≤ limits.jerk`. Not together with `rate_slew`.
+    pub fn with_rate_limits(cfg: ScalerConfig, limits: RateLimits) -> Result<Self> {
+        cfg.validate()?;
+        limits.validate()?;
+        if cfg.rate_slew.is_some() {
+            return Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"));
+        }
+        Ok(Self { governor: Some(Governor::new(limits, cfg.duration)), ..Self::at_rest(cfg) })
+    }
+
+    /// The rate limits, if the rate is governed.
+    pub fn rate_limits(&self) -> Option<RateLimits> {
+        self.governor.as_ref().map(Governor::limits)
+    }
+
+    /// Back to the state right after construction (the caps are kept, the override is 1 again).
     pub fn reset(&mut self) {
-        *self = Self::at_rest(self.cfg);
+        let governor = self.governor.take().map(Governor::restarted);
+        *self = Self { governor, ..Self::at_rest(self.cfg) };
     }
 
     /// The configuration.
@@ -276,7 +298,7 @@ impl TimeScaler {
         if self.finished {
             0.0
         } else {
-            self.rate
+            self.governor.as_ref().map_or(self.rate, Governor::rate)
         }
     }
 
@@ -286,7 +308,7 @@ impl TimeScaler {
     }
 
     /// Clock time [s] at which `s` reaches `T_orig` under the current map (with a slew ramp,
-    /// assuming the ramp completes).
+    /// assuming the ramp completes; under rate limits, at the decision's rate from the last check).
     pub fn travel_time(&self) -> f64 {
         self.travel_time
     }
@@ -321,8 +343,18 @@ impl TimeScaler {
             return self.tick(false, self.status());
         }
         self.t_next = ((t + CHECK_SLACK) / self.cfg.t_check).floor().max(0.0) * self.cfg.t_check + self.cfg.t_check;
+        if let Some(g) = &self.governor {
+            // Paused or stopped: no check, so the decision is the one from before.
+            if g.hold() != Hold::Run {
+                return self.tick(false, self.status());
+            }
+        }
         let m = measure(self.s);
-        let s_c = m.s_c.filter(|s| s.is_finite()).map_or(self.s, |s| s.clamp(0.0, self.cfg.duration));
+        // Under rate limits `s` moves only along the profile: a replacement of `s_c` is ignored.
+        let s_c = match m.s_c.filter(|s| s.is_finite() && self.governor.is_none()) {
+            Some(s) => s.clamp(0.0, self.cfg.duration),
+            None => self.s,
+        };
         let mut c = self.cfg.policy.factor(m.error);
         if initial {
             c = c.min(1.0);
@@ -340,6 +372,10 @@ impl TimeScaler {
     }
 
     fn tick(&self, checked: bool, status: Status) -> Tick {
+        if let Some(g) = &self.governor {
+            let rate_dot = if self.finished { 0.0 } else { g.accel() };
+            return Tick { s: self.s, rate: self.rate(), rate_dot, checked, status };
+        }
         let ramping = !self.finished && self.target != self.rate;
         let rate_dot = match self.cfg.rate_slew {
             Some(slew) if ramping => slew.copysign(self.target - self.rate),
@@ -350,6 +386,15 @@ impl TimeScaler {
 
     /// Moves `s` along the map to clock time `t` (≥ the last one).
     fn advance(&mut self, t: f64, first: bool) {
+        if let Some(g) = &mut self.governor {
+            // The motion starts at rest at t = 0.
+            let since = if first { 0.0 } else { self.t_last.max(0.0) };
+            self.s = g.advance(self.s, t - since, self.rate);
+            self.t_last = t;
+            self.offset = self.s - g.rate() * t;
+            self.finished = self.s >= self.cfg.duration;
+            return;
+        }
         let s = match self.cfg.rate_slew {
             Some(slew) if !first => self.s + self.ramp(t - self.t_last, slew),
             _ => self.rate * t + self.offset,
@@ -394,6 +439,9 @@ impl TimeScaler {
         if unmoved && c == 1.0 && cfg.mode != Mode::Absolute {
             return;
         }
+        if self.governor.is_some() {
+            return self.decide(t_c, s_c, c);
+        }
         let remaining = cfg.duration - s_c;
         let t_new = match cfg.mode {
             Mode::Total => self.travel_time / c,
@@ -418,6 +466,139 @@ impl TimeScaler {
                 self.offset = s_c - self.rate * t_c;
                 self.travel_time = t_c + ramped_arrival(remaining, self.rate, self.target, slew);
             }
+        }
+    }
+}
+
+impl TimeScaler {
+    /// Under rate limits, steps 3-4 of the check set the decision `a` (the profile's target before
+    /// the override and the caps): the modes act on the map at the decision's rate through the
+    /// current point, `T_old = t_c + (T_orig − s_c)/a` (`docs/smooth-scaling.md`).
+    fn decide(&mut self, t_c: f64, s_c: f64, c: f64) {
+        let cfg = self.cfg;
+        let remaining = cfg.duration - s_c;
+        let t_old = t_c + remaining / self.rate;
+        let t_new = match cfg.mode {
+            Mode::Total => t_old / c,
+            Mode::Remaining => t_c + (t_old - t_c) / c,
+            Mode::Absolute => t_c + remaining / c,
+        };
+        let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
+        let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
+        self.rate = rate;
+        self.target = rate;
+        self.travel_time = t_c + remaining / rate;
+    }
+
+    fn governor_mut(&mut self, what: &str) -> Result<&mut Governor> {
+        self.governor.as_mut().ok_or_else(|| {
+            Error::invalid("rate_limits", format!("{what} needs the governed rate: set rate_accel and rate_jerk"))
+        })
+    }
+
+    /// Sets the operator override [1] in [0, 1] (any time; the governed rate follows it along
+    /// the profile). Needs rate limits.
+    pub fn set_override(&mut self, factor: f64) -> Result<()> {
+        self.governor_mut("the override")?.set_override(factor)
+    }
+
+    /// The operator override [1] (1 without rate limits).
+    pub fn speed_override(&self) -> f64 {
+        self.governor.as_ref().map_or(1.0, Governor::speed_override)
+    }
+
+    /// Installs speed caps over the path (replacing earlier ones); precomputes what the
+    /// certificate reads (allocates). Needs rate limits; the caps must cover `T_orig`.
+    pub fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
+        self.governor_mut("a speed cap")?.set_caps(caps)
+    }
+
+    /// Brings the rate to 0 along the profile and holds the reference at rest on the path; no
+    /// check fires while paused. Needs rate limits.
+    pub fn pause(&mut self) -> Result<()> {
+        let g = self.governor_mut("pause")?;
+        if g.hold() == Hold::Run {
+            g.set_hold(Hold::Pause);
+        }
+        Ok(())
+    }
+
+    /// Returns from a pause to the governed rate. Fails after a stop (reset to start again).
+    pub fn resume(&mut self) -> Result<()> {
+        let g = self.governor_mut("resume")?;
+        match g.hold() {
+            Hold::Stop => Err(Error::invalid("resume", "the motion was stopped; reset it to start again")),
+            _ => {
+                g.set_hold(Hold::Run);
+                Ok(())
+            }
+        }
+    }
+
+    /// Brakes as fast as the rate limits allow, for good (until `reset`), and says when (clock
+    /// time, from the last update) and where the reference comes to rest. Needs rate limits.
+    pub fn stop(&mut self) -> Result<StopReport> {
+        let (t0, s0, finished) = (if self.started { self.t_last } else { 0.0 }, self.s, self.finished);
+        let g = self.governor_mut("stop")?;
+        g.set_hold(Hold::Stop);
+        if finished {
+            return Ok(StopReport { t_rest: t0, s_rest: s0 });
+        }
+        let (duration, distance) = g.braking();
+        Ok(StopReport { t_rest: t0 + duration, s_rest: s0 + distance })
+    }
+
+    /// Progress for an execution monitor: `s`, fraction done, remaining time at the current rate
+    /// and a bound on it that holds whatever the error does.
+    pub fn progress(&self) -> Progress {
+        let cfg = &self.cfg;
+        let (s, rate) = (self.s, self.rate());
+        let hold = self.governor.as_ref().map_or(Hold::Run, Governor::hold);
+        let (remaining, remaining_bound) = if self.finished {
+            (0.0, 0.0)
+        } else {
+            let remaining = if rate > 0.0 { (cfg.duration - s) / rate } else { f64::INFINITY };
+            (remaining, self.remaining_bound())
+        };
+        Progress {
+            s,
+            fraction: s / cfg.duration,
+            rate,
+            remaining,
+            remaining_bound,
+            paused: hold == Hold::Pause,
+            stopped: hold == Hold::Stop,
+            finished: self.finished,
+        }
+    }
+
+    /// The smallest decision any future check can make: the rate clamp's floor, or in `absolute`
+    /// mode the policy's slowest factor clamped.
+    fn slowest_decision(&self) -> f64 {
+        let cfg = &self.cfg;
+        match cfg.mode {
+            Mode::Absolute => cfg.policy.slowest().clamp(cfg.min_rate, cfg.max_rate),
+            Mode::Total | Mode::Remaining => cfg.min_rate,
+        }
+    }
+
+    fn remaining_bound(&self) -> f64 {
+        let slowest = self.slowest_decision();
+        match &self.governor {
+            Some(g) => g.remaining_bound(self.s, slowest),
+            // The rate (also while a slew ramp runs) is never below a decision.
+            None => (self.cfg.duration - self.s) / slowest,
+        }
+    }
+
+    /// The rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` (`ṡ`, or
+    /// `100·ṡ` in percent; 0 once finished). Under rate limits its change is bounded:
+    /// `|df/dt| ≤ rate_accel`, `|d²f/dt²| ≤ rate_jerk` (times 100 in percent).
+    pub fn speed_factor(&self, unit: FactorUnit) -> f64 {
+        let rate = self.rate().max(0.0);
+        match unit {
+            FactorUnit::Fraction => rate,
+            FactorUnit::Percent => 100.0 * rate,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! of eqs. 13-15 out, with the error measured by an [`ErrorMetric`] at each check.
 
 use crate::error::{check_len, Error, Result, Status};
+use crate::governor::{FactorUnit, Progress, SpeedCaps, StopReport};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::nearest::{NearestConfig, NearestGrid};
 use crate::path::Path;
@@ -58,6 +59,9 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         if (given - duration).abs() > 1e-9 * duration.max(1.0) {
             return Err(Error::invalid("duration", format!("the scaler's {given} s is not the path's {duration} s")));
         }
+        if nearest.is_some() && scaler.rate_limits().is_some() {
+            return Err(Error::invalid("nearest", "cannot be combined with rate limits: it makes the reference jump"));
+        }
         let dim = metric.map().dim();
         let mut ws = Workspace {
             q: vec![0.0; dof],
@@ -99,6 +103,42 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     /// Error [%] measured at the last check (NaN before the first).
     pub fn last_error(&self) -> f64 {
         self.last_error
+    }
+
+    /// Sets the operator override [1] in [0, 1]; see [`TimeScaler::set_override`].
+    pub fn set_override(&mut self, factor: f64) -> Result<()> {
+        self.scaler.set_override(factor)
+    }
+
+    /// Installs speed caps over the path (e.g. [`SpeedCaps::joint_velocity`] of this path); see
+    /// [`TimeScaler::set_caps`].
+    pub fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
+        self.scaler.set_caps(caps)
+    }
+
+    /// Brings the reference to rest on the path; see [`TimeScaler::pause`].
+    pub fn pause(&mut self) -> Result<()> {
+        self.scaler.pause()
+    }
+
+    /// Returns from a pause to the governed rate; see [`TimeScaler::resume`].
+    pub fn resume(&mut self) -> Result<()> {
+        self.scaler.resume()
+    }
+
+    /// Brakes as fast as allowed, for good; see [`TimeScaler::stop`].
+    pub fn stop(&mut self) -> Result<StopReport> {
+        self.scaler.stop()
+    }
+
+    /// Progress for an execution monitor; see [`TimeScaler::progress`].
+    pub fn progress(&self) -> Progress {
+        self.scaler.progress()
+    }
+
+    /// The rate as a speed-scaling factor; see [`TimeScaler::speed_factor`].
+    pub fn speed_factor(&self, unit: FactorUnit) -> f64 {
+        self.scaler.speed_factor(unit)
     }
 
     /// Back to the start of the motion.
