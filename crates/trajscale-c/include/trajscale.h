@@ -154,6 +154,18 @@ typedef struct TsScalerConfig {
      * negative values are an invalid config.
      */
     double rate_slew;
+    /**
+     * Largest rate acceleration `|s̈|` [1/s] of the governed, jerk-limited rate
+     * (docs/smooth-scaling.md): the rate starts at rest and moves to each check's decision (times
+     * the override, below the caps) along the time-optimal profile. Exactly 0 together with
+     * `rate_jerk` = 0 means none (the default: the paper's map); otherwise both finite and > 0,
+     * and `rate_slew` 0.
+     */
+    double rate_accel;
+    /**
+     * Largest rate jerk `|s⃛|` [1/s²] of the governed rate; 0 with `rate_accel` = 0: none.
+     */
+    double rate_jerk;
 } TsScalerConfig;
 
 /**
@@ -181,10 +193,118 @@ typedef struct TsNearestConfig {
 } TsNearestConfig;
 
 /**
+ * A task map for the tool speed cap: writes the tool point `p` (`len = dim`) for joint positions
+ * `q` (`len = dof`); `user` is passed through. Called only while caps are computed.
+ */
+typedef void (*TsTaskMapFn)(const double *q,
+                            size_t dof,
+                            double *p,
+                            size_t dim,
+                            void *user);
+
+/**
+ * Speed caps of a tracking scaler, known in advance along its path: joint velocity limits
+ * (`ṡ ≤ min_i v_i / |θ_i'(s)|`) and a tool speed limit through a task map
+ * (`ṡ ≤ v_max / ‖dp/ds‖`), each over `cells` equal cells of the path. Start from
+ * `ts_caps_config_default` and set at least one of them.
+ */
+typedef struct TsCapsConfig {
+    /**
+     * Cells over `[0, T_orig]` the caps are computed on (≥ 1; default 1000).
+     */
+    size_t cells;
+    /**
+     * Joint velocity limits [joint unit/s] (`len = joint_velocity_len = dof`, each finite and
+     * > 0), or NULL: none (the default).
+     */
+    const double *joint_velocity;
+    /**
+     * Length of `joint_velocity`.
+     */
+    size_t joint_velocity_len;
+    /**
+     * Tool speed limit [task unit/s] (finite, > 0) through `tool_map`; 0: none (the default).
+     */
+    double tool_speed;
+    /**
+     * The tool's task map; needed when `tool_speed` is set.
+     */
+    TsTaskMapFn tool_map;
+    /**
+     * Passed to `tool_map` as `user`.
+     */
+    void *tool_map_user;
+    /**
+     * Dimension of the tool point (≥ 1 when `tool_speed` is set).
+     */
+    size_t tool_dim;
+} TsCapsConfig;
+
+/**
  * A status code: every function returns one (non-negative: the call succeeded). The values are
  * `trajscale::Status` (≥ 0) and `trajscale::Error::code()` (< 0), the same in Rust, C and Python.
  */
 typedef int32_t TsStatus;
+
+/**
+ * Where a stop brings the motion to rest.
+ */
+typedef struct TsStopReport {
+    /**
+     * Clock time [s] at which the rate reaches 0.
+     */
+    double t_rest;
+    /**
+     * Original time `s` [s] where the reference comes to rest.
+     */
+    double s_rest;
+} TsStopReport;
+
+/**
+ * Progress of the motion for an execution monitor (mirrors `trajscale::Progress`).
+ */
+typedef struct TsProgress {
+    /**
+     * Original time `s` [s].
+     */
+    double s;
+    /**
+     * Fraction of the path done, `s / T_orig` [1].
+     */
+    double fraction;
+    /**
+     * Rate `ṡ` [1].
+     */
+    double rate;
+    /**
+     * Remaining time at the current rate, `(T_orig − s) / ṡ` [s] (INFINITY at rest, 0 once
+     * finished).
+     */
+    double remaining;
+    /**
+     * A bound on the remaining time [s] that holds whatever the error does, as long as the
+     * override is not lowered and no pause or stop comes (INFINITY while paused, stopped or at
+     * override 0).
+     */
+    double remaining_bound;
+    /**
+     * Paused (at rest or on the way there).
+     */
+    bool paused;
+    /**
+     * Stopped (at rest or on the way there).
+     */
+    bool stopped;
+    /**
+     * `s` has reached `T_orig`.
+     */
+    bool finished;
+} TsProgress;
+
+/**
+ * The unit of a speed-scaling factor: `TS_FACTOR_FRACTION` or `TS_FACTOR_PERCENT`.
+ */
+typedef int32_t TsFactorUnit;
 
 /**
  * The outcome of one update.
@@ -199,7 +319,7 @@ typedef struct TsTick {
      */
     double rate;
     /**
-     * `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active.
+     * `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active or the rate is governed.
      */
     double rate_dot;
     /**
@@ -251,6 +371,17 @@ typedef int32_t TsBoundary;
  * Zero acceleration at both ends.
  */
 #define TS_BOUNDARY_NATURAL 1
+
+/**
+ * `ṡ` itself: 1 is nominal speed, 0 a full pause (joint_trajectory_controller's
+ * `~/speed_scaling_input`, `control_msgs/msg/SpeedScalingFactor`).
+ */
+#define TS_FACTOR_FRACTION 0
+
+/**
+ * `100·ṡ` (Universal Robots' speed-scaling broadcaster).
+ */
+#define TS_FACTOR_PERCENT 1
 
 /**
  * Success of a call that is not an update (the same value as `TS_WORKING`).
@@ -331,7 +462,7 @@ struct TsPolicy ts_policy_hyperbolic(double e_ok,
 
 /**
  * The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
- * check, rates in [0.05, 4.0], no rate slew (0). Not validated here.
+ * check, rates in [0.05, 4.0], no rate slew (0), no rate limits (0, 0). Not validated here.
  */
 struct TsScalerConfig ts_scaler_config_default(double duration,
                                                double t_check,
@@ -342,6 +473,153 @@ struct TsScalerConfig ts_scaler_config_default(double duration,
  * (back 0, ahead INFINITY, 1000 samples): set `enabled = true` to use them.
  */
 struct TsNearestConfig ts_nearest_config_default(void);
+
+/**
+ * No caps yet, 1000 cells: set `joint_velocity` and/or `tool_speed` (with its map).
+ */
+struct TsCapsConfig ts_caps_config_default(void);
+
+/**
+ * Sets the operator override `factor` [1] in [0, 1], at any time: the commanded rate is the
+ * check's decision times the override, reached along the jerk-limited profile. Returns `TS_OK`,
+ * `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (out of range, or the rate is not governed).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_tracking_set_override(struct TsTrackingScaler *h,
+                                  double factor);
+
+/**
+ * Computes the speed caps of `*caps` over the handle's path and installs them (replacing earlier
+ * ones; allocates: call it before the motion). No cap is ever exceeded, also when the override or
+ * a check raises the target. Returns `TS_OK`, `TS_ERR_NULL`, `TS_ERR_INVALID_CONFIG` (a bad limit,
+ * no cap set, or the rate is not governed) or `TS_ERR_SIZE_MISMATCH` (`joint_velocity_len` is
+ * not the path's dof).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `caps` NULL or valid, with its pointers valid as described.
+ */
+TsStatus ts_tracking_set_caps(struct TsTrackingScaler *h,
+                              const struct TsCapsConfig *caps);
+
+/**
+ * Brings the rate to 0 along the jerk-limited profile and holds the reference at rest on the
+ * path (no check fires meanwhile). Returns `TS_OK`, `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG`
+ * (the rate is not governed).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_tracking_pause(struct TsTrackingScaler *h);
+
+/**
+ * Returns from a pause to the governed rate. Returns `TS_OK`, `TS_ERR_NULL` or
+ * `TS_ERR_INVALID_CONFIG` (after a stop, or the rate is not governed).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_tracking_resume(struct TsTrackingScaler *h);
+
+/**
+ * Brakes as fast as the rate limits allow, for good (until `ts_tracking_reset`), and writes when
+ * (clock time, counted from the last update) and where (`s`) the reference comes to rest into
+ * `*out`. Returns `TS_OK`, `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (the rate is not governed).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_tracking_stop(struct TsTrackingScaler *h,
+                          struct TsStopReport *out);
+
+/**
+ * Writes the progress after the last update into `*out` (works without rate limits too: the
+ * bound then follows from the rate clamp). Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_tracking_progress(const struct TsTrackingScaler *h,
+                              struct TsProgress *out);
+
+/**
+ * Writes the rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` into
+ * `*out`, in `unit` (`TS_FACTOR_FRACTION`: `ṡ`; `TS_FACTOR_PERCENT`: `100·ṡ`). With rate limits
+ * its change is bounded (`|df/dt| ≤ rate_accel`, `|d²f/dt²| ≤ rate_jerk`). Returns `TS_OK`,
+ * `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (unknown unit).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_tracking_speed_factor(const struct TsTrackingScaler *h,
+                                  TsFactorUnit unit,
+                                  double *out);
+
+/**
+ * `ts_tracking_set_override` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_time_scaler_set_override(struct TsTimeScaler *h,
+                                     double factor);
+
+/**
+ * Installs speed caps over `s` given per cell: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n`
+ * equal cells of `[0, T_orig]` (each > 0 or INFINITY). Returns `TS_OK`, `TS_ERR_NULL`,
+ * `TS_ERR_INVALID_CONFIG` or `TS_ERR_TOO_FEW_POINTS` (n = 0).
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `caps` NULL or valid for `n` values.
+ */
+TsStatus ts_time_scaler_set_caps(struct TsTimeScaler *h,
+                                 const double *caps,
+                                 size_t n);
+
+/**
+ * `ts_tracking_pause` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_time_scaler_pause(struct TsTimeScaler *h);
+
+/**
+ * `ts_tracking_resume` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle.
+ */
+TsStatus ts_time_scaler_resume(struct TsTimeScaler *h);
+
+/**
+ * `ts_tracking_stop` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_time_scaler_stop(struct TsTimeScaler *h,
+                             struct TsStopReport *out);
+
+/**
+ * `ts_tracking_progress` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_time_scaler_progress(const struct TsTimeScaler *h,
+                                 struct TsProgress *out);
+
+/**
+ * `ts_tracking_speed_factor` for a time scaler.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_time_scaler_speed_factor(const struct TsTimeScaler *h,
+                                     TsFactorUnit unit,
+                                     double *out);
 
 /**
  * Builds a time scaler at rest at `s = 0` from `*cfg` and stores it in `*out` (NULL on failure).

@@ -1,6 +1,6 @@
 //! Plain-data configurations: policy, scaler and nearest-point settings, with their defaults.
 
-use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, ScalerConfig};
+use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateLimits, ScalerConfig, TimeScaler};
 
 /// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
 pub type TsPolicyKind = i32;
@@ -120,6 +120,14 @@ pub struct TsScalerConfig {
     /// means none (the default): the rate jumps. Otherwise finite and > 0; NaN, infinite or
     /// negative values are an invalid config.
     pub rate_slew: f64,
+    /// Largest rate acceleration `|s̈|` [1/s] of the governed, jerk-limited rate
+    /// (docs/smooth-scaling.md): the rate starts at rest and moves to each check's decision (times
+    /// the override, below the caps) along the time-optimal profile. Exactly 0 together with
+    /// `rate_jerk` = 0 means none (the default: the paper's map); otherwise both finite and > 0,
+    /// and `rate_slew` 0.
+    pub rate_accel: f64,
+    /// Largest rate jerk `|s⃛|` [1/s²] of the governed rate; 0 with `rate_accel` = 0: none.
+    pub rate_jerk: f64,
 }
 
 impl TsScalerConfig {
@@ -144,6 +152,22 @@ impl TsScalerConfig {
         cfg.max_rate = self.max_rate;
         cfg.rate_slew = if self.rate_slew == 0.0 { None } else { Some(self.rate_slew) };
         Ok(cfg)
+    }
+
+    /// The rate limits, `None` when both are exactly 0.
+    pub(crate) fn rate_limits(&self) -> Option<RateLimits> {
+        let none = self.rate_accel == 0.0 && self.rate_jerk == 0.0;
+        (!none).then_some(RateLimits { accel: self.rate_accel, jerk: self.rate_jerk })
+    }
+
+    /// Builds the time scaler (governed if rate limits are set); `duration` replaces the config's.
+    pub(crate) fn time_scaler(&self, duration: Option<f64>) -> Result<TimeScaler, Error> {
+        let mut cfg = self.to_core()?;
+        cfg.duration = duration.unwrap_or(cfg.duration);
+        match self.rate_limits() {
+            Some(limits) => TimeScaler::with_rate_limits(cfg, limits),
+            None => TimeScaler::new(cfg),
+        }
     }
 }
 
@@ -206,7 +230,7 @@ pub extern "C" fn ts_policy_hyperbolic(e_ok: f64, min_factor: f64, max_factor: f
 }
 
 /// The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
-/// check, rates in [0.05, 4.0], no rate slew (0). Not validated here.
+/// check, rates in [0.05, 4.0], no rate slew (0), no rate limits (0, 0). Not validated here.
 #[no_mangle]
 pub extern "C" fn ts_scaler_config_default(duration: f64, t_check: f64, policy: TsPolicy) -> TsScalerConfig {
     // The core's defaults; the policy given there does not affect them.
@@ -220,6 +244,8 @@ pub extern "C" fn ts_scaler_config_default(duration: f64, t_check: f64, policy: 
         min_rate: d.min_rate,
         max_rate: d.max_rate,
         rate_slew: d.rate_slew.unwrap_or(0.0),
+        rate_accel: 0.0,
+        rate_jerk: 0.0,
     }
 }
 
@@ -266,5 +292,17 @@ mod tests {
         assert_eq!(c.to_core().unwrap().validate().unwrap_err().field(), "rate_slew");
         c.rate_slew = -1.0;
         assert_eq!(c.to_core().unwrap().validate().unwrap_err().field(), "rate_slew");
+    }
+
+    #[test]
+    fn rate_limits_zero_is_none_and_half_set_is_rejected() {
+        let mut c = ts_scaler_config_default(1.0, 0.1, ts_policy_hyperbolic(5.0, 0.5, 2.0));
+        assert!(c.time_scaler(None).unwrap().rate_limits().is_none());
+        c.rate_accel = 2.0;
+        assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_jerk");
+        c.rate_jerk = 20.0;
+        assert_eq!(c.time_scaler(None).unwrap().rate_limits(), Some(RateLimits { accel: 2.0, jerk: 20.0 }));
+        c.rate_slew = 1.0;
+        assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_slew");
     }
 }

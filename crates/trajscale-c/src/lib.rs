@@ -7,11 +7,13 @@
 //! nothing.
 
 mod config;
+mod governor;
 mod scaler;
 mod status;
 mod tracking;
 
 pub use config::*;
+pub use governor::*;
 pub use scaler::*;
 pub use status::{ts_last_error_message, ts_status_string, TsStatus};
 pub use status::{
@@ -62,23 +64,17 @@ mod tests {
     }
 
     fn spline(nearest: bool) -> *mut TsTrackingScaler {
+        spline_with(&config(), nearest)
+    }
+
+    fn spline_with(cfg: &TsScalerConfig, nearest: bool) -> *mut TsTrackingScaler {
         let times = [0.0, 1.0, 3.0];
         let points = [0.0, 0.0, 1.0, -1.0, 2.0, 0.5];
         let mut near = ts_nearest_config_default();
         near.enabled = nearest;
         let mut h = null_mut();
         let code = unsafe {
-            ts_tracking_new_spline(
-                times.as_ptr(),
-                points.as_ptr(),
-                3,
-                2,
-                TS_BOUNDARY_CLAMPED,
-                &config(),
-                0.1,
-                &near,
-                &mut h,
-            )
+            ts_tracking_new_spline(times.as_ptr(), points.as_ptr(), 3, 2, TS_BOUNDARY_CLAMPED, cfg, 0.1, &near, &mut h)
         };
         assert_eq!(code, TS_OK);
         h
@@ -124,6 +120,50 @@ mod tests {
         }
         assert_eq!(allocations(), before);
         unsafe { ts_time_scaler_free(s) };
+    }
+
+    #[test]
+    fn governed_updates_allocate_nothing() {
+        let cfg = TsScalerConfig { rate_accel: 2.0, rate_jerk: 20.0, ..config() };
+        let h = spline_with(&cfg, false);
+        let v_max = [0.8, 0.8];
+        let caps = TsCapsConfig { joint_velocity: v_max.as_ptr(), joint_velocity_len: 2, ..ts_caps_config_default() };
+        assert_eq!(unsafe { ts_tracking_set_caps(h, &caps) }, TS_OK);
+        let (mut q_ref, mut dq_ref, mut ddq_ref) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
+        let mut progress = TsProgress {
+            s: 0.0,
+            fraction: 0.0,
+            rate: 0.0,
+            remaining: 0.0,
+            remaining_bound: 0.0,
+            paused: false,
+            stopped: false,
+            finished: false,
+        };
+        let mut factor = 0.0;
+        let mut q = [0.3, -0.2];
+        let before = allocations();
+        for k in 0..5000 {
+            let t = k as f64 * 1e-3;
+            q[0] = if k % 700 == 0 { f64::NAN } else { 0.9 * q_ref[0] };
+            q[1] = 0.9 * q_ref[1];
+            let (qp, rp, dp, ap) = (q.as_ptr(), q_ref.as_mut_ptr(), dq_ref.as_mut_ptr(), ddq_ref.as_mut_ptr());
+            unsafe {
+                assert!(ts_tracking_update(h, t, qp, 2, rp, dp, ap, 2, &mut tick) >= 0);
+                assert_eq!(ts_tracking_progress(h, &mut progress), TS_OK);
+                assert_eq!(ts_tracking_speed_factor(h, TS_FACTOR_PERCENT, &mut factor), TS_OK);
+                match k % 1000 {
+                    100 => assert_eq!(ts_tracking_set_override(h, 0.4), TS_OK),
+                    300 => assert_eq!(ts_tracking_pause(h), TS_OK),
+                    600 => assert_eq!(ts_tracking_resume(h), TS_OK),
+                    900 => assert_eq!(ts_tracking_set_override(h, 1.0), TS_OK),
+                    _ => {}
+                }
+            }
+        }
+        assert_eq!(allocations(), before);
+        unsafe { ts_tracking_free(h) };
     }
 
     #[test]

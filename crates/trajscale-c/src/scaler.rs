@@ -9,7 +9,7 @@ use crate::status::{deref, deref_mut, guard, non_null, status_code, TsStatus, TS
 /// `ts_time_scaler_new`, release it with `ts_time_scaler_free`. Not thread-safe: one thread at a
 /// time.
 pub struct TsTimeScaler {
-    inner: TimeScaler,
+    pub(crate) inner: TimeScaler,
 }
 
 /// The outcome of one update.
@@ -20,7 +20,7 @@ pub struct TsTick {
     pub s: f64,
     /// Rate `ds/dt` [1] (0 once finished).
     pub rate: f64,
-    /// `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active.
+    /// `d²s/dt²` [1/s]: non-zero only while a `rate_slew` ramp is active or the rate is governed.
     pub rate_dot: f64,
     /// Whether a check fired at this update.
     pub checked: bool,
@@ -44,8 +44,7 @@ pub unsafe extern "C" fn ts_time_scaler_new(cfg: *const TsScalerConfig, out: *mu
     guard("ts_time_scaler_new", || {
         let out = deref_mut(out, "out")?;
         *out = std::ptr::null_mut();
-        let cfg = deref(cfg, "cfg")?.to_core()?;
-        let inner = TimeScaler::new(cfg)?;
+        let inner = deref(cfg, "cfg")?.time_scaler(None)?;
         *out = Box::into_raw(Box::new(TsTimeScaler { inner }));
         Ok(TS_OK)
     })

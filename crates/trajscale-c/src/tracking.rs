@@ -12,7 +12,7 @@ use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, status_
 /// `ts_tracking_new_quintic`, `ts_tracking_new_spline`, `ts_tracking_new_sampled`; release it
 /// with `ts_tracking_free`. Not thread-safe: one thread at a time.
 pub struct TsTrackingScaler {
-    inner: TrackingScaler<PiecewisePath, JointSpace>,
+    pub(crate) inner: TrackingScaler<PiecewisePath, JointSpace>,
     reference: Reference,
 }
 
@@ -33,9 +33,7 @@ unsafe fn build(
     nearest: &TsNearestConfig,
     out: &mut *mut TsTrackingScaler,
 ) -> Result<TsStatus, Fail> {
-    let mut cfg = cfg.to_core()?;
-    cfg.duration = path.duration();
-    let scaler = TimeScaler::new(cfg)?;
+    let scaler = cfg.time_scaler(Some(path.duration()))?;
     let dof = path.dof();
     let metric = ErrorMetric::new(JointSpace { dof }, error_scale)?;
     let inner = TrackingScaler::new(path, scaler, metric, nearest.to_core()?)?;

@@ -32,12 +32,16 @@ $(BUILD):
 $(BUILD)/test_trajscale: test_trajscale.c $(HEADER) $(LIB) | $(BUILD)
 	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
+$(BUILD)/test_governor: test_governor.c $(HEADER) $(LIB) | $(BUILD)
+	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
+
 $(BUILD)/%: $(CRATE)/examples/%.c $(HEADER) $(LIB) | $(BUILD)
 	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
-run: $(BUILD)/test_trajscale $(EXAMPLES)
+run: $(BUILD)/test_trajscale $(BUILD)/test_governor $(EXAMPLES)
 	@set -e; for example in $(EXAMPLES); do echo "== $$example"; $$example; done
 	$(BUILD)/test_trajscale
+	$(BUILD)/test_governor
 
 clean:
 	rm -rf $(BUILD)
