@@ -1,4 +1,4 @@
-# The C and C++ side of trajscale's tests: builds the crate (release); compiles the C test, the C++
+# The C and C++ side of trajscale's tests: builds the crate (release); compiles the C tests, the C++
 # test (as C++17 and C++20) and the numbered examples (.c and .cpp) against the committed headers with
 # strict warnings and runs them; runs the C and C++ tests again under AddressSanitizer (with leak
 # detection) and UndefinedBehaviorSanitizer; installs the CMake package into a temporary prefix and
@@ -26,8 +26,8 @@ SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_s
 HEADERS    := $(CRATE)/include/trajscale.h $(CRATE)/include/trajscale.hpp
 C_EXAMPLES := $(patsubst $(CRATE)/examples/%.c,$(BUILD)/c/%,$(wildcard $(CRATE)/examples/[0-9]*.c))
 CPP_EXAMPLES := $(patsubst $(CRATE)/examples/%.cpp,$(BUILD)/cpp/%,$(wildcard $(CRATE)/examples/[0-9]*.cpp))
-TESTS      := $(BUILD)/test_c $(BUILD)/test_cpp17 $(BUILD)/test_cpp20
-SAN_TESTS  := $(BUILD)/test_c_sanitized $(BUILD)/test_cpp_sanitized
+TESTS      := $(BUILD)/test_c $(BUILD)/test_governor $(BUILD)/test_cpp17 $(BUILD)/test_cpp20
+SAN_TESTS  := $(BUILD)/test_c_sanitized $(BUILD)/test_governor_sanitized $(BUILD)/test_cpp_sanitized
 
 .PHONY: all lib run sanitize cmake-consumer clean
 
@@ -45,10 +45,16 @@ $(BUILD)/c $(BUILD)/cpp:
 $(BUILD)/test_c: test_trajscale.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
+$(BUILD)/test_governor: test_governor.c $(HEADERS) $(LIB) | $(BUILD)/c
+	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
+
 $(BUILD)/test_cpp%: test_trajscale.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
 	$(CXX) -std=c++$* $(CXXFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/test_c_sanitized: test_trajscale.c $(HEADERS) $(LIB) | $(BUILD)/c
+	$(CC) -std=c11 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/test_governor_sanitized: test_governor.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) -std=c11 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/test_cpp_sanitized: test_trajscale.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
