@@ -1,6 +1,7 @@
 // 02: trajscale in the shape of a ros2_control controller, without ROS. on_configure() builds the
 // scaler (the only allocations); update(time, period) reads the measured joints from the state
-// interfaces, ticks the scaler and writes q_ref, dq_ref, ddq_ref to the command interfaces.
+// interfaces, ticks the scaler and writes q_ref, dq_ref, ddq_ref to the command interfaces. An
+// operator's pause request (from a service callback, another thread) is taken in update() too.
 //
 // The stand-in types below mirror rclcpp::Time / rclcpp::Duration (seconds()), hardware_interface's
 // loaned state and command interfaces (get_value() / set_value()) and controller_interface::return_type;
@@ -8,6 +9,7 @@
 // whose actuators saturate, so it cannot follow the nominal timing and the scaler slows down.
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -48,7 +50,8 @@ public:
         const ts::Policy policy = ts::hyperbolic(2.0, min_factor, 1.0);  // factor e_ok / e, e_ok = 2 %
         ts::ScalerConfig cfg = ts::scaler_config(times.back() - times.front(), 0.01, policy);
         cfg.mode = TS_MODE_ABSOLUTE;  // the rate is the policy's factor: at most nominal speed
-        cfg.rate_slew = 4.0;          // |d²s/dt²| <= 4 1/s: the rate ramps, the reference stays smooth
+        cfg.rate_accel = 2.0;         // the governed rate: |d²s/dt²| <= 2 1/s and |d³s/dt³| <= 20 1/s²,
+        cfg.rate_jerk = 20.0;         // so the reference stays smooth when the rate changes
         if (ts::TrackingScaler::spline(scaler_, times, points, dof, cfg, 0.05) != ts::Status::Ok) {
             std::fprintf(stderr, "on_configure: %s\n", ts::last_error_message());
             return false;
@@ -69,8 +72,16 @@ public:
         scaler_.reset();
     }
 
+    // From any thread (e.g. a std_srvs/SetBool service callback): pause or resume the motion.
+    void request_pause(bool pause) { pause_requested_.store(pause); }
+
     // The real-time part: no allocation, no exception, no lock.
     stand_in::return_type update(const stand_in::Time &time, const stand_in::Duration & /*period*/) {
+        const bool pause = pause_requested_.load();
+        if (pause != paused_) {  // comes to rest on the path along the jerk-limited profile, and back
+            if (!ts::succeeded(pause ? scaler_.pause() : scaler_.resume())) return stand_in::return_type::ERROR;
+            paused_ = pause;
+        }
         for (std::size_t j = 0; j < q_.size(); ++j) q_[j] = state_[j].get_value();
         // trajscale keeps its own map from clock time to path time, so it takes the time since
         // activation, not the period (a clock that goes back is ignored: the last reference again).
@@ -92,6 +103,8 @@ private:
     std::vector<stand_in::StateInterface> state_;
     std::vector<stand_in::CommandInterface> command_;
     double start_ = 0.0;
+    std::atomic<bool> pause_requested_{false};
+    bool paused_ = false;
 };
 
 // The simulated hardware: per joint a PD tracking loop with acceleration feed-forward whose actuator
@@ -114,10 +127,12 @@ struct Arm {
 struct Outcome {
     bool finished;
     double time, max_error, end_error;  // [s], [rad], [rad]
+    double paused_speed;                // largest |dq_ref| [rad/s] late in the pause
 };
 
-// Runs the controller against the arm at 1 kHz until the motion has finished and 0.5 s more.
-static bool run(double min_factor, Outcome &out) {
+// Runs the controller against the arm at 1 kHz until the motion has finished and 0.5 s more; with
+// `pause`, an operator pauses it from 1.0 s to 1.8 s.
+static bool run(double min_factor, bool pause, Outcome &out) {
     // A 1.5 s motion that needs about 6 rad/s² at nominal timing: twice what the actuators give.
     const std::vector<double> times{0.0, 0.75, 1.5};
     const std::vector<double> points{0.0, 0.0, 0.6, -0.4, 1.2, 0.2};
@@ -132,10 +147,11 @@ static bool run(double min_factor, Outcome &out) {
     const double h = 0.001;  // the controller manager's update rate: 1 kHz
     controller.on_activate({0.0}, state, command);
 
-    out = Outcome{false, 0.0, 0.0, 0.0};
+    out = Outcome{false, 0.0, 0.0, 0.0, 0.0};
     double settle_until = 1e9;
     for (int k = 0; k * h < settle_until && k < 20000; ++k) {
         const double t = k * h;
+        if (pause && (k == 1000 || k == 1800)) controller.request_pause(k == 1000);
         if (controller.update({t}, {h}) != stand_in::return_type::OK) {
             std::fprintf(stderr, "update: %s\n", ts::last_error_message());
             return false;
@@ -143,9 +159,11 @@ static bool run(double min_factor, Outcome &out) {
         arm.step(h);  // write() to the hardware, then the next read()
         for (std::size_t j = 0; j < Arm::dof; ++j) {
             out.max_error = std::max(out.max_error, std::fabs(arm.command[3 * j] - arm.q[j]));
+            if (k >= 1700 && k < 1800) out.paused_speed = std::max(out.paused_speed, std::fabs(arm.command[3 * j + 1]));
         }
         if (!out.finished && controller.scaler().finished()) {
-            out = Outcome{true, t, out.max_error, 0.0};
+            out.finished = true;
+            out.time = t;
             settle_until = t + 0.5;
         }
     }
@@ -155,10 +173,12 @@ static bool run(double min_factor, Outcome &out) {
 
 int main() {
     Outcome scaled, nominal;
-    if (!run(0.2, scaled) || !run(1.0, nominal)) return 1;
-    std::printf("scaled:  finished after %.3f s (nominal 1.5 s), largest |q_ref - q| %.4f rad\n", scaled.time,
-                scaled.max_error);
-    std::printf("nominal: finished after %.3f s, largest |q_ref - q| %.4f rad\n", nominal.time, nominal.max_error);
-    const bool ok = scaled.finished && scaled.end_error < 1e-3 && scaled.max_error < 0.5 * nominal.max_error;
+    if (!run(0.2, true, scaled) || !run(1.0, false, nominal)) return 1;
+    std::printf("scaled: finished after %.3f s (nominal 1.5 s + 0.8 s paused), largest |q_ref - q| %.4f rad\n",
+                scaled.time, scaled.max_error);
+    std::printf("never slowed down: finished after %.3f s, largest |q_ref - q| %.4f rad\n", nominal.time,
+                nominal.max_error);
+    const bool ok = scaled.finished && scaled.end_error < 1e-3 && scaled.max_error < 0.5 * nominal.max_error &&
+                    scaled.paused_speed == 0.0;
     return ok ? 0 : 1;
 }

@@ -59,11 +59,20 @@ enum class Boundary : TsBoundary {
     Natural = TS_BOUNDARY_NATURAL,  ///< Zero acceleration at both ends.
 };
 
+/// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
+enum class FactorUnit : TsFactorUnit {
+    Fraction = TS_FACTOR_FRACTION,  ///< `ṡ` itself: 1 nominal, 0 a full pause (joint_trajectory_controller).
+    Percent = TS_FACTOR_PERCENT,    ///< `100·ṡ` (Universal Robots' speed-scaling broadcaster).
+};
+
 /// The C configuration and outcome types, used as they are (plain data, fields documented in trajscale.h).
 using Policy = TsPolicy;
 using ScalerConfig = TsScalerConfig;
 using NearestConfig = TsNearestConfig;
+using CapsConfig = TsCapsConfig;
 using Tick = TsTick;
+using Progress = TsProgress;
+using StopReport = TsStopReport;
 
 /// Semi-constant policy (eq. 19): margins `e1 < e2` [%], factors `speedup >= 1`, `slowdown` in (0, 1].
 inline Policy semi_constant(double e1, double e2, double speedup, double slowdown) noexcept {
@@ -82,6 +91,10 @@ inline ScalerConfig scaler_config(double duration, double t_check, const Policy 
 
 /// The nearest-point modification turned off (set `enabled = true` to use the other defaults).
 inline NearestConfig nearest_off() noexcept { return ts_nearest_config_default(); }
+
+/// Speed caps with none set yet (1000 cells): set joint velocities with `set_joint_velocity` and/or a
+/// tool speed with `set_tool_map`.
+inline CapsConfig caps_config() noexcept { return ts_caps_config_default(); }
 
 /// A view of `size()` contiguous values of type T (`const double` for inputs, `double` for outputs),
 /// built from a pointer and a length, a C array, or any container with `data()` and `size()`
@@ -112,6 +125,26 @@ private:
     T *data_ = nullptr;
     std::size_t size_ = 0;
 };
+
+/// Sets the joint velocity caps of `caps`: `ṡ ≤ min_i v_max_i / |θ_i'(s)|` [joint unit/s] (len = dof).
+/// `v_max` must live until `set_caps` has computed the caps.
+inline void set_joint_velocity(CapsConfig &caps, Span<const double> v_max) noexcept {
+    caps.joint_velocity = v_max.data();
+    caps.joint_velocity_len = v_max.size();
+}
+
+/// Sets the tool speed cap of `caps`: `ṡ ≤ v_max / ‖dp/ds‖` [task unit/s] through `map`, any callable
+/// `void(Span<const double> q, Span<double> p)` writing the tool point `p` (len = dim) for joints `q`
+/// (len = dof). `map` is called only while `set_caps` computes the caps and must live until then.
+template <class Map>
+void set_tool_map(CapsConfig &caps, double v_max, std::size_t dim, Map &map) noexcept {
+    caps.tool_speed = v_max;
+    caps.tool_dim = dim;
+    caps.tool_map_user = &map;
+    caps.tool_map = [](const double *q, std::size_t dof, double *p, std::size_t dim_, void *user) {
+        (*static_cast<Map *>(user))(Span<const double>(q, dof), Span<double>(p, dim_));
+    };
+}
 
 namespace detail {
 
@@ -190,6 +223,35 @@ public:
     bool finished() const noexcept {
         bool out = false;
         detail::record(ts_time_scaler_finished(handle_.get(), &out));
+        return out;
+    }
+
+    /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
+    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
+    Status set_override(double factor) noexcept {
+        return detail::record(ts_time_scaler_set_override(handle_.get(), factor));
+    }
+    /// Speed caps `ṡ ≤ caps[k]` [1] over `caps.size()` equal cells of `[0, T_orig]` (allocates).
+    Status set_caps(Span<const double> caps) noexcept {
+        return detail::record(ts_time_scaler_set_caps(handle_.get(), caps.data(), caps.size()));
+    }
+    /// Brings the rate to 0 along the jerk-limited profile and holds.
+    Status pause() noexcept { return detail::record(ts_time_scaler_pause(handle_.get())); }
+    /// Returns from a pause to the governed rate.
+    Status resume() noexcept { return detail::record(ts_time_scaler_resume(handle_.get())); }
+    /// Brakes for good (until `reset`); `out` says when (after the last update) and where it rests.
+    Status stop(StopReport &out) noexcept { return detail::record(ts_time_scaler_stop(handle_.get(), &out)); }
+    /// Progress after the last update (NaN and false if empty).
+    Progress progress() const noexcept {
+        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false};
+        detail::record(ts_time_scaler_progress(handle_.get(), &out));
+        return out;
+    }
+    /// The rate as the speed-scaling factor in `unit` (NaN if empty); with rate limits its change is
+    /// bounded (|df/dt| <= rate_accel, |d²f/dt²| <= rate_jerk, times 100 in percent).
+    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+        double out = NAN;
+        detail::record(ts_time_scaler_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
         return out;
     }
     /// Whether this object holds a scaler.
@@ -309,6 +371,35 @@ public:
     bool finished() const noexcept {
         bool out = false;
         detail::record(ts_tracking_finished(handle_.get(), &out));
+        return out;
+    }
+
+    /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
+    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
+    Status set_override(double factor) noexcept {
+        return detail::record(ts_tracking_set_override(handle_.get(), factor));
+    }
+    /// Computes and installs the speed caps of `caps` over the path (allocates: before the motion).
+    Status set_caps(const CapsConfig &caps) noexcept {
+        return detail::record(ts_tracking_set_caps(handle_.get(), &caps));
+    }
+    /// Brings the rate to 0 along the jerk-limited profile and holds the reference on the path.
+    Status pause() noexcept { return detail::record(ts_tracking_pause(handle_.get())); }
+    /// Returns from a pause to the governed rate.
+    Status resume() noexcept { return detail::record(ts_tracking_resume(handle_.get())); }
+    /// Brakes for good (until `reset`); `out` says when (after the last update) and where it rests.
+    Status stop(StopReport &out) noexcept { return detail::record(ts_tracking_stop(handle_.get(), &out)); }
+    /// Progress after the last update (NaN and false if empty).
+    Progress progress() const noexcept {
+        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false};
+        detail::record(ts_tracking_progress(handle_.get(), &out));
+        return out;
+    }
+    /// The rate as the speed-scaling factor in `unit` (NaN if empty), e.g. for the
+    /// joint_trajectory_controller's `~/speed_scaling_input`; with rate limits its change is bounded.
+    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+        double out = NAN;
+        detail::record(ts_tracking_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
         return out;
     }
     /// Whether this object holds a scaler.

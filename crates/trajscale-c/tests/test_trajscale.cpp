@@ -2,6 +2,7 @@
 // eqs. 19-29), its ownership rules and its own size checks. Built (C++17 and C++20) and run by
 // tests/Makefile; prints "N passed, M failed" and exits non-zero on a failure.
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -367,6 +368,134 @@ static void test_message_is_per_thread() {
     CHECK(message_has("t_check") && !message_has("duration"));
 }
 
+
+// The governed rate (rate_accel A = 2 /s, rate_jerk J = 20 /s², as in test_governor.c) through the
+// wrapper, against the textbook jerk-limited profile: a change dv >= A²/J takes dv/A + A/J and, from
+// rest or to rest, covers the mean rate times that time of the path.
+constexpr double kA = 2.0, kJ = 20.0;
+
+static ts::ScalerConfig governed_config(double duration) {
+    ts::ScalerConfig cfg = identity_config(0.05);
+    cfg.duration = duration;
+    cfg.rate_accel = kA;
+    cfg.rate_jerk = kJ;
+    return cfg;
+}
+
+// Runs at 1 kHz from `t` to `until` with zero error.
+static void run_until(ts::TimeScaler &scaler, double &t, double until) {
+    while (t < until - 1e-12) {
+        t = std::min(t + 1e-3, until);
+        if (!ts::succeeded(scaler.update(t, 0.0))) ++g_failures;
+    }
+}
+
+static void test_governed_factor_override_and_progress() {
+    ts::TimeScaler scaler;
+    CHECK_STATUS(ts::TimeScaler::create(scaler, governed_config(10.0)), ts::Status::Ok);
+    double t = 0.0;
+    run_until(scaler, t, 0.05);  // phase 1 (jerk +J): rate = J t²/2
+    CHECK_NEAR(scaler.speed_factor(), kJ * 0.05 * 0.05 / 2.0, 1e-12);
+    CHECK_NEAR(scaler.speed_factor(ts::FactorUnit::Percent), 100.0 * kJ * 0.05 * 0.05 / 2.0, 1e-10);
+    run_until(scaler, t, 0.6);  // 1/A + A/J = 0.6 s to rate 1, over 0.3 s of the path
+    CHECK_NEAR(scaler.speed_factor(), 1.0, 1e-12);
+    CHECK_NEAR(scaler.s(), 0.3, 1e-12);
+    ts::Progress progress = scaler.progress();
+    CHECK_NEAR(progress.s, 0.3, 1e-12);
+    CHECK_NEAR(progress.fraction, 0.03, 1e-12);
+    CHECK_NEAR(progress.remaining, 9.7, 1e-9);
+    CHECK(!progress.paused && !progress.stopped && !progress.finished);
+
+    CHECK_STATUS(scaler.set_override(0.5), ts::Status::Ok);  // dv = 0.5: 0.25 + 0.1 = 0.35 s from 0.6 s
+    run_until(scaler, t, 0.8);
+    CHECK(scaler.speed_factor() > 0.5 + 0.01);
+    run_until(scaler, t, 0.95);
+    CHECK_NEAR(scaler.speed_factor(), 0.5, 1e-9);
+    CHECK_STATUS(scaler.set_override(1.5), ts::Status::InvalidConfig);
+    CHECK(message_has("override") || message_has("factor"));
+
+    CHECK_STATUS(scaler.pause(), ts::Status::Ok);
+    run_until(scaler, t, t + 1.0);
+    CHECK_NEAR(scaler.speed_factor(), 0.0, 0.0);
+    CHECK(scaler.progress().paused);
+    CHECK(std::isinf(scaler.progress().remaining_bound));
+    CHECK_STATUS(scaler.resume(), ts::Status::Ok);
+    run_until(scaler, t, t + 1.0);
+    CHECK_NEAR(scaler.speed_factor(), 0.5, 1e-9);
+
+    // A stop from rate 0.5 at zero rate acceleration: at rest 0.5/A + A/J = 0.35 s after the last
+    // update, (0.5 + 0)/2 · 0.35 further along the path.
+    const double s_before = scaler.s();
+    ts::StopReport report{};
+    CHECK_STATUS(scaler.stop(report), ts::Status::Ok);
+    CHECK_NEAR(report.t_rest, t + 0.35, 1e-9);
+    CHECK_NEAR(report.s_rest, s_before + 0.25 * 0.35, 1e-9);
+    run_until(scaler, t, t + 0.5);
+    CHECK_NEAR(scaler.s(), report.s_rest, 1e-9);
+    CHECK(scaler.progress().stopped);
+    CHECK_STATUS(scaler.resume(), ts::Status::InvalidConfig);  // a stop is for good, until reset
+}
+
+static void test_rate_limits_are_needed() {
+    ts::TimeScaler scaler;
+    CHECK_STATUS(ts::TimeScaler::create(scaler, paper_config(10.0, 0.5)), ts::Status::Ok);
+    CHECK_STATUS(scaler.set_override(0.5), ts::Status::InvalidConfig);
+    CHECK(message_has("rate_accel"));
+    CHECK_STATUS(scaler.pause(), ts::Status::InvalidConfig);
+    CHECK_NEAR(scaler.speed_factor(), 1.0, 0.0);  // the paper's map: the rate itself
+    ts::TimeScaler empty;
+    CHECK(std::isnan(empty.speed_factor()) && std::isnan(empty.progress().s) && !empty.progress().finished);
+    ts::StopReport report{};
+    CHECK_STATUS(empty.stop(report), ts::Status::Null);
+    CHECK(static_cast<TsFactorUnit>(ts::FactorUnit::Percent) == TS_FACTOR_PERCENT);
+}
+
+// Caps hold at every tick: with joint velocity caps |dq_ref| = |θ'(s)|·ṡ <= v_max, and with a tool
+// speed cap through a capturing lambda (the tool point p = 2 q, so |dp/dt| = 2 |dq_ref| <= v_tool).
+static void test_caps_bound_the_reference_velocity() {
+    const std::vector<double> q0{0.0, 0.0}, q1{1.0, -2.0};
+    const std::array<double, 2> v_max{0.4, 0.5};
+    for (int kind = 0; kind < 2; ++kind) {
+        ts::TrackingScaler tracking;
+        CHECK_STATUS(ts::TrackingScaler::quintic(tracking, q0, q1, 2.0, governed_config(2.0), 1.0), ts::Status::Ok);
+        ts::CapsConfig caps = ts::caps_config();
+        int calls = 0;
+        auto tool = [&calls](ts::Span<const double> q, ts::Span<double> p) {
+            ++calls;
+            for (std::size_t i = 0; i < q.size(); ++i) p[i] = 2.0 * q[i];
+        };
+        if (kind == 0) {
+            ts::set_joint_velocity(caps, v_max);
+        } else {
+            ts::set_tool_map(caps, 1.0, 2, tool);
+        }
+        CHECK_STATUS(tracking.set_caps(caps), ts::Status::Ok);
+        CHECK(kind == 0 || calls > 0);
+        std::array<double, 2> r{}, dr{}, ddr{};
+        double largest[2] = {0.0, 0.0}, tool_speed = 0.0;
+        ts::Status status = ts::Status::Working;
+        for (int k = 0; status == ts::Status::Working && k < 100000; ++k) {
+            status = tracking.update(k * 1e-3, r, r, dr, ddr);
+            for (int j = 0; j < 2; ++j) largest[j] = std::max(largest[j], std::fabs(dr[j]));
+            tool_speed = std::max(tool_speed, 2.0 * std::hypot(dr[0], dr[1]));
+        }
+        CHECK_STATUS(status, ts::Status::Finished);
+        if (kind == 0) {
+            CHECK(largest[0] <= v_max[0] * (1 + 1e-9) && largest[1] <= v_max[1] * (1 + 1e-9));
+            CHECK(largest[1] > 0.9 * v_max[1]);  // the tighter cap is reached
+        } else {
+            CHECK(tool_speed <= 1.0 * (1 + 1e-9) && tool_speed > 0.9);
+        }
+    }
+    ts::TrackingScaler tracking;
+    CHECK_STATUS(ts::TrackingScaler::quintic(tracking, q0, q1, 2.0, governed_config(2.0), 1.0), ts::Status::Ok);
+    ts::CapsConfig caps = ts::caps_config();
+    const std::array<double, 3> three{1.0, 1.0, 1.0};
+    ts::set_joint_velocity(caps, three);
+    CHECK_STATUS(tracking.set_caps(caps), ts::Status::SizeMismatch);
+    CHECK_STATUS(tracking.set_caps(ts::caps_config()), ts::Status::InvalidConfig);  // no cap set
+}
+
 #if __cplusplus >= 202002L
 // Under C++20 the views take and give std::span.
 static void test_std_span() {
@@ -402,6 +531,9 @@ int main() {
         {"nearest-point modification", test_nearest_point},
         {"update allocates nothing", test_update_allocates_nothing},
         {"message is per thread", test_message_is_per_thread},
+        {"governed rate: factor, override, pause, stop, progress", test_governed_factor_override_and_progress},
+        {"governed calls need rate limits", test_rate_limits_are_needed},
+        {"speed caps bound the reference velocity", test_caps_bound_the_reference_velocity},
 #if __cplusplus >= 202002L
         {"std::span (C++20)", test_std_span},
 #endif
