@@ -12,9 +12,17 @@ and |a_k| ≥ |q'(σ)|·|f_{k+1} − f_k| / h − ½ A (f_{k+1}² + f_k²). With
 factor, slew r [1/s]) and f ≤ 1: |a_k| ≤ V·r + A. A step Δf in one cycle instead gives at least
 |q'(σ)|·Δf / h − A: it grows with the controller's rate.
 
+Jerk. The same expansion one order further, with u₋₁ = −h f_k, u₁ = h f_{k+1}, u₂ = h (f_{k+1} + f_{k+2})
+and a remainder bounded by J = max|q‴|, gives for j_k = (c_{k+2} − 3c_{k+1} + 3c_k − c_{k-1}) / h³
+    |j_k| ≤ V·|f_{k+2} − 2f_{k+1} + f_k| / h² + ½ A |(f_{k+1} + f_{k+2})² − 3f_{k+1}² − f_k²| / h
+            + J/6 ((f_{k+1} + f_{k+2})³ + 3f_{k+1}³ + f_k³),
+and |j_k| ≥ |q'(σ)|·|f_{k+2} − 2f_{k+1} + f_k| / h² minus the other two terms. A factor whose slope
+changes within one cycle (a ramp that starts or ends, as with ``rate_slew``) has a second difference
+r·h there, so the jerk jumps by about |q'|·r / h; a factor with bounded |d²f/dt²| keeps it bounded.
+
 The trajectory is a rest-to-rest minimum-jerk quintic over T (as MoveIt's time parameterization
 would hand it to the controller, with positions, velocities and accelerations at 7 points), for which
-V = 15/8 · d/T and A = 10/√3 · d/T² exactly.
+V = 15/8 · d/T, A = 10/√3 · d/T² and J = 60 · d/T³ exactly.
 """
 
 import math
@@ -28,6 +36,7 @@ from trajscale import ros
 T, D = 3.0, np.array([1.2, -0.8])  # duration [s], displacement per joint [rad]
 V = 15 / 8 * np.abs(D) / T  # max |q'| [rad/s]
 A = 10 / math.sqrt(3) * np.abs(D) / T**2  # max |q''| [rad/s²]
+J = 60 * np.abs(D) / T**3  # max |q‴| [rad/s³]
 PERIOD = 0.002  # the controller manager's update rate: 500 Hz (a UR e-Series)
 SLEW = 2.0  # trajscale's factor: |df/dt| <= 2 1/s
 E_OK = 4.0  # hyperbolic policy: factor e_ok / e, clamped to [0.2, 1]
@@ -68,6 +77,27 @@ def trajscale_factor(t, error, slew):
 def acceleration(q):
     """The commanded positions' finite-difference acceleration a_k (k = 1 .. n-2) [rad/s²]."""
     return (q[2:] - 2 * q[1:-1] + q[:-2]) / PERIOD**2
+
+
+def jerk(q):
+    """The commanded positions' finite-difference jerk j_k (k = 1 .. n-3) [rad/s³]."""
+    return (q[3:] - 3 * q[2:-1] + 3 * q[1:-2] - q[:-3]) / PERIOD**3
+
+
+def speed(sigma):
+    """|q'(σ)| of the minimum-jerk quintic at trajectory times σ [s] (rows) per joint (columns)."""
+    tau = np.clip(np.asarray(sigma) / T, 0.0, 1.0)[..., None]
+    return np.abs(D) / T * 30 * tau**2 * (1 - tau) ** 2
+
+
+def jerk_terms(f):
+    """Per cycle k = 1 .. n-3: the factor's second difference f_{k+2} − 2f_{k+1} + f_k [1], and the
+    jerk bound's two other terms (the module docstring) per joint [rad/s³]."""
+    fk, fk1, fk2 = f[1:-2], f[2:-1], f[3:]
+    second = (fk2 - 2 * fk1 + fk)[:, None]
+    quadratic = 0.5 * A * np.abs((fk1 + fk2) ** 2 - 3 * fk1**2 - fk**2)[:, None] / PERIOD
+    remainder = J / 6 * ((fk1 + fk2) ** 3 + 3 * fk1**3 + fk**3)[:, None]
+    return second, quadratic + remainder
 
 
 def replay(factor):
@@ -124,3 +154,20 @@ def test_the_commanded_velocity_is_the_trajectorys_not_the_motions():
     k = len(out["t"]) // 2
     moving = (out["q"][k + 1] - out["q"][k - 1]) / (2 * PERIOD)
     np.testing.assert_allclose(moving, 0.5 * out["dq"][k], rtol=1e-3)
+
+
+def test_a_factor_ramp_makes_the_jerk_jump():
+    # trajscale's rate_slew factor keeps the acceleration bounded, but its slope switches on and off
+    # within a cycle: there the commanded jerk is at least |q'(σ)|·r·h / h² minus the other terms.
+    t = clock(6.0)
+    factor = trajscale_factor(t, tracking_error(t), slew=SLEW)
+    out = replay(factor)
+    j = np.abs(jerk(out["q"]))
+    second, rest = jerk_terms(factor)
+    sigma = out["traj_time"][1:-2] + PERIOD
+    assert np.all(j <= V * np.abs(second) / PERIOD**2 + rest)  # the bound holds at every cycle
+    lower = speed(sigma) * np.abs(second) / PERIOD**2 - rest
+    assert np.all(j >= lower)
+    k = int(np.argmax(lower[:, 0]))  # the largest lower bound: where the first ramp starts
+    assert np.abs(second[k, 0]) == pytest.approx(SLEW * PERIOD, rel=1e-6)
+    assert lower[k, 0] > 100.0  # [rad/s³]: ~ |q'|·r/h = 0.31 rad/s · 2 /s / 2 ms for joint 1
