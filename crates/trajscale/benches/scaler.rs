@@ -1,5 +1,6 @@
 //! Benchmarks of the per-tick core: `TimeScaler::update`, `TrackingScaler::update` for 2 and 7
-//! joints on a 20-waypoint spline, and one nearest-point check on a 10,000-sample grid.
+//! joints on a 20-waypoint spline (also governed: jerk-limited rate, override and joint velocity
+//! caps active), and one nearest-point check on a 10,000-sample grid.
 //!
 //! Criterion reports the mean. Under `cargo bench` a second pass then times individual calls with
 //! `std::time::Instant` (10⁶ updates, 10⁵ nearest checks) and prints mean, p50, p99, p99.9 and max
@@ -12,8 +13,8 @@ use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, Reference,
-    ScalerConfig, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, Reference,
+    ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 const WAYPOINTS: usize = 20;
@@ -35,6 +36,28 @@ fn tracker(dof: usize, t_check: f64, nearest: Option<NearestConfig>) -> Tracking
     let cfg = ScalerConfig::new(path.duration(), t_check, policy());
     let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
     TrackingScaler::new(path, TimeScaler::new(cfg).unwrap(), metric, nearest).unwrap()
+}
+
+/// A governed tracker: rate limits A = 2 /s, J = 20 /s², override 0.8, and joint velocity caps at
+/// 60 % of each joint's peak speed on the path (so they bind), T_check = 0.05 s.
+fn governed_tracker(dof: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
+    let path = spline(dof);
+    let cfg = ScalerConfig::new(path.duration(), 0.05, policy());
+    let scaler = TimeScaler::with_rate_limits(cfg, RateLimits { accel: 2.0, jerk: 20.0 }).unwrap();
+    let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+    let mut limits = vec![1e-6f64; dof];
+    for k in 0..=2000 {
+        path.eval(path.duration() * k as f64 / 2000.0, &mut q, &mut dq, &mut ddq);
+        for (l, v) in limits.iter_mut().zip(&dq) {
+            *l = l.max(0.6 * v.abs());
+        }
+    }
+    let caps = SpeedCaps::joint_velocity(&path, &limits, 1000).unwrap();
+    let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
+    let mut tr = TrackingScaler::new(path, scaler, metric, None).unwrap();
+    tr.set_caps(&caps).unwrap();
+    tr.set_override(0.8).unwrap();
+    tr
 }
 
 /// One scalar update on a 1 kHz clock with the paper's T_check = 0.05 s (a check every 50 ticks).
@@ -74,7 +97,14 @@ struct TrackingLoop {
 
 impl TrackingLoop {
     fn new(dof: usize) -> Self {
-        Self { tr: tracker(dof, 0.05, None), out: Reference::new(dof), q: vec![0.0; dof], t: 0.0, i: 0 }
+        Self::around(tracker(dof, 0.05, None))
+    }
+    fn governed(dof: usize) -> Self {
+        Self::around(governed_tracker(dof))
+    }
+    fn around(tr: TrackingScaler<PiecewisePath, JointSpace>) -> Self {
+        let dof = tr.path().dof();
+        Self { tr, out: Reference::new(dof), q: vec![0.0; dof], t: 0.0, i: 0 }
     }
     #[inline]
     fn step(&mut self) {
@@ -89,6 +119,8 @@ impl TrackingLoop {
     fn restart_if_finished(&mut self) {
         if self.tr.scaler().finished() {
             self.tr.reset();
+            // The override is part of the operator's state: keep it across restarts.
+            let _ = self.tr.set_override(0.8);
             self.t = 0.0;
         }
     }
@@ -135,17 +167,22 @@ fn bench_scaler(c: &mut Criterion) {
 }
 
 fn bench_tracking(c: &mut Criterion) {
-    let mut g = c.benchmark_group("tracking/update");
-    for dof in [2, 7] {
-        let mut l = TrackingLoop::new(dof);
-        g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| {
-            b.iter(|| {
-                l.step();
-                l.restart_if_finished();
-            })
-        });
+    for (group, make) in [
+        ("tracking/update", TrackingLoop::new as fn(usize) -> TrackingLoop),
+        ("tracking/update_governed", TrackingLoop::governed),
+    ] {
+        let mut g = c.benchmark_group(group);
+        for dof in [2, 7] {
+            let mut l = make(dof);
+            g.bench_with_input(BenchmarkId::from_parameter(format!("{dof}_joints")), &dof, |b, _| {
+                b.iter(|| {
+                    l.step();
+                    l.restart_if_finished();
+                })
+            });
+        }
+        g.finish();
     }
-    g.finish();
 }
 
 fn bench_nearest(c: &mut Criterion) {
@@ -232,6 +269,8 @@ fn worst_cases() {
     for dof in [2, 7] {
         let s = time_calls(n, &mut TrackingLoop::new(dof), TrackingLoop::step, TrackingLoop::restart_if_finished);
         report(&format!("tracking/update/{dof}_joints"), n, &s);
+        let s = time_calls(n, &mut TrackingLoop::governed(dof), TrackingLoop::step, TrackingLoop::restart_if_finished);
+        report(&format!("tracking/update_governed/{dof}_joints"), n, &s);
     }
     let n = 100_000;
     for dof in [2, 7] {

@@ -229,10 +229,6 @@ impl CapTable {
         cell_of(s, self.inv_cell, self.caps.len())
     }
 
-    fn cap_at(&self, s: f64) -> f64 {
-        self.caps[self.cell(s)]
-    }
-
     fn lowest_ahead(&self, s: f64) -> f64 {
         self.lowest[self.cell(s)]
     }
@@ -378,6 +374,10 @@ impl Governor {
     }
 
     pub(crate) fn set_hold(&mut self, hold: Hold) {
+        if hold == Hold::Run && self.hold != Hold::Run {
+            // The stop's fallback (rest) is not the governed rate's: certify afresh.
+            self.fallback = None;
+        }
         self.hold = hold;
     }
 
@@ -389,6 +389,11 @@ impl Governor {
     /// Rate acceleration `s̈` [1/s].
     pub(crate) fn accel(&self) -> f64 {
         self.accel
+    }
+
+    /// Whether the rate is at rest (`ṡ = s̈ = 0`).
+    pub(crate) fn at_rest(&self) -> bool {
+        self.rate == 0.0 && self.accel == 0.0
     }
 
     /// The profile of a stop from the current state: its duration [s] and distance [s].
@@ -403,9 +408,18 @@ impl Governor {
         if !(dt > 0.0) {
             return s;
         }
-        let command = if self.hold == Hold::Run { decision * self.speed_override } else { 0.0 };
+        if self.hold != Hold::Run {
+            // The stop profile brakes at least as hard as any certified fallback (its rate is
+            // never above theirs at the same s), so it is safe from a certified state.
+            let stop = self.limits.profile(self.rate, self.accel, 0.0).at(dt);
+            self.fallback = Some(0.0);
+            return self.settle(s, s + stop.ds, stop);
+        }
+        let command = decision * self.speed_override;
         let goal = match &self.caps {
-            Some(caps) => command.min(caps.cap_at(s)),
+            // The lowest cap the rate passes before it could brake (about ṡ·accel/jerk ahead):
+            // heading for it keeps the candidate certified along decreasing caps.
+            Some(caps) => command.min(caps.lowest_between(s, s + self.rate * self.limits.accel / self.limits.jerk)),
             None => command,
         };
         let candidate = self.limits.profile(self.rate, self.accel, goal);
@@ -414,11 +428,16 @@ impl Governor {
             self.fallback = None;
             return self.settle(s, s + next.ds, next);
         }
-        // Follow the candidate while it stays certified, then the certified fallback.
-        let switch = last_inside(dt, |t| {
-            let x = candidate.at(t);
-            self.certify(s + x.ds, x.rate, x.accel).is_some()
-        });
+        // Follow the candidate while it stays certified, then the certified fallback (already in
+        // use: for the whole tick).
+        let switch = if self.fallback.is_some() {
+            0.0
+        } else {
+            last_inside(dt, |t| {
+                let x = candidate.at(t);
+                self.certify(s + x.ds, x.rate, x.accel).is_some()
+            })
+        };
         let x = candidate.at(switch);
         let s_x = s + x.ds;
         if switch > 0.0 || self.fallback.is_none() {
@@ -442,14 +461,13 @@ impl Governor {
         self.settle(s, s_x + z.ds + w.ds, w)
     }
 
-    /// Takes state `state` at original time `s_new`; keeps `s` monotone and finishes at rest
-    /// next to `T_orig`.
+    /// Takes state `state` at original time `s_new`; keeps `s` monotone and in `[0, T_orig]`, and
+    /// puts a rest next to `T_orig` at `T_orig` (the motion has finished once at rest there).
     fn settle(&mut self, s_old: f64, s_new: f64, state: RateState) -> f64 {
         self.rate = state.rate.max(0.0);
         self.accel = state.accel;
         let s = s_new.max(s_old).min(self.duration);
-        let at_rest = self.rate == 0.0 && self.accel == 0.0;
-        if at_rest && self.duration - s <= END_SNAP * self.duration.max(1.0) {
+        if self.at_rest() && self.duration - s <= END_SNAP * self.duration.max(1.0) {
             self.duration
         } else {
             s
@@ -477,7 +495,21 @@ impl Governor {
 
     /// Whether the profile from `(s, rate, accel)` to the rest comes to rest by `T_orig`.
     fn ends_in_time(&self, s: f64, rate: f64, accel: f64) -> bool {
-        s + self.limits.profile(rate, accel, 0.0).distance() <= self.duration + SLACK * self.duration.max(1.0)
+        let end = self.duration + SLACK * self.duration.max(1.0);
+        // Far from the end, a bound does: the rate stays below its peak v̂, and the stop takes at
+        // most |s̈|/jerk (s̈ to 0) plus v̂/accel + accel/jerk (from v̂ at rest acceleration).
+        let RateLimits { accel: a_max, jerk } = self.limits;
+        let peak = self.peak(rate, accel);
+        if s + peak * (accel.abs() / jerk + peak / a_max + a_max / jerk) <= end {
+            return true;
+        }
+        s + self.limits.profile(rate, accel, 0.0).distance() <= end
+    }
+
+    /// The largest rate [1] ahead if the acceleration goes to 0 as fast as allowed.
+    fn peak(&self, rate: f64, accel: f64) -> f64 {
+        let a = accel.max(0.0);
+        rate + a * a / (2.0 * self.limits.jerk)
     }
 
     /// Whether the profile from `(s, rate, accel)` to `level` (≤ every cap ahead), then holding
@@ -485,6 +517,10 @@ impl Governor {
     /// on it falls with `|s̈| ≤ accel` to `level` at `s_end`, so `ṡ(x)² ≤ level² + 2·accel·(s_end
     /// − x)`; both parts are checked against the caps (the second through `rest_by`).
     fn below_caps(&self, caps: &CapTable, s: f64, rate: f64, accel: f64, level: f64) -> bool {
+        if self.peak(rate, accel) <= level {
+            // The profile rises to `level` and never exceeds it: below every cap ahead.
+            return true;
+        }
         let p = self.limits.profile(rate, accel, level);
         let end = s + p.distance();
         let peak = p.peak_rate();

@@ -46,6 +46,8 @@ pub struct RateProfile {
     phases: [Phase; 3],
     /// The state at the end (rate = target, accel = 0); the rate holds afterwards.
     end: RateState,
+    /// Time to reach the target [s].
+    duration: f64,
     /// Whether the profile heads up (first jerk ≥ 0): towards a target above the rate that
     /// bringing the acceleration to 0 at once would leave.
     rising: bool,
@@ -79,12 +81,13 @@ impl RateProfile {
         }
         // The end is the target exactly (the phases only reach it up to rounding).
         let end = RateState { ds: state.ds, rate: target, accel: 0.0 };
-        Self { phases, end, rising: dir > 0.0 }
+        let duration = durations.iter().sum();
+        Self { phases, end, duration, rising: dir > 0.0 }
     }
 
     /// Time to reach the target [s].
     pub fn duration(&self) -> f64 {
-        self.phases.iter().map(|p| p.duration).sum()
+        self.duration
     }
 
     /// Original time covered until the target is reached [s].
@@ -117,6 +120,9 @@ impl RateProfile {
 
     /// The state `t` [s] after the start (`t ≥ 0`; past the end the target rate holds).
     pub fn at(&self, t: f64) -> RateState {
+        if t >= self.duration {
+            return RateState { ds: self.end.ds + self.end.rate * (t - self.duration), ..self.end };
+        }
         let mut left = t.max(0.0);
         for phase in &self.phases {
             if left < phase.duration {
@@ -124,7 +130,7 @@ impl RateProfile {
             }
             left -= phase.duration;
         }
-        RateState { ds: self.end.ds + self.end.rate * left, ..self.end }
+        self.end
     }
 
     /// The jerk `s⃛` [1/s²] at `t` [s] after the start (0 past the end).

@@ -392,7 +392,8 @@ impl TimeScaler {
             self.s = g.advance(self.s, t - since, self.rate);
             self.t_last = t;
             self.offset = self.s - g.rate() * t;
-            self.finished = self.s >= self.cfg.duration;
+            // The end check's rounding slack may touch T_orig a little early: finished once at rest.
+            self.finished = self.s >= self.cfg.duration && g.at_rest();
             return;
         }
         let s = match self.cfg.rate_slew {
@@ -431,7 +432,8 @@ impl TimeScaler {
         let unmoved = s_c == self.s;
         self.s = s_c;
         if s_c >= cfg.duration {
-            self.finished = true;
+            // Under rate limits the motion has finished only once at rest.
+            self.finished = self.governor.as_ref().is_none_or(Governor::at_rest);
             return;
         }
         // Step 4 applies only if T_new ≠ T_old: a factor of 1 in `total` or `remaining` mode

@@ -7,8 +7,8 @@ mod alloc_counter;
 use alloc_counter::allocations_in;
 
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Mode, NearestConfig, PiecewisePath, Policy, Reference, ScalerConfig, TimeScaler,
-    TrackingScaler,
+    Boundary, ErrorMetric, FactorUnit, JointSpace, Mode, NearestConfig, Path, PiecewisePath, Policy, RateLimits,
+    Reference, ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 fn spline(dof: usize, n: usize) -> PiecewisePath {
@@ -66,6 +66,59 @@ fn drive(tr: &mut TrackingScaler<PiecewisePath, JointSpace>, dof: usize, ticks: 
     })
 }
 
+/// A governed tracker with joint velocity caps at 60 % of each joint's peak speed.
+fn governed_tracker(dof: usize, mode: Mode) -> TrackingScaler<PiecewisePath, JointSpace> {
+    let path = spline(dof, 20);
+    let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.5, slowdown: 0.77 };
+    let cfg = ScalerConfig { mode, initial_check: true, ..ScalerConfig::new(path.duration(), 0.01, policy) };
+    let scaler = TimeScaler::with_rate_limits(cfg, RateLimits { accel: 2.0, jerk: 20.0 }).unwrap();
+    let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+    let mut peak = vec![1e-6f64; dof];
+    for k in 0..=1000 {
+        path.eval(path.duration() * k as f64 / 1000.0, &mut q, &mut dq, &mut ddq);
+        for (p, v) in peak.iter_mut().zip(&dq) {
+            *p = p.max(0.6 * v.abs());
+        }
+    }
+    let caps = SpeedCaps::joint_velocity(&path, &peak, 500).unwrap();
+    let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
+    let mut tr = TrackingScaler::new(path, scaler, metric, None).unwrap();
+    tr.set_caps(&caps).unwrap();
+    tr
+}
+
+/// `drive`, with override changes, pauses, resumes, a stop now and then, progress and the speed
+/// factor read every tick.
+fn drive_governed(tr: &mut TrackingScaler<PiecewisePath, JointSpace>, dof: usize, ticks: usize) -> usize {
+    let mut out = Reference::new(dof);
+    let mut q = vec![0.0; dof];
+    allocations_in(|| {
+        let mut t = 0.0;
+        for i in 0..ticks {
+            for (qj, rj) in q.iter_mut().zip(&out.q) {
+                *qj = rj + if (i / 500) % 2 == 0 { 0.001 } else { 0.2 };
+            }
+            std::hint::black_box(tr.update(t, &q, &mut out).unwrap());
+            std::hint::black_box((tr.progress(), tr.speed_factor(FactorUnit::Percent)));
+            match i % 3000 {
+                300 => tr.set_override(0.3).unwrap(),
+                900 => tr.pause().unwrap(),
+                1500 => tr.resume().unwrap(),
+                2000 => tr.set_override(1.0).unwrap(),
+                _ => {}
+            }
+            if i % 20_000 == 19_999 {
+                std::hint::black_box(tr.stop().unwrap());
+            }
+            t += 0.001;
+            if tr.scaler().finished() || tr.progress().stopped && tr.scaler().rate() == 0.0 {
+                tr.reset();
+                t = 0.0;
+            }
+        }
+    })
+}
+
 #[test]
 fn updates_allocate_nothing() {
     // The counter works: a Vec made while armed is seen.
@@ -116,6 +169,15 @@ fn updates_allocate_nothing() {
             assert_eq!(drive(&mut tr, dof, 100_000), 0, "TrackingScaler::update with nearest allocated ({dof} joints)");
             let mut tr = tracker(dof, Some(NearestConfig::default()), slew);
             assert_eq!(drive(&mut tr, dof, 50_000), 0, "nearest with the default window allocated ({dof} joints)");
+        }
+    }
+
+    // The governed tick (rate limits, caps, override, pause / resume / stop, progress), 7 and 2
+    // joints, every mode.
+    for dof in [7, 2] {
+        for mode in [Mode::Total, Mode::Remaining, Mode::Absolute] {
+            let mut tr = governed_tracker(dof, mode);
+            assert_eq!(drive_governed(&mut tr, dof, 100_000), 0, "governed update allocated ({dof} joints, {mode:?})");
         }
     }
 }
