@@ -2,6 +2,7 @@
 
 mod baselines;
 mod errors;
+mod governor;
 mod paths;
 mod robots;
 mod scaler;
@@ -20,6 +21,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scaler::SemiConstant>()?;
     m.add_class::<scaler::Hyperbolic>()?;
     m.add_class::<scaler::TimeScaler>()?;
+    m.add_class::<governor::Progress>()?;
+    m.add_class::<governor::StopReport>()?;
     m.add_class::<tracking::NativeTaskMap>()?;
     m.add_class::<tracking::JointError>()?;
     m.add_class::<tracking::TaskError>()?;

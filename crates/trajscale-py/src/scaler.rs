@@ -93,7 +93,7 @@ pub struct TimeScaler {
 #[pymethods]
 impl TimeScaler {
     #[new]
-    #[pyo3(signature = (duration, t_check, policy, *, mode = "total", initial_check = false, min_rate = 0.05, max_rate = 4.0, rate_slew = None))]
+    #[pyo3(signature = (duration, t_check, policy, *, mode = "total", initial_check = false, min_rate = 0.05, max_rate = 4.0, rate_slew = None, rate_accel = None, rate_jerk = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         duration: f64,
@@ -104,6 +104,8 @@ impl TimeScaler {
         min_rate: f64,
         max_rate: f64,
         rate_slew: Option<f64>,
+        rate_accel: Option<f64>,
+        rate_jerk: Option<f64>,
     ) -> PyResult<Self> {
         let cfg = ScalerConfig {
             mode: Mode::parse(mode).py()?,
@@ -113,7 +115,7 @@ impl TimeScaler {
             rate_slew,
             ..ScalerConfig::new(duration, t_check, extract_policy(policy)?)
         };
-        Ok(Self { inner: trajscale::TimeScaler::new(cfg).py()?, last: None })
+        Ok(Self { inner: crate::governor::build_scaler(cfg, rate_accel, rate_jerk)?, last: None })
     }
 
     /// Original time `s` [s] for clock time `t` [s]; `error` [%] is used if a check fires.

@@ -88,10 +88,10 @@ impl TaskError {
 }
 
 /// A Python callable used as a task map (slow; for research). Failures give NaN (a large error).
-struct CallbackMap {
-    function: Py<PyAny>,
-    dof: usize,
-    dim: usize,
+pub(crate) struct CallbackMap {
+    pub(crate) function: Py<PyAny>,
+    pub(crate) dof: usize,
+    pub(crate) dim: usize,
 }
 
 impl TaskMap for CallbackMap {
@@ -111,7 +111,7 @@ impl TaskMap for CallbackMap {
 }
 
 /// Shares a native map with the core's generic scaler.
-struct SharedTaskMap(SharedMap);
+pub(crate) struct SharedTaskMap(pub(crate) SharedMap);
 
 impl TaskMap for SharedTaskMap {
     fn dof(&self) -> usize {
@@ -191,7 +191,7 @@ impl TrackingScaler {
         let path = to_dyn_path(path)?;
         let dof = path.dof();
         let metric = to_metric(error, dof)?;
-        let scaler = trajscale::TimeScaler::new(*time_scaler.inner.config()).py()?;
+        let scaler = crate::governor::fresh_copy(&time_scaler.inner);
         let inner = trajscale::TrackingScaler::new(path, scaler, metric, nearest.map(|n| n.inner)).py()?;
         Ok(Self { inner, out: Reference::new(dof), last: None })
     }
