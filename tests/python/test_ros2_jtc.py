@@ -1,16 +1,18 @@
 """The joint_trajectory_controller fed with a speed-scaling factor: its own arithmetic replayed
 (``traj_time += period · factor``, the command sampled at ``traj_time + period``, velocities not
-scaled), once with a factor that steps and once with trajscale's factor, whose change per second is
-bounded. The commanded position's acceleration is bounded analytically in the second case and
-jumps in the first.
+scaled), with three factors made from the same tracking error: one that steps (the policy's factor
+applied at once), one that ramps at a bounded slope (``rate_slew``), and trajscale's speed factor of
+the governed rate (``rate_accel``, ``rate_jerk``: bounded slope and bounded curvature). The
+commanded position's acceleration jumps with the first and is bounded with the others; its jerk
+jumps with the first two and is bounded with trajscale's factor.
 
 Bound. Commands c_k = q(τ_k + h) with τ_k = τ_{k-1} + h·f_k. By Taylor's theorem with remainder,
     c_{k+1} − 2c_k + c_{k-1} = q'(σ)·h·(f_{k+1} − f_k) + ½ q''(ξ₁)(h f_{k+1})² + ½ q''(ξ₂)(h f_k)²,
 σ = τ_k + h, so per joint the finite-difference acceleration a_k = (c_{k+1} − 2c_k + c_{k-1}) / h² obeys
     |a_k| ≤ V·|f_{k+1} − f_k| / h + ½ A (f_{k+1}² + f_k²),   V = max|q'|, A = max|q''|,
-and |a_k| ≥ |q'(σ)|·|f_{k+1} − f_k| / h − ½ A (f_{k+1}² + f_k²). With |f_{k+1} − f_k| ≤ r·h (trajscale's
-factor, slew r [1/s]) and f ≤ 1: |a_k| ≤ V·r + A. A step Δf in one cycle instead gives at least
-|q'(σ)|·Δf / h − A: it grows with the controller's rate.
+and |a_k| ≥ |q'(σ)|·|f_{k+1} − f_k| / h − ½ A (f_{k+1}² + f_k²). With |f_{k+1} − f_k| ≤ r·h (a factor
+whose slope is bounded by r [1/s]) and f ≤ 1: |a_k| ≤ V·r + A. A step Δf in one cycle instead gives
+at least |q'(σ)|·Δf / h − A: it grows with the controller's rate.
 
 Jerk. The same expansion one order further, with u₋₁ = −h f_k, u₁ = h f_{k+1}, u₂ = h (f_{k+1} + f_{k+2})
 and a remainder bounded by J = max|q‴|, gives for j_k = (c_{k+2} − 3c_{k+1} + 3c_k − c_{k-1}) / h³
@@ -18,7 +20,8 @@ and a remainder bounded by J = max|q‴|, gives for j_k = (c_{k+2} − 3c_{k+1} 
             + J/6 ((f_{k+1} + f_{k+2})³ + 3f_{k+1}³ + f_k³),
 and |j_k| ≥ |q'(σ)|·|f_{k+2} − 2f_{k+1} + f_k| / h² minus the other two terms. A factor whose slope
 changes within one cycle (a ramp that starts or ends, as with ``rate_slew``) has a second difference
-r·h there, so the jerk jumps by about |q'|·r / h; a factor with bounded |d²f/dt²| keeps it bounded.
+r·h there, so the jerk jumps by about |q'|·r / h. A factor with |d²f/dt²| ≤ j has second differences
+of at most j·h², which with f ≤ 1 gives |j_k| ≤ V·j + A (3r + r²h/2) + 2J.
 
 The trajectory is a rest-to-rest minimum-jerk quintic over T (as MoveIt's time parameterization
 would hand it to the controller, with positions, velocities and accelerations at 7 points), for which
@@ -38,8 +41,9 @@ V = 15 / 8 * np.abs(D) / T  # max |q'| [rad/s]
 A = 10 / math.sqrt(3) * np.abs(D) / T**2  # max |q''| [rad/s²]
 J = 60 * np.abs(D) / T**3  # max |q‴| [rad/s³]
 PERIOD = 0.002  # the controller manager's update rate: 500 Hz (a UR e-Series)
-SLEW = 2.0  # trajscale's factor: |df/dt| <= 2 1/s
+RATE_ACCEL, RATE_JERK = 2.0, 20.0  # trajscale's factor: |df/dt| <= 2 1/s, |d²f/dt²| <= 20 1/s²
 E_OK = 4.0  # hyperbolic policy: factor e_ok / e, clamped to [0.2, 1]
+ROUNDOFF = 1e-12  # [rad]: the commands' rounding, which the finite differences divide by h² or h³
 
 
 def minimum_jerk_trajectory(points=7):
@@ -61,17 +65,26 @@ def tracking_error(t):
     return np.where((t >= 0.6) & (t < 2.0), 8.0, 1.0)
 
 
-def trajscale_factor(t, error, slew):
-    """trajscale's speed-scaling factor for the controller: the governed rate ds/dt of a time scaler
-    in mode "absolute" (rate = the policy's factor, here at most 1), changing at most ``slew`` [1/s]
-    (None: it steps at each check)."""
-    scaler = ts.TimeScaler(T, 0.05, ts.Hyperbolic(E_OK, 0.2, 1.0), mode="absolute", rate_slew=slew)
-    rate = scaler.run(t, error)["rate"]
-    # Once the scaler's own clock has reached the end it reports rate 0; the controller, whose
-    # trajectory time lags it slightly, still needs the last factor to finish.
-    last = np.flatnonzero(rate > 0)[-1]
-    rate[last + 1 :] = rate[last]
-    return rate
+def scaler(kind):
+    """A time scaler in mode "absolute" (its rate is the policy's factor, here at most 1) whose rate
+    steps at each check ("stepped"), ramps at RATE_ACCEL ("slewed"), or is governed ("trajscale")."""
+    limits = {
+        "stepped": {},
+        "slewed": {"rate_slew": RATE_ACCEL},
+        "trajscale": {"rate_accel": RATE_ACCEL, "rate_jerk": RATE_JERK},
+    }[kind]
+    return ts.TimeScaler(T, 0.05, ts.Hyperbolic(E_OK, 0.2, 1.0), mode="absolute", **limits)
+
+
+def factor(kind, t, error):
+    """The speed-scaling factor the controller reads in each cycle: trajscale's ``speed_factor()``
+    (a fraction; with rate limits its change is bounded) after the scaler's update at ``t``."""
+    s = scaler(kind)
+    out = np.empty(len(t))
+    for k, (tk, ek) in enumerate(zip(t, error)):
+        s.update(tk, ek)
+        out[k] = s.speed_factor()
+    return out
 
 
 def acceleration(q):
@@ -90,9 +103,16 @@ def speed(sigma):
     return np.abs(D) / T * 30 * tau**2 * (1 - tau) ** 2
 
 
+def acceleration_terms(f):
+    """Per cycle k = 1 .. n-2: the factor's change f_{k+1} − f_k [1] and the acceleration bound's
+    other term ½ A (f_{k+1}² + f_k²) per joint [rad/s²] (the module docstring)."""
+    fk, fk1 = f[1:-1], f[2:]
+    return (fk1 - fk)[:, None], 0.5 * A * (fk1**2 + fk**2)[:, None]
+
+
 def jerk_terms(f):
     """Per cycle k = 1 .. n-3: the factor's second difference f_{k+2} − 2f_{k+1} + f_k [1], and the
-    jerk bound's two other terms (the module docstring) per joint [rad/s³]."""
+    jerk bound's two other terms per joint [rad/s³] (the module docstring)."""
     fk, fk1, fk2 = f[1:-2], f[2:-1], f[3:]
     second = (fk2 - 2 * fk1 + fk)[:, None]
     quadratic = 0.5 * A * np.abs((fk1 + fk2) ** 2 - 3 * fk1**2 - fk**2)[:, None] / PERIOD
@@ -100,8 +120,20 @@ def jerk_terms(f):
     return second, quadratic + remainder
 
 
-def replay(factor):
-    return ros.jtc_replay(minimum_jerk_trajectory(), factor, PERIOD)
+def replay(f):
+    return ros.jtc_replay(minimum_jerk_trajectory(), f, PERIOD)
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Per kind of factor: the factor per cycle and the replayed controller's output, over 6 s."""
+    t = clock(6.0)
+    error = tracking_error(t)
+    out = {}
+    for kind in ("stepped", "slewed", "trajscale"):
+        f = factor(kind, t, error)
+        out[kind] = (f, replay(f))
+    return out
 
 
 def test_the_replayed_controller_follows_the_trajectory_at_the_factor():
@@ -113,38 +145,69 @@ def test_the_replayed_controller_follows_the_trajectory_at_the_factor():
     assert np.all(np.abs(acceleration(out["q"])) <= A + 1e-3)
 
 
-def test_a_stepped_factor_makes_the_acceleration_jump_and_trajscales_stays_bounded():
-    t = clock(6.0)
-    error = tracking_error(t)
-    stepped = trajscale_factor(t, error, slew=None)
-    bounded = trajscale_factor(t, error, slew=SLEW)
-
-    # The factors: both go 1 → 0.5 → 1 (e_ok / 8 % = 0.5); one in a cycle, the other at SLEW.
-    assert stepped.min() == pytest.approx(0.5) and bounded.min() == pytest.approx(0.5)
-    step = np.abs(np.diff(stepped))
-    assert step.max() == pytest.approx(0.5)
-    assert np.abs(np.diff(bounded)).max() <= SLEW * PERIOD * (1 + 1e-9)
-
-    runs = {name: replay(f) for name, f in [("stepped", stepped), ("bounded", bounded)]}
-    for out in runs.values():  # both reach the end of the trajectory within the 6 s
+def test_the_factors(runs):
+    # All three go to e_ok / 8 % = 0.5 and back to 1, reach the trajectory's end and are 0 once the
+    # scaler has finished; the stepped one in one cycle, the others within their limits.
+    middle = (clock(6.0) > 1.5) & (clock(6.0) < 2.0)
+    for kind, (f, out) in runs.items():
+        np.testing.assert_allclose(f[middle], 0.5, atol=1e-9)
+        assert f.max() <= 1.0 + 1e-12 and f[-1] == 0.0
         np.testing.assert_allclose(out["q"][-1], D, atol=1e-12)
+    steps = np.abs(np.diff(runs["stepped"][0]))
+    np.testing.assert_allclose(steps[steps > 1e-9], [0.5, 0.5, 1.0])  # down, up, and 0 once finished
+    for kind in ("slewed", "trajscale"):
+        f = runs[kind][0]
+        moving = f[: np.flatnonzero(f)[-1] + 1]  # the rate without limits drops to 0 when it finishes
+        assert np.abs(np.diff(moving)).max() <= RATE_ACCEL * PERIOD * (1 + 1e-9)
+    f = runs["trajscale"][0]  # ... the governed rate comes to rest
+    assert np.abs(np.diff(f, 2)).max() <= RATE_JERK * PERIOD**2 * (1 + 1e-9)
+    assert f[0] == 0.0  # trajscale's governed rate starts at rest (and comes to rest at the end)
+    s = scaler("trajscale")
+    s.update(0.0, 1.0)
+    s.update(1.0, 1.0)
+    assert s.speed_factor(percent=True) == pytest.approx(100 * s.speed_factor())  # UR's unit
 
-    # trajscale's factor: the analytic bound V·r + A·f_max² holds at every cycle.
-    a_bounded = np.abs(acceleration(runs["bounded"]["q"]))
-    bound = V * SLEW + A * 1.0**2
-    assert np.all(a_bounded <= bound), (a_bounded.max(axis=0), bound)
+
+def test_a_stepped_factor_makes_the_acceleration_jump_and_bounded_ones_do_not(runs):
+    bound = V * RATE_ACCEL + A * 1.0**2
+    for kind in ("slewed", "trajscale"):
+        f, out = runs[kind]
+        a = np.abs(acceleration(out["q"]))
+        change, rest = acceleration_terms(f)
+        assert np.all(a <= V * np.abs(change) / PERIOD + rest + ROUNDOFF / PERIOD**2)  # per cycle
+        assert np.all(a <= bound), (kind, a.max(axis=0), bound)  # and V·r + A·f_max² overall
 
     # The stepped factor: at the step the acceleration is at least |q'(σ)|·Δf/h − A.
-    a_stepped = np.abs(acceleration(runs["stepped"]["q"]))
-    k = int(np.argmax(step[1:])) + 1  # f_{k+1} − f_k is the step (a_k uses f_k and f_{k+1})
-    sigma = runs["stepped"]["traj_time"][k] + PERIOD
-    tau = sigma / T
-    speed = np.abs(D) / T * 30 * tau**2 * (1 - tau) ** 2  # |q'(σ)| of the minimum-jerk quintic
-    lower = speed * step[k] / PERIOD - A
-    assert np.all(a_stepped[k - 1] >= lower)  # a_stepped[i] is a_{i+1}
-    assert np.all(lower > 10 * bound), (lower, bound)  # ... which is far beyond trajscale's bound
-    # And the jump grows with the update rate: at 1 kHz the same step gives twice the lower bound.
-    assert np.all(speed * step[k] / (PERIOD / 2) - A > 2 * lower)
+    f, out = runs["stepped"]
+    a = np.abs(acceleration(out["q"]))
+    change, rest = acceleration_terms(f)
+    lower = speed(out["traj_time"][1:-1] + PERIOD) * np.abs(change) / PERIOD - rest
+    assert np.all(a >= lower)
+    k = int(np.argmax(lower[:, 0]))
+    assert np.abs(change[k, 0]) == pytest.approx(0.5)
+    assert np.all(lower[k] > 10 * bound), (lower[k], bound)  # far beyond the bounded factors
+
+
+def test_a_ramp_makes_the_jerk_jump_and_trajscales_factor_does_not(runs):
+    # rate_slew bounds the factor's slope but its slope switches on and off within a cycle: there
+    # the commanded jerk is at least |q'(σ)|·r·h / h² minus the other terms.
+    f, out = runs["slewed"]
+    j = np.abs(jerk(out["q"]))
+    second, rest = jerk_terms(f)
+    assert np.all(j <= V * np.abs(second) / PERIOD**2 + rest + ROUNDOFF / PERIOD**3)  # at every cycle
+    lower = speed(out["traj_time"][1:-2] + PERIOD) * np.abs(second) / PERIOD**2 - rest
+    assert np.all(j >= lower)
+    k = int(np.argmax(lower[:, 0]))
+    assert np.abs(second[k, 0]) == pytest.approx(RATE_ACCEL * PERIOD, rel=1e-6)
+
+    # trajscale's factor: |d²f/dt²| <= RATE_JERK, so V·j + A (3r + r²h/2) + 2J bounds the jerk.
+    f, out = runs["trajscale"]
+    j = np.abs(jerk(out["q"]))
+    second, rest = jerk_terms(f)
+    assert np.all(j <= V * np.abs(second) / PERIOD**2 + rest + ROUNDOFF / PERIOD**3)
+    bound = V * RATE_JERK + A * (3 * RATE_ACCEL + RATE_ACCEL**2 * PERIOD / 2) + 2 * J
+    assert np.all(j <= bound), (j.max(axis=0), bound)
+    assert np.all(lower[k] > 10 * bound), (lower[k], bound)  # the ramp's jerk is far beyond it
 
 
 def test_the_commanded_velocity_is_the_trajectorys_not_the_motions():
@@ -154,20 +217,3 @@ def test_the_commanded_velocity_is_the_trajectorys_not_the_motions():
     k = len(out["t"]) // 2
     moving = (out["q"][k + 1] - out["q"][k - 1]) / (2 * PERIOD)
     np.testing.assert_allclose(moving, 0.5 * out["dq"][k], rtol=1e-3)
-
-
-def test_a_factor_ramp_makes_the_jerk_jump():
-    # trajscale's rate_slew factor keeps the acceleration bounded, but its slope switches on and off
-    # within a cycle: there the commanded jerk is at least |q'(σ)|·r·h / h² minus the other terms.
-    t = clock(6.0)
-    factor = trajscale_factor(t, tracking_error(t), slew=SLEW)
-    out = replay(factor)
-    j = np.abs(jerk(out["q"]))
-    second, rest = jerk_terms(factor)
-    sigma = out["traj_time"][1:-2] + PERIOD
-    assert np.all(j <= V * np.abs(second) / PERIOD**2 + rest)  # the bound holds at every cycle
-    lower = speed(sigma) * np.abs(second) / PERIOD**2 - rest
-    assert np.all(j >= lower)
-    k = int(np.argmax(lower[:, 0]))  # the largest lower bound: where the first ramp starts
-    assert np.abs(second[k, 0]) == pytest.approx(SLEW * PERIOD, rel=1e-6)
-    assert lower[k, 0] > 100.0  # [rad/s³]: ~ |q'|·r/h = 0.31 rad/s · 2 /s / 2 ms for joint 1
