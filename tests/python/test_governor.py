@@ -240,3 +240,50 @@ def test_governed_runs_keep_every_bound(setup):
         assert t < 200.0, "never finished"
     for t_k, bound in bounds:
         assert t - t_k <= bound + dt
+
+
+ruckig = pytest.importorskip("ruckig")
+
+
+def ruckig_leg(position, rate, accel, target, a_max, j_max):
+    """Ruckig's time-optimal velocity-interface trajectory of the rate from (s, ṡ, s̈) to target."""
+    inp = ruckig.InputParameter(1)
+    inp.control_interface = ruckig.ControlInterface.Velocity
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [position], [rate], [accel]
+    inp.target_velocity, inp.target_acceleration = [target], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [100.0], [a_max], [j_max]
+    traj = ruckig.Trajectory(1)
+    assert ruckig.Ruckig(1).calculate(inp, traj) in (ruckig.Result.Working, ruckig.Result.Finished)
+    return traj
+
+
+def ruckig_state(traj, t):
+    p, v, a = traj.at_time(min(t, traj.duration))
+    extra = max(t - traj.duration, 0.0)  # the target rate holds after the end
+    return p[0] + v[0] * extra, v[0], a[0] if extra == 0.0 else 0.0
+
+
+@given(
+    st.floats(0.5, 5.0),
+    st.floats(5.0, 80.0),
+    st.lists(st.tuples(st.integers(1, 1500), st.floats(0.1, 1.0)), min_size=1, max_size=4),
+)
+def test_the_governed_rate_follows_ruckig(a_max, j_max, changes):
+    """With no caps and far from the end, the governed rate is Ruckig's velocity-interface
+    trajectory, replanned at each override change (both time-optimal)."""
+    dt = 1e-3
+    sc = ts.TimeScaler(100.0, 0.05, STEADY, rate_accel=a_max, rate_jerk=j_max)
+    at = dict(sorted(changes))
+    traj, t_leg, target = ruckig_leg(0.0, 0.0, 0.0, 1.0, a_max, j_max), 0.0, 1.0
+    steps = max(at) + 800
+    for k in range(1, steps + 1):
+        sc.update(k * dt, 0.0)
+        if k in at:
+            # The override acts from this update on, in both.
+            p, v, a = ruckig_state(traj, k * dt - t_leg)
+            target = at[k]
+            traj, t_leg = ruckig_leg(p, v, a, target, a_max, j_max), k * dt
+            sc.set_override(target)
+    p, v, _ = ruckig_state(traj, steps * dt - t_leg)
+    assert sc.rate == pytest.approx(v, abs=1e-7)
+    assert sc.s == pytest.approx(p, abs=1e-7)
