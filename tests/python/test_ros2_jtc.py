@@ -162,6 +162,10 @@ def test_the_factors(runs):
     f = runs["trajscale"][0]  # ... the governed rate comes to rest
     assert np.abs(np.diff(f, 2)).max() <= RATE_JERK * PERIOD**2 * (1 + 1e-9)
     assert f[0] == 0.0  # trajscale's governed rate starts at rest (and comes to rest at the end)
+    # The controller's traj_time and trajscale's s integrate the same factor, by steps and exactly:
+    # they stay within one cycle's step, which the controller's look-ahead of one period covers.
+    s_exact = scaler("trajscale").run(clock(6.0), tracking_error(clock(6.0)))["s"]
+    assert np.abs(runs["trajscale"][1]["traj_time"] - s_exact).max() <= PERIOD
     s = scaler("trajscale")
     s.update(0.0, 1.0)
     s.update(1.0, 1.0)
