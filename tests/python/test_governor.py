@@ -242,10 +242,40 @@ def test_governed_runs_keep_every_bound(setup):
         assert t - t_k <= bound + dt
 
 
-ruckig = pytest.importorskip("ruckig")
+def test_tool_caps_through_a_native_map_and_callable_failures():
+    com = ts.robots.arm_com_map()
+    path = ts.Quintic(np.array([0.0, 0.2]), np.array([1.2, -0.6]), 2.0)
+    tr = ts.TrackingScaler(path, governed(2.0, policy=ts.SemiConstant(0.5, 10.0, 2.0, 0.77), mode="remaining"), ts.JointError(0.1))
+    # The centre of mass's speed from central differences of the native map itself.
+    grid = np.linspace(0.0, 2.0, 2001)
+    q_grid, dq_grid, _ = path.sample(grid)
+    h = 1e-6
+
+    def com_speed(q, dq):
+        return np.linalg.norm((com(q + h * dq) - com(q - h * dq)) / (2 * h))
+
+    v = 0.5 * max(com_speed(q, dq) for q, dq in zip(q_grid, dq_grid))
+    tr.set_caps(tool_speed=v, tool_map=com, cells=400)
+    q_ref, peak = np.array([0.0, 0.2]), 0.0
+    for k in range(1, 20000):
+        q_ref, dq_ref, _ = tr.update(k * 1e-3, q_ref)
+        peak = max(peak, com_speed(q_ref, dq_ref))
+        if tr.finished:
+            break
+    assert tr.finished
+    assert v * 0.95 < peak <= v * (1 + 1e-6)
+
+    def broken(q):
+        raise RuntimeError("sensor map down")
+
+    with pytest.raises(RuntimeError, match="sensor map down"):
+        tr.set_caps(tool_speed=1.0, tool_map=broken, tool_dim=2)
+    with pytest.raises(ts.ConfigError) as err:
+        tr.set_caps(tool_speed=1.0, tool_map=lambda q: [0.0], tool_dim=2)
+    assert err.value.field == "tool_map"
 
 
-def ruckig_leg(position, rate, accel, target, a_max, j_max):
+def ruckig_leg(ruckig, position, rate, accel, target, a_max, j_max):
     """Ruckig's time-optimal velocity-interface trajectory of the rate from (s, ṡ, s̈) to target."""
     inp = ruckig.InputParameter(1)
     inp.control_interface = ruckig.ControlInterface.Velocity
@@ -271,10 +301,11 @@ def ruckig_state(traj, t):
 def test_the_governed_rate_follows_ruckig(a_max, j_max, changes):
     """With no caps and far from the end, the governed rate is Ruckig's velocity-interface
     trajectory, replanned at each override change (both time-optimal)."""
+    ruckig = pytest.importorskip("ruckig")
     dt = 1e-3
     sc = ts.TimeScaler(100.0, 0.05, STEADY, rate_accel=a_max, rate_jerk=j_max)
     at = dict(sorted(changes))
-    traj, t_leg, target = ruckig_leg(0.0, 0.0, 0.0, 1.0, a_max, j_max), 0.0, 1.0
+    traj, t_leg, target = ruckig_leg(ruckig, 0.0, 0.0, 0.0, 1.0, a_max, j_max), 0.0, 1.0
     steps = max(at) + 800
     for k in range(1, steps + 1):
         sc.update(k * dt, 0.0)
@@ -282,7 +313,7 @@ def test_the_governed_rate_follows_ruckig(a_max, j_max, changes):
             # The override acts from this update on, in both.
             p, v, a = ruckig_state(traj, k * dt - t_leg)
             target = at[k]
-            traj, t_leg = ruckig_leg(p, v, a, target, a_max, j_max), k * dt
+            traj, t_leg = ruckig_leg(ruckig, p, v, a, target, a_max, j_max), k * dt
             sc.set_override(target)
     p, v, _ = ruckig_state(traj, steps * dt - t_leg)
     assert sc.rate == pytest.approx(v, abs=1e-7)

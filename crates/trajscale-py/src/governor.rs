@@ -2,13 +2,15 @@
 //! speed caps, pause / resume / stop, progress and the speed-scaling factor
 //! (docs/smooth-scaling.md), with `Progress` and `StopReport`.
 
+use std::cell::RefCell;
+
 use numpy::PyReadonlyArray1;
 use pyo3::prelude::*;
 use trajscale::{FactorUnit, Path, RateLimits, ScalerConfig, SpeedCaps, TaskMap};
 
 use crate::errors::{config_error, IntoPyResult};
 use crate::scaler::TimeScaler;
-use crate::tracking::{CallbackMap, NativeTaskMap, TrackingScaler};
+use crate::tracking::{NativeTaskMap, TrackingScaler};
 
 /// The core scaler for `cfg`, governed when both `rate_accel` [1/s] and `rate_jerk` [1/s²] are
 /// given (one alone is an error naming the other).
@@ -179,16 +181,61 @@ impl TimeScaler {
     }
 }
 
-/// The tool map of a tool speed cap: a `NativeTaskMap`, or a Python callable `q -> point` (then
-/// `dim` is needed).
-fn tool_map(map: &Bound<'_, PyAny>, dim: Option<usize>, dof: usize) -> PyResult<Box<dyn TaskMap + Send + Sync>> {
+/// A Python callable `q -> point` as the tool map of a tool speed cap (called only while the caps
+/// are computed); the first failure is kept and raised afterwards.
+struct CallableMap<'py> {
+    function: Bound<'py, PyAny>,
+    dof: usize,
+    dim: usize,
+    failure: RefCell<Option<PyErr>>,
+}
+
+impl TaskMap for CallableMap<'_> {
+    fn dof(&self) -> usize {
+        self.dof
+    }
+    fn dim(&self) -> usize {
+        self.dim
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        let point: PyResult<Vec<f64>> = self.function.call1((q.to_vec(),)).and_then(|p| p.extract());
+        match point {
+            Ok(p) if p.len() == out.len() => out.copy_from_slice(&p),
+            Ok(p) => {
+                let err =
+                    config_error("tool_map", format!("returned {} values, expected tool_dim = {}", p.len(), self.dim));
+                self.failure.borrow_mut().get_or_insert(err);
+                out.fill(f64::NAN);
+            }
+            Err(err) => {
+                self.failure.borrow_mut().get_or_insert(err);
+                out.fill(f64::NAN);
+            }
+        }
+    }
+}
+
+/// Tool speed caps over `path` through `map`: a `NativeTaskMap`, or a Python callable `q -> point`
+/// (then `dim` is needed).
+fn tool_caps(
+    path: &impl Path,
+    map: &Bound<'_, PyAny>,
+    dim: Option<usize>,
+    v_max: f64,
+    cells: usize,
+) -> PyResult<SpeedCaps> {
     if let Ok(native) = map.cast::<NativeTaskMap>() {
-        return Ok(Box::new(crate::tracking::SharedTaskMap(native.get().inner.clone())));
+        return SpeedCaps::tool_speed(path, &*native.get().inner, v_max, cells).py();
     }
     let Some(dim) = dim else {
         return Err(config_error("tool_dim", "a callable tool map needs `tool_dim`"));
     };
-    Ok(Box::new(CallbackMap { function: map.clone().unbind(), dof, dim }))
+    let map = CallableMap { function: map.clone(), dof: path.dof(), dim, failure: RefCell::new(None) };
+    let caps = SpeedCaps::tool_speed(path, &map, v_max, cells);
+    match map.failure.into_inner() {
+        Some(err) => Err(err),
+        None => caps.py(),
+    }
 }
 
 #[pymethods]
@@ -223,10 +270,7 @@ impl TrackingScaler {
             None => None,
         };
         let tool = match (tool_speed, tool_map) {
-            (Some(v), Some(map)) => {
-                let map = self::tool_map(map, tool_dim, path.dof())?;
-                Some(SpeedCaps::tool_speed(path, &*map, v, cells).py()?)
-            }
+            (Some(v), Some(map)) => Some(tool_caps(path, map, tool_dim, v, cells)?),
             (Some(_), None) => return Err(config_error("tool_map", "a tool speed cap needs `tool_map`")),
             (None, _) => None,
         };

@@ -88,10 +88,10 @@ impl TaskError {
 }
 
 /// A Python callable used as a task map (slow; for research). Failures give NaN (a large error).
-pub(crate) struct CallbackMap {
-    pub(crate) function: Py<PyAny>,
-    pub(crate) dof: usize,
-    pub(crate) dim: usize,
+struct CallbackMap {
+    function: Py<PyAny>,
+    dof: usize,
+    dim: usize,
 }
 
 impl TaskMap for CallbackMap {
@@ -111,7 +111,7 @@ impl TaskMap for CallbackMap {
 }
 
 /// Shares a native map with the core's generic scaler.
-pub(crate) struct SharedTaskMap(pub(crate) SharedMap);
+struct SharedTaskMap(SharedMap);
 
 impl TaskMap for SharedTaskMap {
     fn dof(&self) -> usize {
