@@ -141,7 +141,7 @@ proptest! {
             sum += if k % 2 == 1 { 4.0 } else { 2.0 } * p.at(k as f64 * h).rate;
         }
         let integral = sum * h / 3.0;
-        prop_assert!((integral - p.distance()).abs() <= 1e-7 * (1.0 + p.distance()), "{integral} vs {}", p.distance());
+        prop_assert!((integral - p.distance()).abs() <= 1e-7 * (1.0 + p.distance().abs()), "{integral} vs {}", p.distance());
     }
 
     #[test]
@@ -154,7 +154,7 @@ proptest! {
         let x = p.at(tau);
         let q = RateProfile::new(x.rate, x.accel, vt, a_max, j);
         prop_assert!((q.duration() - (p.duration() - tau)).abs() <= 1e-7 * (1.0 + p.duration()));
-        prop_assert!((x.ds + q.distance() - p.distance()).abs() <= 1e-7 * (1.0 + p.distance()));
+        prop_assert!((x.ds + q.distance() - p.distance()).abs() <= 1e-7 * (1.0 + p.distance().abs()));
         let later = p.at(tau + 0.5 * (p.duration() - tau));
         let same = q.at(0.5 * (p.duration() - tau));
         prop_assert!((later.rate - same.rate).abs() <= 1e-7 * (1.0 + later.rate.abs()));
