@@ -3,6 +3,7 @@
 mod baselines;
 mod convert;
 mod errors;
+mod governor;
 mod multibody;
 mod paths;
 mod robots;
@@ -23,6 +24,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<scaler::SemiConstant>()?;
     m.add_class::<scaler::Hyperbolic>()?;
     m.add_class::<scaler::TimeScaler>()?;
+    m.add_class::<governor::Progress>()?;
+    m.add_class::<governor::StopReport>()?;
     m.add_class::<tracking::NativeTaskMap>()?;
     m.add_class::<tracking::JointError>()?;
     m.add_class::<tracking::TaskError>()?;

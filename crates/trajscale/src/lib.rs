@@ -14,9 +14,11 @@
 
 // Algorithm.
 mod error;
+mod governor;
 mod metric;
 mod nearest;
 pub mod path;
+mod rate_profile;
 mod time_scaler;
 mod tracking;
 // Models.
@@ -31,9 +33,11 @@ pub mod sim;
 pub mod presets;
 
 pub use error::{Error, Result, Status};
+pub use governor::{FactorUnit, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
 pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
+pub use rate_profile::{RateProfile, RateState};
 pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK};
 pub use tracking::{Reference, TrackingScaler};
 
