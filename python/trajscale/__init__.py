@@ -15,18 +15,20 @@ from trajscale._core import (
     NativeTaskMap,
     Nearest,
     NonFiniteError,
+    Progress,
     Quintic,
     Sampled,
     SemiConstant,
     ShapeError,
     Spline,
+    StopReport,
     TaskError,
     TimeScaler,
     TrackingScaler,
     TrajscaleError,
 )
 from trajscale.status import Status
-from trajscale import baselines, robots, scenario
+from trajscale import baselines, robots, ros, scenario
 from trajscale.scenario import ScenarioError, evaluate
 from trajscale.simulation import Trace, simulate, simulate_scenario
 
@@ -39,6 +41,7 @@ __all__ = [
     "NativeTaskMap",
     "Nearest",
     "NonFiniteError",
+    "Progress",
     "Quintic",
     "Sampled",
     "ScenarioError",
@@ -46,6 +49,7 @@ __all__ = [
     "ShapeError",
     "Spline",
     "Status",
+    "StopReport",
     "TaskError",
     "TimeScaler",
     "TrackingScaler",
@@ -54,6 +58,7 @@ __all__ = [
     "baselines",
     "evaluate",
     "robots",
+    "ros",
     "scenario",
     "simulate",
     "simulate_scenario",

@@ -8,6 +8,7 @@ use trajscale::{Mode, Policy, ScalerConfig, ScalerState, Status, Tick};
 
 use crate::convert::{reserve, Vector, SIGNAL_STRIDE};
 use crate::errors::{busy, config_error, shape_error, IntoPyResult};
+use crate::governor::{governor_from, governor_tuple, GovernorTuple};
 use crate::paths::core_function;
 
 /// The object borrowed for a mutating call, or a clear error if another call holds it.
@@ -141,7 +142,8 @@ pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
 /// `mode` is how a factor changes the travel time: `"total"` (eq. 24), `"remaining"` or
 /// `"absolute"`; `initial_check` checks at the first update too (the travel time may only grow
 /// there); the rate `ds/dt` stays in `[min_rate, max_rate]` (`min_rate` in (0, 1],
-/// `max_rate` ≥ 1); with `rate_slew` [1/s] the rate ramps to a new value instead of jumping.
+/// `max_rate` ≥ 1); with `rate_slew` [1/s] the rate ramps to a new value instead of jumping;
+/// with `rate_accel` [1/s] and `rate_jerk` [1/s²] the rate is governed (jerk-limited, from rest).
 ///
 /// Given to a `TrackingScaler`, this object is the one it drives (its `rate`, `s`, ... are the
 /// tracker's); a newer `TrackingScaler` given the same object takes it over. Mutable: use it
@@ -156,13 +158,9 @@ pub struct TimeScaler {
 }
 
 impl TimeScaler {
-    /// A scaler with `cfg`, continuing from `state` if given.
-    fn build(cfg: ScalerConfig, state: Option<ScalerState>, last: Option<Tick>) -> PyResult<Self> {
-        let inner = match state {
-            Some(state) => trajscale::TimeScaler::resume(cfg, state),
-            None => trajscale::TimeScaler::new(cfg),
-        };
-        Ok(Self { inner: inner.py()?, last, driver: 0 })
+    /// A scaler with `cfg` continuing from `state`.
+    fn resumed(cfg: ScalerConfig, state: ScalerState, last: Option<Tick>) -> PyResult<Self> {
+        Ok(Self { inner: trajscale::TimeScaler::from_state(cfg, state).py()?, last, driver: 0 })
     }
 
     /// A new scaler, not driven by any tracker, in this one's state.
@@ -219,9 +217,10 @@ pub fn tick_from((s, rate, rate_dot, checked, status): TickTuple) -> PyResult<Ti
 /// The scaler's state as `(rate, target, offset, s, travel_time, t_last, t_next, started, finished)`.
 type StateTuple = (f64, f64, f64, f64, f64, f64, f64, bool, bool);
 
-/// Rebuilds a pickled `TimeScaler` from its settings, its state and its last tick.
+/// Rebuilds a pickled `TimeScaler` from its settings, its state (with the governed rate's, if
+/// any) and its last tick.
 #[pyfunction]
-#[pyo3(name = "_restore_time_scaler")]
+#[pyo3(name = "_restore_time_scaler", signature = (duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew, state, last, governor = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn restore_time_scaler(
     duration: f64,
@@ -234,17 +233,19 @@ pub fn restore_time_scaler(
     rate_slew: Option<f64>,
     state: StateTuple,
     last: Option<TickTuple>,
+    governor: Option<GovernorTuple>,
 ) -> PyResult<TimeScaler> {
     let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
     let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = state;
-    let state = ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished };
-    TimeScaler::build(cfg, Some(state), last.map(tick_from).transpose()?)
+    let governor = governor.map(|g| governor_from(g, duration)).transpose()?;
+    let state = ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor };
+    TimeScaler::resumed(cfg, state, last.map(tick_from).transpose()?)
 }
 
 #[pymethods]
 impl TimeScaler {
     #[new]
-    #[pyo3(signature = (duration, t_check, policy, *, mode = "total", initial_check = false, min_rate = 0.05, max_rate = 4.0, rate_slew = None))]
+    #[pyo3(signature = (duration, t_check, policy, *, mode = "total", initial_check = false, min_rate = 0.05, max_rate = 4.0, rate_slew = None, rate_accel = None, rate_jerk = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         duration: f64,
@@ -255,8 +256,11 @@ impl TimeScaler {
         min_rate: f64,
         max_rate: f64,
         rate_slew: Option<f64>,
+        rate_accel: Option<f64>,
+        rate_jerk: Option<f64>,
     ) -> PyResult<Self> {
-        Self::build(config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?, None, None)
+        let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
+        Ok(Self { inner: crate::governor::build_scaler(cfg, rate_accel, rate_jerk)?, last: None, driver: 0 })
     }
 
     /// Original time `s` [s] for clock time `t` [s]; `error` [%] is used if a check fires.
@@ -387,6 +391,7 @@ impl TimeScaler {
             cfg.rate_slew,
             state,
             this.last.as_ref().map(tick_tuple),
+            st.governor.as_ref().map(governor_tuple),
         );
         Ok((core_function(py, "_restore_time_scaler")?, args.into_pyobject(py)?))
     }

@@ -329,14 +329,7 @@ impl TrackingScaler {
     /// One tick with the inputs already in `self.q` (and `self.point` if `with_point`): the
     /// shared `TimeScaler`'s state is moved in for the core's update and back out after it.
     fn tick(&mut self, py: Python<'_>, t: f64, with_point: bool) -> PyResult<()> {
-        let scaler = self.scaler.bind(py);
-        let mut shared_scaler = scaler.try_borrow_mut().map_err(|_| busy("TimeScaler"))?;
-        if shared_scaler.driver != self.token {
-            return Err(config_error(
-                "time_scaler",
-                "a newer TrackingScaler drives this TimeScaler now; give each TrackingScaler its own",
-            ));
-        }
+        let mut shared_scaler = self.driven_scaler(py)?;
         std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
         let result = if with_point {
             self.inner.update_with_point(t, &self.point, &mut self.out)
@@ -344,17 +337,37 @@ impl TrackingScaler {
             self.inner.update(t, &self.q, &mut self.out)
         };
         std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
-        if let Some(pending) = &self.pending {
-            pending.raise()?;
-        }
+        self.raise_pending()?;
         let tick = result.py()?;
         shared_scaler.last = Some(tick);
         self.last = Some(tick);
         Ok(())
     }
 
+    /// The shared time scaler, borrowed for a change; fails if a newer tracker drives it.
+    pub(crate) fn driven_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRefMut<'py, TimeScaler>> {
+        let scaler = self.scaler.bind(py).try_borrow_mut().map_err(|_| busy("TimeScaler"))?;
+        if scaler.driver != self.token {
+            return Err(config_error(
+                "time_scaler",
+                "a newer TrackingScaler drives this TimeScaler now; give each TrackingScaler its own",
+            ));
+        }
+        Ok(scaler)
+    }
+
+    /// The path.
+    pub(crate) fn path(&self) -> &TrackPath {
+        self.inner.path()
+    }
+
+    /// Raises the first failure of a Python callback since the last tick, if any.
+    pub(crate) fn raise_pending(&self) -> PyResult<()> {
+        self.pending.as_ref().map_or(Ok(()), |p| p.raise())
+    }
+
     /// The shared time scaler, borrowed for a read.
-    fn time_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRef<'py, TimeScaler>> {
+    pub(crate) fn time_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRef<'py, TimeScaler>> {
         shared(self.scaler.bind(py))
     }
 

@@ -67,7 +67,7 @@ fn a_scaler_resumed_from_its_state_continues_exactly() {
     for k in 0..700 {
         original.update(k as f64 * 1e-3, error(k));
     }
-    let mut resumed = TimeScaler::resume(cfg, original.state()).unwrap();
+    let mut resumed = TimeScaler::from_state(cfg, original.state()).unwrap();
     for k in 700..5000 {
         let t = k as f64 * 1e-3;
         assert_eq!(resumed.update(t, error(k)), original.update(t, error(k)));
@@ -80,13 +80,13 @@ fn a_resumed_state_out_of_range_is_refused() {
     let cfg = ScalerConfig::new(2.0, 0.05, POLICY);
     let good = TimeScaler::new(cfg).unwrap().state();
     let bad = [
-        ("rate", ScalerState { rate: 0.0, ..good }),
-        ("target", ScalerState { target: 100.0, ..good }),
-        ("s", ScalerState { s: 3.0, ..good }),
-        ("state", ScalerState { offset: f64::NAN, ..good }),
+        ("rate", ScalerState { rate: 0.0, ..good.clone() }),
+        ("target", ScalerState { target: 100.0, ..good.clone() }),
+        ("s", ScalerState { s: 3.0, ..good.clone() }),
+        ("state", ScalerState { offset: f64::NAN, ..good.clone() }),
     ];
     for (name, state) in bad {
-        assert_eq!(field(TimeScaler::resume(cfg, state)), name);
+        assert_eq!(field(TimeScaler::from_state(cfg, state)), name);
     }
 }
 
