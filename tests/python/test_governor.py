@@ -318,3 +318,55 @@ def test_the_governed_rate_follows_ruckig(a_max, j_max, changes):
     p, v, _ = ruckig_state(traj, steps * dt - t_leg)
     assert sc.rate == pytest.approx(v, abs=1e-7)
     assert sc.s == pytest.approx(p, abs=1e-7)
+
+
+def test_a_governed_tracker_pickled_mid_motion_resumes_exactly():
+    # Mid-motion: caps installed, override lowered, paused and resumed, still accelerating; the
+    # copy and the original then see the same measurements and must give bit-identical outputs.
+    import pickle
+
+    path = ts.Quintic(np.zeros(2), np.array([1.0, -0.5]), 4.0)
+    sc = ts.TimeScaler(4.0, 0.05, ts.Hyperbolic(5.0, 0.5, 1.5), rate_accel=A, rate_jerk=J)
+    tr = ts.TrackingScaler(path, sc, ts.JointError(0.1))
+    tr.set_caps(joint_velocity=[0.6, 0.6], cells=200)
+    q = np.zeros(2)
+    t = 0.0
+    for k in range(1, 1200):
+        t = k * 1e-3
+        if k == 300:
+            tr.set_override(0.7)
+        if k == 600:
+            tr.pause()
+        if k == 900:
+            tr.resume()
+        q_ref, _, _ = tr.update(t, q)
+        q = q_ref + 0.01 * math.sin(7.0 * t)
+    assert sc.rate > 0.0
+    s_saved = sc.s
+    copy = pickle.loads(pickle.dumps(tr))
+    assert copy.time_scaler is not sc and copy.speed_override == 0.7
+    for k in range(1200, 5000):
+        t = k * 1e-3
+        a, b = tr.update(t, q), copy.update(t, q)
+        for x, y in zip(a, b):
+            np.testing.assert_array_equal(x, y)
+        assert (tr.s, tr.rate, tr.speed_factor()) == (copy.s, copy.rate, copy.speed_factor())
+        q = a[0] + 0.01 * math.sin(7.0 * t)
+    assert copy.s > s_saved  # the copy went on moving, not only stood still alike
+
+
+def test_a_governed_time_scaler_pickles_its_caps_and_hold():
+    import pickle
+
+    sc = governed(duration=4.0)
+    sc.set_caps([0.5] * 10 + [math.inf] * 10)
+    run(sc, 0.0, 0.8)
+    sc.stop()
+    copy = pickle.loads(pickle.dumps(sc))
+    assert copy.progress().stopped and copy.rate_limits == (A, J)
+    _, a = run(sc, 0.8, 3.0)
+    _, b = run(copy, 0.8, 3.0)
+    np.testing.assert_array_equal(a["s"], b["s"])
+    np.testing.assert_array_equal(a["rate"], b["rate"])
+    with pytest.raises(ts.ConfigError, match="resume"):
+        copy.resume()
