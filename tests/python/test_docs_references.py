@@ -8,7 +8,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 #: A repository path written in prose or a comment: docs/…md, benchmarks/….py, crates/…, python/…, tests/…, examples/…
-CITED = re.compile(r"(?<![\w/.-])((?:docs|benchmarks|crates|python|tests|examples)/[\w./-]+\.(?:md|py|rs|toml|h|hpp|c|cpp|png))")
+CITED = re.compile(r"(?<![\w/.-])((?:docs|benchmarks|crates|python|tests|examples)/[\w./-]+\.(?:md|py|rs|toml|hpp|h|cpp|c|png))(?!\w)")
 TEXT_SUFFIXES = {".md", ".py", ".rs", ".toml", ".h", ".hpp", ".c", ".cpp", ".pyi", ".txt", ".cmake"}
 
 
