@@ -293,10 +293,7 @@ impl TrackingScaler {
         let joint_velocity = joint_velocity.map(|v| vector(v, "joint_velocity")).transpose()?;
         let this = exclusive(slf)?;
         let path = this.path();
-        let joint = match joint_velocity {
-            Some(v) => Some(SpeedCaps::joint_velocity(path, &v, cells)),
-            None => None,
-        };
+        let joint = joint_velocity.map(|v| SpeedCaps::joint_velocity(path, &v, cells));
         // A Python path that failed while it was sampled.
         this.raise_pending()?;
         let joint = joint.transpose().py()?;
