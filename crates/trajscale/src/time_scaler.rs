@@ -297,7 +297,8 @@ impl TimeScaler {
     /// The state, for [`TimeScaler::from_state`] (allocates a copy of the speed caps).
     pub fn state(&self) -> ScalerState {
         // Destructured in full so that a new field cannot be forgotten here.
-        let Self { cfg: _, rate, target, offset, s, travel_time, t_last, t_next, started, finished, ref governor } = *self;
+        let Self { cfg: _, rate, target, offset, s, travel_time, t_last, t_next, started, finished, ref governor } =
+            *self;
         let governor = governor.as_ref().map(Governor::state);
         ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor }
     }
