@@ -23,7 +23,7 @@ LDLIBS     := -lm -lpthread -ldl
 # Leak detection stays on; any sanitizer report fails the run.
 SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-HEADERS    := $(CRATE)/include/trajscale.h $(CRATE)/include/trajscale.hpp
+HEADERS    := $(CRATE)/include/trajscale.h $(CRATE)/include/trajscale.hpp check.h
 C_EXAMPLES := $(patsubst $(CRATE)/examples/%.c,$(BUILD)/c/%,$(wildcard $(CRATE)/examples/[0-9]*.c))
 CPP_EXAMPLES := $(patsubst $(CRATE)/examples/%.cpp,$(BUILD)/cpp/%,$(wildcard $(CRATE)/examples/[0-9]*.cpp))
 TESTS      := $(BUILD)/test_c $(BUILD)/test_governor $(BUILD)/test_cpp17 $(BUILD)/test_cpp20

@@ -9,36 +9,7 @@
 
 #include "trajscale.h"
 
-static int g_failures;
-
-#define CHECK(cond)                                                                   \
-    do {                                                                              \
-        if (!(cond)) {                                                                \
-            fprintf(stderr, "  %s:%d: CHECK(%s) failed\n", __FILE__, __LINE__, #cond); \
-            ++g_failures;                                                             \
-        }                                                                             \
-    } while (0)
-
-#define CHECK_NEAR(actual, expected, tol)                                                      \
-    do {                                                                                       \
-        double a_ = (actual), e_ = (expected);                                                 \
-        if (!(fabs(a_ - e_) <= (tol))) {                                                       \
-            fprintf(stderr, "  %s:%d: %s = %.17g, expected %s = %.17g (tol %g)\n", __FILE__, \
-                    __LINE__, #actual, a_, #expected, e_, (double)(tol));                      \
-            ++g_failures;                                                                      \
-        }                                                                                      \
-    } while (0)
-
-#define CHECK_CODE(call, code)                                                                  \
-    do {                                                                                        \
-        TsStatus got_ = (call);                                                                 \
-        if (got_ != (code)) {                                                                   \
-            fprintf(stderr, "  %s:%d: %s returned %d (%s), expected %s; last error: %s\n",     \
-                    __FILE__, __LINE__, #call, (int)got_, ts_status_string(got_), #code,        \
-                    ts_last_error_message());                                                   \
-            ++g_failures;                                                                       \
-        }                                                                                       \
-    } while (0)
+#include "check.h"
 
 #define A 2.0
 #define J 20.0
