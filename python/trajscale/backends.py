@@ -13,6 +13,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, TypeVar
 
 from trajscale import scenario as scenarios
 from trajscale.batch import chunks, threads_for
+from trajscale.extras import require
 
 R = TypeVar("R")
 
@@ -73,6 +74,7 @@ def from_args(args: argparse.Namespace) -> Backend:
     """The backend that :func:`add_arguments`' options (and ``--threads``) name."""
     if args.ray is None:
         return Backend("local", threads=args.threads, chunk=args.chunk, retries=args.retries)
+    require("ray", "ray", "--ray")  # before any work is done
     return Backend("ray", address=None if args.ray == "local" else args.ray, threads=args.threads, chunk=args.chunk, retries=args.retries)
 
 
@@ -142,10 +144,7 @@ def start_ray(backend: Backend) -> Any:
     """The ``ray`` module, connected: to the runtime already started in this process if any,
     else to ``backend.address``, else to a new local runtime with ``backend.threads`` CPUs
     (0: every core), without dashboard or usage reporting (no network needed)."""
-    try:
-        import ray
-    except ImportError:
-        raise ValueError("--ray needs the `ray` package: pip install 'trajscale[ray]'") from None
+    ray = require("ray", "ray", "--ray")
     if not ray.is_initialized():
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         if backend.address is None:

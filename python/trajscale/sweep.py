@@ -22,6 +22,7 @@ from trajscale import backends
 from trajscale import scenario as scenarios
 from trajscale.backends import Backend
 from trajscale.batch import threads_argument, threads_for
+from trajscale.extras import require
 from trajscale.results import settings_columns, write_table
 from trajscale.output import dumps, open_folder
 from trajscale.scenario import ScenarioError
@@ -131,6 +132,7 @@ def run(
     all its settings (``results.parquet``, ``results.csv``) and the Pareto front of travel time
     against ``metric`` (``pareto.csv``, ``pareto.png``) at the end and returns every result. The default metric leaves out the first half of the motion, where a
     robot that starts off the path has the same large error under every setting."""
+    require("pyarrow", "sweep", "trajscale sweep")
     threads = threads_for(threads)
     loaded = scenario_path if isinstance(scenario_path, scenarios.Scenario) else scenarios.load(scenario_path)
     base_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)

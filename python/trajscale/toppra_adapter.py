@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from trajscale._core import ConfigError, Sampled
+from trajscale.extras import require
 
 
 def _geometric_path(path):
@@ -49,7 +50,7 @@ def time_optimal(robot, path, torque_limits, *, gridpoints: int = 400, samples: 
     checked with the robot's exact inverse dynamics at every sample, and where it exceeds a
     limit the limits given to toppra shrink by the excess and it runs again.
     """
-    import toppra
+    toppra = require("toppra", "toppra", "the TOPP-RA baseline (timing = \"toppra\")")
     import toppra.algorithm as algorithm
     import toppra.constraint as constraint
 

@@ -21,6 +21,7 @@ from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
 from trajscale.batch import threads_argument
 from trajscale.output import dumps, open_folder
+from trajscale.extras import require
 from trajscale.results import settings_columns, write_table
 from trajscale.scenario import Scenario, ScenarioError
 from trajscale.sweep import _scalar, pareto_front
@@ -410,6 +411,8 @@ def run(
     (``check.parquet``, ``check.csv``) and ``tune.json``. ``unknowns`` (overrides; default:
     ``compare``'s grid, :func:`unknowns_grid`) is the grid of the robust score and of the check
     run. Returns what ``tune.json`` holds, plus ``interrupted``."""
+    for module in ("optuna", "pyarrow"):
+        require(module, "tune", "trajscale tune")
     if metric not in METRICS[1:]:
         raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
     if trials < 1 or batch < 1:

@@ -1,28 +1,47 @@
-"""The README's Python control loop runs as written, and finishes the motion."""
+"""The README's code blocks run as written: the Python loop finishes the motion, and the C++ program
+compiles against the committed header and the static library and finishes it too."""
 
+import os
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[2] / "README.md"
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+README = ROOT / "README.md"
+
+
+def blocks(language: str) -> list[str]:
+    return re.findall(rf"```{language}\n(.*?)```", README.read_text(), flags=re.S)
 
 
 def test_readme_python_loop_runs_and_finishes():
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
-    assert blocks, "the README has a Python example"
+    assert blocks("python"), "the README has a Python example"
     namespace: dict = {}
-    exec(compile(blocks[0], "README.md", "exec"), namespace)
+    exec(compile(blocks("python")[0], "README.md", "exec"), namespace)
     tracking, scaler = namespace["tracking"], namespace["scaler"]
     assert tracking.finished
     assert scaler.finished and scaler.s == tracking.s  # the tracker drives the README's scaler, not a copy
     assert 2.0 <= namespace["t"] < 4.0  # a 2.8 % error sits between e1 and e2: nominal speed
 
 
-def test_readme_smooth_example_runs_slower_than_the_override_allows_and_pauses():
-    blocks = [b for b in re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S) if "rate_jerk" in b]
-    assert blocks, "the README has the smooth-scaling example"
+@pytest.mark.skipif(shutil.which("g++") is None, reason="needs a C++ compiler")
+def test_readme_cpp_program_compiles_runs_and_finishes(tmp_path):
+    assert blocks("cpp"), "the README has a C++ example"
+    source = tmp_path / "readme.cpp"
+    source.write_text(blocks("cpp")[0])
+    cargo = os.environ.get("CARGO", "cargo")
+    subprocess.run([cargo, "build", "-q", "--release", "-p", "trajscale-c"], cwd=ROOT, check=True, timeout=1200)
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    include = ROOT / "crates/trajscale-c/include"
+    binary = tmp_path / "readme"
+    compile_cmd = ["g++", "-std=c++17", "-Wall", "-Wextra", "-Werror", "-pedantic", f"-I{include}", str(source)]
+    subprocess.run([*compile_cmd, str(target / "release/libtrajscale.a"), "-lm", "-lpthread", "-ldl", "-o", str(binary)], check=True, timeout=300)
+    done = subprocess.run([str(binary)], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    # The Python loop's motion and stand-in plant: the same travel time from both languages.
     namespace: dict = {}
-    exec(compile(blocks[0], "README.md", "exec"), namespace)
-    tracking, progress = namespace["tracking"], namespace["progress"]
-    assert tracking.finished and progress.fraction == 1.0
-    # The override caps the rate at 0.8 (2 s of path take >= 2.5 s) and the pause holds >= 0.5 s more.
-    assert namespace["t"] >= 2.0 / 0.8 + 0.5
+    exec(compile(blocks("python")[0], "README.md", "exec"), namespace)
+    assert done.stdout.strip() == f"finished: travel time {namespace['tracking'].travel_time:.3f} s"

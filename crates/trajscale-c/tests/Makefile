@@ -1,5 +1,5 @@
 # The C and C++ side of trajscale's tests: builds the crate (release); compiles the C tests, the C++
-# test (as C++17 and C++20) and the numbered examples (.c and .cpp) against the committed headers with
+# test (as C++17 and C++20) and the numbered examples (examples/*.c, *.cpp) against the committed headers with
 # strict warnings and runs them; runs the C and C++ tests again under AddressSanitizer (with leak
 # detection) and UndefinedBehaviorSanitizer; installs the CMake package into a temporary prefix and
 # builds and runs the out-of-tree consumer in cmake_consumer/. From the repository root:
@@ -11,6 +11,7 @@ CC         := gcc
 CXX        := g++
 CRATE      := ..
 ROOT       := ../../..
+EXAMPLES   := $(ROOT)/examples
 # Where cargo puts its output (honours CARGO_TARGET_DIR like cargo does).
 TARGET_DIR ?= $(if $(CARGO_TARGET_DIR),$(CARGO_TARGET_DIR),$(ROOT)/target)
 LIB        := $(TARGET_DIR)/release/libtrajscale.a
@@ -24,8 +25,8 @@ LDLIBS     := -lm -lpthread -ldl
 SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 HEADERS    := $(CRATE)/include/trajscale.h $(CRATE)/include/trajscale.hpp check.h
-C_EXAMPLES := $(patsubst $(CRATE)/examples/%.c,$(BUILD)/c/%,$(wildcard $(CRATE)/examples/[0-9]*.c))
-CPP_EXAMPLES := $(patsubst $(CRATE)/examples/%.cpp,$(BUILD)/cpp/%,$(wildcard $(CRATE)/examples/[0-9]*.cpp))
+C_EXAMPLES := $(patsubst $(EXAMPLES)/%.c,$(BUILD)/c/%,$(wildcard $(EXAMPLES)/[0-9]*.c))
+CPP_EXAMPLES := $(patsubst $(EXAMPLES)/%.cpp,$(BUILD)/cpp/%,$(wildcard $(EXAMPLES)/[0-9]*.cpp))
 TESTS      := $(BUILD)/test_c $(BUILD)/test_governor $(BUILD)/test_cpp17 $(BUILD)/test_cpp20
 SAN_TESTS  := $(BUILD)/test_c_sanitized $(BUILD)/test_governor_sanitized $(BUILD)/test_cpp_sanitized
 
@@ -60,10 +61,10 @@ $(BUILD)/test_governor_sanitized: test_governor.c $(HEADERS) $(LIB) | $(BUILD)/c
 $(BUILD)/test_cpp_sanitized: test_trajscale.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
 	$(CXX) -std=c++17 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
 
-$(BUILD)/c/%: $(CRATE)/examples/%.c $(HEADERS) $(LIB) | $(BUILD)/c
+$(BUILD)/c/%: $(EXAMPLES)/%.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
-$(BUILD)/cpp/%: $(CRATE)/examples/%.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
+$(BUILD)/cpp/%: $(EXAMPLES)/%.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
 	$(CXX) -std=c++17 $(CXXFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
 run: $(TESTS) $(C_EXAMPLES) $(CPP_EXAMPLES)

@@ -1,6 +1,6 @@
 //! trajscale: tracking-error based on-line trajectory time scaling for robot manipulators
 //! (Szádeczky-Kardoss & Kiss, INES 2006). Real-time safe: no allocation after construction.
-#![doc = include_str!("../../../README.md")]
+#![doc = include_str!("../README.md")]
 // `!(x > 0.0)` rejects NaN as well as non-positive values: the validation relies on it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // Units are written in brackets (`[s]`, `[N·m]`), which rustdoc would read as links.

@@ -1,4 +1,4 @@
-// 02: trajscale in the shape of a ros2_control controller, without ROS. on_configure() builds the
+// 02: the governed rate, in the shape of a ros2_control controller, without ROS. on_configure() builds the
 // scaler (the only allocations); update(time, period) reads the measured joints from the state
 // interfaces, ticks the scaler and writes q_ref, dq_ref, ddq_ref to the command interfaces. An
 // operator's pause request (from a service callback, another thread) is taken in update() too.
