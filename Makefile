@@ -93,7 +93,7 @@ package:
 # mkdocstrings) and rustdoc of the crates under rust/; warnings are errors.
 docs: $(DEV)
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -q -p trajscale -p trajscale-scenario
-	$(VENV)/bin/mkdocs build --strict -q
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict -q
 	rm -rf $(SITE)/rust && cp -r target/doc $(SITE)/rust
 
 # The built site in a headless browser (Debian's chromium, installed when missing): every page renders

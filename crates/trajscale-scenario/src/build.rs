@@ -16,13 +16,13 @@ use crate::load::io_message;
 use crate::schema::{PathSpec, PlantSpec, RobotSpec, Settings};
 
 /// The shipped robots' table (name → URDF file and tool frame), shared with Python.
-const SHIPPED: &str = include_str!("../../../python/trajscale/data/robots/robots.toml");
+const SHIPPED: &str = include_str!("../robots/robots.toml");
 
 /// The shipped URDF files, by file name.
 const URDFS: &[(&str, &str)] = &[
-    ("ur5.urdf", include_str!("../../../python/trajscale/data/robots/ur5.urdf")),
-    ("panda.urdf", include_str!("../../../python/trajscale/data/robots/panda.urdf")),
-    ("iiwa.urdf", include_str!("../../../python/trajscale/data/robots/iiwa.urdf")),
+    ("ur5.urdf", include_str!("../robots/ur5.urdf")),
+    ("panda.urdf", include_str!("../robots/panda.urdf")),
+    ("iiwa.urdf", include_str!("../robots/iiwa.urdf")),
 ];
 
 /// A robot the scenario can name, and what it offers.

@@ -7,6 +7,8 @@
 
 // `!(x > y)` is also true for NaN: the range checks rely on it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+// Units are written in brackets (`[s]`, `[kg]`), which rustdoc would read as links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod build;
 mod csv;

@@ -101,7 +101,7 @@ impl Scenario {
     }
 
     /// Run `run` prepared for every row of `rows` (each a list of overrides, see
-    /// [`Scenario::expand`]); a row whose settings are invalid is its error (naming the key).
+    /// `Scenario::expand`); a row whose settings are invalid is its error (naming the key).
     pub fn variants(
         &self,
         run: &Run,
