@@ -13,13 +13,19 @@ import importlib
 import importlib.util
 import subprocess
 import sys
+import sysconfig
 import tempfile
-import tomllib
 import zipfile
 from pathlib import Path
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
 ROOT = Path(__file__).resolve().parents[2]
 CLI = Path(sys.executable).parent / "trajscale"
+SITE = Path(sysconfig.get_paths()["purelib"]).resolve()
 failures: list[str] = []
 passed = 0
 
@@ -53,7 +59,7 @@ def check_imports() -> None:
         try:
             module = importlib.import_module(name)
             where = Path(module.__file__ or "").resolve()
-            check(f"import {name}", ROOT not in where.parents, f"imported from the repository: {where}")
+            check(f"import {name}", SITE in where.parents, f"not imported from the venv's site-packages: {where}")
         except Exception as err:  # noqa: BLE001 - any failure is the finding
             check(f"import {name}", False, f"{type(err).__name__}: {err}")
     extras = [m for m in ("optuna", "pyarrow", "toppra", "scipy", "ray", "pinocchio", "mujoco", "pytest") if importlib.util.find_spec(m)]
