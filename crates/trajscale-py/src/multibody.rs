@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions};
+use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions, PoseCombine};
+use trajscale::robot::multibody::{FramePoseMap, FrameRotation};
 use trajscale::{Dynamics, Error, FrameId, FramePoint, Multibody as CoreMultibody};
 
 use crate::errors::{config_error, to_py, IntoPyResult, ShapeError};
@@ -44,6 +45,38 @@ fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<V
 /// Sample times `(n,)` [s] and points `(n, 3)` [m].
 type Samples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
+/// Sample times `(n,)` [s], points `(n, 3)` [m] and quaternions `(n, 4)` `[x, y, z, w]`.
+type PoseSamples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// Rows of an `(n, 4)` array of quaternions `[x, y, z, w]`.
+fn quaternions(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 4]>> {
+    let view = array.as_array();
+    if view.ncols() != 4 {
+        return Err(ShapeError::new_err(format!(
+            "`{field}` must have shape (n, 4) [x, y, z, w], got {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect())
+}
+
+/// `(times, points, quaternions)` as numpy arrays `(n,)`, `(n, 3)` and `(n, 4)`.
+fn pose_samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<PoseSamples<'_>> {
+    let n = s.points.len();
+    let quats: Vec<f64> = s.orientations.unwrap_or_default().into_iter().flatten().collect();
+    let (times, points) = samples_to_py(py, CartesianSamples { orientations: None, ..s })?;
+    Ok((times, points, quats.into_pyarray(py).reshape([n, 4])?))
+}
+
+/// The combination of a pose error by name: `norm` or `larger`.
+fn combine_of(name: &str) -> PyResult<PoseCombine> {
+    match name {
+        "norm" => Ok(PoseCombine::Norm),
+        "larger" => Ok(PoseCombine::Larger),
+        other => Err(config_error("combine", format!("must be \"norm\" or \"larger\", got {other:?}"))),
+    }
+}
+
 /// `(times, points)` as numpy arrays `(n,)` and `(n, 3)`.
 fn samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<Samples<'_>> {
     let n = s.points.len();
@@ -62,6 +95,13 @@ pub struct Multibody {
 }
 
 impl Multibody {
+    /// The name `frame`, or the tool frame's.
+    fn frame_name<'a>(&'a self, frame: Option<&'a str>) -> PyResult<&'a str> {
+        frame
+            .or(self.tool_frame.as_deref())
+            .ok_or_else(|| config_error("frame", "this robot has no tool frame; name a frame"))
+    }
+
     /// The frame called `frame`, or the tool frame.
     fn frame_id(&self, frame: Option<&str>) -> PyResult<FrameId> {
         match frame.or(self.tool_frame.as_deref()) {
@@ -218,21 +258,50 @@ impl Multibody {
         Ok(PyArray1::from_slice(py, &p))
     }
 
-    /// Linear Jacobian (3 × dof) of that point in world-aligned axes [m/rad or 1].
-    #[pyo3(signature = (q, frame = None, offset = [0.0; 3]))]
+    /// Jacobian of that point in world-aligned axes: `kind = "point"` the linear one (3 × dof)
+    /// [m/rad or 1]; `kind = "pose"` the 6 × dof frame Jacobian, linear rows first then the
+    /// frame's angular velocity [rad/s per joint unit/s] (Pinocchio's `LOCAL_WORLD_ALIGNED`).
+    #[pyo3(signature = (q, frame = None, offset = [0.0; 3], kind = "point"))]
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
         q: PyReadonlyArray1<'py, f64>,
         frame: Option<&str>,
         offset: [f64; 3],
+        kind: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
         let (id, q) = (self.frame_id(frame)?, checked("q", &q, n)?);
         finite3("offset", &offset)?;
-        let mut jac = vec![0.0; 3 * n];
-        self.inner.frame_jacobian(q, id, offset, &mut jac);
-        jac.into_pyarray(py).reshape([3, n])
+        let rows = match kind {
+            "point" => 3,
+            "pose" => 6,
+            other => return Err(config_error("kind", format!("must be \"point\" or \"pose\", got {other:?}"))),
+        };
+        let mut jac = vec![0.0; rows * n];
+        if rows == 3 {
+            self.inner.frame_jacobian(q, id, offset, &mut jac);
+        } else {
+            self.inner.frame_pose_jacobian(q, id, offset, &mut jac);
+        }
+        jac.into_pyarray(py).reshape([rows, n])
+    }
+
+    /// The frame's placement: `(position (3,), rotation (3, 3))`, the position [m] of the point at
+    /// `offset` [m] in the frame, the rotation's columns the frame's axes in world coordinates.
+    #[pyo3(signature = (q, frame = None, offset = [0.0; 3]))]
+    fn frame_pose<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        frame: Option<&str>,
+        offset: [f64; 3],
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (id, q) = (self.frame_id(frame)?, checked("q", &q, self.inner.dof())?);
+        finite3("offset", &offset)?;
+        let pose = self.inner.frame_pose(q, id, offset);
+        let rotation = pose.rotation.as_flattened().to_vec().into_pyarray(py).reshape([3, 3])?;
+        Ok((PyArray1::from_slice(py, &pose.position), rotation))
     }
 
     /// A new model with a point mass `mass` [kg] at `offset` [m] in `frame`'s coordinates.
@@ -243,8 +312,10 @@ impl Multibody {
     }
 
     /// Joint positions putting the point at `offset` in `frame` at `target` [m] (damped least
-    /// squares from `q_seed`, within the joint limits). A `ConfigError` on `target` says why not.
-    #[pyo3(signature = (target, q_seed, frame = None, offset = [0.0; 3], tolerance = 1e-10, max_iterations = 500))]
+    /// squares from `q_seed`, within the joint limits); with `orientation` (a quaternion `[x, y,
+    /// z, w]`), also the frame's axes (the 6-D problem, a redundant arm pulled toward `q_seed`
+    /// in the null space; `orientation_weight` [m/rad]). A `ConfigError` on `target` says why not.
+    #[pyo3(signature = (target, q_seed, frame = None, offset = [0.0; 3], tolerance = 1e-10, max_iterations = 500, orientation = None, orientation_weight = 0.2))]
     #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
         &self,
@@ -255,17 +326,36 @@ impl Multibody {
         offset: [f64; 3],
         tolerance: f64,
         max_iterations: usize,
+        orientation: Option<[f64; 4]>,
+        orientation_weight: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let options = IkOptions { tolerance, max_iterations, ..IkOptions::default() };
+        let options = IkOptions {
+            tolerance,
+            angle_tolerance: tolerance,
+            max_iterations,
+            orientation_weight,
+            ..IkOptions::default()
+        };
         let id = self.frame_id(frame)?;
-        let q = core_mb::inverse_kinematics(&self.inner, id, offset, target, q_seed.as_slice()?, &options).py()?;
+        let seed = q_seed.as_slice()?;
+        let q = match orientation {
+            None => core_mb::inverse_kinematics(&self.inner, id, offset, target, seed, &options).py()?,
+            Some(quaternion) => {
+                let rotation = core_mb::rotation_from_quaternion("orientation", quaternion).py()?;
+                core_mb::pose_inverse_kinematics(&self.inner, id, offset, target, rotation, seed, &options).py()?
+            }
+        };
         Ok(q.into_pyarray(py))
     }
 
     /// The joint path (a `Spline`) moving the point at `offset` in `frame` through `points`
-    /// `(n, 3)` [m] at `times` `(n,)` [s], by inverse kinematics from `q_seed`. A `ConfigError`
-    /// on `path.points` names the first point out of reach or outside the joint limits.
-    #[pyo3(signature = (points, times, q_seed, frame = None, offset = [0.0; 3]))]
+    /// `(n, 3)` [m] at `times` `(n,)` [s], by inverse kinematics from `q_seed`. `orientations`:
+    /// None (the position alone), `"seed"` (the frame's orientation at `q_seed`, held), one
+    /// quaternion `[x, y, z, w]` (held) or one per point `(n, 4)`. A `ConfigError` on
+    /// `path.points` names the first point out of reach, outside the joint limits, singular or
+    /// where the joints would jump to another branch.
+    #[pyo3(signature = (points, times, q_seed, frame = None, offset = [0.0; 3], orientations = None))]
+    #[allow(clippy::too_many_arguments)]
     fn cartesian_path<'py>(
         &self,
         py: Python<'py>,
@@ -274,12 +364,57 @@ impl Multibody {
         q_seed: PyReadonlyArray1<'py, f64>,
         frame: Option<&str>,
         offset: [f64; 3],
+        orientations: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, Spline>> {
         let id = self.frame_id(frame)?;
         let points = points3("path.points", &points)?;
-        let inner =
-            core_mb::cartesian_path(&self.inner, id, offset, &points, times.as_slice()?, q_seed.as_slice()?).py()?;
+        let seed = q_seed.as_slice()?;
+        let samples = CartesianSamples { times: times.as_slice()?.to_vec(), points, orientations: None };
+        let samples = match orientations {
+            None => samples,
+            Some(o) if o.extract::<String>().is_ok_and(|s| s == "seed") => {
+                let seed = checked("q_seed", &q_seed, self.inner.dof())?;
+                finite3("offset", &offset)?;
+                samples.with_orientation(self.inner.frame_pose(seed, id, offset).quaternion()).py()?
+            }
+            Some(o) => match o.extract::<[f64; 4]>() {
+                Ok(quaternion) => samples.with_orientation(quaternion).py()?,
+                Err(_) => {
+                    let array: PyReadonlyArray2<'py, f64> = o.extract().map_err(|_| {
+                        ShapeError::new_err("`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)")
+                    })?;
+                    CartesianSamples { orientations: Some(quaternions("path.orientations", &array)?), ..samples }
+                }
+            },
+        };
+        let inner = core_mb::pose_path(&self.inner, id, offset, &samples, seed, &IkOptions::default()).py()?;
         Bound::new(py, PyClassInitializer::from(NativePath { inner }).add_subclass(Spline))
+    }
+
+    /// The pose of `frame` (its position at `offset`) as a native task map of dimension 12 for a
+    /// pose error: `TaskError(robot.frame_pose_map(angle_scale=1.0), scale=0.001)` measures in
+    /// mm with 1° counting as `angle_scale` [mm/deg] (> 0); `combine = "norm"`: `√(Δp² + (L·θ)²)`,
+    /// `"larger"`: `max(Δp, L·θ)` (two channels, the larger counts).
+    #[pyo3(signature = (frame = None, offset = [0.0; 3], angle_scale = 1.0, combine = "norm"))]
+    fn frame_pose_map(
+        &self,
+        frame: Option<&str>,
+        offset: [f64; 3],
+        angle_scale: f64,
+        combine: &str,
+    ) -> PyResult<NativeTaskMap> {
+        let name = self.frame_name(frame)?;
+        let length = core_mb::length_per_radian(angle_scale).py()?;
+        let map = FramePoseMap::new(self.inner.clone(), name, offset, length, combine_of(combine)?).py()?;
+        Ok(NativeTaskMap { inner: Arc::new(map), factory: None })
+    }
+
+    /// The rotation of `frame` as a native task map of dimension 9 (the matrix / √2): the
+    /// `rotation_map` of an angular speed cap (`set_caps(tool_angular_speed=…)`).
+    #[pyo3(signature = (frame = None))]
+    fn frame_rotation(&self, frame: Option<&str>) -> PyResult<NativeTaskMap> {
+        let map = FrameRotation::new(self.inner.clone(), self.frame_name(frame)?).py()?;
+        Ok(NativeTaskMap { inner: Arc::new(map), factory: None })
     }
 
     /// The world position of the point at `offset` in `frame` as a native task map (3-D, [m]),
@@ -325,10 +460,58 @@ pub fn polyline_samples<'py>(
     samples_to_py(py, core_mb::polyline(&vertices, duration, samples_per_segment).py()?)
 }
 
-/// Registers `Multibody`, `circle_samples` and `polyline_samples` on the module.
+/// The [`circle_samples`] with the tool turning with the circle: orientation `start` `[x, y,
+/// z, w]` at the start, turned about `normal` by the circle's angle (same timing law):
+/// `(times (n,), points (n, 3), quaternions (n, 4))`.
+#[pyfunction]
+pub fn circle_pose_samples(
+    py: Python<'_>,
+    center: [f64; 3],
+    radius: f64,
+    normal: [f64; 3],
+    duration: f64,
+    samples: usize,
+    start: [f64; 4],
+) -> PyResult<PoseSamples<'_>> {
+    pose_samples_to_py(py, core_mb::circle_turning(center, radius, normal, duration, samples, start).py()?)
+}
+
+/// The [`polyline_samples`] with a quaternion `[x, y, z, w]` per vertex `(m, 4)`, slerped on
+/// the position's timing law: `(times (n,), points (n, 3), quaternions (n, 4))`.
+#[pyfunction]
+pub fn polyline_pose_samples<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    orientations: PyReadonlyArray2<'py, f64>,
+    duration: f64,
+    samples_per_segment: usize,
+) -> PyResult<PoseSamples<'py>> {
+    let vertices = points3("polyline.vertices", &vertices)?;
+    let orientations = quaternions("polyline.orientations", &orientations)?;
+    pose_samples_to_py(py, core_mb::polyline_poses(&vertices, &orientations, duration, samples_per_segment).py()?)
+}
+
+/// The unit quaternion `[x, y, z, w]` (`w ≥ 0`) of a rotation matrix `(3, 3)`.
+#[pyfunction]
+pub fn quaternion_from_rotation<'py>(
+    py: Python<'py>,
+    rotation: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let r = rotation.as_array();
+    if r.shape() != [3, 3] {
+        return Err(ShapeError::new_err(format!("`rotation` must have shape (3, 3), got {:?}", r.shape())));
+    }
+    let m = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[[i, j]]));
+    Ok(PyArray1::from_slice(py, &core_mb::quaternion_from_rotation(&m)))
+}
+
+/// Registers `Multibody`, the Cartesian sample generators and the quaternion helper on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Multibody>()?;
     m.add_function(wrap_pyfunction!(circle_samples, m)?)?;
     m.add_function(wrap_pyfunction!(polyline_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_pose_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(polyline_pose_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(quaternion_from_rotation, m)?)?;
     Ok(())
 }

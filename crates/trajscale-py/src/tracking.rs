@@ -196,6 +196,9 @@ impl TaskMap for SharedTaskMap {
     fn point(&self, q: &[f64], out: &mut [f64]) {
         self.0.point(q, out)
     }
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.0.distance(a, b)
+    }
 }
 
 type DynMap = Box<dyn TaskMap + Send + Sync>;

@@ -5,7 +5,10 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use trajscale::robot::multibody::{cartesian_path, circle, polyline};
+use trajscale::robot::multibody::{
+    circle, circle_turning, length_per_radian, polyline, polyline_poses, pose_path, CartesianSamples, FramePoseMap,
+    IkOptions, PoseCombine,
+};
 use trajscale::{
     ArmCom, Boundary, Dynamics, ErrorMetric, FrameId, FramePoint, JointSpace, Multibody, PaperTask, Path,
     PiecewisePath, PlantEffects, PlantEffectsConfig, PositioningTool, TaskMap,
@@ -13,7 +16,7 @@ use trajscale::{
 
 use crate::error::{core, KeyError, KeyResult};
 use crate::load::io_message;
-use crate::schema::{PathSpec, PlantSpec, RobotSpec, Settings};
+use crate::schema::{CartesianSpec, OrientationLaw, PathSpec, PlantSpec, RobotSpec, Settings};
 
 /// The shipped robots' table (name → URDF file and tool frame), shared with Python.
 const SHIPPED: &str = include_str!("../../../python/trajscale/data/robots/robots.toml");
@@ -206,6 +209,25 @@ impl Robot {
     }
 }
 
+impl Robot {
+    /// The map from joints to the tool's pose for a pose error: 1° counts as `angle_scale` mm,
+    /// the parts combined by `combine` (`norm`, the default, or `larger`).
+    pub(crate) fn pose_map(
+        &self,
+        angle_scale: f64,
+        combine: Option<&str>,
+    ) -> KeyResult<Box<dyn TaskMap + Send + Sync>> {
+        let Model::Urdf { model, offset, .. } = &self.model else {
+            return Err(KeyError::new("error.space", "\"pose\" needs a URDF robot (the tool frame's orientation)"));
+        };
+        let length = length_per_radian(angle_scale).map_err(|e| core("error.angle_scale", e))?;
+        let combine = if combine == Some("larger") { PoseCombine::Larger } else { PoseCombine::Norm };
+        let map = FramePoseMap::new(model.clone(), &self.tool_frame, *offset, length, combine)
+            .map_err(|e| core("robot.tool_frame", e))?;
+        Ok(Box::new(map))
+    }
+}
+
 /// A per-joint vector of the plant (zeros when absent), its length checked.
 fn per_joint(key: &str, values: Option<&[f64]>, dof: usize) -> KeyResult<Vec<f64>> {
     match values {
@@ -271,18 +293,18 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
                 format!("has {} values for a robot of {} joints", seed.len(), robot.dof),
             ));
         }
-        let samples = match (&c.circle, &c.points) {
-            (Some(circle_spec), _) => {
-                scale = Some(circle_spec.radius);
-                circle(circle_spec.centre, circle_spec.radius, circle_spec.normal, c.duration, c.samples.unwrap_or(401))
-                    .map_err(|e| core("path.cartesian.circle", e))?
-            }
-            (None, points) => polyline(points.as_deref().unwrap_or_default(), c.duration, c.samples.unwrap_or(100))
-                .map_err(|e| core("path.cartesian.points", e))?,
-        };
-        cartesian_path(model, *frame, *offset, &samples.points, &samples.times, &seed).map_err(|e| match e {
+        if let Some(circle_spec) = &c.circle {
+            scale = Some(circle_spec.radius);
+        }
+        let start = model.frame_pose(&seed, *frame, *offset).quaternion();
+        let samples = cartesian_samples(c, start, resolve)?;
+        pose_path(model, *frame, *offset, &samples, &seed, &IkOptions::default()).map_err(|e| match e {
             trajscale::Error::InvalidConfig { field: "path.points", reason } => {
-                let what = if c.circle.is_some() { "the circle's" } else { "the polyline's" };
+                let what = match (&c.circle, &c.file) {
+                    (Some(_), _) => "the circle's",
+                    (None, Some(_)) => "the file's",
+                    _ => "the polyline's",
+                };
                 KeyError::new("path.cartesian", format!("{what} {reason}"))
             }
             e => core("path.cartesian", e),
@@ -296,6 +318,50 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     Ok(BuiltPath { path, start: q, scale })
 }
 
+/// The samples of `[path.cartesian]`, with the orientations its law gives (`start`: the tool
+/// frame's orientation at the seed, `[x, y, z, w]`).
+fn cartesian_samples(
+    c: &CartesianSpec,
+    start: [f64; 4],
+    resolve: &dyn Fn(&str) -> PathBuf,
+) -> KeyResult<CartesianSamples> {
+    let law = c.orientation_law();
+    let samples = match (&c.circle, &c.points, &c.file) {
+        (Some(k), _, _) => {
+            let samples = c.samples.unwrap_or(401);
+            match law {
+                OrientationLaw::Turning(from) => {
+                    circle_turning(k.centre, k.radius, k.normal, c.duration, samples, from.unwrap_or(start))
+                }
+                _ => circle(k.centre, k.radius, k.normal, c.duration, samples),
+            }
+            .map_err(|e| core("path.cartesian.circle", e))?
+        }
+        (None, _, Some(file)) => {
+            let file = resolve(file);
+            return crate::pose_csv::read_pose_csv(&file, c.duration).map_err(|(row, message)| {
+                let place = if row == 0 { String::new() } else { format!(" row {row}") };
+                KeyError::new("path.cartesian.file", format!("{}{place}: {message}", file.display()))
+            });
+        }
+        (None, points, None) => {
+            let points = points.as_deref().unwrap_or_default();
+            let per_segment = c.samples.unwrap_or(100);
+            match &c.quaternions {
+                Some(q) => polyline_poses(points, q, c.duration, per_segment),
+                None => polyline(points, c.duration, per_segment),
+            }
+            .map_err(|e| core("path.cartesian.points", e))?
+        }
+    };
+    let held = match law {
+        OrientationLaw::Seed => start,
+        OrientationLaw::Fixed(q) => q,
+        _ => return Ok(samples),
+    };
+    samples.with_orientation(held).map_err(|e| core("path.cartesian.quaternion", e))
+}
+
 /// The error metric of `[error]`: the tool point or the joints, in % of a scale, mm or degrees.
 pub(crate) fn metric(
     settings: &Settings,
@@ -303,15 +369,18 @@ pub(crate) fn metric(
     path: &BuiltPath,
 ) -> KeyResult<ErrorMetric<Box<dyn TaskMap + Send + Sync>>> {
     let e = &settings.error;
-    let map: Box<dyn TaskMap + Send + Sync> =
-        if e.space == "joint" { Box::new(JointSpace { dof: robot.dof }) } else { robot.tool() };
+    let map: Box<dyn TaskMap + Send + Sync> = match e.space.as_str() {
+        "joint" => Box::new(JointSpace { dof: robot.dof }),
+        "pose" => robot.pose_map(e.angle_scale.unwrap_or(1.0), e.combine.as_deref())?,
+        _ => robot.tool(),
+    };
     let scale = match e.unit.as_str() {
         // e = 100·d/scale: d in m gives mm with scale 0.1 m, d in rad gives degrees with 100·π/180.
         "mm" => 0.1,
         "deg" => 100.0 * PI / 180.0,
         _ => match (e.scale, path.scale, e.space.as_str()) {
             (Some(s), _, _) => s,
-            (None, Some(s), "tool") => s,
+            (None, Some(s), "tool" | "pose") => s,
             _ => {
                 return Err(KeyError::new(
                     "error.scale",

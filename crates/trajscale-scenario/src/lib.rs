@@ -12,6 +12,7 @@ mod build;
 mod csv;
 mod error;
 mod load;
+mod pose_csv;
 mod run;
 mod schema;
 

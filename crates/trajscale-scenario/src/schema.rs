@@ -119,11 +119,13 @@ pub struct CsvSpec {
     pub file: String,
 }
 
-/// `[path.cartesian]`: a polyline through points or a circle, of the tool point.
+/// `[path.cartesian]`: a polyline through points, a circle, or poses read from a CSV file, of the
+/// tool; with or without the tool frame's orientation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CartesianSpec {
-    /// Original travel time [s] (a rest-to-rest minimum-jerk timing along the whole path).
+    /// Original travel time [s] (a rest-to-rest minimum-jerk timing along the whole path; a
+    /// file's own times are scaled to it).
     pub duration: f64,
     /// Joint positions to start the inverse kinematics from (len = dof; default: the robot's home).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -138,6 +140,62 @@ pub struct CartesianSpec {
     /// A circle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub circle: Option<CircleSpec>,
+    /// A CSV file of poses, rows `t, x, y, z, qx, qy, qz, qw` [s, m, quaternion] (a header line
+    /// is allowed), relative to the scenario; inverse kinematics at each row.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The tool frame's orientation: `free` (the position alone; the default without
+    /// `quaternion`, `rpy` or `quaternions`), `seed` (the seed's, held), `fixed` (`quaternion` or
+    /// `rpy`, held) or `turning` (a circle's: from `quaternion`, `rpy` or the seed's, turned
+    /// about the normal with the circle). `quaternions` give one per polyline point (slerp
+    /// between them on the position's timing law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<String>,
+    /// An orientation as a quaternion `[x, y, z, w]` in the base frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+    /// An orientation as fixed-axis roll, pitch, yaw [rad] (URDF's `Rz·Ry·Rx`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<[f64; 3]>,
+    /// One quaternion `[x, y, z, w]` per polyline point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternions: Option<Vec<[f64; 4]>>,
+}
+
+/// How `[path.cartesian]` prescribes the tool frame's orientation (resolved from its keys).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OrientationLaw {
+    /// Position only.
+    Free,
+    /// Held at the seed's orientation.
+    Seed,
+    /// Held at the given quaternion `[x, y, z, w]`.
+    Fixed([f64; 4]),
+    /// Turning with a circle from the given start (`None`: the seed's).
+    Turning(Option<[f64; 4]>),
+    /// One per polyline point (`quaternions`), or per row of the file.
+    PerPoint,
+}
+
+impl CartesianSpec {
+    /// The orientation law its keys give (validated).
+    pub fn orientation_law(&self) -> OrientationLaw {
+        let given = self.quaternion.or_else(|| self.rpy.map(quaternion_of_rpy));
+        match self.orientation.as_deref() {
+            Some("seed") => OrientationLaw::Seed,
+            Some("turning") => OrientationLaw::Turning(given),
+            Some("fixed") => OrientationLaw::Fixed(given.unwrap_or([0.0, 0.0, 0.0, 1.0])),
+            Some(_) => OrientationLaw::Free,
+            None if self.quaternions.is_some() || self.file.is_some() => OrientationLaw::PerPoint,
+            None => given.map_or(OrientationLaw::Free, OrientationLaw::Fixed),
+        }
+    }
+}
+
+/// The quaternion `[x, y, z, w]` of fixed-axis roll, pitch, yaw [rad].
+fn quaternion_of_rpy(rpy: [f64; 3]) -> [f64; 4] {
+    use trajscale::robot::multibody::{quaternion_from_rotation, rotation_from_rpy};
+    quaternion_from_rotation(&rotation_from_rpy(rpy))
 }
 
 /// `[path.cartesian.circle]`: one revolution, starting on the base's x axis projected into its
@@ -274,18 +332,27 @@ pub struct PayloadChangeSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ErrorSpec {
-    /// `tool` (the tool point, by forward kinematics) or `joint`.
+    /// `tool` (the tool point, by forward kinematics), `pose` (the tool point and the tool
+    /// frame's orientation) or `joint`.
     pub space: String,
-    /// `percent` (of `scale`), `mm` (tool) or `deg` (joint).
+    /// `percent` (of `scale`), `mm` (tool, pose) or `deg` (joint).
     pub unit: String,
     /// The length [m] or angle [rad] the error is a percentage of (default: the circle's radius).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scale: Option<f64>,
+    /// The pose error's weight of the orientation: 1° counts as `angle_scale` mm (> 0; needed
+    /// for `space = "pose"`, only there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_scale: Option<f64>,
+    /// How the pose error combines its parts: `norm` (`√(Δp² + (L·θ)²)`, the default) or
+    /// `larger` (two channels, `max(Δp, L·θ)`: the scaler acts on the larger).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub combine: Option<String>,
 }
 
 impl Default for ErrorSpec {
     fn default() -> Self {
-        Self { space: "tool".into(), unit: "percent".into(), scale: None }
+        Self { space: "tool".into(), unit: "percent".into(), scale: None, angle_scale: None, combine: None }
     }
 }
 
@@ -570,10 +637,9 @@ impl CartesianSpec {
         if let Some(samples) = self.samples.filter(|n| *n < fewest) {
             return Err(KeyError::new("samples", format!("must be >= {fewest}, got {samples}")));
         }
-        match (&self.points, &self.circle) {
-            (Some(_), Some(_)) => return Err(KeyError::new("circle", "give either points or circle, not both")),
-            (None, None) => return Err(KeyError::new("", "needs points (a polyline) or circle")),
-            (Some(points), None) => {
+        match (&self.points, &self.circle, &self.file) {
+            (None, None, None) => return Err(KeyError::new("", "needs points (a polyline), circle or file (poses)")),
+            (Some(points), None, None) => {
                 if points.len() < 2 {
                     return Err(KeyError::new("points", format!("needs at least 2 points, got {}", points.len())));
                 }
@@ -583,7 +649,7 @@ impl CartesianSpec {
                     }
                 }
             }
-            (None, Some(circle)) => {
+            (None, Some(circle), None) => {
                 for (j, v) in circle.centre.iter().chain(&circle.normal).enumerate() {
                     finite(&format!("circle.{}[{}]", if j < 3 { "centre" } else { "normal" }, j % 3), *v)?;
                 }
@@ -592,14 +658,78 @@ impl CartesianSpec {
                 }
                 positive("circle.radius", circle.radius)?;
             }
+            (None, None, Some(_)) => {}
+            _ => return Err(KeyError::new("", "give only one of points, circle and file")),
         }
         if let Some(seed) = &self.seed {
             for (i, v) in seed.iter().enumerate() {
                 finite(&format!("seed[{i}]"), *v)?;
             }
         }
-        Ok(())
+        self.validate_orientation()
     }
+
+    /// The orientation keys: one law, its quaternions non-zero and finite.
+    fn validate_orientation(&self) -> KeyResult<()> {
+        if let Some(q) = &self.quaternion {
+            quaternion("quaternion", q)?;
+        }
+        if let Some(rpy) = &self.rpy {
+            for (j, v) in rpy.iter().enumerate() {
+                finite(&format!("rpy[{j}]"), *v)?;
+            }
+        }
+        if self.quaternion.is_some() && self.rpy.is_some() {
+            return Err(KeyError::new("rpy", "give either quaternion or rpy, not both"));
+        }
+        let given = self.quaternion.is_some() || self.rpy.is_some();
+        if let Some(quaternions) = &self.quaternions {
+            let Some(points) = &self.points else {
+                return Err(KeyError::new("quaternions", "give one per point of a polyline (points)"));
+            };
+            if quaternions.len() != points.len() {
+                return Err(KeyError::new(
+                    "quaternions",
+                    format!("has {} quaternions for {} points", quaternions.len(), points.len()),
+                ));
+            }
+            for (i, q) in quaternions.iter().enumerate() {
+                quaternion(&format!("quaternions[{i}]"), q)?;
+            }
+            if given {
+                return Err(KeyError::new("quaternions", "give either quaternions (per point) or one orientation"));
+            }
+        }
+        let per_point = self.quaternions.is_some() || self.file.is_some();
+        let Some(law) = &self.orientation else {
+            return Ok(());
+        };
+        choice("orientation", law, &["free", "seed", "fixed", "turning"])?;
+        match law.as_str() {
+            _ if per_point => Err(KeyError::new(
+                "orientation",
+                "is given per point (quaternions, or the file's columns); leave orientation out",
+            )),
+            "free" | "seed" if given => Err(KeyError::new(
+                "orientation",
+                format!("{law:?} takes no quaternion or rpy (use orientation = \"fixed\")"),
+            )),
+            "fixed" if !given => Err(KeyError::new("orientation", "\"fixed\" needs quaternion or rpy")),
+            "turning" if self.circle.is_none() => Err(KeyError::new("orientation", "\"turning\" is for a circle")),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A quaternion `[x, y, z, w]`: finite, not zero.
+fn quaternion(key: &str, q: &[f64; 4]) -> KeyResult<()> {
+    for (j, v) in q.iter().enumerate() {
+        finite(&format!("{key}[{j}]"), *v)?;
+    }
+    if q.iter().map(|v| v * v).sum::<f64>() < 1e-18 {
+        return Err(KeyError::new(key, "a quaternion [x, y, z, w] must not be zero"));
+    }
+    Ok(())
 }
 
 impl ControllerSpec {
@@ -648,11 +778,13 @@ impl PlantSpec {
 
 impl ErrorSpec {
     fn validate(&self) -> KeyResult<()> {
-        choice("space", &self.space, &["tool", "joint"])?;
+        choice("space", &self.space, &["tool", "pose", "joint"])?;
         choice("unit", &self.unit, &["percent", "mm", "deg"])?;
         match (self.space.as_str(), self.unit.as_str()) {
             ("joint", "mm") => return Err(KeyError::new("unit", "mm is a unit of the tool's error, not the joints'")),
-            ("tool", "deg") => return Err(KeyError::new("unit", "deg is a unit of the joints' error, not the tool's")),
+            ("tool" | "pose", "deg") => {
+                return Err(KeyError::new("unit", "deg is a unit of the joints' error, not the tool's"))
+            }
             _ => {}
         }
         if let Some(scale) = self.scale {
@@ -660,6 +792,20 @@ impl ErrorSpec {
                 return Err(KeyError::new("scale", format!("is only for unit = \"percent\", not {:?}", self.unit)));
             }
             positive("scale", scale)?;
+        }
+        match (self.space.as_str(), self.angle_scale) {
+            ("pose", None) => {
+                return Err(KeyError::new("angle_scale", "is needed for space = \"pose\": the mm that 1° counts as"))
+            }
+            ("pose", Some(a)) => positive("angle_scale", a)?,
+            (_, Some(_)) => return Err(KeyError::new("angle_scale", "is only for space = \"pose\"")),
+            _ => {}
+        }
+        if let Some(combine) = &self.combine {
+            if self.space != "pose" {
+                return Err(KeyError::new("combine", "is only for space = \"pose\""));
+            }
+            choice("combine", combine, &["norm", "larger"])?;
         }
         Ok(())
     }

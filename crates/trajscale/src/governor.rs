@@ -113,6 +113,22 @@ impl SpeedCaps {
         Self::from_cells(duration, caps)
     }
 
+    /// A tool angular speed limit `w_max` [rad/s] (finite, > 0) through `rotation`, a task map of
+    /// dimension 9 writing the tool frame's rotation matrix divided by √2 (as
+    /// `robot::multibody::FrameRotation` does): then `‖d(point)/ds‖ = ‖ω‖/ṡ` exactly
+    /// (`‖Ṙ‖_F = ‖ω̂·R‖_F = √2·‖ω‖`), and the caps `ṡ ≤ w_max / ‖ω/ṡ‖` are [`SpeedCaps::tool_speed`]'s,
+    /// with the same bound over each cell.
+    pub fn tool_angular_speed<P: Path, K: TaskMap + ?Sized>(
+        path: &P,
+        rotation: &K,
+        w_max: f64,
+        cells: usize,
+    ) -> Result<Self> {
+        check_len("rotation map dim", 9, rotation.dim())?;
+        check_positive("tool_angular_speed", w_max)?;
+        Self::tool_speed(path, rotation, w_max, cells)
+    }
+
     /// The smaller of two caps in each cell (both over the same duration and cells).
     pub fn min(&self, other: &SpeedCaps) -> Result<Self> {
         check_len("caps", self.caps.len(), other.caps.len())?;

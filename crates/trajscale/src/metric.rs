@@ -11,6 +11,11 @@ pub trait TaskMap {
     fn dim(&self) -> usize;
     /// Writes the point for joint positions `q` (`len = dof`) into `out` (`len = dim`).
     fn point(&self, q: &[f64], out: &mut [f64]);
+    /// The distance between two of its points [unit of the points] that the error measures
+    /// (default: Euclidean; a pose map combines a length and an angle). Allocates nothing.
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        distance(a, b)
+    }
 }
 
 impl<K: TaskMap + ?Sized> TaskMap for Box<K> {
@@ -22,6 +27,9 @@ impl<K: TaskMap + ?Sized> TaskMap for Box<K> {
     }
     fn point(&self, q: &[f64], out: &mut [f64]) {
         (**self).point(q, out)
+    }
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        (**self).distance(a, b)
     }
 }
 
@@ -70,7 +78,7 @@ impl<K: TaskMap> ErrorMetric<K> {
 
     /// Error [%] between two points (NaN where either is not finite).
     pub fn percent(&self, p: &[f64], p_ref: &[f64]) -> f64 {
-        100.0 * distance(p, p_ref) / self.scale
+        100.0 * self.map.distance(p, p_ref) / self.scale
     }
 }
 

@@ -8,7 +8,7 @@ use crate::robot::{cholesky_solve, MAX_DOF};
 
 impl Body {
     /// The body frame in its parent's at joint position `q` [rad or m].
-    fn pose(&self, q: f64) -> Pose {
+    pub(super) fn pose(&self, q: f64) -> Pose {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute => Pose { rot: rotate_about(&p.rot, self.axis, q), pos: p.pos },

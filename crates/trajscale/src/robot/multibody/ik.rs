@@ -1,9 +1,10 @@
-//! Offline position inverse kinematics by damped least squares, and Cartesian tool paths (a
-//! circle, a polyline) turned into joint paths.
+//! Offline inverse kinematics of a point or a pose by damped least squares, and Cartesian tool
+//! paths (a circle, a polyline, sampled poses) turned into joint paths.
 
 use std::f64::consts::TAU;
 
-use super::spatial::{cross, dot, scale, sub, Vec3};
+use super::pose::{orientation_error, quaternion_from_rotation, rotation_from_quaternion, slerp};
+use super::spatial::{axis_rotation, cross, dot, mat_mul, scale, sub, Mat3, Vec3};
 use super::{FrameId, Multibody};
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::path::{Boundary, PiecewisePath};
@@ -13,11 +14,13 @@ use crate::robot::{cholesky_solve, Dynamics};
 /// the solution switched branches or passed near a singularity, and the spline would swing.
 const MAX_JUMP: f64 = 0.5;
 
-/// Settings of [`inverse_kinematics`].
+/// Settings of [`inverse_kinematics`] and [`pose_inverse_kinematics`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkOptions {
     /// Distance to the target that counts as reached [m] (> 0).
     pub tolerance: f64,
+    /// Angle to the target orientation that counts as reached [rad] (> 0; pose targets).
+    pub angle_tolerance: f64,
     /// Most iterations per target.
     pub max_iterations: usize,
     /// Damping `λ` of the step `Δq = Jᵀ(J·Jᵀ + λ²·1)⁻¹·e` [m] (> 0): keeps steps bounded near
@@ -25,19 +28,41 @@ pub struct IkOptions {
     pub damping: f64,
     /// Largest change of any joint in one iteration [rad or m] (> 0).
     pub max_step: f64,
+    /// The length [m] an orientation error of 1 rad weighs as against a position error in the
+    /// pose problem (> 0): the angular rows of `J` and `e` are multiplied by it.
+    pub orientation_weight: f64,
+    /// Fraction [1] in `[0, 1]` of the way to the seed taken per iteration in the null space of a
+    /// redundant arm's pose Jacobian (0: no pull; the seed's posture is kept along a path).
+    pub null_space_gain: f64,
 }
 
 impl Default for IkOptions {
     fn default() -> Self {
-        Self { tolerance: 1e-10, max_iterations: 500, damping: 1e-3, max_step: 0.2 }
+        Self {
+            tolerance: 1e-10,
+            angle_tolerance: 1e-10,
+            max_iterations: 500,
+            damping: 1e-3,
+            max_step: 0.2,
+            orientation_weight: 0.2,
+            null_space_gain: 0.5,
+        }
     }
 }
 
 impl IkOptions {
     fn validate(&self) -> Result<()> {
         check_positive("ik.tolerance", self.tolerance)?;
+        check_positive("ik.angle_tolerance", self.angle_tolerance)?;
         check_positive("ik.damping", self.damping)?;
         check_positive("ik.max_step", self.max_step)?;
+        check_positive("ik.orientation_weight", self.orientation_weight)?;
+        if !(0.0..=1.0).contains(&self.null_space_gain) {
+            return Err(Error::invalid(
+                "ik.null_space_gain",
+                format!("must be in [0, 1], got {}", self.null_space_gain),
+            ));
+        }
         if self.max_iterations == 0 {
             return Err(Error::invalid("ik.max_iterations", "must be ≥ 1"));
         }
@@ -45,18 +70,34 @@ impl IkOptions {
     }
 }
 
+/// Smallest singular value [m per joint unit] of the (orientation-weighted) task Jacobian at a
+/// solution: below it the configuration is singular and a path through it would swing.
+const SINGULAR: f64 = 1e-5;
+
+/// What the inverse kinematics aims at: the tool point [m] and, for a pose, the frame's axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Goal {
+    position: Vec3,
+    rotation: Option<Mat3>,
+}
+
 /// Why a target was not reached.
 enum Failure {
-    /// The nearest point found is this far from the target [m].
-    OutOfReach(f64),
+    /// The nearest pose found is this far from the target [m] and [rad].
+    OutOfReach(f64, f64),
     /// Reached only with joint `k` at `value`, outside its limits.
     OutsideLimits { joint: usize, value: f64 },
+    /// Reached only at a singular configuration (smallest singular value of the task Jacobian).
+    Singular(f64),
 }
 
 impl Failure {
     fn describe(&self, model: &Multibody) -> String {
         match *self {
-            Failure::OutOfReach(distance) => format!("out of reach (distance {distance:.3e} m)"),
+            Failure::OutOfReach(distance, angle) if angle > 0.0 => {
+                format!("out of reach (distance {distance:.3e} m, angle {angle:.3e} rad)")
+            }
+            Failure::OutOfReach(distance, _) => format!("out of reach (distance {distance:.3e} m)"),
             Failure::OutsideLimits { joint, value } => {
                 let (lower, upper) = model.position_limits();
                 format!(
@@ -66,6 +107,9 @@ impl Failure {
                     upper[joint]
                 )
             }
+            Failure::Singular(sigma) => format!(
+                "reachable only at a singular configuration (smallest singular value {sigma:.1e} of the Jacobian)"
+            ),
         }
     }
 }
@@ -81,96 +125,252 @@ pub fn inverse_kinematics(
     q_seed: &[f64],
     options: &IkOptions,
 ) -> Result<Vec<f64>> {
+    check_finite("target", &target)?;
+    let goal = Goal { position: target, rotation: None };
+    checked_solve(model, frame, offset, goal, q_seed, options)
+}
+
+/// Joint positions (`len = dof`) that put the point at `offset` [m] in `frame` at `position` [m]
+/// with the frame's axes at `rotation` (row-major, columns the frame's axes in the world), by
+/// damped least squares on the 6-D error `(Δp, w·Δθ)` from `q_seed`, within the joint limits; a
+/// redundant arm is pulled toward `q_seed` in the Jacobian's null space. Fails naming `target`
+/// when the pose is out of reach, reachable only outside the limits or only at a singularity.
+pub fn pose_inverse_kinematics(
+    model: &Multibody,
+    frame: FrameId,
+    offset: [f64; 3],
+    position: [f64; 3],
+    rotation: [[f64; 3]; 3],
+    q_seed: &[f64],
+    options: &IkOptions,
+) -> Result<Vec<f64>> {
+    check_finite("target", &position)?;
+    check_finite("target", rotation.as_flattened())?;
+    let goal = Goal { position, rotation: Some(rotation) };
+    checked_solve(model, frame, offset, goal, q_seed, options)
+}
+
+fn checked_solve(
+    model: &Multibody,
+    frame: FrameId,
+    offset: [f64; 3],
+    goal: Goal,
+    q_seed: &[f64],
+    options: &IkOptions,
+) -> Result<Vec<f64>> {
     options.validate()?;
     check_finite("offset", &offset)?;
-    check_finite("target", &target)?;
     check_len("q_seed", model.dof(), q_seed.len())?;
     check_finite("q_seed", q_seed)?;
-    solve(model, frame, offset, target, q_seed, options).map_err(|f| Error::invalid("target", f.describe(model)))
+    let ik = Ik { model, frame, offset, options, rest: q_seed };
+    ik.solve(goal, q_seed).map_err(|f| Error::invalid("target", f.describe(model)))
 }
 
-/// Within the limits first; if that stalls, without them (a different local solution may lie
-/// within the limits after all, else it tells a limit problem from an unreachable target).
-fn solve(
-    model: &Multibody,
+/// One inverse-kinematics problem: the tool, the settings and the posture a redundant arm is
+/// pulled toward.
+struct Ik<'a> {
+    model: &'a Multibody,
     frame: FrameId,
     offset: Vec3,
-    target: Vec3,
-    seed: &[f64],
-    options: &IkOptions,
-) -> std::result::Result<Vec<f64>, Failure> {
-    let (lower, upper) = model.position_limits();
-    let mut q: Vec<f64> = seed.iter().zip(lower.iter().zip(upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect();
-    if descend(model, frame, offset, target, &mut q, options, true) <= options.tolerance {
-        return Ok(q);
+    options: &'a IkOptions,
+    rest: &'a [f64],
+}
+
+/// The remaining position [m] and orientation [rad] errors.
+#[derive(Debug, Clone, Copy)]
+struct Residual {
+    distance: f64,
+    angle: f64,
+}
+
+impl Ik<'_> {
+    /// Within the limits first; if that stalls, without them (a different local solution may lie
+    /// within the limits after all, else it tells a limit problem from an unreachable target).
+    fn solve(&self, goal: Goal, start: &[f64]) -> std::result::Result<Vec<f64>, Failure> {
+        let (lower, upper) = self.model.position_limits();
+        let mut q: Vec<f64> = start.iter().zip(lower.iter().zip(upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect();
+        if self.reached(self.descend(goal, &mut q, true)) {
+            return self.regular(goal, q);
+        }
+        let mut free = start.to_vec();
+        let left = self.descend(goal, &mut free, false);
+        if !self.reached(left) {
+            return Err(Failure::OutOfReach(left.distance, left.angle));
+        }
+        let outside = |k: usize| (lower[k] - free[k]).max(free[k] - upper[k]);
+        match (0..free.len()).filter(|&k| outside(k) > 0.0).max_by(|&a, &b| outside(a).total_cmp(&outside(b))) {
+            Some(joint) => Err(Failure::OutsideLimits { joint, value: free[joint] }),
+            None => self.regular(goal, free),
+        }
     }
-    let mut free = seed.to_vec();
-    let distance = descend(model, frame, offset, target, &mut free, options, false);
-    if distance > options.tolerance {
-        return Err(Failure::OutOfReach(distance));
+
+    fn reached(&self, r: Residual) -> bool {
+        r.distance <= self.options.tolerance && r.angle <= self.options.angle_tolerance
     }
-    let outside = |k: usize| (lower[k] - free[k]).max(free[k] - upper[k]);
-    match (0..free.len()).filter(|&k| outside(k) > 0.0).max_by(|&a, &b| outside(a).total_cmp(&outside(b))) {
-        Some(joint) => Err(Failure::OutsideLimits { joint, value: free[joint] }),
-        None => Ok(free),
+
+    /// `q` if the task Jacobian there has full rank (smallest singular value ≥ [`SINGULAR`]).
+    fn regular(&self, goal: Goal, q: Vec<f64>) -> std::result::Result<Vec<f64>, Failure> {
+        let (m, n) = (rows(goal), q.len());
+        let mut jac = vec![0.0; 6 * n];
+        self.error(goal, &q, &mut jac);
+        // λ_min > σ² exactly when the normal matrix minus σ²·1 has a Cholesky factor.
+        let mut a = normal_matrix(&jac, m, n);
+        let size = m.min(n);
+        let mut shifted = a.clone();
+        (0..size).for_each(|r| shifted[r * size + r] -= SINGULAR * SINGULAR);
+        if cholesky_solve(&mut shifted, &mut vec![0.0; size]) {
+            return Ok(q);
+        }
+        Err(Failure::Singular(smallest_singular_value(&mut a, size)))
+    }
+
+    /// The error `e = (Δp, w·Δθ)` (first `rows(goal)` entries) at `q`, the weighted task
+    /// Jacobian into `jac` (`6 × dof`, its first `rows(goal)` rows used) and the residual.
+    fn error(&self, goal: Goal, q: &[f64], jac: &mut [f64]) -> ([f64; 6], Residual) {
+        let pose = self.model.pose_kinematics(q, self.frame, self.offset, Some(jac));
+        let dp = sub(goal.position, pose.position);
+        let mut e = [dp[0], dp[1], dp[2], 0.0, 0.0, 0.0];
+        let mut angle = 0.0;
+        if let Some(target) = goal.rotation {
+            let w = self.options.orientation_weight;
+            let dr = orientation_error(&target, &pose.rotation);
+            angle = dot(dr, dr).sqrt();
+            e[3..].copy_from_slice(&scale(w, dr));
+            jac[3 * q.len()..].iter_mut().for_each(|v| *v *= w);
+        }
+        (e, Residual { distance: dot(dp, dp).sqrt(), angle })
+    }
+
+    /// Damped least-squares iterations on `q` (clamped into the limits after each step when
+    /// `limited`); returns the final residual. For a pose on a redundant arm, the first phase
+    /// also moves toward the seed in the null space until that settles, the second only
+    /// refines the pose.
+    fn descend(&self, goal: Goal, q: &mut [f64], limited: bool) -> Residual {
+        let n = self.model.dof();
+        let m = rows(goal);
+        let (lower, upper) = self.model.position_limits();
+        let lambda2 = self.options.damping * self.options.damping;
+        let mut jac = vec![0.0; 6 * n];
+        let mut pull = goal.rotation.is_some() && n > m && self.options.null_space_gain > 0.0;
+        for iteration in 0..self.options.max_iterations {
+            let (e, residual) = self.error(goal, q, &mut jac);
+            if !pull && self.reached(residual) {
+                break;
+            }
+            // y = (J·Jᵀ + λ²·1)⁻¹·e, then Δq = Jᵀ·y.
+            let mut a = gram(&jac, m, n, lambda2);
+            let factor = a.clone();
+            let mut y = e[..m].to_vec();
+            if !cholesky_solve(&mut a, &mut y) {
+                break;
+            }
+            let mut step = transpose_times(&jac, m, n, &y);
+            if pull {
+                // z − Jᵀ(J·Jᵀ + λ²)⁻¹·J·z: the pull toward the seed, without moving the tool.
+                let z: Vec<f64> = (0..n).map(|k| self.options.null_space_gain * (self.rest[k] - q[k])).collect();
+                let mut jz: Vec<f64> = (0..m).map(|r| (0..n).map(|k| jac[r * n + k] * z[k]).sum()).collect();
+                let mut a = factor;
+                if cholesky_solve(&mut a, &mut jz) {
+                    let back = transpose_times(&jac, m, n, &jz);
+                    let null: Vec<f64> = z.iter().zip(&back).map(|(z, b)| z - b).collect();
+                    step.iter_mut().zip(&null).for_each(|(s, v)| *s += v);
+                    let settled = null.iter().all(|v| v.abs() < 1e-12);
+                    pull = !(settled || 2 * iteration >= self.options.max_iterations);
+                } else {
+                    pull = false;
+                }
+            }
+            let largest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+            let shrink = if largest > self.options.max_step { self.options.max_step / largest } else { 1.0 };
+            for k in 0..n {
+                q[k] += shrink * step[k];
+                if limited {
+                    q[k] = q[k].clamp(lower[k], upper[k]);
+                }
+            }
+        }
+        self.error(goal, q, &mut jac).1
     }
 }
 
-/// Damped least-squares iterations on `q` (clamped into the limits after each step when
-/// `limited`); returns the final distance to the target [m].
-fn descend(
-    model: &Multibody,
-    frame: FrameId,
-    offset: Vec3,
-    target: Vec3,
-    q: &mut [f64],
-    options: &IkOptions,
-    limited: bool,
-) -> f64 {
-    let n = model.dof();
-    let (lower, upper) = model.position_limits();
-    let mut jac = vec![0.0; 3 * n];
-    let mut p = [0.0; 3];
-    for _ in 0..options.max_iterations {
-        model.point_kinematics(q, frame, offset, &mut p, Some(&mut jac));
-        let e = sub(target, p);
-        if dot(e, e).sqrt() <= options.tolerance {
-            break;
-        }
-        // y = (J·Jᵀ + λ²·1)⁻¹·e, then Δq = Jᵀ·y.
-        let mut a = [0.0; 9];
-        for r in 0..3 {
-            for c in 0..3 {
-                a[r * 3 + c] = (0..n).map(|k| jac[r * n + k] * jac[c * n + k]).sum::<f64>();
-            }
-            a[r * 3 + r] += options.damping * options.damping;
-        }
-        let mut y = e;
-        if !cholesky_solve(&mut a, &mut y) {
-            break;
-        }
-        let step: Vec<f64> = (0..n).map(|k| (0..3).map(|r| jac[r * n + k] * y[r]).sum()).collect();
-        let largest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
-        let shrink = if largest > options.max_step { options.max_step / largest } else { 1.0 };
-        for k in 0..n {
-            q[k] += shrink * step[k];
-            if limited {
-                q[k] = q[k].clamp(lower[k], upper[k]);
-            }
-        }
+/// Rows of the task: 3 for a point, 6 for a pose.
+fn rows(goal: Goal) -> usize {
+    if goal.rotation.is_some() {
+        6
+    } else {
+        3
     }
-    model.point_kinematics(q, frame, offset, &mut p, None);
-    let e = sub(target, p);
-    dot(e, e).sqrt()
 }
 
-/// A sampled Cartesian path of the tool: `points[i]` [m] at `times[i]` [s].
+/// `J·Jᵀ + shift·1` (`m × m`) of the first `m` rows of `jac` (`n` wide).
+fn gram(jac: &[f64], m: usize, n: usize, shift: f64) -> Vec<f64> {
+    let mut a = vec![0.0; m * m];
+    for r in 0..m {
+        for c in 0..m {
+            a[r * m + c] = (0..n).map(|k| jac[r * n + k] * jac[c * n + k]).sum::<f64>();
+        }
+        a[r * m + r] += shift;
+    }
+    a
+}
+
+/// `Jᵀ·y` for the first `m` rows of `jac` (`n` wide).
+fn transpose_times(jac: &[f64], m: usize, n: usize, y: &[f64]) -> Vec<f64> {
+    (0..n).map(|k| (0..m).map(|r| jac[r * n + k] * y[r]).sum()).collect()
+}
+
+/// `J·Jᵀ` (`m × m`) or, for fewer joints than rows, `Jᵀ·J` (`n × n`): the normal matrix whose
+/// smallest eigenvalue is `σ_min(J)²`.
+fn normal_matrix(jac: &[f64], m: usize, n: usize) -> Vec<f64> {
+    if m <= n {
+        return gram(jac, m, n, 0.0);
+    }
+    let mut a = vec![0.0; n * n];
+    for r in 0..n {
+        for c in 0..n {
+            a[r * n + c] = (0..m).map(|k| jac[k * n + r] * jac[k * n + c]).sum::<f64>();
+        }
+    }
+    a
+}
+
+/// The smallest singular value from the normal matrix `a` (`size × size`): the largest `σ` for
+/// which `a − σ²·1` still has a Cholesky factor, by bisection (for the error message).
+fn smallest_singular_value(a: &mut [f64], size: usize) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, SINGULAR);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        let mut shifted = a.to_vec();
+        (0..size).for_each(|r| shifted[r * size + r] -= mid * mid);
+        if cholesky_solve(&mut shifted, &mut vec![0.0; size]) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// A sampled Cartesian path of the tool: `points[i]` [m] at `times[i]` [s], and optionally the
+/// tool frame's orientation there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CartesianSamples {
     /// Sample times [s], from 0, increasing.
     pub times: Vec<f64>,
     /// Tool positions [m].
     pub points: Vec<[f64; 3]>,
+    /// Tool frame orientations as unit quaternions `[x, y, z, w]` (one per sample), or `None`:
+    /// the position alone is prescribed and the orientation follows from the inverse kinematics.
+    pub orientations: Option<Vec<[f64; 4]>>,
+}
+
+impl CartesianSamples {
+    /// The same samples with the orientation fixed at the quaternion `[x, y, z, w]` throughout.
+    pub fn with_orientation(mut self, quaternion: [f64; 4]) -> Result<Self> {
+        let unit = quaternion_from_rotation(&rotation_from_quaternion("orientation", quaternion)?);
+        self.orientations = Some(vec![unit; self.points.len()]);
+        Ok(self)
+    }
 }
 
 /// The minimum-jerk profile `σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵` on `τ ∈ [0, 1]` (rest to rest).
@@ -189,6 +389,32 @@ pub fn circle(
     duration: f64,
     samples: usize,
 ) -> Result<CartesianSamples> {
+    circle_with(center, radius, normal, duration, samples, None)
+}
+
+/// The [`circle`] with the tool turning with it: its orientation starts at the quaternion
+/// `start` `[x, y, z, w]` and turns about the circle's normal by the circle's angle, on the same
+/// minimum-jerk timing law (the tool keeps its attitude to the path, as a nozzle or a knife).
+pub fn circle_turning(
+    center: [f64; 3],
+    radius: f64,
+    normal: [f64; 3],
+    duration: f64,
+    samples: usize,
+    start: [f64; 4],
+) -> Result<CartesianSamples> {
+    let start = rotation_from_quaternion("circle.orientation", start)?;
+    circle_with(center, radius, normal, duration, samples, Some(start))
+}
+
+fn circle_with(
+    center: [f64; 3],
+    radius: f64,
+    normal: [f64; 3],
+    duration: f64,
+    samples: usize,
+    turning: Option<Mat3>,
+) -> Result<CartesianSamples> {
     check_finite("circle.center", &center)?;
     check_positive("circle.radius", radius)?;
     check_positive("circle.duration", duration)?;
@@ -206,20 +432,50 @@ pub fn circle(
     let u = scale(1.0 / dot(u, u).sqrt(), u);
     let v = cross(n, u);
     let times: Vec<f64> = (0..samples).map(|i| duration * i as f64 / (samples - 1) as f64).collect();
-    let points = times
+    let angles: Vec<f64> = times.iter().map(|t| TAU * min_jerk(t / duration)).collect();
+    let points = angles
         .iter()
-        .map(|t| {
-            let (s, c) = (TAU * min_jerk(t / duration)).sin_cos();
+        .map(|angle| {
+            let (s, c) = angle.sin_cos();
             [0, 1, 2].map(|k| center[k] + radius * (c * u[k] + s * v[k]))
         })
         .collect();
-    Ok(CartesianSamples { times, points })
+    let orientations = turning.map(|start| {
+        angles.iter().map(|angle| quaternion_from_rotation(&mat_mul(&axis_rotation(n, *angle), &start))).collect()
+    });
+    Ok(CartesianSamples { times, points, orientations })
 }
 
 /// Straight segments through `vertices` [m], resting at each: every segment takes a share of
 /// `duration` [s] proportional to its length, follows a minimum-jerk profile and is sampled at
 /// `samples_per_segment` (≥ 2) intervals.
 pub fn polyline(vertices: &[[f64; 3]], duration: f64, samples_per_segment: usize) -> Result<CartesianSamples> {
+    polyline_with(vertices, None, duration, samples_per_segment)
+}
+
+/// The [`polyline`] with an orientation per vertex (quaternions `[x, y, z, w]`, one per vertex):
+/// along each segment the rotation goes by slerp from one vertex's to the next on the same
+/// minimum-jerk timing law as the position, so both rest at every vertex.
+pub fn polyline_poses(
+    vertices: &[[f64; 3]],
+    orientations: &[[f64; 4]],
+    duration: f64,
+    samples_per_segment: usize,
+) -> Result<CartesianSamples> {
+    check_len("polyline.orientations", vertices.len(), orientations.len())?;
+    let mut units = Vec::with_capacity(orientations.len());
+    for q in orientations {
+        units.push(quaternion_from_rotation(&rotation_from_quaternion("polyline.orientations", *q)?));
+    }
+    polyline_with(vertices, Some(&units), duration, samples_per_segment)
+}
+
+fn polyline_with(
+    vertices: &[[f64; 3]],
+    orientations: Option<&[[f64; 4]]>,
+    duration: f64,
+    samples_per_segment: usize,
+) -> Result<CartesianSamples> {
     if vertices.len() < 2 {
         return Err(Error::TooFewPoints { field: "polyline.vertices", min: 2, got: vertices.len() });
     }
@@ -234,18 +490,22 @@ pub fn polyline(vertices: &[[f64; 3]], duration: f64, samples_per_segment: usize
         return Err(Error::invalid("polyline.vertices", format!("vertices {k} and {} coincide", k + 1)));
     }
     let (mut times, mut points) = (vec![0.0], vec![vertices[0]]);
+    let mut turns = orientations.map(|o| vec![o[0]]);
     let mut start = 0.0;
-    for (w, length) in vertices.windows(2).zip(&lengths) {
+    for (k, (w, length)) in vertices.windows(2).zip(&lengths).enumerate() {
         let span = duration * length / total;
         for i in 1..=samples_per_segment {
             let tau = i as f64 / samples_per_segment as f64;
             let sigma = min_jerk(tau);
             times.push(start + span * tau);
-            points.push([0, 1, 2].map(|k| w[0][k] + sigma * (w[1][k] - w[0][k])));
+            points.push([0, 1, 2].map(|j| w[0][j] + sigma * (w[1][j] - w[0][j])));
+            if let (Some(turns), Some(o)) = (turns.as_mut(), orientations) {
+                turns.push(slerp(o[k], o[k + 1], sigma));
+            }
         }
         start += span;
     }
-    Ok(CartesianSamples { times, points })
+    Ok(CartesianSamples { times, points, orientations: turns })
 }
 
 /// The joint path that moves the point at `offset` [m] in `frame` through `points` [m] at
@@ -262,22 +522,50 @@ pub fn cartesian_path(
     times: &[f64],
     q_seed: &[f64],
 ) -> Result<PiecewisePath> {
-    let options = IkOptions::default();
+    let samples = CartesianSamples { times: times.to_vec(), points: points.to_vec(), orientations: None };
+    pose_path(model, frame, offset, &samples, q_seed, &IkOptions::default())
+}
+
+/// [`cartesian_path`] through the samples' poses: with orientations, the 6-D inverse kinematics
+/// at every sample (a redundant arm pulled toward `q_seed`'s posture in the null space), else
+/// the position alone. Fails naming `path.points` and the index of the sample out of reach,
+/// reachable only outside the joint limits or at a singularity, or where a joint would jump
+/// (another branch of the solution).
+pub fn pose_path(
+    model: &Multibody,
+    frame: FrameId,
+    offset: [f64; 3],
+    samples: &CartesianSamples,
+    q_seed: &[f64],
+    options: &IkOptions,
+) -> Result<PiecewisePath> {
+    let CartesianSamples { times, points, orientations } = samples;
+    options.validate()?;
     check_finite("offset", &offset)?;
     check_len("path.times", points.len(), times.len())?;
     check_finite("path.points", points.as_flattened())?;
     check_len("q_seed", model.dof(), q_seed.len())?;
     check_finite("q_seed", q_seed)?;
+    let mut rotations = Vec::new();
+    if let Some(o) = orientations {
+        check_len("path.orientations", points.len(), o.len())?;
+        for q in o {
+            rotations.push(rotation_from_quaternion("path.orientations", *q)?);
+        }
+    }
+    let ik = Ik { model, frame, offset, options, rest: q_seed };
     let mut q = q_seed.to_vec();
     let mut rows = Vec::with_capacity(points.len() * q.len());
     for (i, point) in points.iter().enumerate() {
-        let next = solve(model, frame, offset, *point, &q, &options)
+        let goal = Goal { position: *point, rotation: rotations.get(i).copied() };
+        let next = ik
+            .solve(goal, &q)
             .map_err(|f| Error::invalid("path.points", format!("point {i} {point:?}: {}", f.describe(model))))?;
         if let Some(k) = (0..q.len()).find(|&k| i > 0 && (next[k] - q[k]).abs() > MAX_JUMP) {
             return Err(Error::invalid(
                 "path.points",
                 format!(
-                    "point {i} {point:?}: joint `{}` jumps {:.3} from point {} (near a singularity? sample more densely)",
+                    "point {i} {point:?}: joint `{}` jumps {:.3} from point {} (another branch of the solution, or near a singularity? sample more densely)",
                     model.joint_names()[k],
                     next[k] - q[k],
                     i - 1

@@ -8,12 +8,20 @@
 
 mod algorithms;
 mod ik;
+mod pose;
 mod spatial;
 mod urdf;
 
 use std::sync::Arc;
 
-pub use ik::{cartesian_path, circle, inverse_kinematics, polyline, CartesianSamples, IkOptions};
+pub use ik::{
+    cartesian_path, circle, circle_turning, inverse_kinematics, polyline, polyline_poses, pose_inverse_kinematics,
+    pose_path, CartesianSamples, IkOptions,
+};
+pub use pose::{
+    length_per_radian, quaternion_from_rotation, rotation_angle, rotation_from_quaternion, rotation_from_rpy,
+    rotation_vector, slerp, FramePose, FramePoseMap, FrameRotation, PoseCombine,
+};
 use spatial::{Inertia, Pose, Vec3};
 
 use super::Dynamics;
