@@ -20,10 +20,12 @@ from trajscale._core import (
     Multibody,
     PositioningTool,
     arm_com_map,
+    circle_pose_samples,
     circle_samples,
     paper_com_reference,
     paper_joint_path,
     paper_task_info,
+    polyline_pose_samples,
     polyline_samples,
 )
 
@@ -34,9 +36,11 @@ __all__ = [
     "arm_com_map",
     "available",
     "circle",
+    "circle_poses",
     "load",
     "paper_task",
     "polyline",
+    "polyline_poses",
 ]
 
 # The shipped URDFs and the one table of their tool frames (robots.toml; README.md beside it).
@@ -111,3 +115,21 @@ def polyline(vertices, duration: float, samples_per_segment: int = 100) -> tuple
     """Straight segments through ``vertices`` ``(m, 3)`` [m], at rest at each vertex, each
     taking a share of ``duration`` [s] proportional to its length: ``(times, points)``."""
     return polyline_samples(np.asarray(vertices, dtype=float), duration, samples_per_segment)
+
+
+def circle_poses(
+    center, radius: float, normal, duration: float, start, samples: int = 401
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The :func:`circle` with the tool turning with it: quaternion ``start`` ``[x, y, z, w]``
+    at the start, turned about ``normal`` by the circle's angle on the same timing law:
+    ``(times, points, quaternions (n, 4))`` for ``Multibody.cartesian_path(..., orientations=)``."""
+    return circle_pose_samples(tuple(center), radius, tuple(normal), duration, samples, tuple(start))
+
+
+def polyline_poses(
+    vertices, orientations, duration: float, samples_per_segment: int = 100
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The :func:`polyline` with a quaternion ``[x, y, z, w]`` per vertex ``(m, 4)``, slerped on
+    the position's timing law: ``(times, points, quaternions (n, 4))``."""
+    vertices, orientations = np.asarray(vertices, dtype=float), np.asarray(orientations, dtype=float)
+    return polyline_pose_samples(vertices, orientations, duration, samples_per_segment)

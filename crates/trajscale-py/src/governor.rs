@@ -264,6 +264,15 @@ fn tool_caps(
     }
 }
 
+/// Tool angular speed caps over `path` through `map`, a native rotation map
+/// (`Multibody.frame_rotation`).
+fn angular_caps(path: &impl Path, map: &Bound<'_, PyAny>, w_max: f64, cells: usize) -> PyResult<SpeedCaps> {
+    let Ok(native) = map.cast::<NativeTaskMap>() else {
+        return Err(config_error("rotation_map", "must be a native rotation map (Multibody.frame_rotation)"));
+    };
+    SpeedCaps::tool_angular_speed(path, &*native.get().inner, w_max, cells).py()
+}
+
 #[pymethods]
 impl TrackingScaler {
     /// The operator override [1] in [0, 1] (1 without rate limits).
@@ -280,8 +289,11 @@ impl TrackingScaler {
     /// Computes speed caps over the path and installs them (replacing earlier ones): joint
     /// velocity limits `joint_velocity` [joint unit/s] (array-like, `len = dof`; `ṡ ≤ min_i v_i /
     /// |θ_i'(s)|`) and/or a tool speed limit `tool_speed` [task unit/s] through `tool_map` (`ṡ ≤
-    /// v / ‖dp/ds‖`), each over `cells` equal cells of the path. Needs rate limits.
-    #[pyo3(signature = (*, joint_velocity = None, tool_speed = None, tool_map = None, tool_dim = None, cells = 1000))]
+    /// v / ‖dp/ds‖`) and/or a tool angular speed limit `tool_angular_speed` [rad/s] through
+    /// `rotation_map` (`robot.frame_rotation()`), each over `cells` equal cells of the path.
+    /// Needs rate limits.
+    #[pyo3(signature = (*, joint_velocity = None, tool_speed = None, tool_map = None, tool_dim = None, cells = 1000, tool_angular_speed = None, rotation_map = None))]
+    #[allow(clippy::too_many_arguments)]
     fn set_caps(
         slf: &Bound<'_, Self>,
         joint_velocity: Option<&Bound<'_, PyAny>>,
@@ -289,6 +301,8 @@ impl TrackingScaler {
         tool_map: Option<&Bound<'_, PyAny>>,
         tool_dim: Option<usize>,
         cells: usize,
+        tool_angular_speed: Option<f64>,
+        rotation_map: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let joint_velocity = joint_velocity.map(|v| vector(v, "joint_velocity")).transpose()?;
         let this = exclusive(slf)?;
@@ -304,10 +318,22 @@ impl TrackingScaler {
         };
         this.raise_pending()?;
         let tool = tool.transpose()?;
-        let caps = match (joint, tool) {
-            (Some(j), Some(t)) => j.min(&t).py()?,
-            (Some(c), None) | (None, Some(c)) => c,
-            (None, None) => return Err(config_error("caps", "set joint_velocity or tool_speed")),
+        let angular = match (tool_angular_speed, rotation_map) {
+            (Some(w), Some(map)) => Some(angular_caps(path, map, w, cells)?),
+            (Some(_), None) => {
+                return Err(config_error("rotation_map", "an angular speed cap needs `rotation_map`"));
+            }
+            (None, _) => None,
+        };
+        let mut caps: Option<SpeedCaps> = None;
+        for c in [joint, tool, angular].into_iter().flatten() {
+            caps = Some(match caps {
+                Some(a) => a.min(&c).py()?,
+                None => c,
+            });
+        }
+        let Some(caps) = caps else {
+            return Err(config_error("caps", "set joint_velocity, tool_speed or tool_angular_speed"));
         };
         this.driven_scaler(slf.py())?.inner.set_caps(&caps).py()
     }
