@@ -46,12 +46,15 @@ __all__ = [
     "_restore_time_scaler",
     "_restore_tracking",
     "arm_com_map",
+    "circle_pose_samples",
     "circle_samples",
     "hollerbach",
     "paper_com_reference",
     "paper_joint_path",
     "paper_task_info",
+    "polyline_pose_samples",
     "polyline_samples",
+    "quaternion_from_rotation",
     "robots",
 ]
 
