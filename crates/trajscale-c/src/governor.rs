@@ -102,6 +102,15 @@ pub struct TsCapsConfig {
     pub tool_map_user: *mut c_void,
     /// Dimension of the tool point (≥ 1 when `tool_speed` is set).
     pub tool_dim: usize,
+    /// Tool angular speed limit [rad/s] (finite, > 0) through `rotation_map`; 0: none (the
+    /// default).
+    pub tool_angular_speed: f64,
+    /// The tool frame's rotation map (9 values: the rotation matrix / √2), e.g.
+    /// `ts_frame_rotation_point` with a `TsFrameRotation` as `rotation_map_user`; needed when
+    /// `tool_angular_speed` is set.
+    pub rotation_map: TsTaskMapFn,
+    /// Passed to `rotation_map` as `user`.
+    pub rotation_map_user: *mut c_void,
 }
 
 /// No caps yet, 1000 cells: set `joint_velocity` and/or `tool_speed` (with its map).
@@ -115,6 +124,9 @@ pub extern "C" fn ts_caps_config_default() -> TsCapsConfig {
         tool_map: None,
         tool_map_user: std::ptr::null_mut(),
         tool_dim: 0,
+        tool_angular_speed: 0.0,
+        rotation_map: None,
+        rotation_map_user: std::ptr::null_mut(),
     }
 }
 
@@ -163,14 +175,27 @@ unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fai
         let map = CallbackMap { map, user: cfg.tool_map_user, dof: path.dof(), dim: cfg.tool_dim };
         Some(SpeedCaps::tool_speed(path, &map, cfg.tool_speed, cfg.cells)?)
     };
-    match (joint, tool) {
-        (Some(j), Some(t)) => Ok(j.min(&t)?),
-        (Some(c), None) | (None, Some(c)) => Ok(c),
-        (None, None) => {
-            Err(trajscale::Error::InvalidConfig { field: "caps", reason: "set joint_velocity or tool_speed".into() }
-                .into())
-        }
+    let angular = if cfg.tool_angular_speed == 0.0 {
+        None
+    } else {
+        let map = cfg.rotation_map.ok_or(Fail::Null("rotation_map"))?;
+        let map = CallbackMap { map, user: cfg.rotation_map_user, dof: path.dof(), dim: 9 };
+        Some(SpeedCaps::tool_angular_speed(path, &map, cfg.tool_angular_speed, cfg.cells)?)
+    };
+    let mut caps: Option<SpeedCaps> = None;
+    for c in [joint, tool, angular].into_iter().flatten() {
+        caps = Some(match caps {
+            Some(a) => a.min(&c)?,
+            None => c,
+        });
     }
+    caps.ok_or_else(|| {
+        trajscale::Error::InvalidConfig {
+            field: "caps",
+            reason: "set joint_velocity, tool_speed or tool_angular_speed".into(),
+        }
+        .into()
+    })
 }
 
 /// Runs `f` on the tracking scaler behind `h`.

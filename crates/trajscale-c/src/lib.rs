@@ -8,12 +8,14 @@
 
 mod config;
 mod governor;
+mod pose;
 mod scaler;
 mod status;
 mod tracking;
 
 pub use config::*;
 pub use governor::*;
+pub use pose::*;
 pub use scaler::*;
 pub use status::{ts_last_error_message, ts_status_string, TsStatus};
 pub use status::{
