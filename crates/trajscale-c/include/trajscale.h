@@ -17,6 +17,25 @@
 #include <stdint.h>
 
 /**
+ * The rotation of a frame as the task map of an angular speed cap (opaque, immutable): points
+ * of dimension 9, the rotation matrix (row-major) divided by √2.
+ */
+typedef struct TsFrameRotation TsFrameRotation;
+
+/**
+ * A URDF robot's rigid-body model (opaque, immutable: may be shared between threads). Build it
+ * with `ts_multibody_from_urdf`, release it with `ts_multibody_free`.
+ */
+typedef struct TsMultibody TsMultibody;
+
+/**
+ * The pose of a tool frame as the task map of a pose error (opaque, immutable): points of
+ * dimension 12, the tool point [m] then the frame's rotation (row-major) times `L/√2`, with
+ * `L` [m/rad] the length an angle counts as.
+ */
+typedef struct TsPoseMap TsPoseMap;
+
+/**
  * An on-line time scaler (opaque): the map `s = a·t + b` and its periodic check. Build it with
  * `ts_time_scaler_new`, release it with `ts_time_scaler_free`. Not thread-safe: one thread at a
  * time.
@@ -238,6 +257,21 @@ typedef struct TsCapsConfig {
      * Dimension of the tool point (≥ 1 when `tool_speed` is set).
      */
     size_t tool_dim;
+    /**
+     * Tool angular speed limit [rad/s] (finite, > 0) through `rotation_map`; 0: none (the
+     * default).
+     */
+    double tool_angular_speed;
+    /**
+     * The tool frame's rotation map (9 values: the rotation matrix / √2), e.g.
+     * `ts_frame_rotation_point` with a `TsFrameRotation` as `rotation_map_user`; needed when
+     * `tool_angular_speed` is set.
+     */
+    TsTaskMapFn rotation_map;
+    /**
+     * Passed to `rotation_map` as `user`.
+     */
+    void *rotation_map_user;
 } TsCapsConfig;
 
 /**
@@ -305,6 +339,12 @@ typedef struct TsProgress {
  * The unit of a speed-scaling factor: `TS_FACTOR_FRACTION` or `TS_FACTOR_PERCENT`.
  */
 typedef int32_t TsFactorUnit;
+
+/**
+ * How a pose error combines its position part `Δp` [m] and its angle `θ` [rad]:
+ * `TS_POSE_COMBINE_NORM` or `TS_POSE_COMBINE_LARGER`.
+ */
+typedef int32_t TsPoseCombine;
 
 /**
  * The outcome of one update.
@@ -382,6 +422,16 @@ typedef int32_t TsBoundary;
  * `100·ṡ` (Universal Robots' speed-scaling broadcaster).
  */
 #define TS_FACTOR_PERCENT 1
+
+/**
+ * `√(Δp² + (L·θ)²)`: one distance.
+ */
+#define TS_POSE_COMBINE_NORM 0
+
+/**
+ * `max(Δp, L·θ)`: two channels, the larger counts.
+ */
+#define TS_POSE_COMBINE_LARGER 1
 
 /**
  * Success of a call that is not an update (the same value as `TS_WORKING`).
@@ -625,6 +675,149 @@ TsStatus ts_time_scaler_progress(const struct TsTimeScaler *h,
 TsStatus ts_time_scaler_speed_factor(const struct TsTimeScaler *h,
                                      TsFactorUnit unit,
                                      double *out);
+
+/**
+ * Reads the URDF document `xml` (NUL-terminated) and stores the model in `*out` (NULL on
+ * failure). Returns `TS_OK`, `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (the message names the
+ * joint or link).
+ *
+ * # Safety
+ * `xml` must be NULL or a NUL-terminated string; `out` NULL or valid.
+ */
+TsStatus ts_multibody_from_urdf(const char *xml,
+                                struct TsMultibody **out);
+
+/**
+ * Releases a model from `ts_multibody_from_urdf` (NULL: nothing). Maps built from it stay valid.
+ *
+ * # Safety
+ * `h` must be NULL or a handle not yet freed.
+ */
+void ts_multibody_free(struct TsMultibody *h);
+
+/**
+ * The number of moving joints into `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_multibody_dof(const struct TsMultibody *h,
+                          size_t *out);
+
+/**
+ * The pose of the frame (URDF link) `frame` at joint positions `q` (`len = dof`): the world
+ * position [m] of the point `offset` [m] (3 values in the frame) into `position` (3 values) and
+ * the frame's axes into `rotation` (3 × 3 row-major, its columns the axes in world coordinates).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_multibody_frame_pose(const struct TsMultibody *h,
+                                 const char *frame,
+                                 const double *q,
+                                 size_t dof,
+                                 const double *offset,
+                                 double *position,
+                                 double *rotation);
+
+/**
+ * The 6 × dof Jacobian of that pose into `jacobian` (row-major, `len = 6·dof`): rows 0-2 the
+ * point's linear velocity [m/s per joint unit/s], rows 3-5 the frame's angular velocity [rad/s
+ * per joint unit/s], both in world axes (Pinocchio's `LOCAL_WORLD_ALIGNED`, linear rows first).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_multibody_frame_jacobian(const struct TsMultibody *h,
+                                     const char *frame,
+                                     const double *q,
+                                     size_t dof,
+                                     const double *offset,
+                                     double *jacobian,
+                                     size_t len);
+
+/**
+ * Builds the pose map of `frame` (its position at `offset`, 3 values [m]) on model `h`, 1°
+ * counting as `angle_scale` [mm] (> 0), the parts combined by `combine`; stores it in `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_pose_map_new(const struct TsMultibody *h,
+                         const char *frame,
+                         const double *offset,
+                         double angle_scale,
+                         TsPoseCombine combine,
+                         struct TsPoseMap **out);
+
+/**
+ * Releases a pose map (NULL: nothing).
+ *
+ * # Safety
+ * `map` must be NULL or a handle not yet freed.
+ */
+void ts_pose_map_free(struct TsPoseMap *map);
+
+/**
+ * A `TsTaskMapFn`: the pose map's point (`dim` = 12) for joints `q` (`len = dof`), with `user`
+ * the `TsPoseMap`. Writes NaN into `p` if a length does not match. Allocates nothing.
+ *
+ * # Safety
+ * `q` and `p` valid for their lengths; `user` a `TsPoseMap` (or NULL: nothing is written).
+ */
+void ts_pose_map_point(const double *q,
+                       size_t dof,
+                       double *p,
+                       size_t dim,
+                       void *user);
+
+/**
+ * The pose error between two points `a`, `b` of a pose map (`len = dim = 12` each): its
+ * position part [m] into `*position`, its angle [rad] into `*angle` and the combined distance
+ * [m] into `*distance` (an error of `100·distance/scale` %).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_pose_map_error(const struct TsPoseMap *map,
+                           const double *a,
+                           const double *b,
+                           size_t dim,
+                           double *position,
+                           double *angle,
+                           double *distance);
+
+/**
+ * Builds the rotation map of `frame` on model `h` (for `TsCapsConfig.rotation_map`); stores it
+ * in `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_frame_rotation_new(const struct TsMultibody *h,
+                               const char *frame,
+                               struct TsFrameRotation **out);
+
+/**
+ * Releases a rotation map (NULL: nothing).
+ *
+ * # Safety
+ * `map` must be NULL or a handle not yet freed.
+ */
+void ts_frame_rotation_free(struct TsFrameRotation *map);
+
+/**
+ * A `TsTaskMapFn`: the rotation map's point (`dim` = 9) for joints `q` (`len = dof`), with
+ * `user` the `TsFrameRotation`. Writes NaN into `p` if a length does not match.
+ *
+ * # Safety
+ * `q` and `p` valid for their lengths; `user` a `TsFrameRotation` (or NULL: nothing is written).
+ */
+void ts_frame_rotation_point(const double *q,
+                             size_t dof,
+                             double *p,
+                             size_t dim,
+                             void *user);
 
 /**
  * Builds a time scaler at rest at `s = 0` from `*cfg` and stores it in `*out` (NULL on failure).

@@ -188,7 +188,9 @@ pub unsafe extern "C" fn ts_pose_map_new(
         let combine = match combine {
             TS_POSE_COMBINE_NORM => PoseCombine::Norm,
             TS_POSE_COMBINE_LARGER => PoseCombine::Larger,
-            other => return Err(Error::InvalidConfig { field: "combine", reason: format!("unknown value {other}") }.into()),
+            other => {
+                return Err(Error::InvalidConfig { field: "combine", reason: format!("unknown value {other}") }.into())
+            }
         };
         let length = length_per_radian(angle_scale)?;
         let inner =

@@ -26,8 +26,9 @@ SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_s
 HEADERS    := $(CRATE)/include/trajscale.h $(CRATE)/include/trajscale.hpp check.h
 C_EXAMPLES := $(patsubst $(CRATE)/examples/%.c,$(BUILD)/c/%,$(wildcard $(CRATE)/examples/[0-9]*.c))
 CPP_EXAMPLES := $(patsubst $(CRATE)/examples/%.cpp,$(BUILD)/cpp/%,$(wildcard $(CRATE)/examples/[0-9]*.cpp))
-TESTS      := $(BUILD)/test_c $(BUILD)/test_governor $(BUILD)/test_cpp17 $(BUILD)/test_cpp20
-SAN_TESTS  := $(BUILD)/test_c_sanitized $(BUILD)/test_governor_sanitized $(BUILD)/test_cpp_sanitized
+TESTS      := $(BUILD)/test_c $(BUILD)/test_governor $(BUILD)/test_poses $(BUILD)/test_cpp17 $(BUILD)/test_cpp20
+SAN_TESTS  := $(BUILD)/test_c_sanitized $(BUILD)/test_governor_sanitized $(BUILD)/test_poses_sanitized \
+              $(BUILD)/test_cpp_sanitized
 
 .PHONY: all lib run sanitize cmake-consumer clean
 
@@ -48,6 +49,9 @@ $(BUILD)/test_c: test_trajscale.c $(HEADERS) $(LIB) | $(BUILD)/c
 $(BUILD)/test_governor: test_governor.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
+$(BUILD)/test_poses: test_poses.c $(HEADERS) $(LIB) | $(BUILD)/c
+	$(CC) $(CFLAGS) $< $(LIB) $(LDLIBS) -o $@
+
 $(BUILD)/test_cpp%: test_trajscale.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
 	$(CXX) -std=c++$* $(CXXFLAGS) $< $(LIB) $(LDLIBS) -o $@
 
@@ -55,6 +59,9 @@ $(BUILD)/test_c_sanitized: test_trajscale.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) -std=c11 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/test_governor_sanitized: test_governor.c $(HEADERS) $(LIB) | $(BUILD)/c
+	$(CC) -std=c11 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
+
+$(BUILD)/test_poses_sanitized: test_poses.c $(HEADERS) $(LIB) | $(BUILD)/c
 	$(CC) -std=c11 $(WARN) -I$(CRATE)/include $(SANITIZE) $< $(LIB) $(LDLIBS) -o $@
 
 $(BUILD)/test_cpp_sanitized: test_trajscale.cpp $(HEADERS) $(LIB) | $(BUILD)/cpp
