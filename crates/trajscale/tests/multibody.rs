@@ -19,7 +19,10 @@ const PANDA: &str = include_str!("../../../python/trajscale/data/robots/panda.ur
 const IIWA: &str = include_str!("../../../python/trajscale/data/robots/iiwa.urdf");
 /// A tree with prismatic, revolute and continuous joints and merged fixed links.
 const TREE: &str = include_str!("../../../tests/data/urdf/tree.urdf");
-const ROBOTS: [(&str, &str); 4] = [("ur5", UR5), ("panda", PANDA), ("iiwa", IIWA), ("tree", TREE)];
+/// Two arms on a torso with mimic grippers: 15 coordinates, 17 moving joints.
+const DUAL_ARM: &str = include_str!("../../../tests/data/urdf/dual_arm.urdf");
+const ROBOTS: [(&str, &str); 5] =
+    [("ur5", UR5), ("panda", PANDA), ("iiwa", IIWA), ("tree", TREE), ("dual_arm", DUAL_ARM)];
 
 fn models() -> Vec<(&'static str, Multibody)> {
     ROBOTS.iter().map(|(name, urdf)| (*name, Multibody::from_urdf_str(urdf).unwrap())).collect()
@@ -440,7 +443,7 @@ fn malformed_urdfs_give_one_clear_error_naming_the_joint_or_link() {
             "inertia not positive semi-definite",
             chain("revolute", LIMIT).replace(r#"ixx="0.1""#, r#"ixx="-0.1""#),
             "urdf.link",
-            "not positive semi-definite",
+            "link `a`: its rotational inertia has the eigenvalue -1e-1 kg·m² (largest 1e-1), physically impossible",
         ),
         (
             "non-finite origin",
@@ -450,27 +453,20 @@ fn malformed_urdfs_give_one_clear_error_naming_the_joint_or_link() {
         ),
         ("not XML", "<robot name=".to_owned(), "urdf", "not a valid URDF"),
         ("no links", robot(&[]), "urdf.link", "no links"),
-        (
-            "too many joints",
-            {
-                let mut parts = vec![link("l0")];
-                for k in 1..=9 {
-                    parts.push(link(&format!("l{k}")));
-                    parts.push(joint(&format!("j{k}"), "revolute", &format!("l{}", k - 1), &format!("l{k}"), LIMIT));
-                }
-                robot(&parts)
-            },
-            "urdf.joint",
-            "9 moving joints",
-        ),
     ];
     for (case, xml, field, needle) in cases {
         let err = Multibody::from_urdf_str(&xml).expect_err(case);
         assert_eq!(err.field(), field, "{case}: {err}");
         assert!(err.to_string().contains(needle), "{case}: {err}");
     }
-    // A well-formed robot from the same parts loads.
+    // A well-formed robot from the same parts loads, and so does a long one: no joint ceiling.
     assert_eq!(Multibody::from_urdf_str(&chain("revolute", LIMIT)).unwrap().dof(), 1);
+    let mut parts = vec![link("l0")];
+    for k in 1..=20 {
+        parts.push(link(&format!("l{k}")));
+        parts.push(joint(&format!("j{k}"), "revolute", &format!("l{}", k - 1), &format!("l{k}"), LIMIT));
+    }
+    assert_eq!(Multibody::from_urdf_str(&robot(&parts)).unwrap().dof(), 20);
 }
 
 #[test]
@@ -691,10 +687,32 @@ fn the_hot_path_allocates_nothing() {
             task.point(&q, &mut p);
             plant.mass_and_bias(&q, &dq, &mut m, &mut tau);
             plant.velocity_linear(&q, &dq, &mut tau);
-            trajscale::forward_dynamics(&plant, &q, &dq, &ddq, &mut tau).unwrap();
+            assert!(trajscale::robot::accelerations(&plant, &q, &dq, &ddq, &mut m, &mut tau));
         }
     });
     assert_eq!(count, 0);
+
+    // No joint ceiling: 15 coordinates (17 moving joints with two mimic ones) allocate nothing.
+    let model = Multibody::from_urdf_str(DUAL_ARM).unwrap();
+    let n = model.dof();
+    assert_eq!(n, 15);
+    let plant = PlantEffects::new(&model, &plant_config(n)).unwrap();
+    let tool = model.tool_frame();
+    let task = FramePoint::new(std::sync::Arc::new(model.clone()), model.tool_frame_name(), [0.0; 3]).unwrap();
+    let (q, dq, ddq) = (vec![0.01; n], vec![0.2; n], vec![0.3; n]);
+    let (mut tau, mut m, mut jac, mut p) = (vec![0.0; n], vec![0.0; n * n], vec![0.0; 3 * n], [0.0; 3]);
+    let count = allocations_in(|| {
+        for _ in 0..100 {
+            model.inverse_dynamics(&q, &dq, &ddq, &mut tau).unwrap();
+            model.forward_dynamics(&q, &dq, &ddq, &mut tau).unwrap();
+            model.mass_and_bias(&q, &dq, &mut m, &mut tau);
+            model.gravity(&q, &mut tau);
+            model.frame_jacobian(&q, tool, [0.0; 3], &mut jac);
+            task.point(&q, &mut p);
+            assert!(trajscale::robot::accelerations(&plant, &q, &dq, &ddq, &mut m, &mut tau));
+        }
+    });
+    assert_eq!(count, 0, "{n} joints");
 }
 
 proptest::proptest! {

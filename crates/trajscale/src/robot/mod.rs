@@ -8,14 +8,11 @@ pub mod multibody;
 mod plant_effects;
 mod positioning_tool;
 
-pub use multibody::{FrameId, FramePoint, Multibody};
+pub use multibody::{FrameId, FramePoint, JointDynamics, JointKind, Multibody, UrdfOptions, Warning};
 pub use plant_effects::{PlantEffects, PlantEffectsConfig};
 pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
 
 use crate::error::{check_finite, check_len, Error, Result};
-
-/// Largest number of joints the allocation-free helpers of this module handle.
-pub const MAX_DOF: usize = 8;
 
 /// Rigid-body dynamics `τ = M(q)·q̈ + h(q, q̇)` of a manipulator.
 ///
@@ -48,17 +45,14 @@ pub trait Dynamics {
     /// `out` (`len = dof`), so that `h(q, q̇) = quadratic(q̇) + velocity_linear(q, q̇) + h(q, 0)`.
     ///
     /// The default is the odd part `(h(q, q̇) − h(q, −q̇)) / 2`, exact when the bias has only
-    /// constant, linear and quadratic terms in `q̇`. Requires `dof ≤ MAX_DOF`.
+    /// constant, linear and quadratic terms in `q̇`. The default allocates two `dof` buffers;
+    /// models used on a hot path override it (every model of this crate does).
     fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        let n = self.dof();
-        let mut minus = [0.0; MAX_DOF];
-        let mut h_minus = [0.0; MAX_DOF];
-        for (m, v) in minus.iter_mut().zip(dq) {
-            *m = -v;
-        }
+        let minus: Vec<f64> = dq.iter().map(|v| -v).collect();
+        let mut h_minus = vec![0.0; dq.len()];
         self.bias(q, dq, out);
-        self.bias(q, &minus[..n], &mut h_minus[..n]);
-        for (o, hm) in out.iter_mut().zip(&h_minus[..n]) {
+        self.bias(q, &minus, &mut h_minus);
+        for (o, hm) in out.iter_mut().zip(&h_minus) {
             *o = 0.5 * (*o - hm);
         }
     }
@@ -94,7 +88,8 @@ macro_rules! forward_dynamics {
 forward_dynamics!(&D, Box<D>);
 
 /// Inverse dynamics `τ = M(q)·q̈ + h(q, q̇)`: writes the generalized forces [N or N·m] into `tau`.
-/// Every slice has `len = dof`; `dof ≤ MAX_DOF`. Allocates nothing.
+/// Every slice has `len = dof`. Allocates the `dof²` mass matrix (hot loops own their buffers
+/// and call the [`Dynamics`] methods; [`Multibody::inverse_dynamics`] allocates nothing).
 pub fn inverse_dynamics<D: Dynamics + ?Sized>(
     model: &D,
     q: &[f64],
@@ -106,8 +101,8 @@ pub fn inverse_dynamics<D: Dynamics + ?Sized>(
     check_len("ddq", n, ddq.len())?;
     check_len("tau", n, tau.len())?;
     check_finite("ddq", ddq)?;
-    let mut m = [0.0; MAX_DOF * MAX_DOF];
-    model.mass_matrix(q, &mut m[..n * n]);
+    let mut m = vec![0.0; n * n];
+    model.mass_matrix(q, &mut m);
     model.bias(q, dq, tau);
     for (i, t) in tau.iter_mut().enumerate() {
         *t += dot(&m[i * n..(i + 1) * n], ddq);
@@ -116,9 +111,9 @@ pub fn inverse_dynamics<D: Dynamics + ?Sized>(
 }
 
 /// Forward dynamics: solves `M(q)·q̈ = τ − h(q, q̇)` for the accelerations [m/s² or rad/s²]
-/// written into `ddq`, by a Cholesky factorization on the stack. Every slice has `len = dof`;
-/// `dof ≤ MAX_DOF`. Fails with [`Error::InvalidConfig`] (`mass_matrix`) if `M(q)` is not
-/// positive definite. Allocates nothing on success.
+/// written into `ddq`, by a Cholesky factorization. Every slice has `len = dof`. Fails with
+/// [`Error::InvalidConfig`] (`mass_matrix`) if `M(q)` is not positive definite. Allocates the
+/// `dof²` mass matrix (hot loops call [`accelerations`] with their own).
 pub fn forward_dynamics<D: Dynamics + ?Sized>(
     model: &D,
     q: &[f64],
@@ -130,8 +125,8 @@ pub fn forward_dynamics<D: Dynamics + ?Sized>(
     check_len("tau", n, tau.len())?;
     check_len("ddq", n, ddq.len())?;
     check_finite("tau", tau)?;
-    let mut m = [0.0; MAX_DOF * MAX_DOF];
-    if accelerations(model, q, dq, tau, &mut m[..n * n], ddq) {
+    let mut m = vec![0.0; n * n];
+    if accelerations(model, q, dq, tau, &mut m, ddq) {
         Ok(())
     } else {
         Err(Error::invalid("mass_matrix", "not positive definite"))
@@ -139,8 +134,9 @@ pub fn forward_dynamics<D: Dynamics + ?Sized>(
 }
 
 /// The unchecked core of [`forward_dynamics`] for hot loops that own their buffers: `mass` is
-/// scratch (`len = dof²`). False if `M(q)` is not positive definite.
-pub(crate) fn accelerations<D: Dynamics + ?Sized>(
+/// scratch (`len = dof²`), the others `len = dof` (it may panic otherwise). False if `M(q)` is
+/// not positive definite. Allocates nothing (if the model's methods allocate nothing).
+pub fn accelerations<D: Dynamics + ?Sized>(
     model: &D,
     q: &[f64],
     dq: &[f64],
@@ -180,12 +176,9 @@ pub fn torque_coefficients<D: Dynamics + ?Sized>(
     Ok(())
 }
 
-/// Checks `dof ≤ MAX_DOF` and the lengths and finiteness of `q`, `dq`; returns `dof`.
+/// Checks the lengths and finiteness of `q`, `dq`; returns `dof`.
 fn check_state<D: Dynamics + ?Sized>(model: &D, q: &[f64], dq: &[f64]) -> Result<usize> {
     let n = model.dof();
-    if n > MAX_DOF {
-        return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
-    }
     check_len("q", n, q.len())?;
     check_len("dq", n, dq.len())?;
     check_finite("q", q)?;

@@ -2,7 +2,7 @@
 //! and rotor inertia (armature), so that the simulated plant and the controller's nominal model
 //! differ in exactly the ways the user chooses.
 
-use super::{Dynamics, MAX_DOF};
+use super::Dynamics;
 use crate::error::{check_non_negative, check_positive, Error, Result};
 
 /// Per-joint plant effects; each list is empty (none) or has `len = dof`.
@@ -46,12 +46,9 @@ fn per_joint(field: &'static str, values: &[f64], dof: usize) -> Result<Vec<f64>
 }
 
 impl<D: Dynamics> PlantEffects<D> {
-    /// Wraps `model` (`dof ≤ MAX_DOF`) with the effects of `config`.
+    /// Wraps `model` with the effects of `config`.
     pub fn new(model: D, config: &PlantEffectsConfig) -> Result<Self> {
         let n = model.dof();
-        if n > MAX_DOF {
-            return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
-        }
         check_positive("plant.friction.smoothing", config.smoothing)?;
         Ok(Self {
             viscous: per_joint("plant.friction.viscous", &config.viscous, n)?,

@@ -10,7 +10,7 @@ pub use trace::{Summary, Trace};
 use crate::controller::Controller;
 use crate::error::{check_len, check_positive, Error, Result};
 use crate::metric::TaskMap;
-use crate::robot::{accelerations, Dynamics, MAX_DOF};
+use crate::robot::{accelerations, Dynamics};
 use crate::source::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
 use sensor::Sensor;
@@ -120,9 +120,6 @@ pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
 ) -> Result<()> {
     cfg.validate()?;
     let n = plant.model.dof();
-    if n > MAX_DOF {
-        return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
-    }
     for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("plant_limits", cfg.plant_limits.len())] {
         check_len(field, n, len)?;
     }
@@ -174,6 +171,8 @@ struct Loop {
     p: Vec<f64>,
     /// Scratch for the plant's mass matrix (`dof²`).
     mass: Vec<f64>,
+    /// Scratch for an RK4 step: stage position, velocity, acceleration and the weighted sums.
+    stage: [Vec<f64>; 5],
 }
 
 impl Loop {
@@ -191,6 +190,7 @@ impl Loop {
             sensor: Sensor::new(faults.clone()),
             p: vec![0.0; dim],
             mass: vec![0.0; n * n],
+            stage: [(); 5].map(|_| vec![0.0; n]),
         }
     }
 
@@ -257,12 +257,9 @@ impl Loop {
 
     fn rk4_step<D: Dynamics>(&mut self, plant: &D, h: f64) -> Result<()> {
         let n = self.q.len();
-        let mut qk = [0.0; MAX_DOF];
-        let mut vk = [0.0; MAX_DOF];
-        let mut dq_sum = [0.0; MAX_DOF];
-        let mut ddq_sum = [0.0; MAX_DOF];
-        let mut acc = [0.0; MAX_DOF];
-        let (qk, vk, acc) = (&mut qk[..n], &mut vk[..n], &mut acc[..n]);
+        let [qk, vk, acc, dq_sum, ddq_sum] = &mut self.stage;
+        dq_sum.fill(0.0);
+        ddq_sum.fill(0.0);
         for (stage, (weight, advance)) in [(1.0, 0.0), (2.0, 0.5), (2.0, 0.5), (1.0, 1.0)].into_iter().enumerate() {
             // Stage state: x + advance·h·k_{previous} (k in qk/vk/acc from the previous stage).
             for i in 0..n {

@@ -34,7 +34,7 @@
 
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::path::{Path, PiecewisePath};
-use crate::robot::{torque_coefficients, Dynamics, MAX_DOF};
+use crate::robot::{torque_coefficients, Dynamics};
 
 /// The largest constant rate `c` [1] (`s = c·t`, `c > 1` faster than the path's own timing)
 /// such that the uniformly scaled motion keeps `|τ_i| ≤ torque_limits_i` [N or N·m]
@@ -53,8 +53,8 @@ pub fn hollerbach_rate<D: Dynamics + ?Sized, P: Path + ?Sized>(
     samples: usize,
 ) -> Result<f64> {
     let n = model.dof();
-    if n == 0 || n > MAX_DOF {
-        return Err(Error::invalid("dof", format!("{n} joints, need 1 to {MAX_DOF}")));
+    if n == 0 {
+        return Err(Error::invalid("dof", "the model has no joints"));
     }
     check_len("path", n, path.dof())?;
     check_len("torque_limits", n, torque_limits.len())?;
@@ -67,10 +67,8 @@ pub fn hollerbach_rate<D: Dynamics + ?Sized, P: Path + ?Sized>(
     let duration = path.duration();
     check_positive("duration", duration)?;
 
-    let mut buf = [[0.0; MAX_DOF]; 6];
+    let mut buf = [(); 6].map(|_| vec![0.0; n]);
     let [q, dq, ddq, tau_a, tau_v, tau_0] = &mut buf;
-    let (q, dq, ddq) = (&mut q[..n], &mut dq[..n], &mut ddq[..n]);
-    let (tau_a, tau_v, tau_0) = (&mut tau_a[..n], &mut tau_v[..n], &mut tau_0[..n]);
     let mut best = f64::INFINITY;
     let mut binding = (0.0, 0);
     for k in 0..samples {

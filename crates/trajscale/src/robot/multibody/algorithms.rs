@@ -1,14 +1,52 @@
 //! The algorithms on a [`Multibody`] in body-local frames (Featherstone, *Rigid Body Dynamics
-//! Algorithms*, 2008): RNEA (inverse dynamics), CRBA (mass matrix), forward dynamics by a
-//! Cholesky solve of both, and point kinematics with its Jacobian. Unchecked, allocation-free.
+//! Algorithms*, 2008): RNEA (inverse dynamics), CRBA (mass matrix), both sharing one pass of
+//! joint transforms, forward dynamics by a Cholesky solve of both, and point kinematics with its
+//! Jacobian. Unchecked; they work in a [`Workspace`] and allocate nothing.
+//!
+//! A mimic joint's body moves with `multiplier·q[coord] + offset`: its velocity and acceleration
+//! scale by the multiplier, and so does its share of the generalized force (`M = Gᵀ·M_bodies·G`).
 
-use super::spatial::{add, cross, mul, scale, sub, Force, Inertia, Motion, Pose, Vec3};
+use super::spatial::{add, cross, mul, scale, tmul, Force, Inertia, Motion, Pose, Vec3};
 use super::{Body, FrameId, JointKind, Multibody, GRAVITY};
-use crate::robot::{cholesky_solve, MAX_DOF};
+use crate::robot::cholesky_solve;
+
+/// The buffers of the algorithms for one model, sized when it is built (Pinocchio's `Data`).
+#[derive(Debug)]
+pub(super) struct Workspace {
+    /// Each body's frame in its parent's at the current `q`.
+    poses: Vec<Pose>,
+    /// Velocity, acceleration and force of each slot (slot 0 the world, `k + 1` body `k`).
+    v: Vec<Motion>,
+    a: Vec<Motion>,
+    f: Vec<Force>,
+    /// Composite inertia of each body's subtree.
+    composite: Vec<Inertia>,
+    /// Mass matrix for forward dynamics (`dof²`).
+    mass: Vec<f64>,
+}
+
+impl Workspace {
+    /// Buffers for `bodies` moving joints and `dof` coordinates.
+    pub(super) fn new(bodies: usize, dof: usize) -> Self {
+        Self {
+            poses: vec![Pose::IDENTITY; bodies],
+            v: vec![Motion::ZERO; bodies + 1],
+            a: vec![Motion::ZERO; bodies + 1],
+            f: vec![Force::ZERO; bodies + 1],
+            composite: vec![Inertia::ZERO; bodies],
+            mass: vec![0.0; dof * dof],
+        }
+    }
+}
 
 impl Body {
+    /// The joint position [rad or m] at coordinates `q`.
+    fn position(&self, q: &[f64]) -> f64 {
+        self.multiplier * q[self.coord] + self.offset
+    }
+
     /// The body frame in its parent's at joint position `q` [rad or m].
-    fn pose(&self, q: f64) -> Pose {
+    pub(super) fn pose(&self, q: f64) -> Pose {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute => Pose { rot: rotate_about(&p.rot, self.axis, q), pos: p.pos },
@@ -43,55 +81,52 @@ fn rotate_about(r: &[[f64; 3]; 3], a: Vec3, angle: f64) -> [[f64; 3]; 3] {
 }
 
 impl Multibody {
-    /// Each body's frame in its parent's at joint positions `q`.
-    fn poses(&self, q: &[f64], out: &mut [Pose; MAX_DOF]) {
-        for ((o, body), qk) in out.iter_mut().zip(&self.bodies).zip(q) {
-            *o = body.pose(*qk);
+    /// Each body's frame in its parent's at coordinates `q`, into the workspace.
+    pub(super) fn poses(&self, ws: &mut Workspace, q: &[f64]) {
+        for (o, body) in ws.poses.iter_mut().zip(&self.bodies) {
+            *o = body.pose(body.position(q));
         }
     }
 
-    /// Recursive Newton–Euler: `τ = M·q̈ + C·q̇ + g` into `tau`.
-    pub(super) fn rnea(&self, q: &[f64], dq: &[f64], ddq: &[f64], tau: &mut [f64]) {
-        let mut poses = [Pose::IDENTITY; MAX_DOF];
-        self.poses(q, &mut poses);
-        self.rnea_at(&poses, dq, ddq, tau);
+    /// Recursive Newton–Euler: `τ = M·q̈ + C·q̇ + g` into `tau`; `None` velocities or
+    /// accelerations are zero (the bias, gravity).
+    pub(super) fn rnea(&self, ws: &mut Workspace, q: &[f64], dq: Option<&[f64]>, ddq: Option<&[f64]>, tau: &mut [f64]) {
+        self.poses(ws, q);
+        self.rnea_at(ws, dq, ddq, tau);
     }
 
-    fn rnea_at(&self, poses: &[Pose; MAX_DOF], dq: &[f64], ddq: &[f64], tau: &mut [f64]) {
+    /// RNEA at the workspace's poses.
+    fn rnea_at(&self, ws: &mut Workspace, dq: Option<&[f64]>, ddq: Option<&[f64]>, tau: &mut [f64]) {
+        let Workspace { poses, v, a, f, .. } = ws;
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
-        let mut v = [Motion::ZERO; MAX_DOF + 1];
-        let mut a = [Motion::ZERO; MAX_DOF + 1];
-        let mut f = [Force::ZERO; MAX_DOF + 1];
-        a[0].v = [0.0, 0.0, GRAVITY];
+        v[0] = Motion::ZERO;
+        a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
         for (k, body) in self.bodies.iter().enumerate() {
+            let rate = |x: Option<&[f64]>| x.map_or(0.0, |x| body.multiplier * x[body.coord]);
             let s = body.subspace();
-            let vj = s.scaled(dq[k]);
+            let vj = s.scaled(rate(dq));
             let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
-            let ak = poses[k].motion_in(&a[body.parent]).add(&s.scaled(ddq[k])).add(&vk.cross_motion(&vj));
+            let ak = poses[k].motion_in(&a[body.parent]).add(&s.scaled(rate(ddq))).add(&vk.cross_motion(&vj));
             let inertia = &body.inertia;
             f[k + 1] = inertia.apply(&ak).add(&vk.cross_force(&inertia.apply(&vk)));
             v[k + 1] = vk;
             a[k + 1] = ak;
         }
+        tau.fill(0.0);
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            tau[k] = f[k + 1].dot(&body.subspace());
+            tau[body.coord] += body.multiplier * f[k + 1].dot(&body.subspace());
             if body.parent > 0 {
                 f[body.parent] = f[body.parent].add(&poses[k].force_out(&f[k + 1]));
             }
         }
     }
 
-    /// Composite rigid-body algorithm: the mass matrix `M(q)` row-major into `out` (`len = dof²`).
-    pub(super) fn crba(&self, q: &[f64], out: &mut [f64]) {
-        let mut poses = [Pose::IDENTITY; MAX_DOF];
-        self.poses(q, &mut poses);
-        self.crba_at(&poses, out);
-    }
-
-    fn crba_at(&self, poses: &[Pose; MAX_DOF], out: &mut [f64]) {
-        let n = self.bodies.len();
+    /// Composite rigid-body algorithm at the workspace's poses: `M(q)` row-major into `out`
+    /// (`len = dof²`).
+    pub(super) fn crba_at(&self, ws: &mut Workspace, out: &mut [f64]) {
+        let Workspace { poses, composite, .. } = ws;
+        let n = self.joint_names.len();
         out.fill(0.0);
-        let mut composite = [Inertia::ZERO; MAX_DOF];
         for (c, body) in composite.iter_mut().zip(&self.bodies) {
             *c = body.inertia;
         }
@@ -103,70 +138,84 @@ impl Multibody {
             }
             let s = body.subspace();
             let mut force = composite[i].apply(&s);
-            out[i * n + i] = force.dot(&s);
+            let (ci, mi) = (body.coord, body.multiplier);
+            out[ci * n + ci] += mi * mi * force.dot(&s);
             let mut j = i;
             while self.bodies[j].parent > 0 {
                 force = poses[j].force_out(&force);
                 j = self.bodies[j].parent - 1;
-                let m = force.dot(&self.bodies[j].subspace());
-                out[i * n + j] = m;
-                out[j * n + i] = m;
+                let other = &self.bodies[j];
+                let m = mi * other.multiplier * force.dot(&other.subspace());
+                out[ci * n + other.coord] += m;
+                out[other.coord * n + ci] += m;
             }
         }
     }
 
     /// `M(q)` and the bias `h(q, q̇)` sharing one pass of joint transforms.
-    pub(super) fn crba_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
-        let mut poses = [Pose::IDENTITY; MAX_DOF];
-        self.poses(q, &mut poses);
-        self.rnea_at(&poses, dq, &[0.0; MAX_DOF][..self.bodies.len()], bias);
-        self.crba_at(&poses, mass);
+    pub(super) fn crba_and_bias(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
+        self.poses(ws, q);
+        self.rnea_at(ws, Some(dq), None, bias);
+        self.crba_at(ws, mass);
     }
 
     /// Forward dynamics `q̈ = M⁻¹(τ − h)` by Cholesky; false if `M` is not positive definite.
-    pub(super) fn accelerations(&self, q: &[f64], dq: &[f64], tau: &[f64], ddq: &mut [f64]) -> bool {
-        let n = self.bodies.len();
-        let mut mass = [0.0; MAX_DOF * MAX_DOF];
-        self.crba_and_bias(q, dq, &mut mass[..n * n], ddq);
+    pub(super) fn accelerations(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], ddq: &mut [f64]) -> bool {
+        // The mass buffer leaves the workspace for the call (a move, no allocation).
+        let mut mass = std::mem::take(&mut ws.mass);
+        self.crba_and_bias(ws, q, dq, &mut mass, ddq);
         for (a, t) in ddq.iter_mut().zip(tau) {
             *a = t - *a;
         }
-        cholesky_solve(&mut mass[..n * n], ddq)
+        let ok = cholesky_solve(&mut mass, ddq);
+        ws.mass = mass;
+        ok
     }
 
     /// World position of the point at `offset` in `frame` into `out`, and its linear Jacobian
-    /// (3 × dof row-major) into `jacobian` when given.
+    /// (3 × dof row-major, world-aligned) into `jacobian` when given. One walk from the frame's
+    /// body up to the world, composing `X = X_{k←frame body}`: each joint's column is written in
+    /// the frame body's axes, and all are turned into the world's at the end.
     pub(super) fn point_kinematics(
         &self,
         q: &[f64],
         frame: FrameId,
         offset: Vec3,
         out: &mut [f64; 3],
-        jacobian: Option<&mut [f64]>,
+        mut jacobian: Option<&mut [f64]>,
     ) {
         let f = &self.frames[frame.0];
-        // World placements of the bodies up to the frame's (parents have lower slots).
-        let mut world = [Pose::IDENTITY; MAX_DOF + 1];
-        for (k, body) in self.bodies.iter().enumerate().take(f.slot) {
-            world[k + 1] = world[body.parent].compose(&body.pose(q[k]));
+        let local = f.placement.point(offset);
+        let n = self.joint_names.len();
+        if let Some(jac) = jacobian.as_deref_mut() {
+            jac.fill(0.0);
         }
-        let p = world[f.slot].point(f.placement.point(offset));
-        *out = p;
-        let Some(jac) = jacobian else { return };
-        let n = self.bodies.len();
-        jac.fill(0.0);
+        let mut x = Pose::IDENTITY;
         let mut slot = f.slot;
         while slot > 0 {
             let body = &self.bodies[slot - 1];
-            let axis = mul(&world[slot].rot, body.axis);
-            let column = match body.kind {
-                JointKind::Revolute => cross(axis, sub(p, world[slot].pos)),
-                JointKind::Prismatic => axis,
-            };
-            for (r, c) in column.iter().enumerate() {
-                jac[r * n + slot - 1] = *c;
+            if let Some(jac) = jacobian.as_deref_mut() {
+                // In body coordinates the joint axis passes through the origin.
+                let column = match body.kind {
+                    JointKind::Revolute => cross(body.axis, x.point(local)),
+                    JointKind::Prismatic => body.axis,
+                };
+                let column = tmul(&x.rot, column);
+                for (r, c) in column.iter().enumerate() {
+                    jac[r * n + body.coord] += body.multiplier * c;
+                }
             }
+            x = body.pose(body.position(q)).compose(&x);
             slot = body.parent;
+        }
+        *out = x.point(local);
+        if let Some(jac) = jacobian {
+            for c in 0..n {
+                let world = mul(&x.rot, [jac[c], jac[n + c], jac[2 * n + c]]);
+                for (r, w) in world.iter().enumerate() {
+                    jac[r * n + c] = *w;
+                }
+            }
         }
     }
 }

@@ -1,20 +1,25 @@
 //! Rigid-body dynamics of a robot read from URDF: a tree of revolute and prismatic joints (fixed
-//! joints merged into their parent body), gravity `(0, 0, −9.81)` m/s² along the URDF world's z.
+//! and locked joints merged into their parent body, mimic joints following their leader),
+//! gravity `(0, 0, −9.81)` m/s² along the URDF world's z.
 //!
-//! The model is immutable after construction and every algorithm works in stack buffers
-//! (`dof ≤ MAX_DOF`), so nothing allocates. Joints are numbered depth first from the root,
-//! children by joint name, as Pinocchio numbers them. Joint friction, rotor inertia and payloads
-//! unknown to the controller belong to the plant ([`crate::robot::PlantEffects`]).
+//! The model is immutable after construction. Its algorithms work in a [`Workspace`] sized for
+//! the model when it is built (Pinocchio's `Data`), so nothing allocates and there is no joint
+//! ceiling. Coordinates are numbered depth first from the root, children by joint name, as
+//! Pinocchio numbers them; a mimic joint is no coordinate. Joint friction, rotor inertia and
+//! payloads unknown to the controller belong to the plant ([`crate::robot::PlantEffects`]).
 
 mod algorithms;
 mod ik;
 mod spatial;
 mod urdf;
 
-use std::sync::Arc;
+use std::fmt;
+use std::sync::{Arc, Mutex, TryLockError};
 
+use algorithms::Workspace;
 pub use ik::{cartesian_path, circle, inverse_kinematics, polyline, CartesianSamples, IkOptions};
 use spatial::{Inertia, Pose, Vec3};
+pub use urdf::UrdfOptions;
 
 use super::Dynamics;
 use crate::error::{check_finite, check_len, check_non_negative, Error, Result};
@@ -27,16 +32,67 @@ pub const GRAVITY: f64 = 9.81;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct FrameId(usize);
 
-/// What a moving joint does.
+/// What a coordinate's joint does.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum JointKind {
+pub enum JointKind {
     /// Rotation about the axis [rad] (URDF revolute or continuous).
     Revolute,
     /// Translation along the axis [m].
     Prismatic,
 }
 
-/// A body moved by one joint, with every link fixed to it merged in.
+/// A coordinate's URDF `<dynamics>`: viscous damping [N·m·s/rad or N·s/m] and Coulomb friction
+/// [N·m or N], 0 where the URDF gives none (a mimic joint's are added to its leader's, through
+/// its multiplier).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct JointDynamics {
+    /// Viscous damping coefficient.
+    pub damping: f64,
+    /// Coulomb friction.
+    pub friction: f64,
+}
+
+/// Something in the URDF the model accepted as given, but a user should know about.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Warning {
+    /// A link's rotational inertia has a negative principal moment within rounding of its
+    /// largest one (Pinocchio loads it as is, and so does this model).
+    NegativeInertia {
+        /// The link.
+        link: String,
+        /// The negative principal moment [kg·m²].
+        eigenvalue: f64,
+        /// The largest principal moment's magnitude [kg·m²].
+        scale: f64,
+    },
+    /// A link's principal moments break the triangle inequality `a + b ≥ c` that a real body
+    /// obeys (kept as given: the dynamics stay well defined).
+    InertiaTriangle {
+        /// The link.
+        link: String,
+        /// The principal moments, ascending [kg·m²].
+        moments: [f64; 3],
+    },
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Warning::NegativeInertia { link, eigenvalue, scale } => write!(
+                f,
+                "link `{link}`: its rotational inertia has the eigenvalue {eigenvalue:e} kg·m² (largest {scale:e}), \
+                 negative within rounding; kept as given"
+            ),
+            Warning::InertiaTriangle { link, moments: [a, b, c] } => write!(
+                f,
+                "link `{link}`: principal moments {a:e}, {b:e}, {c:e} kg·m² break the triangle inequality; kept as given"
+            ),
+        }
+    }
+}
+
+/// A body moved by one joint, with every link fixed (or locked) to it merged in.
 #[derive(Debug, Clone, PartialEq)]
 struct Body {
     /// Slot of the parent body: 0 for the world, `k + 1` for body `k` (always `< own slot`).
@@ -44,10 +100,15 @@ struct Body {
     kind: JointKind,
     /// Unit joint axis in the joint (= body) frame.
     axis: Vec3,
-    /// The joint frame at `q = 0` in the parent body's frame.
+    /// The joint frame at joint position 0 in the parent body's frame.
     placement: Pose,
     /// Inertia of the body's links, in the body frame.
     inertia: Inertia,
+    /// The coordinate driving the joint: its position is `multiplier·q[coord] + offset` (1 and 0
+    /// but for a mimic joint).
+    coord: usize,
+    multiplier: f64,
+    offset: f64,
 }
 
 /// A named frame: a URDF link, rigidly attached to a body.
@@ -59,28 +120,75 @@ struct Frame {
     placement: Pose,
 }
 
+/// The model's own [`Workspace`], made with it; a clone gets a new one. A call that finds it in
+/// use by another thread (one model shared by threads calling at once) works in a temporary one,
+/// which allocates: give each thread its own clone.
+struct Scratch {
+    bodies: usize,
+    dof: usize,
+    workspace: Mutex<Workspace>,
+}
+
+impl Scratch {
+    fn new(bodies: usize, dof: usize) -> Self {
+        Self { bodies, dof, workspace: Mutex::new(Workspace::new(bodies, dof)) }
+    }
+}
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Self::new(self.bodies, self.dof)
+    }
+}
+
+/// Buffers are no part of the model's value.
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Workspace")
+    }
+}
+
 /// A serial (or tree-shaped) robot's rigid-body model, built from URDF.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Multibody {
     name: String,
-    /// One per moving joint, parents first.
+    /// One per moving joint (coordinates and mimic joints), parents first.
     bodies: Vec<Body>,
+    /// Per coordinate: name, kind, `<dynamics>`, limits.
     joint_names: Vec<String>,
-    frames: Vec<Frame>,
-    frame_names: Vec<String>,
+    kinds: Vec<JointKind>,
+    dynamics: Vec<JointDynamics>,
     lower: Vec<f64>,
     upper: Vec<f64>,
     velocity: Vec<f64>,
     effort: Vec<f64>,
+    frames: Vec<Frame>,
+    frame_names: Vec<String>,
+    tool: FrameId,
+    warnings: Vec<Warning>,
+    scratch: Scratch,
 }
 
 impl Multibody {
-    /// Builds the model from a URDF document. Revolute, continuous, prismatic and fixed joints
-    /// are supported; anything else (floating, planar, mimic joints, a loop, a massless moving
-    /// link carrying mass) is an [`Error::InvalidConfig`] naming the joint or link
-    /// (`urdf`, `urdf.joint`, `urdf.link`).
+    /// Builds the model from a URDF document, every joint moving. Revolute, continuous,
+    /// prismatic, fixed and mimic joints are supported; anything else (floating, planar, a loop,
+    /// a massless moving link carrying mass, an impossible inertia) is an
+    /// [`Error::InvalidConfig`] naming the joint or link (`urdf`, `urdf.joint`, `urdf.link`).
     pub fn from_urdf_str(xml: &str) -> Result<Self> {
-        urdf::parse(xml)
+        urdf::parse(xml, &UrdfOptions::default())
+    }
+
+    /// Builds the model of a sub-chain of a URDF document, with locked joints and a tool frame
+    /// (see [`UrdfOptions`]); errors as [`Multibody::from_urdf_str`], and on bad options naming
+    /// `urdf.base`, `urdf.tip`, `urdf.locked` or `urdf.tool_frame`.
+    pub fn from_urdf_str_with(xml: &str, options: &UrdfOptions) -> Result<Self> {
+        urdf::parse(xml, options)
     }
 
     /// The URDF robot's name.
@@ -88,9 +196,26 @@ impl Multibody {
         &self.name
     }
 
-    /// Names of the moving joints, in joint order (depth first from the root, as Pinocchio).
+    /// Names of the coordinates' joints, in coordinate order (depth first from the root, as
+    /// Pinocchio; mimic, fixed and locked joints are no coordinates).
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// What each coordinate's joint does (`len = dof`).
+    pub fn joint_kinds(&self) -> &[JointKind] {
+        &self.kinds
+    }
+
+    /// Each coordinate's URDF `<dynamics>` (`len = dof`), for a plant's friction.
+    pub fn joint_dynamics(&self) -> &[JointDynamics] {
+        &self.dynamics
+    }
+
+    /// What the URDF held that the model accepted as given but a user should know (e.g. an
+    /// inertia negative within rounding), in file order.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
     }
 
     /// Names of the frames: every URDF link, depth first from the root.
@@ -107,6 +232,17 @@ impl Multibody {
                 format!("robot `{}` has no frame `{name}` (frames: {})", self.name, self.frame_names.join(", ")),
             )),
         }
+    }
+
+    /// The tool frame: [`UrdfOptions::tool_frame`], else the chain's tip link
+    /// ([`UrdfOptions::tip`]), else the last link depth first (the tip of a serial chain).
+    pub fn tool_frame(&self) -> FrameId {
+        self.tool
+    }
+
+    /// The name of [`Multibody::tool_frame`].
+    pub fn tool_frame_name(&self) -> &str {
+        &self.frame_names[self.tool.0]
     }
 
     /// Joint position limits `(lower, upper)` [rad or m] (`len = dof` each; ±∞ for continuous).
@@ -131,7 +267,7 @@ impl Multibody {
         check_len("ddq", self.dof(), ddq.len())?;
         check_len("tau", self.dof(), tau.len())?;
         check_finite("ddq", ddq)?;
-        self.rnea(q, dq, ddq, tau);
+        self.with_workspace(|ws| self.rnea(ws, q, Some(dq), Some(ddq), tau));
         Ok(())
     }
 
@@ -142,7 +278,7 @@ impl Multibody {
         check_len("tau", self.dof(), tau.len())?;
         check_len("ddq", self.dof(), ddq.len())?;
         check_finite("tau", tau)?;
-        if self.accelerations(q, dq, tau, ddq) {
+        if self.with_workspace(|ws| self.accelerations(ws, q, dq, tau, ddq)) {
             Ok(())
         } else {
             Err(Error::invalid("mass_matrix", "not positive definite"))
@@ -189,6 +325,15 @@ impl Multibody {
         Ok(model)
     }
 
+    /// Runs `f` in the model's workspace (a temporary one if another thread holds it).
+    fn with_workspace<R>(&self, f: impl FnOnce(&mut Workspace) -> R) -> R {
+        match self.scratch.workspace.try_lock() {
+            Ok(mut ws) => f(&mut ws),
+            Err(TryLockError::Poisoned(p)) => f(&mut p.into_inner()),
+            Err(TryLockError::WouldBlock) => f(&mut Workspace::new(self.bodies.len(), self.dof())),
+        }
+    }
+
     /// Lengths and finiteness of `q`, `dq`.
     fn check_state(&self, q: &[f64], dq: &[f64]) -> Result<()> {
         check_len("q", self.dof(), q.len())?;
@@ -200,24 +345,26 @@ impl Multibody {
 
 impl Dynamics for Multibody {
     fn dof(&self) -> usize {
-        self.bodies.len()
+        self.joint_names.len()
     }
 
     fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
-        self.crba(q, out);
+        self.with_workspace(|ws| {
+            self.poses(ws, q);
+            self.crba_at(ws, out);
+        });
     }
 
     fn bias(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
-        self.rnea(q, dq, &[0.0; super::MAX_DOF][..self.dof()], out);
+        self.with_workspace(|ws| self.rnea(ws, q, Some(dq), None, out));
     }
 
     fn mass_and_bias(&self, q: &[f64], dq: &[f64], mass: &mut [f64], bias: &mut [f64]) {
-        self.crba_and_bias(q, dq, mass, bias);
+        self.with_workspace(|ws| self.crba_and_bias(ws, q, dq, mass, bias));
     }
 
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
-        let zero = &[0.0; super::MAX_DOF][..self.dof()];
-        self.rnea(q, zero, zero, out);
+        self.with_workspace(|ws| self.rnea(ws, q, None, None, out));
     }
 
     /// A rigid body's bias is quadratic in `q̇`: no linear part.

@@ -80,6 +80,28 @@ pub(crate) fn axis_rotation(axis: Vec3, angle: f64) -> Mat3 {
     ]
 }
 
+/// The eigenvalues of a symmetric `m`, ascending (closed form: Smith, "Eigenvalues of a
+/// symmetric 3 × 3 matrix", Commun. ACM 4(4), 1961).
+pub(crate) fn symmetric_eigenvalues(m: &Mat3) -> [f64; 3] {
+    let off = m[0][1] * m[0][1] + m[0][2] * m[0][2] + m[1][2] * m[1][2];
+    if off == 0.0 {
+        let mut d = [m[0][0], m[1][1], m[2][2]];
+        d.sort_by(f64::total_cmp);
+        return d;
+    }
+    let q = (m[0][0] + m[1][1] + m[2][2]) / 3.0;
+    let p2 = (m[0][0] - q).powi(2) + (m[1][1] - q).powi(2) + (m[2][2] - q).powi(2) + 2.0 * off;
+    let p = (p2 / 6.0).sqrt();
+    // B = (m − q·1)/p has eigenvalues 2·cos(φ + 2πk/3), det(B)/2 = cos(3φ).
+    let b = |i: usize, j: usize| (m[i][j] - if i == j { q } else { 0.0 }) / p;
+    let det = b(0, 0) * (b(1, 1) * b(2, 2) - b(1, 2) * b(2, 1)) - b(0, 1) * (b(1, 0) * b(2, 2) - b(1, 2) * b(2, 0))
+        + b(0, 2) * (b(1, 0) * b(2, 1) - b(1, 1) * b(2, 0));
+    let phi = (det / 2.0).clamp(-1.0, 1.0).acos() / 3.0;
+    let high = q + 2.0 * p * phi.cos();
+    let low = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    [low, 3.0 * q - high - low, high]
+}
+
 /// The URDF's fixed-axis roll-pitch-yaw rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`.
 pub(crate) fn rpy_rotation([roll, pitch, yaw]: Vec3) -> Mat3 {
     let rx = axis_rotation([1.0, 0.0, 0.0], roll);
@@ -235,6 +257,18 @@ impl Inertia {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn symmetric_eigenvalues_of_a_rotated_diagonal() {
+        let r = rpy_rotation([0.3, -0.7, 1.1]);
+        for d in [[1.0, 2.0, 3.0], [-3.5e-8, 0.02, 0.03], [0.5, 0.5, 2.0], [1.0, 1.0, 1.0]] {
+            let m = rotate_tensor(&r, &[[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]]);
+            let e = symmetric_eigenvalues(&m);
+            for k in 0..3 {
+                assert!((e[k] - d[k]).abs() < 1e-9 * d[2], "{e:?} {d:?}");
+            }
+        }
+    }
 
     #[test]
     fn expressed_out_matches_the_parallel_axis_theorem() {

@@ -1,31 +1,68 @@
-//! URDF → [`Multibody`]: checks the kinematic tree, merges links on fixed joints into their
-//! parent body (keeping them as named frames) and numbers the moving joints as Pinocchio does.
+//! URDF → [`Multibody`]: checks the kinematic tree, picks the moving sub-chain, merges links on
+//! fixed and locked joints into their parent body (keeping them as named frames), ties mimic
+//! joints to their leader and numbers the coordinates as Pinocchio does.
 //!
 //! Pinocchio reads URDF through urdfdom, which keeps a link's child joints in a map keyed by
 //! name; its depth-first walk therefore visits the children of each link sorted by joint name.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 
 use urdf_rs::{Joint, JointType, Link, Robot};
 
-use super::spatial::{rotate_tensor, rpy_rotation, scale, Inertia, Mat3, Pose, Vec3};
-use super::{Body, Frame, JointKind, Multibody};
+use super::spatial::{rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, Inertia, Mat3, Pose, Vec3};
+use super::{Body, Frame, FrameId, JointDynamics, JointKind, Multibody, Scratch, Warning};
 use crate::error::{Error, Result};
-use crate::robot::{cholesky_solve, Dynamics, MAX_DOF};
+use crate::robot::{cholesky_solve, Dynamics};
+
+/// Which part of a URDF robot moves, as Pinocchio's `buildReducedModel` takes it: every joint
+/// that is not a coordinate is rigid at its position (its links' mass stays in the model).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UrdfOptions {
+    /// The link the moving chain starts from (default: the root link); joints above it are rigid.
+    pub base: Option<String>,
+    /// The link the moving chain ends at (default: none, every joint below `base` moves); joints
+    /// off the path from `base` to `tip` are rigid. It is also the default tool frame.
+    pub tip: Option<String>,
+    /// Joints held rigid at the given position [rad or m]; the other rigid ones are at 0 (a rigid
+    /// mimic joint follows its leader's position).
+    pub locked: BTreeMap<String, f64>,
+    /// The tool frame (a link; default the tip, else the last link depth first).
+    pub tool_frame: Option<String>,
+}
+
+/// Largest negative principal moment of a link's rotational inertia accepted (with a
+/// [`Warning`]) as rounding, relative to its largest moment: a URDF written with three
+/// significant digits errs by up to 5e-4 of its largest entry.
+const INERTIA_ROUNDING: f64 = 1e-3;
 
 /// Parses a URDF document (no file I/O: the caller reads the file).
-pub(super) fn parse(xml: &str) -> Result<Multibody> {
+pub(super) fn parse(xml: &str, options: &UrdfOptions) -> Result<Multibody> {
     let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::invalid("urdf", format!("not a valid URDF: {e}")))?;
     let tree = Tree::new(&robot)?;
-    let model = tree.build(robot.name.clone())?;
+    let roles = tree.roles(&robot, options)?;
+    let model = tree.build(robot.name.clone(), &roles, options)?;
     check_massless_bodies(&model)?;
     check_mass_matrix(&model)?;
     Ok(model)
 }
 
+/// What a joint is in the model.
+#[derive(Debug, Clone, PartialEq)]
+enum Role {
+    /// A coordinate.
+    Coordinate,
+    /// Moves with `multiplier·q(leader) + offset` (the leader a coordinate).
+    Mimic { leader: String, multiplier: f64, offset: f64 },
+    /// Held at this position [rad or m] (0 for a fixed joint).
+    Rigid(f64),
+}
+
 /// The links and, for each, its child joints sorted by name.
 struct Tree<'a> {
     links: HashMap<&'a str, &'a Link>,
+    joints: HashMap<&'a str, &'a Joint>,
+    /// Each link's parent joint (none for the root).
+    parent_of: HashMap<&'a str, &'a Joint>,
     children: HashMap<&'a str, Vec<&'a Joint>>,
     root: &'a str,
 }
@@ -39,12 +76,12 @@ impl<'a> Tree<'a> {
                 return Err(Error::invalid("urdf.link", format!("link `{}` is defined twice", link.name)));
             }
         }
-        let mut parent_of: HashMap<&str, &str> = HashMap::new();
+        let mut parent_of: HashMap<&str, &Joint> = HashMap::new();
         let mut children: HashMap<&str, Vec<&Joint>> = HashMap::new();
-        let mut joint_names = HashSet::new();
+        let mut joints = HashMap::new();
         for joint in &robot.joints {
             let name = joint.name.as_str();
-            if !joint_names.insert(name) {
+            if joints.insert(name, joint).is_some() {
                 return Err(Error::invalid("urdf.joint", format!("joint `{name}` is defined twice")));
             }
             check_joint_type(joint)?;
@@ -60,10 +97,10 @@ impl<'a> Tree<'a> {
             if parent == child {
                 return Err(Error::invalid("urdf.joint", format!("joint `{name}` connects link `{parent}` to itself")));
             }
-            if let Some(first) = parent_of.insert(child, name) {
+            if let Some(first) = parent_of.insert(child, joint) {
                 return Err(Error::invalid(
                     "urdf.link",
-                    format!("link `{child}` has two parent joints, `{first}` and `{name}` (a closed loop)"),
+                    format!("link `{child}` has two parent joints, `{}` and `{name}` (a closed loop)", first.name),
                 ));
             }
             children.entry(parent).or_default().push(joint);
@@ -84,7 +121,7 @@ impl<'a> Tree<'a> {
                 ))
             }
         };
-        let tree = Tree { links, children, root };
+        let tree = Tree { links, joints, parent_of, children, root };
         tree.check_connected(robot)?;
         Ok(tree)
     }
@@ -106,62 +143,257 @@ impl<'a> Tree<'a> {
         }
     }
 
-    /// Walks the tree depth first (children by joint name), numbering the moving joints and
-    /// merging each link into the body of the nearest moving joint above it (or the world).
-    fn build(&self, name: String) -> Result<Multibody> {
-        let mut model = Multibody {
-            name,
-            bodies: Vec::new(),
-            joint_names: Vec::new(),
-            frames: Vec::new(),
-            frame_names: Vec::new(),
-            lower: Vec::new(),
-            upper: Vec::new(),
-            velocity: Vec::new(),
-            effort: Vec::new(),
+    /// The link called `name`, or an error under `field` listing the links.
+    fn link(&self, field: &'static str, name: &str) -> Result<&'a str> {
+        match self.links.get_key_value(name) {
+            Some((link, _)) => Ok(link),
+            None => {
+                let mut names: Vec<&str> = self.links.keys().copied().collect();
+                names.sort_unstable();
+                Err(Error::invalid(field, format!("the robot has no link `{name}` (links: {})", names.join(", "))))
+            }
+        }
+    }
+
+    /// Names of the joints below `link`.
+    fn joints_below(&self, link: &'a str) -> HashSet<&'a str> {
+        let mut below = HashSet::new();
+        let mut stack = vec![link];
+        while let Some(link) = stack.pop() {
+            for joint in self.children.get(link).into_iter().flatten() {
+                below.insert(joint.name.as_str());
+                stack.push(joint.child.link.as_str());
+            }
+        }
+        below
+    }
+
+    /// The moving chain of `options`: the joints from `base` down to `tip` (or all below `base`).
+    fn chain(&self, options: &UrdfOptions) -> Result<HashSet<&'a str>> {
+        let base = match &options.base {
+            Some(base) => self.link("urdf.base", base)?,
+            None => self.root,
         };
+        let Some(tip) = &options.tip else { return Ok(self.joints_below(base)) };
+        let tip = self.link("urdf.tip", tip)?;
+        let mut chain = HashSet::new();
+        let mut link = tip;
+        while link != base {
+            let Some(joint) = self.parent_of.get(link) else {
+                return Err(Error::invalid("urdf.tip", format!("link `{tip}` is not below the base link `{base}`")));
+            };
+            chain.insert(joint.name.as_str());
+            link = joint.parent.link.as_str();
+        }
+        Ok(chain)
+    }
+
+    /// Each joint's role under `options` (every joint named, each lock checked).
+    fn roles(&self, robot: &'a Robot, options: &UrdfOptions) -> Result<HashMap<&'a str, Role>> {
+        let chain = self.chain(options)?;
+        for (name, value) in &options.locked {
+            self.check_lock(name, *value)?;
+        }
+        let mut roles = HashMap::new();
+        for joint in &robot.joints {
+            let name = joint.name.as_str();
+            let role = match (joint.joint_type == JointType::Fixed, options.locked.get(name)) {
+                (true, _) => Role::Rigid(0.0),
+                (false, Some(value)) => Role::Rigid(*value),
+                (false, None) if joint.mimic.is_none() && chain.contains(name) => Role::Coordinate,
+                (false, None) => Role::Rigid(0.0),
+            };
+            roles.insert(name, role);
+        }
+        // A mimic joint follows its leader if that is a coordinate, else is rigid where it puts it.
+        for joint in robot.joints.iter().filter(|j| j.joint_type != JointType::Fixed) {
+            let Some(mimic) = &joint.mimic else { continue };
+            let (leader, multiplier, offset) = self.leader(joint, mimic)?;
+            let role = match roles[leader] {
+                Role::Coordinate => Role::Mimic { leader: leader.to_string(), multiplier, offset },
+                Role::Rigid(value) => Role::Rigid(multiplier * value + offset),
+                Role::Mimic { .. } => unreachable!("a leader is no mimic joint (checked)"),
+            };
+            roles.insert(joint.name.as_str(), role);
+        }
+        Ok(roles)
+    }
+
+    /// A lock: a known, moving, non-mimic joint, at a finite position within its limits.
+    fn check_lock(&self, name: &str, value: f64) -> Result<()> {
+        let Some(joint) = self.joints.get(name) else {
+            return Err(Error::invalid("urdf.locked", format!("the robot has no joint `{name}`")));
+        };
+        if joint.joint_type == JointType::Fixed {
+            return Err(Error::invalid("urdf.locked", format!("joint `{name}` is fixed; there is nothing to lock")));
+        }
+        if let Some(mimic) = &joint.mimic {
+            return Err(Error::invalid(
+                "urdf.locked",
+                format!("joint `{name}` mimics `{}`; lock `{}` instead", mimic.joint, mimic.joint),
+            ));
+        }
+        let (lower, upper, _, _) = limits(joint)?;
+        if !(value.is_finite() && lower <= value && value <= upper) {
+            return Err(Error::invalid(
+                "urdf.locked",
+                format!("joint `{name}` locked at {value}, outside its limits [{lower}, {upper}]"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The leader of a mimic joint (a moving joint, no mimic itself), multiplier and offset.
+    fn leader(&self, joint: &Joint, mimic: &urdf_rs::Mimic) -> Result<(&'a str, f64, f64)> {
+        let name = &joint.name;
+        let (multiplier, offset) = (mimic.multiplier.unwrap_or(1.0), mimic.offset.unwrap_or(0.0));
+        if !(multiplier.is_finite() && offset.is_finite()) {
+            return Err(Error::invalid(
+                "urdf.joint",
+                format!("joint `{name}`: mimic multiplier {multiplier} and offset {offset} must be finite"),
+            ));
+        }
+        let problem = match self.joints.get(mimic.joint.as_str()) {
+            None => "which is not a joint of the robot",
+            Some(l) if l.joint_type == JointType::Fixed => "which is fixed",
+            Some(l) if l.mimic.is_some() => "itself a mimic joint (mimic the first leader instead)",
+            Some(l) => return Ok((l.name.as_str(), multiplier, offset)),
+        };
+        Err(Error::invalid("urdf.joint", format!("joint `{name}` mimics `{}`, {problem}", mimic.joint)))
+    }
+
+    /// Walks the tree depth first (children by joint name), numbering the coordinates and
+    /// merging each link into the body of the nearest moving joint above it (or the world).
+    fn build(&self, name: String, roles: &HashMap<&str, Role>, options: &UrdfOptions) -> Result<Multibody> {
+        let mut b = Builder::default();
         // (link, the moving joint above it if any, slot of the body above (0 = world, k + 1 = body
         // k), the link's or joint's placement in that body). Bodies are numbered when popped, so
         // in depth-first preorder; an explicit stack, so that a long chain cannot overflow.
         let mut stack: Vec<(&str, Option<&Joint>, usize, Pose)> = vec![(self.root, None, 0, Pose::IDENTITY)];
-        while let Some((name, joint, above, placement)) = stack.pop() {
+        while let Some((link, joint, above, placement)) = stack.pop() {
             let (slot, placement) = match joint {
-                Some(joint) => {
-                    model.bodies.push(moving_body(joint, above, placement)?);
-                    let (lower, upper, velocity, effort) = limits(joint)?;
-                    model.lower.push(lower);
-                    model.upper.push(upper);
-                    model.velocity.push(velocity);
-                    model.effort.push(effort);
-                    model.joint_names.push(joint.name.clone());
-                    (model.bodies.len(), Pose::IDENTITY)
-                }
+                Some(joint) => (b.add_body(joint, &roles[joint.name.as_str()], above, placement)?, Pose::IDENTITY),
                 None => (above, placement),
             };
-            model.frames.push(Frame { slot, placement });
-            model.frame_names.push(name.to_owned());
+            b.frames.push(Frame { slot, placement });
+            b.frame_names.push(link.to_owned());
             // Every link's inertial is checked; those fixed to the world move with no joint.
-            let inertia = link_inertia(self.links[name])?;
+            let inertia = link_inertia(self.links[link], &mut b.warnings)?;
             if slot > 0 {
-                let body = &mut model.bodies[slot - 1];
+                let body = &mut b.bodies[slot - 1];
                 body.inertia = body.inertia.add(&inertia.expressed_out(&placement));
             }
             // Pushed in reverse so that the children are popped in name order.
-            for joint in self.children.get(name).into_iter().flatten().rev() {
-                let origin = placement.compose(&pose(&joint.origin.xyz, &joint.origin.rpy, "urdf.joint", &joint.name)?);
-                let moving = (joint.joint_type != JointType::Fixed).then_some(*joint);
+            for joint in self.children.get(link).into_iter().flatten().rev() {
+                let mut origin =
+                    placement.compose(&pose(&joint.origin.xyz, &joint.origin.rpy, "urdf.joint", &joint.name)?);
+                let role = &roles[joint.name.as_str()];
+                if let (Role::Rigid(value), false) = (role, joint.joint_type == JointType::Fixed) {
+                    origin = moving_body(joint, above, origin)?.pose(*value);
+                }
+                let moving = (!matches!(role, Role::Rigid(_))).then_some(*joint);
                 stack.push((joint.child.link.as_str(), moving, slot, origin));
             }
         }
-        let n = model.bodies.len();
-        if n > MAX_DOF {
-            return Err(Error::invalid("urdf.joint", format!("{n} moving joints, at most {MAX_DOF} supported")));
-        }
-        Ok(model)
+        b.finish(name, options)
     }
 }
 
-/// Only revolute, continuous, prismatic and fixed joints, without `<mimic>`.
+/// The model as [`Tree::build`] assembles it.
+#[derive(Default)]
+struct Builder {
+    bodies: Vec<Body>,
+    frames: Vec<Frame>,
+    frame_names: Vec<String>,
+    joint_names: Vec<String>,
+    kinds: Vec<JointKind>,
+    dynamics: Vec<JointDynamics>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    velocity: Vec<f64>,
+    effort: Vec<f64>,
+    /// Mimic bodies: (body index, leader, the joint's own `<dynamics>`).
+    followers: Vec<(usize, String, JointDynamics)>,
+    warnings: Vec<Warning>,
+}
+
+fn joint_dynamics(joint: &Joint) -> JointDynamics {
+    joint.dynamics.as_ref().map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
+}
+
+impl Builder {
+    /// Adds the body of a coordinate or mimic joint placed at `origin` in body slot `above`;
+    /// returns its slot.
+    fn add_body(&mut self, joint: &Joint, role: &Role, above: usize, origin: Pose) -> Result<usize> {
+        let mut body = moving_body(joint, above, origin)?;
+        match role {
+            Role::Coordinate => {
+                let (lower, upper, velocity, effort) = limits(joint)?;
+                body.coord = self.joint_names.len();
+                self.joint_names.push(joint.name.clone());
+                self.kinds.push(body.kind);
+                self.dynamics.push(joint_dynamics(joint));
+                self.lower.push(lower);
+                self.upper.push(upper);
+                self.velocity.push(velocity);
+                self.effort.push(effort);
+            }
+            Role::Mimic { leader, multiplier, offset } => {
+                (body.multiplier, body.offset) = (*multiplier, *offset);
+                self.followers.push((self.bodies.len(), leader.clone(), joint_dynamics(joint)));
+            }
+            Role::Rigid(_) => unreachable!("rigid joints are merged, not bodies"),
+        }
+        self.bodies.push(body);
+        Ok(self.bodies.len())
+    }
+
+    /// Ties the mimic joints to their leaders' coordinates (a follower's friction acts on the
+    /// leader through the multiplier) and picks the tool frame.
+    fn finish(mut self, name: String, options: &UrdfOptions) -> Result<Multibody> {
+        for (k, leader, own) in std::mem::take(&mut self.followers) {
+            let Some(coord) = self.joint_names.iter().position(|n| *n == leader) else {
+                unreachable!("a mimic body's leader is a coordinate (its role says so)")
+            };
+            let body = &mut self.bodies[k];
+            body.coord = coord;
+            let m = body.multiplier;
+            self.dynamics[coord].damping += m * m * own.damping;
+            self.dynamics[coord].friction += m.abs() * own.friction;
+        }
+        let tool = match options.tool_frame.as_ref().or(options.tip.as_ref()) {
+            Some(tool) => match self.frame_names.iter().position(|f| f == tool) {
+                Some(k) => k,
+                None => {
+                    return Err(Error::invalid(
+                        "urdf.tool_frame",
+                        format!("the robot has no link `{tool}` (links: {})", self.frame_names.join(", ")),
+                    ))
+                }
+            },
+            None => self.frame_names.len() - 1,
+        };
+        let scratch = Scratch::new(self.bodies.len(), self.joint_names.len());
+        Ok(Multibody {
+            name,
+            bodies: self.bodies,
+            joint_names: self.joint_names,
+            kinds: self.kinds,
+            dynamics: self.dynamics,
+            lower: self.lower,
+            upper: self.upper,
+            velocity: self.velocity,
+            effort: self.effort,
+            frames: self.frames,
+            frame_names: self.frame_names,
+            tool: FrameId(tool),
+            warnings: self.warnings,
+            scratch,
+        })
+    }
+}
+
+/// Only revolute, continuous, prismatic and fixed joints (a moving one may mimic another).
 fn check_joint_type(joint: &Joint) -> Result<()> {
     let name = &joint.name;
     let unsupported = match joint.joint_type {
@@ -176,12 +408,6 @@ fn check_joint_type(joint: &Joint) -> Result<()> {
             format!("joint `{name}` is {kind}; only revolute, continuous, prismatic and fixed joints are supported"),
         ));
     }
-    if let Some(mimic) = &joint.mimic {
-        return Err(Error::invalid(
-            "urdf.joint",
-            format!("joint `{name}` mimics `{}`; mimic joints are not supported", mimic.joint),
-        ));
-    }
     Ok(())
 }
 
@@ -194,7 +420,16 @@ fn moving_body(joint: &Joint, parent: usize, origin: Pose) -> Result<Body> {
     if !(norm.is_finite() && norm > 0.0) {
         return Err(Error::invalid("urdf.joint", format!("joint `{}` has axis {axis:?}, not a direction", joint.name)));
     }
-    Ok(Body { parent, kind, axis: scale(1.0 / norm, axis), placement: origin, inertia: Inertia::ZERO })
+    Ok(Body {
+        parent,
+        kind,
+        axis: scale(1.0 / norm, axis),
+        placement: origin,
+        inertia: Inertia::ZERO,
+        coord: 0,
+        multiplier: 1.0,
+        offset: 0.0,
+    })
 }
 
 /// `(lower, upper, velocity, effort)`: ±∞ positions for a continuous joint, and ∞ velocity and
@@ -243,8 +478,10 @@ fn pose(xyz: &Vec3, rpy: &Vec3, field: &'static str, owner: &str) -> Result<Pose
 }
 
 /// A link's `<inertial>` in the link's frame: finite, mass ≥ 0, rotational inertia positive
-/// semi-definite (up to rounding). A link without `<inertial>` has zero inertia.
-fn link_inertia(link: &Link) -> Result<Inertia> {
+/// semi-definite up to rounding ([`INERTIA_ROUNDING`] of its largest principal moment: accepted
+/// with a [`Warning`], as are moments that break the triangle inequality). A link without
+/// `<inertial>` has zero inertia.
+fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
     let (inertial, name) = (&link.inertial, &link.name);
     let i = &inertial.inertia;
     let ic: Mat3 = [[i.ixx, i.ixy, i.ixz], [i.ixy, i.iyy, i.iyz], [i.ixz, i.iyz, i.izz]];
@@ -255,27 +492,27 @@ fn link_inertia(link: &Link) -> Result<Inertia> {
             format!("link `{name}`: mass {mass} and inertia {ic:?} must be finite, mass ≥ 0"),
         ));
     }
-    if !positive_semidefinite(&ic) {
+    let moments = symmetric_eigenvalues(&ic);
+    let [low, mid, high] = moments;
+    let scale = high.abs().max(low.abs());
+    let tolerance = INERTIA_ROUNDING * scale;
+    if low < -tolerance {
         return Err(Error::invalid(
             "urdf.link",
-            format!("link `{name}`: inertia {ic:?} is not positive semi-definite"),
+            format!(
+                "link `{name}`: its rotational inertia has the eigenvalue {low:e} kg·m² (largest {high:e}), \
+                 physically impossible (a rotational inertia has no negative principal moment)"
+            ),
         ));
+    }
+    if low < 0.0 {
+        warnings.push(Warning::NegativeInertia { link: name.clone(), eigenvalue: low, scale });
+    } else if low + mid < high - tolerance {
+        warnings.push(Warning::InertiaTriangle { link: name.clone(), moments });
     }
     let frame = pose(&inertial.origin.xyz, &inertial.origin.rpy, "urdf.link", name)?;
     // The inertia is given about the centre of mass, in the axes of `<inertial><origin>`.
     Ok(Inertia::new(mass, frame.pos, &rotate_tensor(&frame.rot, &ic)))
-}
-
-/// All principal minors ≥ 0, up to rounding relative to the trace.
-fn positive_semidefinite(m: &Mat3) -> bool {
-    let s = m[0][0].abs() + m[1][1].abs() + m[2][2].abs();
-    let eps = 1e-12;
-    let minor = |a: usize, b: usize| m[a][a] * m[b][b] - m[a][b] * m[a][b];
-    let det = m[0][0] * minor(1, 2) - m[0][1] * (m[0][1] * m[2][2] - m[1][2] * m[0][2])
-        + m[0][2] * (m[0][1] * m[1][2] - m[1][1] * m[0][2]);
-    (0..3).all(|k| m[k][k] >= -eps * s)
-        && [minor(0, 1), minor(0, 2), minor(1, 2)].iter().all(|d| *d >= -eps * s * s)
-        && det >= -eps * s * s * s
 }
 
 /// A body without mass or inertia (no `<inertial>` on its link or any link fixed to it) that
@@ -295,7 +532,7 @@ fn check_massless_bodies(model: &Multibody) -> Result<()> {
                 "urdf.link",
                 format!(
                     "link `{link}` (moved by joint `{}`) has no <inertial> but carries {:.6} kg of links below it",
-                    model.joint_names[k], carried[k]
+                    model.joint_names[body.coord], carried[k]
                 ),
             ));
         }
