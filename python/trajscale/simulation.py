@@ -34,6 +34,11 @@ class Trace:
     summary: dict[str, Any] = field(default_factory=dict)
     name: str = ""
     unit: str = "%"
+    #: The speed-aware policy's estimate at the last check (docs/speed-aware.md), in the run's
+    #: unit: the part of the error no rate removes, and the part it puts on speed (NaN for other
+    #: timings; not in the CSV).
+    static_error: np.ndarray | None = None
+    speed_error: np.ndarray | None = None
 
     def columns(self) -> list[str]:
         """The CSV's column names: ``t, s, rate, travel_time, error, q1.., q1_ref.., tau1..``,

@@ -2,12 +2,16 @@
 
 use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateLimits, ScalerConfig, TimeScaler};
 
-/// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
+/// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT`, `TS_POLICY_HYPERBOLIC` or
+/// `TS_POLICY_SPEED_AWARE`.
 pub type TsPolicyKind = i32;
 /// Eq. 19: three rate factors chosen by two error margins; parameters in `params.semi_constant`.
 pub const TS_POLICY_SEMI_CONSTANT: TsPolicyKind = 0;
 /// Eq. 21: rate factor `e_ok / e`, clamped; parameters in `params.hyperbolic`.
 pub const TS_POLICY_HYPERBOLIC: TsPolicyKind = 1;
+/// docs/speed-aware.md: the rate from a fit of the error against speed; parameters in
+/// `params.speed_aware`.
+pub const TS_POLICY_SPEED_AWARE: TsPolicyKind = 2;
 
 /// How a factor changes the travel time at a check: `TS_MODE_TOTAL`, `TS_MODE_REMAINING` or
 /// `TS_MODE_ABSOLUTE`.
@@ -62,6 +66,8 @@ pub union TsPolicyParams {
     pub semi_constant: TsSemiConstant,
     /// Read when `kind == TS_POLICY_HYPERBOLIC`.
     pub hyperbolic: TsHyperbolic,
+    /// Read when `kind == TS_POLICY_SPEED_AWARE`.
+    pub speed_aware: crate::speed_aware::TsSpeedAware,
 }
 
 /// Maps a tracking error to a rate factor `c` (`c > 1`: faster). A tagged union: `kind` says
@@ -78,7 +84,7 @@ pub struct TsPolicy {
 
 impl TsPolicy {
     fn to_core(self) -> Result<Policy, Error> {
-        // SAFETY: both members are plain f64s, so either one may be read whatever was written.
+        // SAFETY: every member is plain f64s, so any one may be read whatever was written.
         match self.kind {
             TS_POLICY_SEMI_CONSTANT => {
                 let p = unsafe { self.params.semi_constant };
@@ -88,9 +94,12 @@ impl TsPolicy {
                 let p = unsafe { self.params.hyperbolic };
                 Ok(Policy::Hyperbolic { e_ok: p.e_ok, min_factor: p.min_factor, max_factor: p.max_factor })
             }
+            TS_POLICY_SPEED_AWARE => Ok(Policy::SpeedAware(unsafe { self.params.speed_aware }.into())),
             kind => Err(Error::InvalidConfig {
                 field: "policy.kind",
-                reason: format!("must be TS_POLICY_SEMI_CONSTANT (0) or TS_POLICY_HYPERBOLIC (1), got {kind}"),
+                reason: format!(
+                    "must be TS_POLICY_SEMI_CONSTANT (0), TS_POLICY_HYPERBOLIC (1) or TS_POLICY_SPEED_AWARE (2), got {kind}"
+                ),
             }),
         }
     }

@@ -9,12 +9,14 @@
 mod config;
 mod governor;
 mod scaler;
+mod speed_aware;
 mod status;
 mod tracking;
 
 pub use config::*;
 pub use governor::*;
 pub use scaler::*;
+pub use speed_aware::*;
 pub use status::{ts_last_error_message, ts_status_string, TsStatus};
 pub use status::{
     TS_CLOCK_IGNORED, TS_ERR_INTERRUPTED, TS_ERR_INVALID_CONFIG, TS_ERR_NON_FINITE, TS_ERR_NOT_INCREASING, TS_ERR_NULL,

@@ -9,6 +9,7 @@ mod paths;
 mod robots;
 mod scaler;
 mod sim;
+mod speed_aware;
 mod tracking;
 
 use pyo3::prelude::*;
@@ -23,6 +24,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<paths::Sampled>()?;
     m.add_class::<scaler::SemiConstant>()?;
     m.add_class::<scaler::Hyperbolic>()?;
+    m.add_class::<speed_aware::SpeedAware>()?;
     m.add_class::<scaler::TimeScaler>()?;
     m.add_class::<governor::Progress>()?;
     m.add_class::<governor::StopReport>()?;

@@ -114,6 +114,7 @@ fn policy_repr(policy: &Policy) -> String {
         Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
             format!("Hyperbolic(e_ok={e_ok}, min_factor={min_factor}, max_factor={max_factor})")
         }
+        Policy::SpeedAware(p) => crate::speed_aware::repr(&p),
     }
 }
 
@@ -122,6 +123,7 @@ fn policy_object(py: Python<'_>, policy: Policy) -> PyResult<Bound<'_, PyAny>> {
     match policy {
         Policy::SemiConstant { .. } => Ok(Bound::new(py, SemiConstant { policy })?.into_any()),
         Policy::Hyperbolic { .. } => Ok(Bound::new(py, Hyperbolic { policy })?.into_any()),
+        Policy::SpeedAware(_) => Ok(Bound::new(py, crate::speed_aware::SpeedAware { policy })?.into_any()),
     }
 }
 
@@ -133,7 +135,10 @@ pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
     if let Ok(p) = policy.cast::<Hyperbolic>() {
         return Ok(p.get().policy);
     }
-    Err(config_error("policy", "must be a SemiConstant or a Hyperbolic"))
+    if let Ok(p) = policy.cast::<crate::speed_aware::SpeedAware>() {
+        return Ok(p.get().policy);
+    }
+    Err(config_error("policy", "must be a SemiConstant, a Hyperbolic or a SpeedAware"))
 }
 
 /// The on-line time scaler driven by a scalar tracking error [%]: `s = a·t + b` maps clock
@@ -220,7 +225,7 @@ type StateTuple = (f64, f64, f64, f64, f64, f64, f64, bool, bool);
 /// Rebuilds a pickled `TimeScaler` from its settings, its state (with the governed rate's, if
 /// any) and its last tick.
 #[pyfunction]
-#[pyo3(name = "_restore_time_scaler", signature = (duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew, state, last, governor = None))]
+#[pyo3(name = "_restore_time_scaler", signature = (duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew, state, last, governor = None, speed_fit = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn restore_time_scaler(
     duration: f64,
@@ -234,11 +239,14 @@ pub fn restore_time_scaler(
     state: StateTuple,
     last: Option<TickTuple>,
     governor: Option<GovernorTuple>,
+    speed_fit: Option<crate::speed_aware::FitTuple>,
 ) -> PyResult<TimeScaler> {
     let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
     let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = state;
     let governor = governor.map(|g| governor_from(g, duration)).transpose()?;
-    let state = ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor };
+    let speed_fit = speed_fit.map(crate::speed_aware::fit_from);
+    let state =
+        ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit };
     TimeScaler::resumed(cfg, state, last.map(tick_from).transpose()?)
 }
 
@@ -392,6 +400,7 @@ impl TimeScaler {
             state,
             this.last.as_ref().map(tick_tuple),
             st.governor.as_ref().map(governor_tuple),
+            st.speed_fit.as_ref().map(crate::speed_aware::fit_tuple),
         );
         Ok((core_function(py, "_restore_time_scaler")?, args.into_pyobject(py)?))
     }

@@ -314,6 +314,8 @@ fn trace_dict<'py>(py: Python<'py>, trace: Trace) -> PyResult<Bound<'py, PyDict>
         out.set_item(key, column.into_pyarray(py).reshape([n, width])?)?;
     }
     out.set_item("saturated", trace.saturated.into_pyarray(py))?;
+    out.set_item("static_error", trace.static_error.into_pyarray(py))?;
+    out.set_item("speed_error", trace.speed_error.into_pyarray(py))?;
     Ok(out)
 }
 

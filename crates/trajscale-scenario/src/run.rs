@@ -11,7 +11,7 @@ use trajscale::source::{
 };
 use trajscale::{
     ComputedTorque, Controller, Dynamics, IndependentPid, Mode, NearestConfig, Path, PdConfig, PdGravity, PidConfig,
-    PiecewisePath, Policy, ScalerConfig, TimeScaler, TrackingScaler,
+    PiecewisePath, Policy, ScalerConfig, SpeedAware, TimeScaler, TrackingScaler,
 };
 
 use crate::build::{self, BuiltPath, Robot};
@@ -358,10 +358,10 @@ impl Prepared {
 /// The scaler's configuration for a path of `duration` [s].
 fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
     let c = &s.scaler;
-    let policy = if c.policy == "hyperbolic" {
-        Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor }
-    } else {
-        Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown }
+    let policy = match c.policy.as_str() {
+        "hyperbolic" => Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor },
+        "speed_aware" => Policy::SpeedAware(SpeedAware { target: c.target, speed_error: c.speed_error, memory: c.memory }),
+        _ => Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown },
     };
     let cfg = ScalerConfig {
         mode: Mode::parse(&c.mode).map_err(|e| core("scaler.mode", e))?,

@@ -293,7 +293,7 @@ impl Default for ErrorSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScalerSpec {
-    /// `semi_constant` (eq. 19) or `hyperbolic` (eq. 21).
+    /// `semi_constant` (eq. 19), `hyperbolic` (eq. 21) or `speed_aware` (docs/speed-aware.md).
     pub policy: String,
     /// Check period [s].
     pub t_check: f64,
@@ -311,6 +311,12 @@ pub struct ScalerSpec {
     pub min_factor: f64,
     /// Largest factor of the hyperbolic policy.
     pub max_factor: f64,
+    /// Total error the speed-aware policy aims at [error unit].
+    pub target: f64,
+    /// Speed-dependent error the speed-aware policy always allows [error unit].
+    pub speed_error: f64,
+    /// Time constant of the speed-aware fit's forgetting [s].
+    pub memory: f64,
     /// `total`, `remaining` or `absolute`.
     pub mode: String,
     /// Check once at `t = 0`.
@@ -333,6 +339,7 @@ impl Default for ScalerSpec {
             0.5,
             trajscale::Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.5, max_factor: 1.5 },
         );
+        let speed_aware = trajscale::SpeedAware::default();
         Self {
             policy: "semi_constant".into(),
             t_check: 0.5,
@@ -343,6 +350,9 @@ impl Default for ScalerSpec {
             e_ok: 2.0,
             min_factor: 0.5,
             max_factor: 1.5,
+            target: speed_aware.target,
+            speed_error: speed_aware.speed_error,
+            memory: speed_aware.memory,
             mode: "total".into(),
             initial_check: false,
             min_rate: cfg.min_rate,
@@ -667,7 +677,7 @@ impl ErrorSpec {
 
 impl ScalerSpec {
     fn validate(&self) -> KeyResult<()> {
-        choice("policy", &self.policy, &["semi_constant", "hyperbolic"])?;
+        choice("policy", &self.policy, &["semi_constant", "hyperbolic", "speed_aware"])?;
         choice("mode", &self.mode, &["total", "remaining", "absolute"])?;
         positive("t_check", self.t_check)?;
         at_least("e1", self.e1, 0.0)?;
@@ -680,6 +690,9 @@ impl ScalerSpec {
         positive("e_ok", self.e_ok)?;
         within("min_factor", self.min_factor, 0.0, 1.0)?;
         at_least("max_factor", self.max_factor, 1.0)?;
+        positive("target", self.target)?;
+        positive("speed_error", self.speed_error)?;
+        positive("memory", self.memory)?;
         within("min_rate", self.min_rate, 0.0, 1.0)?;
         at_least("max_rate", self.max_rate, 1.0)?;
         if let Some(slew) = self.rate_slew {

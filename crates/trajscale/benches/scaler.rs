@@ -1,6 +1,7 @@
 //! Benchmarks of the per-tick core: `TimeScaler::update`, `TrackingScaler::update` for 2 and 7
 //! joints on a 20-waypoint spline (also governed: jerk-limited rate, override and joint velocity
-//! caps active), and one nearest-point check on a 10,000-sample grid.
+//! caps active; and with a check at every tick, semi-constant beside speed-aware), and one
+//! nearest-point check on a 10,000-sample grid.
 //!
 //! Criterion reports the mean. Under `cargo bench` a second pass then times individual calls with
 //! `std::time::Instant` (10⁶ updates, 10⁵ nearest checks) and prints mean, p50, p99, p99.9 and max
@@ -14,7 +15,7 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, BenchmarkId, Criterion};
 use trajscale::{
     Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, Reference,
-    ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
+    ScalerConfig, SpeedAware, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 const WAYPOINTS: usize = 20;
@@ -31,9 +32,23 @@ fn spline(dof: usize) -> PiecewisePath {
     PiecewisePath::spline(&times, &points, dof, Boundary::Clamped).unwrap()
 }
 
+/// The speed-aware policy aiming at the band between the paper's margins.
+fn speed_aware() -> Policy {
+    Policy::SpeedAware(SpeedAware { target: 5.0, speed_error: 0.5, memory: 1.0 })
+}
+
 fn tracker(dof: usize, t_check: f64, nearest: Option<NearestConfig>) -> TrackingScaler<PiecewisePath, JointSpace> {
+    tracker_with(policy(), dof, t_check, nearest)
+}
+
+fn tracker_with(
+    policy: Policy,
+    dof: usize,
+    t_check: f64,
+    nearest: Option<NearestConfig>,
+) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
-    let cfg = ScalerConfig::new(path.duration(), t_check, policy());
+    let cfg = ScalerConfig::new(path.duration(), t_check, policy);
     let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
     TrackingScaler::new(path, TimeScaler::new(cfg).unwrap(), metric, nearest).unwrap()
 }
@@ -98,6 +113,10 @@ struct TrackingLoop {
 impl TrackingLoop {
     fn new(dof: usize) -> Self {
         Self::around(tracker(dof, 0.05, None))
+    }
+    /// A check at every tick (T_check below the tick) with `policy`.
+    fn checking(policy: Policy, dof: usize) -> Self {
+        Self::around(tracker_with(policy, dof, 1e-4, None))
     }
     fn governed(dof: usize) -> Self {
         Self::around(governed_tracker(dof))
@@ -183,6 +202,20 @@ fn bench_tracking(c: &mut Criterion) {
         }
         g.finish();
     }
+    // The policies side by side, with a check at every tick (the check's own cost shows).
+    let mut g = c.benchmark_group("tracking/update_check_every_tick");
+    for (name, policy) in [("semi_constant", policy()), ("speed_aware", speed_aware())] {
+        for dof in [2, 7] {
+            let mut l = TrackingLoop::checking(policy, dof);
+            g.bench_with_input(BenchmarkId::new(name, format!("{dof}_joints")), &dof, |b, _| {
+                b.iter(|| {
+                    l.step();
+                    l.restart_if_finished();
+                })
+            });
+        }
+    }
+    g.finish();
 }
 
 fn bench_nearest(c: &mut Criterion) {
@@ -271,6 +304,11 @@ fn worst_cases() {
         report(&format!("tracking/update/{dof}_joints"), n, &s);
         let s = time_calls(n, &mut TrackingLoop::governed(dof), TrackingLoop::step, TrackingLoop::restart_if_finished);
         report(&format!("tracking/update_governed/{dof}_joints"), n, &s);
+        for (name, policy) in [("semi_constant", policy()), ("speed_aware", speed_aware())] {
+            let mut l = TrackingLoop::checking(policy, dof);
+            let s = time_calls(n, &mut l, TrackingLoop::step, TrackingLoop::restart_if_finished);
+            report(&format!("tracking/check_every_tick/{name}/{dof}_joints"), n, &s);
+        }
     }
     let n = 100_000;
     for dof in [2, 7] {

@@ -9,7 +9,7 @@
 
 //
 // Layers, each using only the ones before it (`tests/layers.rs` enforces it):
-// algorithm (error, path, time_scaler, tracking, nearest, metric) → models (robot) →
+// algorithm (error, path, time_scaler, speed_aware, tracking, nearest, metric) → models (robot) →
 // controllers (controller) → reference sources (source) → simulation (sim) → presets.
 
 // Algorithm.
@@ -19,6 +19,7 @@ mod metric;
 mod nearest;
 pub mod path;
 mod rate_profile;
+mod speed_aware;
 mod time_scaler;
 mod tracking;
 // Models.
@@ -38,6 +39,7 @@ pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use rate_profile::{RateProfile, RateState};
+pub use speed_aware::{PathSpeed, SpeedAware, SpeedAwareState, SpeedEstimate};
 pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK};
 pub use tracking::{Reference, TrackingScaler};
 

@@ -3,6 +3,7 @@
 
 use crate::error::{check_positive, Error, Result, Status};
 use crate::governor::{FactorUnit, Governor, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
+use crate::speed_aware::{PathSpeed, SpeedAware, SpeedAwareState, SpeedEstimate, SpeedFit};
 
 /// A check instant closer than this to `k·T_check` [s] counts as reached (floating-point slack).
 pub const CHECK_SLACK: f64 = 1e-9;
@@ -33,11 +34,15 @@ pub enum Policy {
         /// Largest factor (≥ 1).
         max_factor: f64,
     },
+    /// `docs/speed-aware.md`: the rate (not a factor: the mode does not apply) at which a fit of
+    /// the error against the reference's speed predicts its speed-dependent part on budget.
+    SpeedAware(SpeedAware),
 }
 
 impl Policy {
     /// The rate factor for error `e` (≥ 0). A non-finite error is a failed sensor: the slowest
-    /// factor. A negative error is taken by its magnitude.
+    /// factor. A negative error is taken by its magnitude. The speed-aware policy's rate depends
+    /// on its fit, which the scaler holds: here it gives 1, or the slowest for a failed sensor.
     pub fn factor(&self, e: f64) -> f64 {
         if !e.is_finite() {
             return self.slowest();
@@ -60,6 +65,7 @@ impl Policy {
                     (e_ok / e).clamp(min_factor, max_factor)
                 }
             }
+            Policy::SpeedAware(_) => 1.0,
         }
     }
 
@@ -68,6 +74,8 @@ impl Policy {
         match *self {
             Policy::SemiConstant { slowdown, .. } => slowdown,
             Policy::Hyperbolic { min_factor, .. } => min_factor,
+            // Clamped to the scaler's `min_rate`.
+            Policy::SpeedAware(_) => 0.0,
         }
     }
 
@@ -97,6 +105,7 @@ impl Policy {
                     return Err(Error::invalid("max_factor", format!("must be finite and >= 1, got {max_factor}")));
                 }
             }
+            Policy::SpeedAware(p) => p.validate()?,
         }
         Ok(())
     }
@@ -249,6 +258,8 @@ pub struct ScalerState {
     pub finished: bool,
     /// The governed rate's state, with rate limits.
     pub governor: Option<GovernorState>,
+    /// The speed-aware policy's fit (that policy only).
+    pub speed_fit: Option<SpeedAwareState>,
 }
 
 /// The on-line time scaler: turns clock time and tracking error into original time.
@@ -269,6 +280,8 @@ pub struct TimeScaler {
     finished: bool,
     /// The governed rate, with `rate_limits`.
     governor: Option<Governor>,
+    /// The speed-aware policy's fit (that policy only).
+    fit: Option<SpeedFit>,
 }
 
 impl TimeScaler {
@@ -291,23 +304,29 @@ impl TimeScaler {
             started: false,
             finished: false,
             governor: None,
+            fit: match &cfg.policy {
+                Policy::SpeedAware(p) => Some(SpeedFit::new(p)),
+                _ => None,
+            },
         }
     }
 
     /// The state, for [`TimeScaler::from_state`] (allocates a copy of the speed caps).
     pub fn state(&self) -> ScalerState {
         // Destructured in full so that a new field cannot be forgotten here.
-        let Self { cfg: _, rate, target, offset, s, travel_time, t_last, t_next, started, finished, ref governor } =
+        let Self { cfg: _, rate, target, offset, s, travel_time, t_last, t_next, started, finished, ref governor, fit } =
             *self;
         let governor = governor.as_ref().map(Governor::state);
-        ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor }
+        let speed_fit = fit.as_ref().map(SpeedFit::state);
+        ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit }
     }
 
     /// A scaler with configuration `cfg` continuing from `state` (from [`TimeScaler::state`]);
     /// fails with the name of the first invalid field.
     pub fn from_state(cfg: ScalerConfig, state: ScalerState) -> Result<Self> {
         cfg.validate()?;
-        let ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor } = state;
+        let ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit } =
+            state;
         for (field, value) in [("rate", rate), ("target", target)] {
             if !(value >= cfg.min_rate && value <= cfg.max_rate) {
                 return Err(Error::invalid(field, format!("must be in [min_rate, max_rate], got {value}")));
@@ -323,7 +342,8 @@ impl TimeScaler {
             return Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"));
         }
         let governor = governor.map(|g| Governor::from_state(g, cfg.duration)).transpose()?;
-        Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor })
+        let fit = resumed_fit(&cfg.policy, speed_fit)?;
+        Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, fit })
     }
 
     /// Builds a scaler whose rate is governed (`docs/smooth-scaling.md`): it starts at rest and
@@ -392,6 +412,12 @@ impl TimeScaler {
     /// Advances to clock time `t` [s]; `measure(s_c)` is called only when a check fires, with the
     /// original time of the current reference, and returns the error measured against it.
     pub fn update_with<F: FnOnce(f64) -> Measurement>(&mut self, t: f64, measure: F) -> Tick {
+        self.update_along(t, |s_c| (measure(s_c), PathSpeed::UNIT))
+    }
+
+    /// Like [`TimeScaler::update_with`]; `measure(s_c)` also says how fast the path moves there
+    /// (what the speed-aware policy fits the error against).
+    pub fn update_along<F: FnOnce(f64) -> (Measurement, PathSpeed)>(&mut self, t: f64, measure: F) -> Tick {
         if !t.is_finite() || t < self.t_last {
             return self.tick(false, Status::ClockIgnored);
         }
@@ -410,18 +436,41 @@ impl TimeScaler {
                 return self.tick(false, self.status());
             }
         }
-        let m = measure(self.s);
+        let (m, speed) = measure(self.s);
         // Under rate limits `s` moves only along the profile: a replacement of `s_c` is ignored.
         let s_c = match m.s_c.filter(|s| s.is_finite() && self.governor.is_none()) {
             Some(s) => s.clamp(0.0, self.cfg.duration),
             None => self.s,
         };
-        let mut c = self.cfg.policy.factor(m.error);
+        let mut c = self.factor_at(m.error, speed);
         if initial {
             c = c.min(1.0);
         }
         self.retime(t, s_c, c);
         self.tick(true, self.status())
+    }
+
+    /// The policy's factor for error `e` measured at `speed` (the speed-aware fit learns from it).
+    fn factor_at(&mut self, e: f64, speed: PathSpeed) -> f64 {
+        let rate = self.rate();
+        match (&self.cfg.policy, &mut self.fit) {
+            (Policy::SpeedAware(p), Some(fit)) => fit.check(p, self.cfg.t_check, e, rate, speed),
+            (policy, _) => policy.factor(e),
+        }
+    }
+
+    /// The mode the factor acts in: the speed-aware policy gives the rate itself (`absolute`).
+    fn mode(&self) -> Mode {
+        match self.cfg.policy {
+            Policy::SpeedAware(_) => Mode::Absolute,
+            _ => self.cfg.mode,
+        }
+    }
+
+    /// The speed-aware policy's estimate after the last check (`None` before it, or for another
+    /// policy).
+    pub fn estimate(&self) -> Option<SpeedEstimate> {
+        self.fit.as_ref().and_then(SpeedFit::estimate)
     }
 
     fn status(&self) -> Status {
@@ -489,7 +538,7 @@ impl TimeScaler {
 
     /// Steps 3-4 of the check: new travel time from factor `c`, then the map through `(t_c, s_c)`.
     fn retime(&mut self, t_c: f64, s_c: f64, c: f64) {
-        let cfg = self.cfg;
+        let (cfg, mode) = (self.cfg, self.mode());
         let unmoved = s_c == self.s;
         self.s = s_c;
         if s_c >= cfg.duration {
@@ -499,14 +548,14 @@ impl TimeScaler {
         }
         // Step 4 applies only if T_new ≠ T_old: a factor of 1 in `total` or `remaining` mode
         // keeps the map exactly (recomputing it would only add rounding).
-        if unmoved && c == 1.0 && cfg.mode != Mode::Absolute {
+        if unmoved && c == 1.0 && mode != Mode::Absolute {
             return;
         }
         if self.governor.is_some() {
             return self.decide(t_c, s_c, c);
         }
         let remaining = cfg.duration - s_c;
-        let t_new = match cfg.mode {
+        let t_new = match mode {
             Mode::Total => self.travel_time / c,
             Mode::Remaining => t_c + (self.travel_time - t_c) / c,
             Mode::Absolute => t_c + remaining / c,
@@ -541,7 +590,7 @@ impl TimeScaler {
         let cfg = self.cfg;
         let remaining = cfg.duration - s_c;
         let t_old = t_c + remaining / self.rate;
-        let t_new = match cfg.mode {
+        let t_new = match self.mode() {
             Mode::Total => t_old / c,
             Mode::Remaining => t_c + (t_old - t_c) / c,
             Mode::Absolute => t_c + remaining / c,
@@ -639,7 +688,7 @@ impl TimeScaler {
     /// mode the policy's slowest factor clamped.
     fn slowest_decision(&self) -> f64 {
         let cfg = &self.cfg;
-        match cfg.mode {
+        match self.mode() {
             Mode::Absolute => cfg.policy.slowest().clamp(cfg.min_rate, cfg.max_rate),
             Mode::Total | Mode::Remaining => cfg.min_rate,
         }
@@ -663,6 +712,21 @@ impl TimeScaler {
             FactorUnit::Fraction => rate,
             FactorUnit::Percent => 100.0 * rate,
         }
+    }
+}
+
+/// The fit a resumed scaler continues: the saved one (its values checked), or a fresh one.
+fn resumed_fit(policy: &Policy, saved: Option<SpeedAwareState>) -> Result<Option<SpeedFit>> {
+    match (policy, saved) {
+        (Policy::SpeedAware(p), None) => Ok(Some(SpeedFit::new(p))),
+        (Policy::SpeedAware(_), Some(state)) => {
+            if state.theta.iter().chain(&state.covariance).any(|v| !v.is_finite()) {
+                return Err(Error::invalid("speed_fit", "the fit's coefficients and covariance must be finite"));
+            }
+            Ok(Some(SpeedFit::from_state(state)))
+        }
+        (_, None) => Ok(None),
+        (_, Some(_)) => Err(Error::invalid("speed_fit", "is the speed-aware policy's state; the policy is another")),
     }
 }
 

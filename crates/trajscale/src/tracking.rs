@@ -6,6 +6,7 @@ use crate::governor::{FactorUnit, Progress, SpeedCaps, StopReport};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::nearest::{NearestConfig, NearestGrid};
 use crate::path::Path;
+use crate::speed_aware::PathSpeed;
 use crate::time_scaler::{Measurement, Tick, TimeScaler};
 
 /// A reference for the controller, owned by the caller (`len = dof` each).
@@ -187,7 +188,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     pub fn measure(&mut self, s_c: f64, q: &[f64]) -> Result<Measurement> {
         check_len("q", self.path.dof(), q.len())?;
         self.metric.map().point(q, &mut self.ws.p_meas);
-        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
+        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c).0)
     }
 
     /// The error [%] of measured point `p` against the reference at `s_c` [s], or under the
@@ -195,7 +196,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     pub fn measure_point(&mut self, s_c: f64, p: &[f64]) -> Result<Measurement> {
         check_len("p", self.metric.map().dim(), p.len())?;
         self.ws.p_meas.copy_from_slice(p);
-        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
+        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c).0)
     }
 
     fn step(&mut self, t: f64, measured: Measured<'_>, out: &mut Reference) -> Result<Tick> {
@@ -205,15 +206,15 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         check_len("out.ddq", dof, out.ddq.len())?;
         let (path, metric, nearest, ws) = (&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws);
         let mut error = self.last_error;
-        let tick = self.scaler.update_with(t, |s_c| {
+        let tick = self.scaler.update_along(t, |s_c| {
             // The measured point is needed only when a check fires.
             match measured {
                 Measured::Joints(q) => metric.map().point(q, &mut ws.p_meas),
                 Measured::Point(p) => ws.p_meas.copy_from_slice(p),
             }
-            let m = measure(path, metric, nearest, ws, s_c);
+            let (m, speed) = measure(path, metric, nearest, ws, s_c);
             error = m.error;
-            m
+            (m, speed)
         });
         self.last_error = error;
         write_reference(&self.path, &tick, out)?;
@@ -244,14 +245,15 @@ fn write_reference(path: &impl Path, tick: &Tick, out: &mut Reference) -> Result
     check_finite("ddq_ref", &out.ddq)
 }
 
-/// The error of `ws.p_meas` against the path at `s_c`, or at the nearest point in the window.
+/// The error of `ws.p_meas` against the path at `s_c`, or at the nearest point in the window,
+/// and how fast the path moves at the point measured against.
 fn measure<P: Path, K: TaskMap>(
     path: &P,
     metric: &ErrorMetric<K>,
     nearest: Option<&(NearestConfig, NearestGrid)>,
     ws: &mut Workspace,
     s_c: f64,
-) -> Measurement {
+) -> (Measurement, PathSpeed) {
     let Workspace { q, dq, ddq, p_meas, p_ref, last_nearest } = ws;
     let mut point_at = |s: f64, out: &mut [f64]| {
         path.eval(s, q, dq, ddq);
@@ -271,5 +273,7 @@ fn measure<P: Path, K: TaskMap>(
         _ => None,
     };
     point_at(s_used.unwrap_or(s_c), p_ref);
-    Measurement { error: metric.percent(p_meas, p_ref), s_c: s_used }
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let speed = PathSpeed { velocity: norm(dq), acceleration: norm(ddq) };
+    (Measurement { error: metric.percent(p_meas, p_ref), s_c: s_used }, speed)
 }

@@ -154,6 +154,9 @@ pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
             end = (t + cfg.extra_time).min(cfg.max_time);
         }
         sim.record(t, &sample, task, trace);
+        let estimate = source.estimate();
+        trace.static_error.push(estimate.map_or(f64::NAN, |e| e.static_error));
+        trace.speed_error.push(estimate.map_or(f64::NAN, |e| e.speed_error));
         sim.integrate(plant.at(t), cfg)?;
     }
     Ok(())

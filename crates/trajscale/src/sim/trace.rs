@@ -35,6 +35,11 @@ pub struct Trace {
     pub p_ref: Vec<f64>,
     /// Whether any applied torque was at a limit.
     pub saturated: Vec<bool>,
+    /// The speed-aware policy's static part of the error at the last check [error unit] (NaN
+    /// for other sources or before the first check).
+    pub static_error: Vec<f64>,
+    /// The speed-aware policy's predicted speed-dependent part at the last check [error unit].
+    pub speed_error: Vec<f64>,
     /// Clock time [s] of the first tick at which the source reported the path's end (`None`:
     /// it never did).
     pub finish_time: Option<f64>,
@@ -53,6 +58,9 @@ impl Trace {
     pub fn try_reserve(&mut self, ticks: usize) -> Result<()> {
         let too_many = || Error::invalid("ticks", format!("no memory for a trace of {ticks} ticks"));
         for column in [&mut self.t, &mut self.s, &mut self.rate, &mut self.travel_time, &mut self.error] {
+            column.try_reserve(ticks).map_err(|_| too_many())?;
+        }
+        for column in [&mut self.static_error, &mut self.speed_error] {
             column.try_reserve(ticks).map_err(|_| too_many())?;
         }
         let (dof, dim) = (self.dof, self.dim);
@@ -88,6 +96,8 @@ impl Trace {
             column.clear();
         }
         self.saturated.clear();
+        self.static_error.clear();
+        self.speed_error.clear();
         self.finish_time = None;
     }
 

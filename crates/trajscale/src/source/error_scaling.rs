@@ -3,6 +3,7 @@
 use super::{ReferenceSource, SourceSample};
 use crate::metric::TaskMap;
 use crate::path::Path;
+use crate::speed_aware::SpeedEstimate;
 use crate::tracking::{Reference, TrackingScaler};
 
 /// The error-based on-line scaler (optionally with the nearest-point modification).
@@ -61,5 +62,9 @@ impl<P: Path, K: TaskMap> ReferenceSource for ErrorScaling<P, K> {
             error,
             finished: scaler.finished(),
         }
+    }
+
+    fn estimate(&self) -> Option<SpeedEstimate> {
+        self.tracking.scaler().estimate()
     }
 }

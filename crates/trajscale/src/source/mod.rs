@@ -16,6 +16,7 @@ pub use torque_limited::{
     TorqueLimited, TorqueLimitedConfig, DEFAULT_GAIN, DEFAULT_MAX_RATE, DEFAULT_MIN_RATE, DEFAULT_PROFILE_SAMPLES,
 };
 
+use crate::speed_aware::SpeedEstimate;
 use crate::tracking::Reference;
 
 /// What a reference source reports at a tick besides the reference itself.
@@ -45,4 +46,8 @@ pub trait ReferenceSource {
     /// Advances to clock time `t` [s] with the measured joints `q` and velocities `dq`
     /// (`len = dof`, possibly non-finite if a sensor failed) and writes the reference.
     fn step(&mut self, t: f64, q: &[f64], dq: &[f64], out: &mut Reference) -> SourceSample;
+    /// The speed-aware policy's estimate after the last check, for a source that has one.
+    fn estimate(&self) -> Option<SpeedEstimate> {
+        None
+    }
 }

@@ -1,0 +1,103 @@
+//! The speed-aware policy (docs/speed-aware.md) in C: its parameters, its constructor, and its
+//! estimate read from a time scaler or a tracking scaler.
+
+use trajscale::{SpeedAware, SpeedEstimate, TimeScaler};
+
+use crate::config::{TsPolicy, TsPolicyParams, TS_POLICY_SPEED_AWARE};
+use crate::scaler::TsTimeScaler;
+use crate::status::{deref, guard, non_null, TsStatus, TS_OK};
+use crate::tracking::TsTrackingScaler;
+
+/// Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
+/// the largest rate whose predicted speed-dependent error is within
+/// `max(target − static part, speed_error)`. The policy gives the rate itself (the mode does not
+/// apply), within `[min_rate, max_rate]`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct TsSpeedAware {
+    /// Total error to aim at [%, or the error's unit] (finite, > 0).
+    pub target: f64,
+    /// Speed-dependent error always allowed [error unit] (finite, > 0).
+    pub speed_error: f64,
+    /// Time constant of the fit's forgetting [s] (finite, > 0; the core's default 1).
+    pub memory: f64,
+}
+
+impl From<TsSpeedAware> for SpeedAware {
+    fn from(p: TsSpeedAware) -> Self {
+        SpeedAware { target: p.target, speed_error: p.speed_error, memory: p.memory }
+    }
+}
+
+/// The speed-aware policy's estimate after the last check.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TsSpeedEstimate {
+    /// Whether there is one (false before the first check, or for another policy: then every
+    /// other field is 0).
+    pub valid: bool,
+    /// The part of the error no rate removes [error unit].
+    pub static_error: f64,
+    /// Sensitivity to the reference speed `‖θ'(s)‖·ṡ` [error unit per unit/s].
+    pub speed_gain: f64,
+    /// Sensitivity to the reference acceleration `‖θ''(s)‖·ṡ²` [error unit per unit/s²].
+    pub accel_gain: f64,
+    /// Speed-dependent part predicted at the last check [error unit].
+    pub speed_error: f64,
+    /// What the speed-dependent part may be [error unit].
+    pub budget: f64,
+}
+
+impl From<Option<SpeedEstimate>> for TsSpeedEstimate {
+    fn from(e: Option<SpeedEstimate>) -> Self {
+        match e {
+            None => Self::default(),
+            Some(e) => Self {
+                valid: true,
+                static_error: e.static_error,
+                speed_gain: e.speed_gain,
+                accel_gain: e.accel_gain,
+                speed_error: e.speed_error,
+                budget: e.budget,
+            },
+        }
+    }
+}
+
+/// A speed-aware policy with `target > 0` and `speed_error > 0` [error unit] and `memory > 0`
+/// [s] (e.g. 1). Not validated here.
+#[no_mangle]
+pub extern "C" fn ts_policy_speed_aware(target: f64, speed_error: f64, memory: f64) -> TsPolicy {
+    TsPolicy {
+        kind: TS_POLICY_SPEED_AWARE,
+        params: TsPolicyParams { speed_aware: TsSpeedAware { target, speed_error, memory } },
+    }
+}
+
+/// Writes the speed-aware estimate of a time scaler into `*out` (`valid` false if none).
+/// Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+///
+/// # Safety
+/// `h` must be NULL or a live handle; `out` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn ts_time_scaler_estimate(h: *const TsTimeScaler, out: *mut TsSpeedEstimate) -> TsStatus {
+    guard("ts_time_scaler_estimate", || {
+        let out = non_null(out, "out")?;
+        out.write(TimeScaler::estimate(&deref(h, "h")?.inner).into());
+        Ok(TS_OK)
+    })
+}
+
+/// Writes the speed-aware estimate of a tracking scaler into `*out` (`valid` false if none).
+/// Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+///
+/// # Safety
+/// `h` must be NULL or a live handle; `out` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn ts_tracking_estimate(h: *const TsTrackingScaler, out: *mut TsSpeedEstimate) -> TsStatus {
+    guard("ts_tracking_estimate", || {
+        let out = non_null(out, "out")?;
+        out.write(deref(h, "h")?.inner.scaler().estimate().into());
+        Ok(TS_OK)
+    })
+}
