@@ -122,6 +122,7 @@ fn spec_factor(policy: &Policy, e: f64) -> f64 {
                 (e_ok / e).max(min_factor).min(max_factor)
             }
         }
+        Policy::SpeedAware(_) => unreachable!("the strategy below generates only the paper's policies"),
     }
 }
 
@@ -375,6 +376,7 @@ proptest! {
         let (lo, hi) = match p {
             Policy::SemiConstant { speedup, slowdown, .. } => (slowdown, speedup),
             Policy::Hyperbolic { min_factor, max_factor, .. } => (min_factor, max_factor),
+            Policy::SpeedAware(_) => unreachable!("the strategy generates only the paper's policies"),
         };
         let (c0, c1) = (p.factor(e0), p.factor(e0 + de));
         prop_assert!(c0 >= lo && c0 <= hi);
