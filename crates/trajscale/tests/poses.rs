@@ -24,6 +24,8 @@ const UR5: &str = include_str!("../../../python/trajscale/data/robots/ur5.urdf")
 const PANDA: &str = include_str!("../../../python/trajscale/data/robots/panda.urdf");
 const IIWA: &str = include_str!("../../../python/trajscale/data/robots/iiwa.urdf");
 const TREE: &str = include_str!("../../../tests/data/urdf/tree.urdf");
+/// Two arms on a torso, each gripper's second finger a mimic joint of its first.
+const DUAL_ARM: &str = include_str!("../../../tests/data/urdf/dual_arm.urdf");
 
 /// The robot, its tool frame.
 fn robot(urdf: &str, tool: &str) -> (Multibody, trajscale::FrameId) {
@@ -45,7 +47,14 @@ fn norm(v: &[f64]) -> f64 {
 #[test]
 fn pose_jacobian_is_the_derivative_of_the_frame_pose() {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
-    for (urdf, tool) in [(UR5, "tool0"), (PANDA, "panda_hand_tcp"), (IIWA, "lbr_iiwa_link_7"), (TREE, "tool")] {
+    let robots = [
+        (UR5, "tool0"),
+        (PANDA, "panda_hand_tcp"),
+        (IIWA, "lbr_iiwa_link_7"),
+        (TREE, "tool"),
+        (DUAL_ARM, "left_finger_b"),
+    ];
+    for (urdf, tool) in robots {
         let (model, frame) = robot(urdf, tool);
         let n = model.dof();
         for _ in 0..20 {

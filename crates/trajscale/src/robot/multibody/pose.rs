@@ -58,7 +58,7 @@ impl Multibody {
         jacobian: Option<&mut [f64]>,
     ) -> FramePose {
         let f = &self.frames[frame.0];
-        let n = self.bodies.len();
+        let n = self.joint_names.len();
         // The tool frame in the current body's frame.
         let mut x = Pose { rot: f.placement.rot, pos: f.placement.point(offset) };
         let mut jac = jacobian;
@@ -69,18 +69,19 @@ impl Multibody {
         while slot > 0 {
             let body = &self.bodies[slot - 1];
             if let Some(j) = jac.as_deref_mut() {
-                // The joint's axis passes through the body frame's origin.
+                // The joint's axis passes through the body frame's origin; a mimic joint moves
+                // `multiplier` times its coordinate.
                 let (v, w) = match body.kind {
                     JointKind::Revolute => (cross(body.axis, x.pos), body.axis),
                     JointKind::Prismatic => (body.axis, [0.0; 3]),
                 };
                 let (v, w) = (tmul(&x.rot, v), tmul(&x.rot, w));
                 for r in 0..3 {
-                    j[r * n + slot - 1] = v[r];
-                    j[(r + 3) * n + slot - 1] = w[r];
+                    j[r * n + body.coord] += body.multiplier * v[r];
+                    j[(r + 3) * n + body.coord] += body.multiplier * w[r];
                 }
             }
-            x = body.pose(q[slot - 1]).compose(&x);
+            x = body.pose(body.position(q)).compose(&x);
             slot = body.parent;
         }
         if let Some(j) = jac {
