@@ -14,6 +14,7 @@ mod build;
 mod csv;
 mod error;
 mod load;
+mod pose_csv;
 mod run;
 mod schema;
 
@@ -36,6 +37,9 @@ pub const SCALER_KEYS: &[&str] = &[
     "e_ok",
     "min_factor",
     "max_factor",
+    "target",
+    "speed_error",
+    "memory",
     "mode",
     "initial_check",
     "min_rate",
