@@ -7,6 +7,10 @@ edit_uri: ""
 docs_dir: docs
 site_dir: target/site
 strict: true
+# A page of docs/ left out of `nav` below is an error (strict): add it there.
+validation:
+  nav:
+    omitted_files: warn
 exclude_docs: |
   *.py
 hooks:
@@ -47,6 +51,7 @@ nav:
   - Smooth scaling: smooth-scaling.md
   - Conventions: conventions.md
   - Robots from URDF: robots.md
+  - Poses: poses.md
   - The positioning tool: positioning-tool.md
   - ROS 2: ros2.md
   - Comparison: comparison.md
