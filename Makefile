@@ -13,6 +13,8 @@ CARGO   ?= cargo
 OUT     ?= out/paper
 WHEELS  := target/wheels
 SITE    := target/site
+# Where cargo puts its output (honours CARGO_TARGET_DIR like cargo does).
+CARGO_TARGET := $(or $(CARGO_TARGET_DIR),target)
 export PROPTEST_CASES ?= 256
 export HYPOTHESIS_PROFILE ?= ci
 
@@ -94,7 +96,7 @@ package:
 docs: $(DEV)
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps -q -p trajscale -p trajscale-scenario
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict -q
-	rm -rf $(SITE)/rust && cp -r target/doc $(SITE)/rust
+	rm -rf $(SITE)/rust && cp -r $(CARGO_TARGET)/doc $(SITE)/rust
 
 # The built site in a headless browser (Debian's chromium, installed when missing): every page renders
 # and every internal link resolves.
