@@ -52,7 +52,9 @@ __all__ = [
     "paper_joint_path",
     "paper_task_info",
     "polyline_samples",
+    "policy_defaults",
     "robots",
+    "scaler_defaults",
 ]
 
 STATUS_WORKING: int
@@ -140,6 +142,8 @@ class Progress:
     def stopped(self) -> bool: ...
     @property
     def finished(self) -> bool: ...
+    @property
+    def late(self) -> bool: ...
 
 @final
 class StopReport:
@@ -165,6 +169,8 @@ class TimeScaler:
         rate_slew: float | None = None,
         rate_accel: float | None = None,
         rate_jerk: float | None = None,
+        max_duration: float | None = None,
+        nearest: dict[str, float | int | None] = {"back": 0.0, "ahead": None, "samples": 1000},
     ) -> Self: ...
     def update(self, t: float, error: float) -> float: ...
     def run(self, t: _ArrayLike, error: _ArrayLike) -> dict[str, _Array]: ...
@@ -192,6 +198,10 @@ class TimeScaler:
     def s(self) -> float: ...
     @property
     def duration(self) -> float: ...
+    @property
+    def policy(self) -> _Policy: ...
+    @property
+    def config(self) -> dict[str, Any]: ...
     @property
     def checked(self) -> bool: ...
     @property
@@ -264,6 +274,8 @@ class TrackingScaler:
     def stop(self) -> StopReport: ...
     def progress(self) -> Progress: ...
     def speed_factor(self, percent: bool = False) -> float: ...
+    @property
+    def rate_limits(self) -> tuple[float, float] | None: ...
     @property
     def speed_override(self) -> float: ...
     @property
@@ -393,7 +405,10 @@ class Scenario:
 
 def robots() -> list[dict[str, Any]]: ...
 
-SCALER_KEYS: list[str]
+SCALER_KEYS: dict[str, str]
+
+def scaler_defaults() -> dict[str, Any]: ...
+def policy_defaults() -> dict[str, dict[str, float]]: ...
 
 def hollerbach(
     robot: PositioningTool, path: NativePath, torque_limits: _Array, samples: int = 20001
@@ -403,16 +418,12 @@ def hollerbach(
 def _restore_path(kind: str, dof: int, knots: _ArrayLike, coefficients: _ArrayLike) -> NativePath: ...
 def _restore_time_scaler(
     duration: float,
-    t_check: float,
-    policy: _Policy,
-    mode: str,
-    initial_check: bool,
-    min_rate: float,
-    max_rate: float,
-    rate_slew: float | None,
-    state: tuple[float, float, float, float, float, float, float, bool, bool],
+    config: str,
+    state: tuple[
+        tuple[float, float, float, float, float, float, float, bool, bool],
+        tuple[float, float, list[float] | None, float, float, float, int, float | None] | None,
+    ],
     last: tuple[float, float, float, bool, int] | None,
-    governor: tuple[float, float, list[float] | None, float, float, float, int, float | None] | None = None,
 ) -> TimeScaler: ...
 def _restore_tracking(
     path: NativePath | _PathLike,

@@ -11,7 +11,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 def flatten(row: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     """A row with every nested table spread over key paths (``{"scaler": {"e1": 1}}`` →
-    ``scaler.e1``) and every list over columns ``key_0, key_1, ...`` (``max_torque`` →
+    ``scaler.policy.e1``) and every list over columns ``key_0, key_1, ...`` (``max_torque`` →
     ``max_torque_0, max_torque_1``), so that every column holds a number, a string, a bool or
     None."""
     flat: dict[str, Any] = {}
@@ -32,7 +32,7 @@ def settings_columns(settings: Mapping[str, Any]) -> dict[str, Any]:
     ``[scaler]`` given alone (``t_check``) is ``scaler.t_check``, as the scenario reads it."""
     from trajscale._core import SCALER_KEYS
 
-    return flatten({f"scaler.{k}" if k in SCALER_KEYS else k: v for k, v in settings.items()})
+    return flatten({SCALER_KEYS.get(k, k): v for k, v in settings.items()})
 
 
 def columns(rows: Iterable[Mapping[str, Any]]) -> list[str]:

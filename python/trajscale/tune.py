@@ -337,9 +337,10 @@ def choose(front: list[dict[str, Any]], metric: str, constrained: bool) -> dict[
 def chosen_tables(settings: dict[str, Any], params: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """The tables to paste into a scenario: the run's whole ``[scaler]`` table with the chosen
     values, and any other tuned key path in its own table."""
-    tables: dict[str, dict[str, Any]] = {"scaler": {k: v for k, v in settings["scaler"].items() if not isinstance(v, dict)}}
+    tables: dict[str, dict[str, Any]] = {"scaler": {k: v for k, v in settings["scaler"].items() if not isinstance(v, dict) and v is not None}}
+    tables["scaler.policy"] = dict(settings["scaler"]["policy"])
     for key, value in params.items():
-        path = ["scaler", key] if key in SCALER_KEYS else key.split(".")
+        path = SCALER_KEYS.get(key, key).split(".")
         table = tables.setdefault(".".join(path[:-1]), {})
         if value is None:
             table.pop(path[-1], None)

@@ -9,6 +9,7 @@ from trajscale import scenario, sweep
 from trajscale.backends import Backend, evaluate_chunks, map_chunks
 from trajscale.batch import chunks
 from trajscale.results import flatten, read_table, settings_columns, write_table
+from trajscale._core import SCALER_KEYS
 
 
 def square_all(part, threads):
@@ -82,7 +83,7 @@ def test_sweep_parquet_holds_every_setting_and_metric_of_every_run(tmp_path):
     assert len(rows) == len(results) == 4
     lines = [json.loads(line) for line in (tmp_path / "results.jsonl").read_text().splitlines()]
     for row, line in zip(rows, lines):
-        assert {k: row[f"scaler.{k}"] for k in line["params"]} == line["params"]
+        assert {k: row[SCALER_KEYS[k]] for k in line["params"]} == line["params"]
         assert row["travel_time"] == line["travel_time"] and row["max_error_2nd_half"] == line["max_error_2nd_half"]
         # the run's own settings, from paper_sim2.toml
         assert row["scaler.t_check"] == 0.05 and row["plant.friction.viscous_1"] == 1.5 and row["robot.name"] == "positioning_tool"

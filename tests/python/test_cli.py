@@ -54,12 +54,12 @@ def test_a_failed_reproduce_leaves_the_old_results_untouched(tmp_path, monkeypat
 
 def test_run_a_scenario_file(tmp_path):
     path = tmp_path / "mine.toml"
-    path.write_text('name = "mine"\n[robot]\nname = "positioning_tool"\n[path.paper_circle]\n[[runs]]\nname = "fast"\ntiming = "error"\nscaler = { t_check = 0.1, speedup = 1.5 }\n')
+    path.write_text('name = "mine"\n[robot]\nname = "positioning_tool"\n[path.paper_circle]\n[[runs]]\nname = "fast"\ntiming = "error"\nscaler = { t_check = 0.1, policy = { speedup = 1.5 } }\n')
     run("run", str(path), "--out", str(tmp_path / "out"))
     assert (tmp_path / "out" / "fast.csv").is_file()
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())["fast"]
     assert summary["finished"] is True and summary["timing"] == "error"
-    assert summary["settings"]["scaler"]["speedup"] == 1.5 and summary["settings"]["scaler"]["e1"] == 0.5
+    assert summary["settings"]["scaler"]["policy"]["speedup"] == 1.5 and summary["settings"]["scaler"]["policy"]["e1"] == 0.5
 
 
 def test_run_reports_a_missing_scenario_in_one_line(tmp_path):

@@ -8,7 +8,7 @@ import pytest
 from test_cli_outputs import one_line_error, trajscale
 from trajscale.batch import cores, threads_for
 
-ABSURD = 'name = "x"\n[robot]\nname = "positioning_tool"\n[path.paper_circle]\n[scaler]\nmin_rate = 1e-300\ne1 = 0.0\ne2 = 1e-300\n[[runs]]\nname = "a"\ntiming = "error"\n'
+ABSURD = 'name = "x"\n[robot]\nname = "positioning_tool"\n[path.paper_circle]\n[scaler]\nmin_rate = 1e-300\npolicy = { e1 = 0.0, e2 = 1e-300 }\n[[runs]]\nname = "a"\ntiming = "error"\n'
 
 
 def test_a_run_of_absurd_length_is_refused_before_it_starts(tmp_path):

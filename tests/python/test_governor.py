@@ -268,9 +268,10 @@ def test_tool_caps_through_a_native_map_and_callable_failures():
     def broken(q):
         raise RuntimeError("sensor map down")
 
-    with pytest.raises(RuntimeError, match="sensor map down"):
+    with pytest.raises(ts.CallbackError, match="sensor map down") as info:  # the one callback of task maps
         tr.set_caps(tool_speed=1.0, tool_map=broken, tool_dim=2)
-    with pytest.raises(ts.ConfigError) as err:
+    assert isinstance(info.value.__cause__, RuntimeError)
+    with pytest.raises(ts.ShapeError) as err:
         tr.set_caps(tool_speed=1.0, tool_map=lambda q: [0.0], tool_dim=2)
     assert err.value.field == "tool_map"
 
@@ -341,10 +342,10 @@ def test_a_governed_tracker_pickled_mid_motion_resumes_exactly():
             tr.resume()
         q_ref, _, _ = tr.update(t, q)
         q = q_ref + 0.01 * math.sin(7.0 * t)
-    assert sc.rate > 0.0
-    s_saved = sc.s
+    assert tr.rate > 0.0 and sc.rate == 0.0  # the tracker drives its own copy of `sc`
+    s_saved = tr.s
     copy = pickle.loads(pickle.dumps(tr))
-    assert copy.time_scaler is not sc and copy.speed_override == 0.7
+    assert copy.speed_override == 0.7
     for k in range(1200, 5000):
         t = k * 1e-3
         a, b = tr.update(t, q), copy.update(t, q)

@@ -153,27 +153,29 @@ def test_multiprocessing_sends_trackers_to_workers():
     assert travel == [_finish(t) for t in trackers]
 
 
-def test_the_readme_loop_reads_the_real_rate_of_its_time_scaler():
+def test_the_readme_loop_reads_the_real_rate_of_the_trackers_own_time_scaler():
     tracking, scaler = motion()
     q, t = np.zeros(2), 0.0
     rates = set()
     while not tracking.finished:
         q_ref, _, _ = tracking.update(t, q)
-        rates.add(scaler.rate)
-        assert (scaler.s, scaler.rate, scaler.travel_time) == (tracking.s, tracking.rate, tracking.travel_time)
+        snapshot = tracking.time_scaler
+        rates.add(snapshot.rate)
+        assert (snapshot.s, snapshot.rate, snapshot.travel_time) == (tracking.s, tracking.rate, tracking.travel_time)
         q, t = q_ref - 0.02, t + 1e-3
-    assert scaler.finished and len(rates) > 2  # it slowed down, and the scaler says so
-    assert tracking.time_scaler is scaler
+    assert tracking.time_scaler.finished and len(rates) > 2  # it slowed down, and the snapshot says so
+    assert scaler.s == 0.0 and not scaler.finished  # the scaler given is only where it started
 
 
-def test_a_time_scaler_drives_one_tracker_the_newest():
+def test_a_time_scaler_starts_any_number_of_trackers_and_a_snapshot_changes_none():
     old, scaler = motion()
     path = ts.Quintic([0.0, 0.0], [1.0, 0.5], 2.0)
     new = ts.TrackingScaler(path, scaler, ts.JointError(0.1))
     new.update(0.0, [0.0, 0.0])
-    with pytest.raises(ts.ConfigError, match="drives this TimeScaler") as info:
-        old.update(0.0, [0.0, 0.0])
-    assert info.value.field == "time_scaler"
+    old.update(0.0, [0.0, 0.0])  # both run: each owns its copy
+    snapshot = new.time_scaler
+    snapshot.update(1.0, 50.0)
+    assert snapshot.s > 0.0 and new.s == 0.0
 
 
 def test_a_tracker_refers_to_its_path_instead_of_copying_it():

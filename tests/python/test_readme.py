@@ -13,7 +13,8 @@ def test_readme_python_loop_runs_and_finishes():
     exec(compile(blocks[0], "README.md", "exec"), namespace)
     tracking, scaler = namespace["tracking"], namespace["scaler"]
     assert tracking.finished
-    assert scaler.finished and scaler.s == tracking.s  # the tracker drives the README's scaler, not a copy
+    # The tracker owns its time scaler: the README's `scaler` is where the tracker started from.
+    assert tracking.time_scaler.finished and tracking.time_scaler.s == tracking.s and scaler.s == 0.0
     assert 2.0 <= namespace["t"] < 4.0  # a 2.8 % error sits between e1 and e2: nominal speed
 
 

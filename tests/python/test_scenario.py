@@ -39,7 +39,7 @@ def test_shipped_scenarios_have_the_papers_runs():
     [
         (GOOD + "colour = 3\n", "runs[0].colour", "not a known key"),
         (GOOD.replace("t_check = 0.1", 't_check = "fast"'), "scaler.t_check", "invalid type"),
-        (GOOD.replace("t_check = 0.1", "t_check = -1.0"), "scaler.t_check", "must be > 0"),
+        (GOOD.replace("t_check = 0.1", "t_check = -1.0"), "scaler.t_check", "> 0"),
         (GOOD + "plant.sensor.noise_std = inf\n", "runs[0].plant.sensor.noise_std", "finite"),
         (GOOD + "plant.sensor.noise_std = -1\n", "runs[0].plant.sensor.noise_std", ">= 0"),
         (GOOD + "plant.sensor.dropout = [nan, 1]\n", "runs[0].plant.sensor.dropout[0]", "finite"),
@@ -47,7 +47,7 @@ def test_shipped_scenarios_have_the_papers_runs():
         (GOOD.replace('timing = "error"', 'timing = "magic"'), "runs[0].timing", "must be one of"),
         (GOOD + "[extra]\n", "extra", "not a known key"),
         (GOOD + '[[runs]]\nname = "a"\ntiming = "none"\n', "runs[1].name", "repeats"),
-        (GOOD.replace("t_check = 0.1", "e1 = 5.0\ne2 = 2.0"), "scaler.e2", "must be > e1"),
+        (GOOD.replace("t_check = 0.1", "policy = { e1 = 5.0, e2 = 2.0 }"), "scaler.policy.e2", "must be > e1"),
         ("name = 'x'\nruns = [", "", "not valid TOML: line 2"),
     ],
 )
@@ -71,11 +71,11 @@ def test_a_scenario_that_is_not_utf8_is_one_message(tmp_path):
 
 def test_runs_merge_their_tables_over_the_scenarios(tmp_path):
     path = tmp_path / "good.toml"
-    path.write_text(GOOD + "scaler.speedup = 1.2\nplant.payload.mass = 0.5\n")
+    path.write_text(GOOD + "scaler.policy.speedup = 1.2\nplant.payload.mass = 0.5\n")
     settings = scenario.settings(scenario.load(path), "a")
-    assert settings["scaler"]["t_check"] == 0.1 and settings["scaler"]["speedup"] == 1.2
+    assert settings["scaler"]["t_check"] == 0.1 and settings["scaler"]["policy"]["speedup"] == 1.2
     assert settings["plant"]["payload"]["mass"] == 0.5
-    assert settings["scaler"]["e2"] == 10.0  # a default, filled in by Rust
+    assert settings["scaler"]["policy"]["e2"] == 10.0  # a default, filled in by Rust
 
 
 def test_overrides_are_checked_by_the_schema(tmp_path):
@@ -90,5 +90,5 @@ def test_overrides_are_checked_by_the_schema(tmp_path):
     plant = json.loads(resolved)["plant"]
     assert plant["payload"]["mass"] == 2.0 and plant["friction"]["viscous"] == [0.0, 3.0] and plant["limit_scale"] == 0.5
     bad = ts.evaluate(loaded, "a", [{"e1": 20.0}])  # a rule between keys, broken by one row: that row's error
-    assert "scaler.e2" in bad[0]["error"]
+    assert "scaler.policy.e2" in bad[0]["error"]
 

@@ -75,8 +75,8 @@ def test_robust_settings_meet_the_constraint_at_every_grid_point(tmp_path):
     # one row per simulation, every setting and every metric
     rows = read_table(tmp_path / "simulations.parquet")
     assert len(rows) == 30 * len(points)
-    assert {"trial", "point", "payload", "friction", "limit_scale", "scaler.e1", "scaler.t_check", "plant.friction.viscous_1", "robot.name", "travel_time", "max_error_2nd_half", "max_torque_0"} <= set(rows[0])
-    assert {r["scaler.e1"] for r in rows if r["trial"] == 0} == {study_of(tmp_path).trials[0].params["e1"]}
+    assert {"trial", "point", "payload", "friction", "limit_scale", "scaler.policy.e1", "scaler.t_check", "plant.friction.viscous_1", "robot.name", "travel_time", "max_error_2nd_half", "max_torque_0"} <= set(rows[0])
+    assert {r["scaler.policy.e1"] for r in rows if r["trial"] == 0} == {study_of(tmp_path).trials[0].params["e1"]}
 
 
 def test_worst_case_score_is_the_max_over_points_and_constraints_use_it():
@@ -93,7 +93,7 @@ def test_invalid_combinations_fail_their_trial_and_count_against_the_budget(tmp_
     report = tune.run("paper_sim2", tune.parse_space(["e1=0.1:10", "e2=0.5:12"]), tmp_path, trials=12, progress=False, echo=False)
     study = study_of(tmp_path)
     failed = [t for t in study.trials if t.state == optuna.trial.TrialState.FAIL]
-    assert failed and all(t.params["e1"] >= t.params["e2"] and "scaler.e2" in t.user_attrs["invalid"] for t in failed)
+    assert failed and all(t.params["e1"] >= t.params["e2"] and "scaler.policy.e2" in t.user_attrs["invalid"] for t in failed)
     assert report["trials"] == 12 == len(study.trials)
 
 

@@ -1,6 +1,6 @@
 //! Plain-data configurations: policy, scaler and nearest-point settings, with their defaults.
 
-use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateLimits, ScalerConfig, TimeScaler};
+use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateMode, ScalerConfig, TimeScaler};
 
 /// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
 pub type TsPolicyKind = i32;
@@ -128,6 +128,10 @@ pub struct TsScalerConfig {
     pub rate_accel: f64,
     /// Largest rate jerk `|s⃛|` [1/s²] of the governed rate; 0 with `rate_accel` = 0: none.
     pub rate_jerk: f64,
+    /// A deadline [s] of clock time for the whole motion (from `t = 0`): the rate's floor rises
+    /// so that it ends by then, within `max_rate`. Exactly 0 means none (the default);
+    /// otherwise finite, > 0 and at least `duration / max_rate`.
+    pub max_duration: f64,
 }
 
 impl TsScalerConfig {
@@ -145,29 +149,23 @@ impl TsScalerConfig {
                 })
             }
         };
-        let mut cfg = ScalerConfig::new(self.duration, self.t_check, self.policy.to_core()?);
-        cfg.mode = mode;
-        cfg.initial_check = self.initial_check;
-        cfg.min_rate = self.min_rate;
-        cfg.max_rate = self.max_rate;
-        cfg.rate_slew = if self.rate_slew == 0.0 { None } else { Some(self.rate_slew) };
-        Ok(cfg)
-    }
-
-    /// The rate limits, `None` when both are exactly 0.
-    pub(crate) fn rate_limits(&self) -> Option<RateLimits> {
-        let none = self.rate_accel == 0.0 && self.rate_jerk == 0.0;
-        (!none).then_some(RateLimits { accel: self.rate_accel, jerk: self.rate_jerk })
+        let given = |v: f64| (v != 0.0).then_some(v);
+        Ok(ScalerConfig {
+            mode,
+            initial_check: self.initial_check,
+            min_rate: self.min_rate,
+            max_rate: self.max_rate,
+            rate: RateMode::from_keys(given(self.rate_slew), given(self.rate_accel), given(self.rate_jerk))?,
+            max_duration: given(self.max_duration),
+            ..ScalerConfig::new(self.duration, self.t_check, self.policy.to_core()?)
+        })
     }
 
     /// Builds the time scaler (governed if rate limits are set); `duration` replaces the config's.
     pub(crate) fn time_scaler(&self, duration: Option<f64>) -> Result<TimeScaler, Error> {
         let mut cfg = self.to_core()?;
         cfg.duration = duration.unwrap_or(cfg.duration);
-        match self.rate_limits() {
-            Some(limits) => TimeScaler::with_rate_limits(cfg, limits),
-            None => TimeScaler::new(cfg),
-        }
+        TimeScaler::new(cfg)
     }
 }
 
@@ -229,23 +227,33 @@ pub extern "C" fn ts_policy_hyperbolic(e_ok: f64, min_factor: f64, max_factor: f
     }
 }
 
-/// The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
-/// check, rates in [0.05, 4.0], no rate slew (0), no rate limits (0, 0). Not validated here.
+/// The core's defaults (`trajscale::ScalerConfig`) around `duration` [s], `t_check` [s] and
+/// `policy`: mode total, no initial check, rates in [0.05, 4.0], no rate slew (0), no rate
+/// limits (0, 0), no deadline (0). Not validated here.
 #[no_mangle]
 pub extern "C" fn ts_scaler_config_default(duration: f64, t_check: f64, policy: TsPolicy) -> TsScalerConfig {
-    // The core's defaults; the policy given there does not affect them.
-    let d = ScalerConfig::new(duration, t_check, Policy::Hyperbolic { e_ok: 1.0, min_factor: 1.0, max_factor: 1.0 });
+    let d = ScalerConfig::default();
+    let (rate_slew, rate_accel, rate_jerk) = d.rate.keys();
     TsScalerConfig {
         duration,
         t_check,
         policy,
-        mode: TS_MODE_TOTAL,
+        mode: mode_code(d.mode),
         initial_check: d.initial_check,
         min_rate: d.min_rate,
         max_rate: d.max_rate,
-        rate_slew: d.rate_slew.unwrap_or(0.0),
-        rate_accel: 0.0,
-        rate_jerk: 0.0,
+        rate_slew: rate_slew.unwrap_or(0.0),
+        rate_accel: rate_accel.unwrap_or(0.0),
+        rate_jerk: rate_jerk.unwrap_or(0.0),
+        max_duration: d.max_duration.unwrap_or(0.0),
+    }
+}
+
+fn mode_code(mode: Mode) -> TsMode {
+    match mode {
+        Mode::Total => TS_MODE_TOTAL,
+        Mode::Remaining => TS_MODE_REMAINING,
+        Mode::Absolute => TS_MODE_ABSOLUTE,
     }
 }
 
@@ -261,13 +269,35 @@ pub extern "C" fn ts_nearest_config_default() -> TsNearestConfig {
 mod tests {
     use super::*;
 
+    /// The C default, field by field, against the core's default in its serde form: a key of
+    /// the core without a field here (or a different default) fails.
     #[test]
-    fn the_default_mirrors_the_core() {
+    fn the_default_mirrors_every_key_of_the_core() {
         let c = ts_scaler_config_default(10.0, 0.5, ts_policy_semi_constant(0.5, 10.0, 1.05, 0.77));
-        let core = c.to_core().unwrap();
+        let keys = serde_json::to_value(ScalerConfig::default()).unwrap();
+        let none = |v: f64| if v == 0.0 { serde_json::Value::Null } else { v.into() };
+        let mode = serde_json::to_value(c.to_core().unwrap().mode).unwrap();
+        let n = ts_nearest_config_default();
+        let nearest = serde_json::to_value(NearestConfig { back: n.back, ahead: n.ahead, samples: n.samples }).unwrap();
+        for (key, default) in keys.as_object().unwrap() {
+            let mirrored: serde_json::Value = match key.as_str() {
+                "t_check" | "policy" => continue, // arguments of ts_scaler_config_default
+                "mode" => mode.clone(),
+                "initial_check" => c.initial_check.into(),
+                "min_rate" => c.min_rate.into(),
+                "max_rate" => c.max_rate.into(),
+                "rate_slew" => none(c.rate_slew),
+                "rate_accel" => none(c.rate_accel),
+                "rate_jerk" => none(c.rate_jerk),
+                "max_duration" => none(c.max_duration),
+                "nearest" => nearest.clone(),
+                other => panic!("TsScalerConfig has no field for the core's key `{other}`"),
+            };
+            assert_eq!(&mirrored, default, "{key}");
+        }
         let expected =
             ScalerConfig::new(10.0, 0.5, Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 });
-        assert_eq!(core, expected);
+        assert_eq!(c.to_core().unwrap(), expected);
         assert!(ts_nearest_config_default().to_core().unwrap().is_none());
     }
 
@@ -285,9 +315,9 @@ mod tests {
     #[test]
     fn rate_slew_zero_is_none_and_nan_is_rejected() {
         let mut c = ts_scaler_config_default(1.0, 0.1, ts_policy_hyperbolic(5.0, 0.5, 2.0));
-        assert_eq!(c.to_core().unwrap().rate_slew, None);
+        assert_eq!(c.to_core().unwrap().rate, RateMode::Jump);
         c.rate_slew = 2.0;
-        assert_eq!(c.to_core().unwrap().rate_slew, Some(2.0));
+        assert_eq!(c.to_core().unwrap().rate, RateMode::Slew { rate: 2.0 });
         c.rate_slew = f64::NAN;
         assert_eq!(c.to_core().unwrap().validate().unwrap_err().field(), "rate_slew");
         c.rate_slew = -1.0;
@@ -301,7 +331,7 @@ mod tests {
         c.rate_accel = 2.0;
         assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_jerk");
         c.rate_jerk = 20.0;
-        assert_eq!(c.time_scaler(None).unwrap().rate_limits(), Some(RateLimits { accel: 2.0, jerk: 20.0 }));
+        assert_eq!(c.time_scaler(None).unwrap().rate_limits(), Some(trajscale::RateLimits { accel: 2.0, jerk: 20.0 }));
         c.rate_slew = 1.0;
         assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_slew");
     }

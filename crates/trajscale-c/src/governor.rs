@@ -5,7 +5,7 @@
 
 use std::ffi::c_void;
 
-use trajscale::{FactorUnit, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler, TrackingScaler};
+use trajscale::{FactorUnit, Governed, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler, TrackingScaler};
 
 use crate::scaler::TsTimeScaler;
 use crate::status::{deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
@@ -42,6 +42,9 @@ pub struct TsProgress {
     pub stopped: bool,
     /// `s` has reached `T_orig`.
     pub finished: bool,
+    /// The deadline (`max_duration`) cannot be met any more, even at the fastest the rate
+    /// limits, the override and the caps allow (false without a deadline).
+    pub late: bool,
 }
 
 impl From<Progress> for TsProgress {
@@ -55,6 +58,7 @@ impl From<Progress> for TsProgress {
             paused: p.paused,
             stopped: p.stopped,
             finished: p.finished,
+            late: p.late,
         }
     }
 }

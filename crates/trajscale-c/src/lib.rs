@@ -140,6 +140,7 @@ mod tests {
             paused: false,
             stopped: false,
             finished: false,
+            late: false,
         };
         let mut factor = 0.0;
         let mut q = [0.3, -0.2];

@@ -7,6 +7,8 @@ use pyo3::exceptions::{PyMemoryError, PyTypeError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use toml::Value;
 
 use crate::errors::shape_error;
 
@@ -161,4 +163,43 @@ pub fn preload(py: Python<'_>) -> PyResult<()> {
     drop(vec![0.0].into_pyarray(py));
     asarray(py)?;
     Ok(())
+}
+
+/// A Python value as a TOML value (`None`: no value), or what it should have been: a number,
+/// bool, string, list or dict (of those).
+pub fn toml_value(v: &Bound<'_, PyAny>) -> PyResult<Result<Option<Value>, &'static str>> {
+    Ok(Ok(Some(if v.is_none() {
+        return Ok(Ok(None));
+    } else if v.is_instance_of::<PyBool>() {
+        Value::Boolean(v.extract()?)
+    } else if v.is_instance_of::<PyInt>() {
+        Value::Integer(v.extract()?)
+    } else if v.is_instance_of::<PyFloat>() {
+        Value::Float(v.extract()?)
+    } else if v.is_instance_of::<PyString>() {
+        Value::String(v.extract()?)
+    } else if let Ok(dict) = v.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (key, value) in dict.iter() {
+            match toml_value(&value)? {
+                Ok(Some(value)) => drop(table.insert(key.extract()?, value)),
+                Ok(None) => {}
+                Err(what) => return Ok(Err(what)),
+            }
+        }
+        Value::Table(table)
+    } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut items = Vec::new();
+        for item in v.try_iter()? {
+            match toml_value(&item?)? {
+                Ok(value) => items.push(value.unwrap_or(Value::Float(f64::NAN))),
+                Err(what) => return Ok(Err(what)),
+            }
+        }
+        Value::Array(items)
+    } else if let Ok(f) = v.extract::<f64>() {
+        Value::Float(f)
+    } else {
+        return Ok(Err("a number, bool, string or list"));
+    })))
 }

@@ -49,6 +49,15 @@ pub fn shape_error(field: &str, message: String) -> PyErr {
     err
 }
 
+/// A [`ConfigError`] naming a key known only at run time (a keyword argument, a file key).
+pub fn config_error_at(field: &str, message: impl Into<String>) -> PyErr {
+    let err = ConfigError::new_err(format!("`{field}`: {}", message.into()));
+    Python::attach(|py| {
+        let _ = err.value(py).setattr("field", field);
+    });
+    err
+}
+
 /// A [`ConfigError`] for a field checked on the Python side of the binding.
 pub fn config_error(field: &'static str, reason: impl Into<String>) -> PyErr {
     to_py(Error::InvalidConfig { field, reason: reason.into() })

@@ -9,6 +9,7 @@ mod paths;
 mod robots;
 mod scaler;
 mod sim;
+mod state;
 mod tracking;
 
 use pyo3::prelude::*;
@@ -40,6 +41,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(baselines::hollerbach, m)?)?;
     m.add_function(wrap_pyfunction!(paths::restore_path, m)?)?;
     m.add_function(wrap_pyfunction!(scaler::restore_time_scaler, m)?)?;
+    m.add_function(wrap_pyfunction!(scaler::scaler_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(scaler::policy_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(tracking::restore_tracking, m)?)?;
     sim::register(m)?;
     m.add("STATUS_WORKING", trajscale::Status::Working as i32)?;

@@ -3,25 +3,16 @@
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use pyo3::PyClass;
-use trajscale::{Mode, Policy, ScalerConfig, ScalerState, Status, Tick};
+use trajscale::{Policy, ScalerConfig, SpeedCaps, Status, Tick};
 
-use crate::convert::{reserve, Vector, SIGNAL_STRIDE};
-use crate::errors::{busy, config_error, shape_error, IntoPyResult};
-use crate::governor::{governor_from, governor_tuple, GovernorTuple};
+use crate::convert::{reserve, vector, Vector, SIGNAL_STRIDE};
+use crate::errors::{config_error, shape_error, IntoPyResult};
+use crate::governor::governor_methods;
 use crate::paths::core_function;
-
-/// The object borrowed for a mutating call, or a clear error if another call holds it.
-pub fn exclusive<'py, T: PyClass<Frozen = pyo3::pyclass::boolean_struct::False>>(
-    slf: &Bound<'py, T>,
-) -> PyResult<PyRefMut<'py, T>> {
-    slf.try_borrow_mut().map_err(|_| busy(T::NAME))
-}
-
-/// The object borrowed for a read, or a clear error if a mutating call holds it.
-pub fn shared<'py, T: PyClass>(slf: &Bound<'py, T>) -> PyResult<PyRef<'py, T>> {
-    slf.try_borrow().map_err(|_| busy(T::NAME))
-}
+use crate::state::{
+    config_dict, config_from, config_json, config_of_json, exclusive, shared, state_from, state_tuple, tick_from,
+    tick_tuple, StateTuple, TickTuple,
+};
 
 /// Semi-constant policy (eq. 19): rate factor `speedup` (≥ 1) if the error `e < e1`, 1 if
 /// `e1 ≤ e < e2`, `slowdown` (in (0, 1]) if `e ≥ e2`; errors `0 ≤ e1 < e2` [%], factors [1]
@@ -118,7 +109,7 @@ fn policy_repr(policy: &Policy) -> String {
 }
 
 /// The Python object of `policy`.
-fn policy_object(py: Python<'_>, policy: Policy) -> PyResult<Bound<'_, PyAny>> {
+pub fn policy_object(py: Python<'_>, policy: Policy) -> PyResult<Bound<'_, PyAny>> {
     match policy {
         Policy::SemiConstant { .. } => Ok(Bound::new(py, SemiConstant { policy })?.into_any()),
         Policy::Hyperbolic { .. } => Ok(Bound::new(py, Hyperbolic { policy })?.into_any()),
@@ -139,128 +130,47 @@ pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
 /// The on-line time scaler driven by a scalar tracking error [%]: `s = a·t + b` maps clock
 /// time `t` [s] to original time `s` [s] of a path lasting `duration` [s]; every `t_check` [s]
 /// the error sets a new rate factor through `policy` (`SemiConstant` or `Hyperbolic`).
-/// `mode` is how a factor changes the travel time: `"total"` (eq. 24), `"remaining"` or
-/// `"absolute"`; `initial_check` checks at the first update too (the travel time may only grow
-/// there); the rate `ds/dt` stays in `[min_rate, max_rate]` (`min_rate` in (0, 1],
-/// `max_rate` ≥ 1); with `rate_slew` [1/s] the rate ramps to a new value instead of jumping;
-/// with `rate_accel` [1/s] and `rate_jerk` [1/s²] the rate is governed (jerk-limited, from rest).
 ///
-/// Given to a `TrackingScaler`, this object is the one it drives (its `rate`, `s`, ... are the
-/// tracker's); a newer `TrackingScaler` given the same object takes it over. Mutable: use it
-/// from one thread at a time (concurrent use raises `RuntimeError`); pickle and `copy` make an
-/// independent scaler in the same state, which resumes exactly.
+/// The other settings are keywords, the core's configuration keys with its defaults
+/// (`trajscale.scaler_defaults()`): `mode` is how a factor changes the travel time (`"total"`,
+/// eq. 24, `"remaining"` or `"absolute"`); `initial_check` checks at the first update too (the
+/// travel time may only grow there); the rate `ds/dt` stays in `[min_rate, max_rate]`
+/// (`min_rate` in (0, 1], `max_rate` ≥ 1); with `rate_slew` [1/s] the rate ramps to a new value
+/// instead of jumping; with `rate_accel` [1/s] and `rate_jerk` [1/s²] it is governed
+/// (jerk-limited, from rest); `max_duration` [s] is a deadline of clock time for the motion.
+///
+/// Mutable: use it from one thread at a time (concurrent use raises `RuntimeError`); pickle and
+/// `copy` make an independent scaler in the same state, which resumes exactly. A
+/// `TrackingScaler` given one starts from a copy of it and owns that copy.
 #[pyclass(module = "trajscale._core")]
 pub struct TimeScaler {
     pub inner: trajscale::TimeScaler,
     pub last: Option<Tick>,
-    /// Token of the `TrackingScaler` that drives this scaler (0: none).
-    pub driver: u64,
 }
 
-impl TimeScaler {
-    /// A scaler with `cfg` continuing from `state`.
-    fn resumed(cfg: ScalerConfig, state: ScalerState, last: Option<Tick>) -> PyResult<Self> {
-        Ok(Self { inner: trajscale::TimeScaler::from_state(cfg, state).py()?, last, driver: 0 })
-    }
-
-    /// A new scaler, not driven by any tracker, in this one's state.
-    pub fn duplicate(&self) -> Self {
-        Self { inner: self.inner.clone(), last: self.last, driver: 0 }
-    }
-}
-
-/// The configuration from the constructor's arguments.
-#[allow(clippy::too_many_arguments)]
-fn config(
-    duration: f64,
-    t_check: f64,
-    policy: &Bound<'_, PyAny>,
-    mode: &str,
-    initial_check: bool,
-    min_rate: f64,
-    max_rate: f64,
-    rate_slew: Option<f64>,
-) -> PyResult<ScalerConfig> {
-    Ok(ScalerConfig {
-        mode: Mode::parse(mode).py()?,
-        initial_check,
-        min_rate,
-        max_rate,
-        rate_slew,
-        ..ScalerConfig::new(duration, t_check, extract_policy(policy)?)
-    })
-}
-
-/// A status code as the core's [`Status`].
-fn status_from(code: i32) -> PyResult<Status> {
-    match code {
-        0 => Ok(Status::Working),
-        1 => Ok(Status::Finished),
-        2 => Ok(Status::ClockIgnored),
-        _ => Err(config_error("status", format!("must be 0, 1 or 2, got {code}"))),
-    }
-}
-
-/// The last tick as a tuple `(s, rate, rate_dot, checked, status)` (for pickling).
-pub type TickTuple = (f64, f64, f64, bool, i32);
-
-/// A tick as a [`TickTuple`].
-pub fn tick_tuple(tick: &Tick) -> TickTuple {
-    (tick.s, tick.rate, tick.rate_dot, tick.checked, tick.status as i32)
-}
-
-/// A [`TickTuple`] as a tick.
-pub fn tick_from((s, rate, rate_dot, checked, status): TickTuple) -> PyResult<Tick> {
-    Ok(Tick { s, rate, rate_dot, checked, status: status_from(status)? })
-}
-
-/// The scaler's state as `(rate, target, offset, s, travel_time, t_last, t_next, started, finished)`.
-type StateTuple = (f64, f64, f64, f64, f64, f64, f64, bool, bool);
-
-/// Rebuilds a pickled `TimeScaler` from its settings, its state (with the governed rate's, if
-/// any) and its last tick.
+/// Rebuilds a pickled `TimeScaler` from its duration [s], its configuration (JSON, the core's
+/// serde form), its state and its last tick.
 #[pyfunction]
-#[pyo3(name = "_restore_time_scaler", signature = (duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew, state, last, governor = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(name = "_restore_time_scaler")]
 pub fn restore_time_scaler(
     duration: f64,
-    t_check: f64,
-    policy: &Bound<'_, PyAny>,
-    mode: &str,
-    initial_check: bool,
-    min_rate: f64,
-    max_rate: f64,
-    rate_slew: Option<f64>,
+    config: &str,
     state: StateTuple,
     last: Option<TickTuple>,
-    governor: Option<GovernorTuple>,
 ) -> PyResult<TimeScaler> {
-    let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
-    let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = state;
-    let governor = governor.map(|g| governor_from(g, duration)).transpose()?;
-    let state = ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor };
-    TimeScaler::resumed(cfg, state, last.map(tick_from).transpose()?)
+    let cfg = config_of_json(duration, config)?;
+    let inner = trajscale::TimeScaler::from_state(cfg, state_from(state, duration)?).py()?;
+    Ok(TimeScaler { inner, last: last.map(tick_from).transpose()? })
 }
 
-#[pymethods]
-impl TimeScaler {
+governor_methods! {
+    TimeScaler,
+
     #[new]
-    #[pyo3(signature = (duration, t_check, policy, *, mode = "total", initial_check = false, min_rate = 0.05, max_rate = 4.0, rate_slew = None, rate_accel = None, rate_jerk = None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        duration: f64,
-        t_check: f64,
-        policy: &Bound<'_, PyAny>,
-        mode: &str,
-        initial_check: bool,
-        min_rate: f64,
-        max_rate: f64,
-        rate_slew: Option<f64>,
-        rate_accel: Option<f64>,
-        rate_jerk: Option<f64>,
-    ) -> PyResult<Self> {
-        let cfg = config(duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate_slew)?;
-        Ok(Self { inner: crate::governor::build_scaler(cfg, rate_accel, rate_jerk)?, last: None, driver: 0 })
+    #[pyo3(signature = (duration, t_check, policy, **config))]
+    fn new(duration: f64, t_check: f64, policy: &Bound<'_, PyAny>, config: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let cfg = ScalerConfig { duration, t_check, policy: extract_policy(policy)?, ..config_from(config)? };
+        Ok(Self { inner: trajscale::TimeScaler::new(cfg).py()?, last: None })
     }
 
     /// Original time `s` [s] for clock time `t` [s]; `error` [%] is used if a check fires.
@@ -310,6 +220,15 @@ impl TimeScaler {
         Ok(out)
     }
 
+    /// Installs speed caps given per cell: `ṡ ≤ caps[k]` for `s` in the k-th of `len(caps)` equal
+    /// cells of `[0, T_orig]` (array-like, each > 0 or inf; needs rate limits).
+    fn set_caps(slf: &Bound<'_, Self>, caps: &Bound<'_, PyAny>) -> PyResult<()> {
+        let caps = vector(caps, "caps")?;
+        let mut this = exclusive(slf)?;
+        let caps = SpeedCaps::from_cells(this.inner.config().duration, caps).py()?;
+        this.inner.set_caps(&caps).py()
+    }
+
     /// Back to the start of the motion.
     fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
         let mut this = exclusive(slf)?;
@@ -354,6 +273,19 @@ impl TimeScaler {
         Ok(shared(slf)?.inner.config().duration)
     }
 
+    /// The policy (`SemiConstant` or `Hyperbolic`).
+    #[getter]
+    fn policy<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        policy_object(slf.py(), shared(slf)?.inner.config().policy)
+    }
+
+    /// The settings as a dict of the constructor's keywords (with `t_check` and the policy's
+    /// parameters under `policy`).
+    #[getter]
+    fn config<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        config_dict(slf.py(), shared(slf)?.inner.config())
+    }
+
     /// Whether the last update fired a check.
     #[getter]
     fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
@@ -376,23 +308,8 @@ impl TimeScaler {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
         let this = shared(slf)?;
-        let cfg = *this.inner.config();
-        let st = this.inner.state();
-        let state: StateTuple =
-            (st.rate, st.target, st.offset, st.s, st.travel_time, st.t_last, st.t_next, st.started, st.finished);
-        let args = (
-            cfg.duration,
-            cfg.t_check,
-            policy_object(py, cfg.policy)?,
-            cfg.mode.name(),
-            cfg.initial_check,
-            cfg.min_rate,
-            cfg.max_rate,
-            cfg.rate_slew,
-            state,
-            this.last.as_ref().map(tick_tuple),
-            st.governor.as_ref().map(governor_tuple),
-        );
+        let cfg = this.inner.config();
+        let args = (cfg.duration, config_json(cfg)?, state_tuple(&this.inner.state()), this.last.as_ref().map(tick_tuple));
         Ok((core_function(py, "_restore_time_scaler")?, args.into_pyobject(py)?))
     }
 
@@ -407,4 +324,24 @@ impl TimeScaler {
             inner.finished()
         ))
     }
+}
+
+/// The core's default scaler settings as a dict (the keywords of `TimeScaler` and their
+/// defaults, `t_check` and the default policy's parameters under `policy`).
+#[pyfunction]
+pub fn scaler_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyAny>> {
+    config_dict(py, &ScalerConfig::default())
+}
+
+/// Every policy kind with its default parameters: `{kind: {parameter: default}}`.
+#[pyfunction]
+pub fn policy_defaults(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    for policy in Policy::every_kind() {
+        let cfg = ScalerConfig { policy, ..ScalerConfig::default() };
+        let params = config_dict(py, &cfg)?.get_item("policy")?;
+        params.del_item("kind")?;
+        out.set_item(policy.kind(), params)?;
+    }
+    Ok(out)
 }

@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3::types::{PyDict, PyList};
 use trajscale::sim::Trace;
 use trajscale::{Dynamics, PiecewisePath};
 use trajscale_scenario::{self as scenario, Metrics, Prepared, Value};
@@ -265,34 +265,7 @@ fn overrides_of(row: &Bound<'_, PyDict>) -> PyResult<Vec<(String, Option<Value>)
 }
 
 fn value_of(v: &Bound<'_, PyAny>) -> PyResult<Option<Value>> {
-    Ok(Some(if v.is_none() {
-        return Ok(None);
-    } else if v.is_instance_of::<PyBool>() {
-        Value::Boolean(v.extract()?)
-    } else if v.is_instance_of::<PyInt>() {
-        Value::Integer(v.extract()?)
-    } else if v.is_instance_of::<PyFloat>() {
-        Value::Float(v.extract()?)
-    } else if v.is_instance_of::<PyString>() {
-        Value::String(v.extract()?)
-    } else if let Ok(dict) = v.cast::<PyDict>() {
-        let mut table = toml::Table::new();
-        for (key, value) in dict.iter() {
-            if let Some(value) = value_of(&value)? {
-                table.insert(key.extract()?, value);
-            }
-        }
-        Value::Table(table)
-    } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
-        Value::Array(
-            items.iter().map(|i| value_of(i).map(|o| o.unwrap_or(Value::Float(f64::NAN)))).collect::<PyResult<_>>()?,
-        )
-    } else if let Ok(f) = v.extract::<f64>() {
-        Value::Float(f)
-    } else {
-        return Err(ScenarioError::new_err(format!("an override must be a number, bool, string or list, got {v}")));
-    }))
+    crate::convert::toml_value(v)?.map_err(|what| ScenarioError::new_err(format!("an override must be {what}")))
 }
 
 /// Columns of a trace as numpy arrays (matrices `(ticks, dof)` / `(ticks, dim)`).
@@ -354,6 +327,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ScenarioError", m.py().get_type::<ScenarioError>())?;
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(robots, m)?)?;
-    m.add("SCALER_KEYS", scenario::SCALER_KEYS.to_vec())?;
+    let keys = PyDict::new(m.py());
+    for (short, path) in scenario::scaler_keys() {
+        keys.set_item(short, path)?;
+    }
+    m.add("SCALER_KEYS", keys)?;
     Ok(())
 }

@@ -1,17 +1,20 @@
 //! Python `TrackingScaler` with its error metrics (`JointError`, `TaskError`) and `Nearest`.
 
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use trajscale::{Error, ErrorMetric, JointSpace, NearestConfig, Path, Reference, Status, TaskMap, Tick};
+use trajscale::{
+    Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, Status, TaskMap, Tick,
+};
 
-use crate::convert::{output, read_into, write, MAX_DOF};
-use crate::errors::{busy, callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
+use crate::convert::{output, read_into, vector, write, MAX_DOF};
+use crate::errors::{callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
+use crate::governor::governor_methods;
 use crate::paths::{core_function, TrackPath, Triple};
-use crate::scaler::{exclusive, shared, tick_from, tick_tuple, TickTuple, TimeScaler};
+use crate::scaler::TimeScaler;
+use crate::state::{exclusive, shared, tick_from, tick_tuple, TickTuple};
 
 /// A task map shared between Python objects (native, allocation-free).
 pub type SharedMap = Arc<dyn TaskMap + Send + Sync>;
@@ -261,25 +264,19 @@ impl Nearest {
     }
 }
 
-/// Source of the tokens that tell which `TrackingScaler` drives a `TimeScaler`.
-static NEXT_TOKEN: AtomicU64 = AtomicU64::new(1);
-
 /// Path + time scaler + error metric: measured joints in, the reference out, every tick.
 ///
 /// `path` is a native path (`Quintic`, `Spline`, `Sampled`: referred to, not copied) or any
 /// object with `duration` [s], `dof` (in `1..=65536`) and `eval(s) -> (q, dq, ddq)` (slow; an
-/// exception, a wrong shape or NaN there makes `update` raise). `time_scaler` is the
-/// `TimeScaler` this object drives (not a copy: `time_scaler.rate` is the tracker's rate; a
-/// newer `TrackingScaler` given it takes it over, and this one then raises). `error` is a
-/// `JointError` or a `TaskError`; `nearest` (a `Nearest`) switches on the nearest-point
-/// modification. Mutable: use it from one thread at a time (concurrent use raises
-/// `RuntimeError`); pickle and `copy` make an independent tracker in the same state (with its
-/// own copy of the time scaler), which resumes exactly.
+/// exception, a wrong shape or NaN there makes `update` raise). The tracker owns its time
+/// scaler: it starts from a copy of `time_scaler` (which stays as it was), and its own
+/// `time_scaler` property is a snapshot. `error` is a `JointError` or a `TaskError`; `nearest`
+/// (a `Nearest`) switches on the nearest-point modification. Mutable: use it from one thread at
+/// a time (concurrent use raises `RuntimeError`); pickle and `copy` make an independent tracker
+/// in the same state, which resumes exactly.
 #[pyclass(module = "trajscale._core")]
 pub struct TrackingScaler {
     inner: trajscale::TrackingScaler<TrackPath, DynMap>,
-    scaler: Py<TimeScaler>,
-    token: u64,
     path: Py<PyAny>,
     error: Py<PyAny>,
     nearest: Option<Py<Nearest>>,
@@ -292,7 +289,7 @@ pub struct TrackingScaler {
 }
 
 impl TrackingScaler {
-    /// Builds the tracker and makes it the driver of `scaler`.
+    /// Builds the tracker on a copy of `scaler`'s time scaler.
     fn build(
         path: &Bound<'_, PyAny>,
         scaler: &Bound<'_, TimeScaler>,
@@ -305,16 +302,11 @@ impl TrackingScaler {
         let calls_python = track_path.calls_python();
         let (metric, map_calls_python) = to_metric(error, dof, &pending)?;
         let dim = metric.map().dim();
-        let start = exclusive(scaler)?.inner.clone();
+        let start = shared(scaler)?.inner.clone();
         let inner = trajscale::TrackingScaler::new(track_path, start, metric, nearest.map(|n| n.get().inner));
         pending.raise()?; // a Python path or map that failed while the nearest-point grid was built
-        let inner = inner.py()?;
-        let token = NEXT_TOKEN.fetch_add(1, Ordering::Relaxed);
-        exclusive(scaler)?.driver = token;
         Ok(Self {
-            inner,
-            scaler: scaler.clone().unbind(),
-            token,
+            inner: inner.py()?,
             path: path.clone().unbind(),
             error: error.clone().unbind(),
             nearest: nearest.map(|n| n.clone().unbind()),
@@ -326,59 +318,49 @@ impl TrackingScaler {
         })
     }
 
-    /// One tick with the inputs already in `self.q` (and `self.point` if `with_point`): the
-    /// shared `TimeScaler`'s state is moved in for the core's update and back out after it.
-    fn tick(&mut self, py: Python<'_>, t: f64, with_point: bool) -> PyResult<()> {
-        let mut shared_scaler = self.driven_scaler(py)?;
-        std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
+    /// One tick with the inputs already in `self.q` (and `self.point` if `with_point`).
+    fn tick(&mut self, t: f64, with_point: bool) -> PyResult<()> {
         let result = if with_point {
             self.inner.update_with_point(t, &self.point, &mut self.out)
         } else {
             self.inner.update(t, &self.q, &mut self.out)
         };
-        std::mem::swap(&mut shared_scaler.inner, self.inner.scaler_mut());
         self.raise_pending()?;
-        let tick = result.py()?;
-        shared_scaler.last = Some(tick);
-        self.last = Some(tick);
+        self.last = Some(result.py()?);
         Ok(())
     }
 
-    /// The shared time scaler, borrowed for a change; fails if a newer tracker drives it.
-    pub(crate) fn driven_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRefMut<'py, TimeScaler>> {
-        let scaler = self.scaler.bind(py).try_borrow_mut().map_err(|_| busy("TimeScaler"))?;
-        if scaler.driver != self.token {
-            return Err(config_error(
-                "time_scaler",
-                "a newer TrackingScaler drives this TimeScaler now; give each TrackingScaler its own",
-            ));
-        }
-        Ok(scaler)
-    }
-
-    /// The path.
-    pub(crate) fn path(&self) -> &TrackPath {
-        self.inner.path()
-    }
-
     /// Raises the first failure of a Python callback since the last tick, if any.
-    pub(crate) fn raise_pending(&self) -> PyResult<()> {
+    fn raise_pending(&self) -> PyResult<()> {
         self.pending.as_ref().map_or(Ok(()), |p| p.raise())
     }
 
-    /// The shared time scaler, borrowed for a read.
-    pub(crate) fn time_scaler<'py>(&self, py: Python<'py>) -> PyResult<PyRef<'py, TimeScaler>> {
-        shared(self.scaler.bind(py))
+    /// A snapshot of the time scaler, as a new `TimeScaler`.
+    fn snapshot(&self) -> TimeScaler {
+        TimeScaler { inner: self.inner.scaler().clone(), last: self.last }
     }
 
-    /// A new tracker over the same path, metric and settings, continuing from this one's state
-    /// with `scaler` (a copy of this one's).
-    fn resumed(&self, py: Python<'_>, scaler: &Bound<'_, TimeScaler>) -> PyResult<Self> {
+    /// A new tracker over the same path, metric and settings, continuing from this one's state.
+    fn resumed(&self, py: Python<'_>) -> PyResult<Self> {
         let nearest = self.nearest.as_ref().map(|n| n.bind(py));
-        let mut copy = Self::build(self.path.bind(py), scaler, self.error.bind(py), nearest)?;
+        let scaler = Bound::new(py, self.snapshot())?;
+        let mut copy = Self::build(self.path.bind(py), &scaler, self.error.bind(py), nearest)?;
         copy.inner.restore(self.inner.last_error(), self.inner.last_nearest());
         copy.last = self.last;
         Ok(copy)
+    }
+
+    /// The tool task map of a cap: a `NativeTaskMap`, or a Python callable `q -> point` of
+    /// dimension `dim` (its failures kept in `pending`).
+    fn tool_map(&self, map: &Bound<'_, PyAny>, dim: Option<usize>, pending: &Arc<Pending>) -> PyResult<DynMap> {
+        if let Ok(native) = map.cast::<NativeTaskMap>() {
+            return Ok(Box::new(SharedTaskMap(native.get().inner.clone())));
+        }
+        let Some(dim) = dim else {
+            return Err(config_error("tool_dim", "a callable tool map needs `tool_dim`"));
+        };
+        let function = map.clone().unbind();
+        Ok(Box::new(CallbackMap { function, dof: self.q.len(), dim, pending: pending.clone() }))
     }
 }
 
@@ -401,8 +383,9 @@ pub fn restore_tracking(
     Ok(tracking)
 }
 
-#[pymethods]
-impl TrackingScaler {
+governor_methods! {
+    TrackingScaler,
+
     #[new]
     #[pyo3(signature = (path, time_scaler, error, *, nearest = None))]
     fn new(
@@ -431,7 +414,7 @@ impl TrackingScaler {
         if let Some(p) = point {
             read_into(p, "point", &mut this.point)?;
         }
-        this.tick(py, t, point.is_some())?;
+        this.tick(t, point.is_some())?;
         Ok((
             PyArray1::from_slice(py, &this.out.q),
             PyArray1::from_slice(py, &this.out.dq),
@@ -449,60 +432,86 @@ impl TrackingScaler {
         dq_ref: &Bound<'py, PyAny>,
         ddq_ref: &Bound<'py, PyAny>,
     ) -> PyResult<()> {
-        let py = slf.py();
         let mut this = exclusive(slf)?;
         let this = &mut *this;
         let dof = this.q.len();
         let outputs = [output(q_ref, "q_ref", dof)?, output(dq_ref, "dq_ref", dof)?, output(ddq_ref, "ddq_ref", dof)?];
         read_into(q, "q", &mut this.q)?;
-        this.tick(py, t, false)?;
+        this.tick(t, false)?;
         for (array, values) in outputs.iter().zip([&this.out.q, &this.out.dq, &this.out.ddq]) {
             write(array, values);
         }
         Ok(())
     }
 
-    /// Back to the start of the motion (the shared `TimeScaler` too).
-    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
-        let py = slf.py();
+    /// Computes speed caps over the path and installs them (replacing earlier ones): joint
+    /// velocity limits `joint_velocity` [joint unit/s] (array-like, `len = dof`; `ṡ ≤ min_i v_i /
+    /// |θ_i'(s)|`) and/or a tool speed limit `tool_speed` [task unit/s] through `tool_map` (`ṡ ≤
+    /// v / ‖dp/ds‖`; a `NativeTaskMap` or a callable `q -> point` with `tool_dim`), each over
+    /// `cells` equal cells of the path. Needs rate limits.
+    #[pyo3(signature = (*, joint_velocity = None, tool_speed = None, tool_map = None, tool_dim = None, cells = 1000))]
+    fn set_caps(
+        slf: &Bound<'_, Self>,
+        joint_velocity: Option<&Bound<'_, PyAny>>,
+        tool_speed: Option<f64>,
+        tool_map: Option<&Bound<'_, PyAny>>,
+        tool_dim: Option<usize>,
+        cells: usize,
+    ) -> PyResult<()> {
+        let joint_velocity = joint_velocity.map(|v| vector(v, "joint_velocity")).transpose()?;
         let mut this = exclusive(slf)?;
-        let mut scaler = exclusive(this.scaler.bind(py))?;
-        scaler.inner.reset();
-        scaler.last = None;
-        this.inner.restore(f64::NAN, f64::NAN);
+        let pending = Arc::new(Pending::default());
+        let tool = match (tool_speed, tool_map) {
+            (Some(v), Some(map)) => Some((this.tool_map(map, tool_dim, &pending)?, v)),
+            (Some(_), None) => return Err(config_error("tool_map", "a tool speed cap needs `tool_map`")),
+            (None, _) => None,
+        };
+        let tool = tool.as_ref().map(|(map, v)| (&**map, *v));
+        let caps = SpeedCaps::for_path(this.inner.path(), joint_velocity.as_deref(), tool, cells);
+        // A Python path or tool map that failed while it was sampled.
+        this.raise_pending()?;
+        pending.raise()?;
+        this.inner.set_caps(&caps.py()?).py()
+    }
+
+    /// Back to the start of the motion.
+    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
+        let mut this = exclusive(slf)?;
+        this.inner.reset();
         this.last = None;
         Ok(())
     }
 
-    /// The `TimeScaler` this tracker drives (the object given to the constructor).
-    #[getter(time_scaler)]
-    fn get_time_scaler(slf: &Bound<'_, Self>) -> PyResult<Py<TimeScaler>> {
-        Ok(shared(slf)?.scaler.clone_ref(slf.py()))
+    /// A snapshot of the tracker's time scaler (a new `TimeScaler` in its state: changing it
+    /// does not change the tracker).
+    #[getter]
+    fn time_scaler(slf: &Bound<'_, Self>) -> PyResult<TimeScaler> {
+        Ok(shared(slf)?.snapshot())
     }
     /// Original time `s` [s] at the last update.
     #[getter]
     fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.time_scaler(slf.py())?.inner.s())
+        Ok(shared(slf)?.inner.scaler().s())
     }
     /// Current rate `ds/dt` [1] (0 once finished).
     #[getter]
     fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.time_scaler(slf.py())?.inner.rate())
+        Ok(shared(slf)?.inner.scaler().rate())
     }
     /// Offset `b` [s] of the time map.
     #[getter]
     fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.time_scaler(slf.py())?.inner.offset())
+        Ok(shared(slf)?.inner.scaler().offset())
     }
     /// Clock time [s] at which the motion ends under the current map.
     #[getter]
     fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.time_scaler(slf.py())?.inner.travel_time())
+        Ok(shared(slf)?.inner.scaler().travel_time())
     }
     /// Whether the motion has reached the path's end.
     #[getter]
     fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.time_scaler(slf.py())?.inner.finished())
+        Ok(shared(slf)?.inner.scaler().finished())
     }
     /// Error [%] measured at the last check (NaN before the first).
     #[getter]
@@ -525,13 +534,14 @@ impl TrackingScaler {
         Ok(shared(slf)?.q.len())
     }
 
-    /// Pickles the parts (the time scaler with its exact state) and the tracker's own state.
+    /// Pickles the parts (a snapshot of the time scaler with its exact state) and the tracker's
+    /// own state.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
         let this = shared(slf)?;
         let args = (
             this.path.clone_ref(py),
-            this.scaler.clone_ref(py),
+            Bound::new(py, this.snapshot())?,
             this.error.clone_ref(py),
             this.nearest.as_ref().map(|n| n.clone_ref(py)),
             this.inner.last_error(),
@@ -541,26 +551,22 @@ impl TrackingScaler {
         Ok((core_function(py, "_restore_tracking")?, args.into_pyobject(py)?))
     }
 
-    /// An independent tracker in the same state, with a copy of the time scaler (one
-    /// `TimeScaler` drives one tracker), sharing the immutable path and metric.
+    /// An independent tracker in the same state, sharing the immutable path and metric.
     fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
-        let py = slf.py();
-        let this = shared(slf)?;
-        let scaler = Bound::new(py, this.time_scaler(py)?.duplicate())?;
-        this.resumed(py, &scaler)
+        shared(slf)?.resumed(slf.py())
     }
 
     fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
         let py = slf.py();
         let this = shared(slf)?;
-        let scaler = this.time_scaler(py)?;
+        let scaler = this.inner.scaler();
         let path = this.path.bind(py).get_type().name()?;
         Ok(format!(
             "<TrackingScaler path={path} dof={} s={:.6} rate={:.6} finished={}>",
             this.q.len(),
-            scaler.inner.s(),
-            scaler.inner.rate(),
-            scaler.inner.finished()
+            scaler.s(),
+            scaler.rate(),
+            scaler.finished()
         ))
     }
 }

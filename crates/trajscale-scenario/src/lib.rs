@@ -23,20 +23,39 @@ pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
 pub use schema::*;
 pub use toml::Value;
 
-/// The keys of `[scaler]` (an override may name them without the `scaler.` prefix).
-pub const SCALER_KEYS: &[&str] = &[
-    "policy",
-    "t_check",
-    "e1",
-    "e2",
-    "speedup",
-    "slowdown",
-    "e_ok",
-    "min_factor",
-    "max_factor",
-    "mode",
-    "initial_check",
-    "min_rate",
-    "max_rate",
-    "rate_slew",
-];
+/// The keys of `[scaler]` by short name (an override may use it instead of the key path), each
+/// with its key path: read from the core's `ScalerConfig` (its default and every policy kind's
+/// parameters), so a field added there is a key here. `policy` is `scaler.policy.kind`.
+pub fn scaler_keys() -> Vec<(String, String)> {
+    let mut paths = Vec::new();
+    let mut add = |value: serde_json::Value, prefix: &str| {
+        if let serde_json::Value::Object(table) = value {
+            for (key, value) in table {
+                let path = format!("{prefix}{key}");
+                match value {
+                    serde_json::Value::Object(_) => (),
+                    _ if paths.iter().any(|(_, p)| *p == path) => (),
+                    _ => paths.push((if key == "kind" { "policy".to_string() } else { key }, path)),
+                }
+            }
+        }
+    };
+    let defaults = serde_json::to_value(trajscale::ScalerConfig::default()).unwrap_or_default();
+    add(defaults.clone(), "scaler.");
+    for policy in trajscale::Policy::every_kind() {
+        add(serde_json::to_value(policy).unwrap_or_default(), "scaler.policy.");
+    }
+    add(defaults.get("nearest").cloned().unwrap_or_default(), "scaler.nearest.");
+    paths
+}
+
+/// The key path of a short `[scaler]` key (`e1` → `scaler.policy.e1`), if it is one.
+pub fn scaler_key(short: &str) -> Option<String> {
+    scaler_keys().into_iter().find(|(k, _)| k == short).map(|(_, path)| path)
+}
+
+/// `table` read as `T` by serde (the scenario's reading: unknown and mistyped keys named), or the
+/// key path and message of the first error.
+pub fn from_table<T: serde::de::DeserializeOwned>(table: &toml::Table) -> std::result::Result<T, (String, String)> {
+    load::deserialize(table).map_err(|e| (e.key, e.message))
+}

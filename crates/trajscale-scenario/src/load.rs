@@ -157,7 +157,9 @@ impl Run {
             return Ok(self.settings.clone());
         }
         let mut merged = self.merged.clone();
-        for (key, value) in overrides {
+        // A new `kind` first: it clears the old kind's keys, not the row's own.
+        let (kinds, rest): (Vec<_>, Vec<_>) = overrides.iter().partition(|(k, _)| k.ends_with(".kind"));
+        for (key, value) in kinds.into_iter().chain(rest) {
             set(&mut merged, key, value.clone())?;
         }
         settings_of(&merged).map_err(|e| {
@@ -182,7 +184,7 @@ fn describe(overrides: &[(String, Option<Value>)]) -> String {
 
 /// Deserializes and range-checks settings from a merged table.
 fn settings_of(table: &Table) -> KeyResult<Settings> {
-    let settings: Settings = deserialize(table)?;
+    let settings: Settings = deserialize(&crate::schema::with_policy_kind(table))?;
     settings.validate()?;
     Ok(settings)
 }
@@ -283,16 +285,26 @@ fn parse_timing(name: &str) -> KeyResult<TimingKind> {
     Ok(TIMINGS.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).unwrap_or(TimingKind::None))
 }
 
-/// Deep merge: tables merge key by key, any other value replaces.
+/// Deep merge: tables merge key by key, any other value replaces; a policy of another `kind`
+/// replaces the whole policy table, whose keys belong to its kind.
 fn merge(into: &mut Table, from: Table) {
     for (key, value) in from {
         match (into.get_mut(&key), value) {
-            (Some(Value::Table(a)), Value::Table(b)) => merge(a, b),
+            (Some(Value::Table(a)), Value::Table(b)) if !(key == "policy" && other_kind(a, &b)) => merge(a, b),
             (_, value) => {
                 into.insert(key, value);
             }
         }
     }
+}
+
+/// Whether policy table `new` names a `kind` other than `old`'s (the core's default if unnamed).
+fn other_kind(old: &Table, new: &Table) -> bool {
+    new.get("kind").is_some_and(|kind| Some(kind) != policy_kind(old).as_ref())
+}
+
+fn policy_kind(policy: &Table) -> Option<Value> {
+    Some(policy.get("kind").cloned().unwrap_or_else(|| trajscale::Policy::default().kind().into()))
 }
 
 /// The segments of a key path `a.b[2].c` → `a`, `b`, `c` (indices dropped).
@@ -328,6 +340,11 @@ fn set(table: &mut Table, key: &str, value: Option<Value>) -> KeyResult<()> {
         }
     }
     let last = parts[parts.len() - 1].to_string();
+    let policy = parts.len() >= 2 && parts[parts.len() - 2] == "policy";
+    if policy && last == "kind" && value.as_ref().is_some_and(|v| Some(v) != policy_kind(current).as_ref()) {
+        // Another kind of policy: the old kind's keys do not apply to it.
+        current.clear();
+    }
     match value {
         Some(v) => current.insert(last, v),
         None => current.remove(&last),

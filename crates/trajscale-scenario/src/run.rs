@@ -10,8 +10,8 @@ use trajscale::source::{
     hollerbach_rate, ErrorScaling, FixedTiming, ReferenceSource, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE,
 };
 use trajscale::{
-    ComputedTorque, Controller, Dynamics, IndependentPid, Mode, NearestConfig, Path, PdConfig, PdGravity, PidConfig,
-    PiecewisePath, Policy, ScalerConfig, TimeScaler, TrackingScaler,
+    ComputedTorque, Controller, Dynamics, IndependentPid, Path, PdConfig, PdGravity, PidConfig, PiecewisePath,
+    ScalerConfig, TimeScaler, TrackingScaler,
 };
 
 use crate::build::{self, BuiltPath, Robot};
@@ -146,7 +146,9 @@ impl Scenario {
                         let per_joint = robot.revolute.iter().map(|r| Value::Float(if *r { b } else { 0.0 })).collect();
                         ("plant.friction.viscous".into(), Some(Value::Array(per_joint)))
                     }
-                    k if !k.contains('.') && crate::SCALER_KEYS.contains(&k) => (format!("scaler.{k}"), value.clone()),
+                    k if !k.contains('.') && crate::scaler_key(k).is_some() => {
+                        (crate::scaler_key(k).unwrap_or_default(), value.clone())
+                    }
                     _ => (key.clone(), value.clone()),
                 })
             })
@@ -214,10 +216,14 @@ impl Prepared {
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
         let duration = self.path.path.duration();
+        // The scaler's checks that need the path's duration (the deadline against it).
+        crate::schema::validate_scaler(&ScalerConfig { duration, ..s.scaler }).map_err(|e| e.under("scaler"))?;
         let slowest = match self.timing {
             TimingKind::None => duration,
             TimingKind::Toppra | TimingKind::Hollerbach => self.offline.as_ref().map_or(duration, |p| p.duration()),
-            TimingKind::Error | TimingKind::Nearest => duration / s.scaler.min_rate,
+            TimingKind::Error | TimingKind::Nearest => {
+                (duration / s.scaler.min_rate).min(s.scaler.max_duration.unwrap_or(f64::INFINITY))
+            }
             TimingKind::TorqueLimited => duration / DEFAULT_MIN_RATE,
         };
         let natural = slowest + s.sim.extra_time + s.sim.dt;
@@ -308,12 +314,8 @@ impl Prepared {
                 go(&mut FixedTiming::new(path.time_scaled(rate).map_err(|e| core("timing", e))?, metric))
             }
             TimingKind::Error | TimingKind::Nearest => {
-                let scaler = scaler_config(s, path.duration())?;
-                let nearest = (self.timing == TimingKind::Nearest).then(|| NearestConfig {
-                    back: s.scaler.nearest.back,
-                    ahead: s.scaler.nearest.ahead.unwrap_or(f64::INFINITY),
-                    samples: s.scaler.nearest.samples,
-                });
+                let scaler = ScalerConfig { duration: path.duration(), ..s.scaler };
+                let nearest = (self.timing == TimingKind::Nearest).then_some(s.scaler.nearest);
                 let tracking =
                     TrackingScaler::new(path, TimeScaler::new(scaler).map_err(|e| core("scaler", e))?, metric, nearest)
                         .map_err(|e| core("scaler", e))?;
@@ -353,26 +355,6 @@ impl Prepared {
             _ => Box::new(ComputedTorque::new(model, pid).map_err(err)?),
         })
     }
-}
-
-/// The scaler's configuration for a path of `duration` [s].
-fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
-    let c = &s.scaler;
-    let policy = if c.policy == "hyperbolic" {
-        Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor }
-    } else {
-        Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown }
-    };
-    let cfg = ScalerConfig {
-        mode: Mode::parse(&c.mode).map_err(|e| core("scaler.mode", e))?,
-        initial_check: c.initial_check,
-        min_rate: c.min_rate,
-        max_rate: c.max_rate,
-        rate_slew: c.rate_slew,
-        ..ScalerConfig::new(duration, c.t_check, policy)
-    };
-    cfg.validate().map_err(|e| core("scaler", e))?;
-    Ok(cfg)
 }
 
 type Law = Box<dyn Controller>;

@@ -24,9 +24,9 @@ pub struct Settings {
     /// Where and in which unit the tracking error is measured.
     #[serde(default)]
     pub error: ErrorSpec,
-    /// The error-based scaler.
+    /// The error-based scaler: the core's configuration itself (its duration is the path's).
     #[serde(default)]
-    pub scaler: ScalerSpec,
+    pub scaler: trajscale::ScalerConfig,
     /// The torque-limited on-line baseline.
     #[serde(default)]
     pub torque_limited: TorqueLimitedSpec,
@@ -289,90 +289,6 @@ impl Default for ErrorSpec {
     }
 }
 
-/// `[scaler]`: the error-based scaler (eqs. 19-29 of the paper).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ScalerSpec {
-    /// `semi_constant` (eq. 19) or `hyperbolic` (eq. 21).
-    pub policy: String,
-    /// Check period [s].
-    pub t_check: f64,
-    /// Lower error margin [error unit].
-    pub e1: f64,
-    /// Upper error margin [error unit].
-    pub e2: f64,
-    /// Rate factor below `e1` (≥ 1).
-    pub speedup: f64,
-    /// Rate factor above `e2` (in (0, 1]).
-    pub slowdown: f64,
-    /// Normal error of the hyperbolic policy [error unit].
-    pub e_ok: f64,
-    /// Smallest factor of the hyperbolic policy.
-    pub min_factor: f64,
-    /// Largest factor of the hyperbolic policy.
-    pub max_factor: f64,
-    /// `total`, `remaining` or `absolute`.
-    pub mode: String,
-    /// Check once at `t = 0`.
-    pub initial_check: bool,
-    /// Smallest rate [1].
-    pub min_rate: f64,
-    /// Largest rate [1].
-    pub max_rate: f64,
-    /// Ramp the rate with `|d²s/dt²| ≤ rate_slew` [1/s] (default: jump).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rate_slew: Option<f64>,
-    /// The nearest-point search (timing `nearest`).
-    pub nearest: NearestSpec,
-}
-
-impl Default for ScalerSpec {
-    fn default() -> Self {
-        let cfg = trajscale::ScalerConfig::new(
-            2.0,
-            0.5,
-            trajscale::Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.5, max_factor: 1.5 },
-        );
-        Self {
-            policy: "semi_constant".into(),
-            t_check: 0.5,
-            e1: 0.5,
-            e2: 10.0,
-            speedup: 1.05,
-            slowdown: 0.77,
-            e_ok: 2.0,
-            min_factor: 0.5,
-            max_factor: 1.5,
-            mode: "total".into(),
-            initial_check: false,
-            min_rate: cfg.min_rate,
-            max_rate: cfg.max_rate,
-            rate_slew: None,
-            nearest: NearestSpec::default(),
-        }
-    }
-}
-
-/// `[scaler.nearest]`: the search window around the current `s` and its grid.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NearestSpec {
-    /// How far back the search looks [s].
-    pub back: f64,
-    /// How far ahead [s] (default: the rest of the path).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub ahead: Option<f64>,
-    /// Grid points of the search (≥ 2).
-    pub samples: usize,
-}
-
-impl Default for NearestSpec {
-    fn default() -> Self {
-        let d = trajscale::NearestConfig::default();
-        Self { back: d.back, ahead: d.ahead.is_finite().then_some(d.ahead), samples: d.samples }
-    }
-}
-
 /// `[torque_limited]`: the on-line torque-limited baseline.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -473,7 +389,7 @@ impl Settings {
         self.controller.validate().map_err(|e| e.under("controller"))?;
         self.plant.validate().map_err(|e| e.under("plant"))?;
         self.error.validate().map_err(|e| e.under("error"))?;
-        self.scaler.validate().map_err(|e| e.under("scaler"))?;
+        validate_scaler(&self.scaler).map_err(|e| e.under("scaler"))?;
         self.torque_limited.validate().map_err(|e| e.under("torque_limited"))?;
         self.sim.validate().map_err(|e| e.under("sim"))
     }
@@ -665,35 +581,34 @@ impl ErrorSpec {
     }
 }
 
-impl ScalerSpec {
-    fn validate(&self) -> KeyResult<()> {
-        choice("policy", &self.policy, &["semi_constant", "hyperbolic"])?;
-        choice("mode", &self.mode, &["total", "remaining", "absolute"])?;
-        positive("t_check", self.t_check)?;
-        at_least("e1", self.e1, 0.0)?;
-        finite("e2", self.e2)?;
-        if !(self.e2 > self.e1) {
-            return Err(KeyError::new("e2", format!("must be > e1 = {}, got {}", self.e1, self.e2)));
-        }
-        at_least("speedup", self.speedup, 1.0)?;
-        within("slowdown", self.slowdown, 0.0, 1.0)?;
-        positive("e_ok", self.e_ok)?;
-        within("min_factor", self.min_factor, 0.0, 1.0)?;
-        at_least("max_factor", self.max_factor, 1.0)?;
-        within("min_rate", self.min_rate, 0.0, 1.0)?;
-        at_least("max_rate", self.max_rate, 1.0)?;
-        if let Some(slew) = self.rate_slew {
-            positive("rate_slew", slew)?;
-        }
-        at_least("nearest.back", self.nearest.back, 0.0)?;
-        if let Some(ahead) = self.nearest.ahead {
-            at_least("nearest.ahead", ahead, 0.0)?;
-        }
-        if self.nearest.samples < 2 {
-            return Err(KeyError::new("nearest.samples", format!("must be >= 2, got {}", self.nearest.samples)));
-        }
-        Ok(())
+/// `table` with `scaler.policy.kind` filled in (the core's default kind) where a policy table
+/// gives only parameters.
+pub(crate) fn with_policy_kind(table: &toml::Table) -> std::borrow::Cow<'_, toml::Table> {
+    let policy = table.get("scaler").and_then(|s| s.get("policy")).and_then(|p| p.as_table());
+    if policy.is_none_or(|p| p.contains_key("kind")) {
+        return std::borrow::Cow::Borrowed(table);
     }
+    let mut table = table.clone();
+    if let Some(toml::Value::Table(p)) = table.get_mut("scaler").and_then(|s| s.get_mut("policy")) {
+        p.insert("kind".into(), trajscale::Policy::default().kind().into());
+    }
+    std::borrow::Cow::Owned(table)
+}
+
+/// The checks of `[scaler]`: the core's own, each error at its key path.
+pub(crate) fn validate_scaler(c: &trajscale::ScalerConfig) -> KeyResult<()> {
+    c.policy.validate().map_err(|e| core_at("policy", e))?;
+    c.nearest.validate().map_err(|e| core_at("nearest", e))?;
+    c.validate().map_err(|e| core_at("", e))
+}
+
+/// A core error at the key of its field under `table` (`""`: the scaler's own).
+fn core_at(table: &str, err: trajscale::Error) -> KeyError {
+    let message = match &err {
+        trajscale::Error::InvalidConfig { reason, .. } => reason.clone(),
+        other => other.to_string(),
+    };
+    KeyError::new(err.field(), message).under(table)
 }
 
 impl TorqueLimitedSpec {

@@ -12,9 +12,10 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
+use trajscale::Governed;
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, Reference,
-    ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, RateMode,
+    Reference, ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 const WAYPOINTS: usize = 20;
@@ -43,7 +44,9 @@ fn tracker(dof: usize, t_check: f64, nearest: Option<NearestConfig>) -> Tracking
 fn governed_tracker(dof: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
     let cfg = ScalerConfig::new(path.duration(), 0.05, policy());
-    let scaler = TimeScaler::with_rate_limits(cfg, RateLimits { accel: 2.0, jerk: 20.0 }).unwrap();
+    let scaler =
+        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
+            .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut limits = vec![1e-6f64; dof];
     for k in 0..=2000 {

@@ -113,6 +113,24 @@ impl SpeedCaps {
         Self::from_cells(duration, caps)
     }
 
+    /// The caps of `path` from joint velocity limits [joint unit/s] (`len = dof`) and/or a tool
+    /// speed limit [task unit/s] through a task map (the smaller in each cell), over `cells` cells;
+    /// at least one must be given.
+    pub fn for_path<P: Path, K: TaskMap + ?Sized>(
+        path: &P,
+        joint_velocity: Option<&[f64]>,
+        tool: Option<(&K, f64)>,
+        cells: usize,
+    ) -> Result<Self> {
+        let joint = joint_velocity.map(|v| Self::joint_velocity(path, v, cells)).transpose()?;
+        let tool = tool.map(|(map, v)| Self::tool_speed(path, map, v, cells)).transpose()?;
+        match (joint, tool) {
+            (Some(j), Some(t)) => j.min(&t),
+            (Some(c), None) | (None, Some(c)) => Ok(c),
+            (None, None) => Err(Error::invalid("caps", "set joint_velocity or tool_speed")),
+        }
+    }
+
     /// The smaller of two caps in each cell (both over the same duration and cells).
     pub fn min(&self, other: &SpeedCaps) -> Result<Self> {
         check_len("caps", self.caps.len(), other.caps.len())?;
@@ -293,6 +311,9 @@ pub struct Progress {
     pub stopped: bool,
     /// `s` has reached `T_orig`.
     pub finished: bool,
+    /// The deadline (`max_duration`) cannot be met any more, even at the fastest the rate
+    /// limits, the override and the caps allow (false without a deadline).
+    pub late: bool,
 }
 
 /// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
@@ -417,10 +438,6 @@ impl Governor {
         Ok(())
     }
 
-    pub(crate) fn limits(&self) -> RateLimits {
-        self.limits
-    }
-
     pub(crate) fn speed_override(&self) -> f64 {
         self.speed_override
     }
@@ -456,6 +473,41 @@ impl Governor {
     pub(crate) fn braking(&self) -> (f64, f64) {
         let p = self.limits.profile(self.rate, self.accel, 0.0);
         (p.duration(), p.distance())
+    }
+
+    /// Time [s] to cover `remaining` [s] of the path if the rate heads to `decision` [1] (times
+    /// the override) now and brakes to rest at the end (caps not counted; `+inf` at override 0).
+    pub(crate) fn arrival(&self, remaining: f64, decision: f64) -> f64 {
+        let v = decision * self.speed_override;
+        if !(v > 0.0) {
+            return f64::INFINITY;
+        }
+        let (reach, brake) = (self.limits.profile(self.rate, self.accel, v), self.limits.profile(v, 0.0, 0.0));
+        let cruise = remaining - reach.distance() - brake.distance();
+        // Too short to reach `v`: the two profiles' durations bound the time from above.
+        reach.duration() + brake.duration() + cruise.max(0.0) / v
+    }
+
+    /// A lower bound [s] of the time from `s` [s] to the end (`remaining` [s] of the path to go)
+    /// at the fastest rate `max_rate` [1] allows: the profile's, or every cell ahead at its cap.
+    pub(crate) fn fastest(&self, s: f64, remaining: f64, max_rate: f64) -> f64 {
+        let profile = self.arrival(remaining, max_rate);
+        let Some(caps) = &self.caps else {
+            return profile;
+        };
+        let v = max_rate * self.speed_override;
+        let cell = caps.duration / caps.caps.len() as f64;
+        let first = caps.cell(s);
+        let capped: f64 = caps.caps[first..]
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| {
+                let start = ((first + i) as f64 * cell).max(s);
+                let end = ((first + i + 1) as f64 * cell).min(self.duration);
+                (end - start).max(0.0) / c.min(v)
+            })
+            .sum();
+        profile.max(capped)
     }
 
     /// Moves the rate on by `dt` [s] from original time `s` [s] towards the check's `decision`

@@ -38,7 +38,9 @@ pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use rate_profile::{RateProfile, RateState};
-pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK};
+pub use time_scaler::{
+    Governed, Measurement, Mode, Policy, RateMode, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK,
+};
 pub use tracking::{Reference, TrackingScaler};
 
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};

@@ -1,6 +1,8 @@
 //! Nearest path point search (Section V-C): a precomputed grid of path points in a bounding-box
 //! tree, searched over an index window, then refined locally on the continuous path.
 
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
 use crate::error::{Error, Result};
 
 /// Points per leaf of the tree.
@@ -10,12 +12,15 @@ const REFINE_ITERATIONS: usize = 40;
 /// Most values (`samples · dim`) a grid may hold: 2²⁷ `f64`, 1 GiB (plus its tree, half as much).
 pub const MAX_GRID_VALUES: usize = 1 << 27;
 
-/// Settings of the nearest-point modification.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Settings of the nearest-point modification (in files `back`, `ahead`, `samples`, each
+/// defaulted; `ahead` absent or `null` is infinite).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct NearestConfig {
     /// How far back of `s_c` the search may go [s] (0: the reference never steps back).
     pub back: f64,
     /// How far ahead of `s_c` the search may go [s] (infinite: the rest of the path).
+    #[serde(serialize_with = "infinite_as_none", deserialize_with = "none_as_infinite")]
     pub ahead: f64,
     /// Number of grid samples over the path (in `2..=NearestConfig::MAX_SAMPLES`).
     pub samples: usize,
@@ -25,6 +30,16 @@ impl Default for NearestConfig {
     fn default() -> Self {
         Self { back: 0.0, ahead: f64::INFINITY, samples: 1000 }
     }
+}
+
+/// An infinite value written as none (JSON has no infinity).
+fn infinite_as_none<S: Serializer>(v: &f64, out: S) -> std::result::Result<S::Ok, S::Error> {
+    v.is_finite().then_some(*v).serialize(out)
+}
+
+/// None read as infinite.
+fn none_as_infinite<'de, D: Deserializer<'de>>(input: D) -> std::result::Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(input)?.unwrap_or(f64::INFINITY))
 }
 
 impl NearestConfig {

@@ -1,8 +1,11 @@
 //! The time map `s = a·t + b` (eq. 23), its policies and modes, and the periodic check
 //! (Section V, eqs. 24-29), exactly as `docs/algorithm.md` decides.
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{check_positive, Error, Result, Status};
 use crate::governor::{FactorUnit, Governor, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
+use crate::nearest::NearestConfig;
 
 /// A check instant closer than this to `k·T_check` [s] counts as reached (floating-point slack).
 pub const CHECK_SLACK: f64 = 1e-9;
@@ -10,32 +13,104 @@ pub const CHECK_SLACK: f64 = 1e-9;
 /// Relative difference [1] below which a new target rate counts as the current one (rate_slew).
 const RATE_SNAP: f64 = 1e-9;
 
-/// Maps a tracking error to a *rate* factor `c` (`c > 1`: faster).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Halvings of the rate interval when a check searches the smallest rate meeting the deadline.
+const DEADLINE_BISECTIONS: usize = 60;
+
+/// The defaults of every configuration field, in one place (serde and `Default` read them).
+mod defaults {
+    pub fn e1() -> f64 {
+        0.5
+    }
+    pub fn e2() -> f64 {
+        10.0
+    }
+    pub fn speedup() -> f64 {
+        1.05
+    }
+    pub fn slowdown() -> f64 {
+        0.77
+    }
+    pub fn e_ok() -> f64 {
+        2.0
+    }
+    pub fn min_factor() -> f64 {
+        0.5
+    }
+    pub fn max_factor() -> f64 {
+        1.5
+    }
+}
+
+/// Maps a tracking error to a *rate* factor `c` (`c > 1`: faster). In files a table tagged by
+/// `kind` (`"semi_constant"` or `"hyperbolic"`), each parameter defaulted.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Policy {
     /// Eq. 19: `speedup` if `e < e1`, `1` if `e1 ≤ e < e2`, `slowdown` if `e ≥ e2`.
     SemiConstant {
-        /// Lower error margin [error unit, e.g. %].
+        /// Lower error margin [error unit, e.g. %] (default 0.5).
+        #[serde(default = "defaults::e1")]
         e1: f64,
-        /// Upper error margin [error unit].
+        /// Upper error margin [error unit] (default 10).
+        #[serde(default = "defaults::e2")]
         e2: f64,
-        /// Rate factor for small errors (≥ 1).
+        /// Rate factor for small errors (≥ 1; default 1.05).
+        #[serde(default = "defaults::speedup")]
         speedup: f64,
-        /// Rate factor for large errors (in (0, 1]).
+        /// Rate factor for large errors (in (0, 1]; default 0.77).
+        #[serde(default = "defaults::slowdown")]
         slowdown: f64,
     },
     /// Eq. 21: `c = clamp(e_ok / e, min_factor, max_factor)`; `e = 0` gives `max_factor`.
     Hyperbolic {
-        /// Normal error [error unit] (> 0).
+        /// Normal error [error unit] (> 0; default 2).
+        #[serde(default = "defaults::e_ok")]
         e_ok: f64,
-        /// Smallest factor (in (0, 1]).
+        /// Smallest factor (in (0, 1]; default 0.5).
+        #[serde(default = "defaults::min_factor")]
         min_factor: f64,
-        /// Largest factor (≥ 1).
+        /// Largest factor (≥ 1; default 1.5).
+        #[serde(default = "defaults::max_factor")]
         max_factor: f64,
     },
 }
 
+impl Default for Policy {
+    /// The paper's semi-constant policy of simulation 2: (0.5, 10, 1.05, 0.77).
+    fn default() -> Self {
+        Self::semi_constant()
+    }
+}
+
 impl Policy {
+    /// The semi-constant policy with every parameter at its default.
+    pub fn semi_constant() -> Self {
+        let (e1, e2) = (defaults::e1(), defaults::e2());
+        Policy::SemiConstant { e1, e2, speedup: defaults::speedup(), slowdown: defaults::slowdown() }
+    }
+
+    /// The hyperbolic policy with every parameter at its default.
+    pub fn hyperbolic() -> Self {
+        Policy::Hyperbolic {
+            e_ok: defaults::e_ok(),
+            min_factor: defaults::min_factor(),
+            max_factor: defaults::max_factor(),
+        }
+    }
+
+    /// Every kind of policy, each with its default parameters.
+    pub fn every_kind() -> [Policy; 2] {
+        [Self::semi_constant(), Self::hyperbolic()]
+    }
+
+    /// The policy's name as files write its `kind`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Policy::SemiConstant { .. } => "semi_constant",
+            Policy::Hyperbolic { .. } => "hyperbolic",
+        }
+    }
+
     /// The rate factor for error `e` (≥ 0). A non-finite error is a failed sensor: the slowest
     /// factor. A negative error is taken by its magnitude.
     pub fn factor(&self, e: f64) -> f64 {
@@ -102,8 +177,10 @@ impl Policy {
     }
 }
 
-/// How a factor `c` changes the travel time at a check.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How a factor `c` changes the travel time at a check (in files `"total"`, `"remaining"` or
+/// `"absolute"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Mode {
     /// Eq. 24 literally: `T_new = T_old / c`.
     #[default]
@@ -135,41 +212,200 @@ impl Mode {
     }
 }
 
-/// Configuration of a [`TimeScaler`] (the immutable model).
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// How the rate moves to a check's new value.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum RateMode {
+    /// The rate jumps (the paper's map, eq. 23).
+    #[default]
+    Jump,
+    /// The rate ramps to its new value with `|s̈| ≤ rate` [1/s] (key `rate_slew`).
+    Slew {
+        /// The ramp's `|s̈|` [1/s] (finite, > 0).
+        rate: f64,
+    },
+    /// The governed, jerk-limited rate (`docs/smooth-scaling.md`; keys `rate_accel`, `rate_jerk`):
+    /// it starts at rest and follows each decision (times the override, below the caps).
+    Governed(RateLimits),
+}
+
+impl RateMode {
+    /// The rate limits of the governed rate.
+    pub fn limits(&self) -> Option<RateLimits> {
+        match *self {
+            RateMode::Governed(limits) => Some(limits),
+            _ => None,
+        }
+    }
+
+    /// The slew's `|s̈|` bound [1/s].
+    pub fn slew(&self) -> Option<f64> {
+        match *self {
+            RateMode::Slew { rate } => Some(rate),
+            _ => None,
+        }
+    }
+
+    /// The mode from the file keys `rate_slew`, `rate_accel` and `rate_jerk` (each optional).
+    pub fn from_keys(slew: Option<f64>, accel: Option<f64>, jerk: Option<f64>) -> Result<Self> {
+        match (slew, accel, jerk) {
+            (None, None, None) => Ok(RateMode::Jump),
+            (Some(rate), None, None) => Ok(RateMode::Slew { rate }),
+            (None, Some(accel), Some(jerk)) => Ok(RateMode::Governed(RateLimits { accel, jerk })),
+            (Some(_), _, _) => {
+                Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"))
+            }
+            (None, Some(_), None) => Err(Error::invalid("rate_jerk", "is needed with rate_accel (the governed rate)")),
+            (None, None, Some(_)) => Err(Error::invalid("rate_accel", "is needed with rate_jerk (the governed rate)")),
+        }
+    }
+
+    /// The file keys `(rate_slew, rate_accel, rate_jerk)`.
+    pub fn keys(&self) -> (Option<f64>, Option<f64>, Option<f64>) {
+        match *self {
+            RateMode::Jump => (None, None, None),
+            RateMode::Slew { rate } => (Some(rate), None, None),
+            RateMode::Governed(l) => (None, Some(l.accel), Some(l.jerk)),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        match self {
+            RateMode::Jump => Ok(()),
+            RateMode::Slew { rate } => check_positive("rate_slew", *rate),
+            RateMode::Governed(limits) => limits.validate(),
+        }
+    }
+}
+
+/// Configuration of a [`TimeScaler`] (the immutable model), data first: every field has its
+/// default here (`Default`), and files, Python keywords and the C struct mirror it through its
+/// serde form (a flat table: `t_check`, `policy`, `mode`, `initial_check`, `min_rate`,
+/// `max_rate`, `rate_slew`, `rate_accel`, `rate_jerk`, `max_duration`, `nearest`; the duration
+/// is not a key: it is the path's).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ScalerKeys", into = "ScalerKeys")]
 pub struct ScalerConfig {
-    /// Original travel time `T_orig` [s].
+    /// Original travel time `T_orig` [s] (default 1; callers give their path's).
     pub duration: f64,
-    /// Check period `T_check` [s].
+    /// Check period `T_check` [s] (default 0.5).
     pub t_check: f64,
-    /// Error-to-factor policy.
+    /// Error-to-factor policy (default: semi-constant, the paper's parameters).
     pub policy: Policy,
-    /// How the factor changes the travel time.
+    /// How the factor changes the travel time (default `total`).
     pub mode: Mode,
     /// Check once at the first update (`t = 0`); the travel time may only grow there.
     pub initial_check: bool,
-    /// Smallest rate `ds/dt` [1] (in (0, 1]).
+    /// Smallest rate `ds/dt` [1] (in (0, 1]; default 0.05).
     pub min_rate: f64,
-    /// Largest rate `ds/dt` [1] (≥ 1).
+    /// Largest rate `ds/dt` [1] (≥ 1; default 4).
     pub max_rate: f64,
-    /// If set, the rate ramps to its new value with `|d²s/dt²| ≤ rate_slew` [1/s] instead of jumping.
-    pub rate_slew: Option<f64>,
+    /// How the rate moves to a new value (default: it jumps).
+    pub rate: RateMode,
+    /// A deadline [s] of clock time for the whole motion (from `t = 0`): the rate's floor rises
+    /// so that the motion ends by then, `(T_orig − s)/(max_duration − t)`, within the rate limits
+    /// (default: none).
+    pub max_duration: Option<f64>,
+    /// The nearest-point search, when a tracking scaler uses it (Section V-C).
+    pub nearest: NearestConfig,
 }
 
-impl ScalerConfig {
-    /// A configuration with the spec's defaults: mode `total`, no initial check, rates in
-    /// `[0.05, 4.0]`, no slew limit.
-    pub fn new(duration: f64, t_check: f64, policy: Policy) -> Self {
+impl Default for ScalerConfig {
+    fn default() -> Self {
         Self {
-            duration,
-            t_check,
-            policy,
+            duration: 1.0,
+            t_check: 0.5,
+            policy: Policy::default(),
             mode: Mode::Total,
             initial_check: false,
             min_rate: 0.05,
             max_rate: 4.0,
-            rate_slew: None,
+            rate: RateMode::Jump,
+            max_duration: None,
+            nearest: NearestConfig::default(),
         }
+    }
+}
+
+/// The serde form of [`ScalerConfig`]: its keys, flat, with the defaults of `Default`.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct ScalerKeys {
+    t_check: f64,
+    policy: Policy,
+    mode: Mode,
+    initial_check: bool,
+    min_rate: f64,
+    max_rate: f64,
+    rate_slew: Option<f64>,
+    rate_accel: Option<f64>,
+    rate_jerk: Option<f64>,
+    max_duration: Option<f64>,
+    nearest: NearestConfig,
+}
+
+impl Default for ScalerKeys {
+    fn default() -> Self {
+        ScalerConfig::default().into()
+    }
+}
+
+impl From<ScalerConfig> for ScalerKeys {
+    fn from(c: ScalerConfig) -> Self {
+        let (rate_slew, rate_accel, rate_jerk) = c.rate.keys();
+        let ScalerConfig {
+            duration: _,
+            t_check,
+            policy,
+            mode,
+            initial_check,
+            min_rate,
+            max_rate,
+            rate: _,
+            max_duration,
+            nearest,
+        } = c;
+        Self {
+            t_check,
+            policy,
+            mode,
+            initial_check,
+            min_rate,
+            max_rate,
+            rate_slew,
+            rate_accel,
+            rate_jerk,
+            max_duration,
+            nearest,
+        }
+    }
+}
+
+impl TryFrom<ScalerKeys> for ScalerConfig {
+    type Error = Error;
+    fn try_from(k: ScalerKeys) -> Result<Self> {
+        let ScalerKeys {
+            t_check,
+            policy,
+            mode,
+            initial_check,
+            min_rate,
+            max_rate,
+            rate_slew,
+            rate_accel,
+            rate_jerk,
+            max_duration,
+            nearest,
+        } = k;
+        let rate = RateMode::from_keys(rate_slew, rate_accel, rate_jerk)?;
+        let duration = ScalerConfig::default().duration;
+        Ok(Self { duration, t_check, policy, mode, initial_check, min_rate, max_rate, rate, max_duration, nearest })
+    }
+}
+
+impl ScalerConfig {
+    /// The defaults around `duration` [s], `t_check` [s] and `policy`.
+    pub fn new(duration: f64, t_check: f64, policy: Policy) -> Self {
+        Self { duration, t_check, policy, ..Self::default() }
     }
 
     /// Checks every field; the error names the first bad one.
@@ -183,14 +419,22 @@ impl ScalerConfig {
         if !(self.max_rate >= 1.0 && self.max_rate.is_finite()) {
             return Err(Error::invalid("max_rate", format!("must be finite and >= 1, got {}", self.max_rate)));
         }
-        if let Some(slew) = self.rate_slew {
-            check_positive("rate_slew", slew)?;
-        }
+        self.rate.validate()?;
         // The slowest travel time must be a number: it is reported and compared with the clock.
         if !(self.duration / self.min_rate).is_finite() {
             return Err(Error::invalid("min_rate", format!("duration / min_rate overflows, got {}", self.min_rate)));
         }
-        Ok(())
+        if let Some(deadline) = self.max_duration {
+            check_positive("max_duration", deadline)?;
+            let fastest = self.duration / self.max_rate;
+            if deadline < fastest {
+                return Err(Error::invalid(
+                    "max_duration",
+                    format!("{deadline} s is shorter than the path at max_rate ({fastest} s)"),
+                ));
+            }
+        }
+        self.nearest.validate()
     }
 }
 
@@ -273,24 +517,29 @@ pub struct TimeScaler {
 
 impl TimeScaler {
     /// Builds a scaler at rest at `s = 0`; fails with the name of the first invalid field.
+    /// With [`RateMode::Governed`] the rate is governed (`docs/smooth-scaling.md`): it starts at
+    /// rest and moves to each check's decision (times the override, below the caps) along the
+    /// time-optimal profile with `|s̈| ≤ accel`, `|s⃛| ≤ jerk`.
     pub fn new(cfg: ScalerConfig) -> Result<Self> {
         cfg.validate()?;
         Ok(Self::at_rest(cfg))
     }
 
     fn at_rest(cfg: ScalerConfig) -> Self {
+        // A deadline shorter than the path starts the motion at the rate that meets it.
+        let rate = cfg.max_duration.map_or(1.0, |d| (cfg.duration / d).clamp(1.0, cfg.max_rate));
         Self {
             cfg,
-            rate: 1.0,
-            target: 1.0,
+            rate,
+            target: rate,
             offset: 0.0,
             s: 0.0,
-            travel_time: cfg.duration,
+            travel_time: cfg.duration / rate,
             t_last: f64::NEG_INFINITY,
             t_next: cfg.t_check,
             started: false,
             finished: false,
-            governor: None,
+            governor: cfg.rate.limits().map(|limits| Governor::new(limits, cfg.duration)),
         }
     }
 
@@ -319,28 +568,16 @@ impl TimeScaler {
         if offset.is_nan() || travel_time.is_nan() || t_last.is_nan() || t_next.is_nan() {
             return Err(Error::invalid("state", "offset, travel_time, t_last and t_next must not be NaN"));
         }
-        if governor.is_some() && cfg.rate_slew.is_some() {
-            return Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"));
+        if governor.as_ref().map(|g| g.limits) != cfg.rate.limits() {
+            return Err(Error::invalid("governor", "the saved governed state does not match the rate mode's limits"));
         }
         let governor = governor.map(|g| Governor::from_state(g, cfg.duration)).transpose()?;
         Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor })
     }
 
-    /// Builds a scaler whose rate is governed (`docs/smooth-scaling.md`): it starts at rest and
-    /// moves to each check's decision (times the override, below the caps) along the time-optimal
-    /// profile with `|s̈| ≤ limits.accel`, `|s⃛| ≤ limits.jerk`. Not together with `rate_slew`.
-    pub fn with_rate_limits(cfg: ScalerConfig, limits: RateLimits) -> Result<Self> {
-        cfg.validate()?;
-        limits.validate()?;
-        if cfg.rate_slew.is_some() {
-            return Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"));
-        }
-        Ok(Self { governor: Some(Governor::new(limits, cfg.duration)), ..Self::at_rest(cfg) })
-    }
-
     /// The rate limits, if the rate is governed.
     pub fn rate_limits(&self) -> Option<RateLimits> {
-        self.governor.as_ref().map(Governor::limits)
+        self.cfg.rate.limits()
     }
 
     /// Back to the state right after construction (the caps are kept, the override is 1 again).
@@ -438,7 +675,7 @@ impl TimeScaler {
             return Tick { s: self.s, rate: self.rate(), rate_dot, checked, status };
         }
         let ramping = !self.finished && self.target != self.rate;
-        let rate_dot = match self.cfg.rate_slew {
+        let rate_dot = match self.cfg.rate.slew() {
             Some(slew) if ramping => slew.copysign(self.target - self.rate),
             _ => 0.0,
         };
@@ -457,13 +694,13 @@ impl TimeScaler {
             self.finished = self.s >= self.cfg.duration && g.at_rest();
             return;
         }
-        let s = match self.cfg.rate_slew {
+        let s = match self.cfg.rate.slew() {
             Some(slew) if !first => self.s + self.ramp(t - self.t_last, slew),
             _ => self.rate * t + self.offset,
         };
         self.t_last = t;
         self.s = s.max(self.s).min(self.cfg.duration);
-        if self.cfg.rate_slew.is_some() {
+        if self.cfg.rate.slew().is_some() {
             self.offset = self.s - self.rate * t;
         }
         if self.s >= self.cfg.duration {
@@ -499,7 +736,8 @@ impl TimeScaler {
         }
         // Step 4 applies only if T_new ≠ T_old: a factor of 1 in `total` or `remaining` mode
         // keeps the map exactly (recomputing it would only add rounding).
-        if unmoved && c == 1.0 && cfg.mode != Mode::Absolute {
+        let on_schedule = cfg.max_duration.is_none_or(|d| self.travel_time <= d);
+        if unmoved && c == 1.0 && cfg.mode != Mode::Absolute && on_schedule {
             return;
         }
         if self.governor.is_some() {
@@ -513,8 +751,9 @@ impl TimeScaler {
         };
         let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
         let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
+        let rate = self.in_time(t_c, remaining, rate);
         self.target = rate;
-        match cfg.rate_slew {
+        match cfg.rate.slew() {
             None => {
                 self.rate = rate;
                 self.offset = s_c - rate * t_c;
@@ -548,9 +787,82 @@ impl TimeScaler {
         };
         let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
         let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
+        let rate = self.in_time(t_c, remaining, rate);
         self.rate = rate;
         self.target = rate;
         self.travel_time = t_c + remaining / rate;
+    }
+
+    /// The smallest rate at least `rate` [1] (within `max_rate`) that still ends the motion by
+    /// the deadline, from clock time `t_c` [s] with `remaining` [s] of the path to go: the
+    /// deadline's floor `(T_orig − s)/(max_duration − t)`, with the slew's ramp or the governed
+    /// rate's profile (and override) accounted for. Without a deadline, `rate` itself.
+    fn in_time(&self, t_c: f64, remaining: f64, rate: f64) -> f64 {
+        let Some(deadline) = self.cfg.max_duration else {
+            return rate;
+        };
+        let (left, max_rate) = (deadline - t_c, self.cfg.max_rate);
+        if !(left > 0.0) {
+            return max_rate;
+        }
+        let arrives = |r: f64| self.arrival(remaining, r) <= left;
+        if arrives(rate) {
+            return rate;
+        }
+        if !arrives(max_rate) {
+            // Too late even at the fastest: `progress().late` says so.
+            return max_rate;
+        }
+        // The arrival time falls as the rate rises: bisect for the smallest rate in time.
+        let (mut lo, mut hi) = (rate, max_rate);
+        for _ in 0..DEADLINE_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            if arrives(mid) {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    }
+
+    /// Time [s] to cover `remaining` [s] of the path if the rate heads to `rate` [1] now: at once,
+    /// along the slew's ramp, or along the governed profile (times the override), then braking
+    /// to rest at the end.
+    fn arrival(&self, remaining: f64, rate: f64) -> f64 {
+        if let Some(g) = &self.governor {
+            return g.arrival(remaining, rate);
+        }
+        match self.cfg.rate.slew() {
+            Some(slew) => ramped_arrival(remaining, self.rate, rate, slew),
+            None => remaining / rate,
+        }
+    }
+
+    /// Clock time [s] of the last update (0 before the first).
+    fn now(&self) -> f64 {
+        if self.started {
+            self.t_last.max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// Whether the deadline cannot be met any more even at the fastest the rate limits, the
+    /// override and the caps allow (false without a deadline or once finished).
+    fn late(&self) -> bool {
+        let Some(deadline) = self.cfg.max_duration else {
+            return false;
+        };
+        if self.finished {
+            return self.t_last > deadline;
+        }
+        let remaining = self.cfg.duration - self.s;
+        let fastest = match &self.governor {
+            Some(g) => g.fastest(self.s, remaining, self.cfg.max_rate),
+            None => self.arrival(remaining, self.cfg.max_rate),
+        };
+        self.now() + fastest > deadline * (1.0 + CHECK_SLACK) + CHECK_SLACK
     }
 
     fn governor_mut(&mut self, what: &str) -> Result<&mut Governor> {
@@ -632,6 +944,7 @@ impl TimeScaler {
             paused: hold == Hold::Pause,
             stopped: hold == Hold::Stop,
             finished: self.finished,
+            late: self.late(),
         }
     }
 
@@ -647,10 +960,17 @@ impl TimeScaler {
 
     fn remaining_bound(&self) -> f64 {
         let slowest = self.slowest_decision();
-        match &self.governor {
+        let bound = match &self.governor {
             Some(g) => g.remaining_bound(self.s, slowest),
             // The rate (also while a slew ramp runs) is never below a decision.
             None => (self.cfg.duration - self.s) / slowest,
+        };
+        match self.cfg.max_duration {
+            // Every check keeps the motion on time while it can be.
+            Some(deadline) if !self.late() && self.governor.as_ref().is_none_or(|g| g.hold() == Hold::Run) => {
+                bound.min((deadline - self.now()).max(0.0))
+            }
+            _ => bound,
         }
     }
 
@@ -663,6 +983,62 @@ impl TimeScaler {
             FactorUnit::Fraction => rate,
             FactorUnit::Percent => 100.0 * rate,
         }
+    }
+}
+
+/// The governor's operations on an owner of a time scaler (the scaler itself, a tracking
+/// scaler): the bindings write each operation once, for every owner. See the methods of the
+/// same names on [`TimeScaler`].
+pub trait Governed {
+    /// The time scaler.
+    fn time_scaler(&self) -> &TimeScaler;
+    /// The time scaler, to change it (its duration must stay the owner's).
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler;
+
+    /// Sets the operator override [1] in [0, 1]; needs rate limits.
+    fn set_override(&mut self, factor: f64) -> Result<()> {
+        self.time_scaler_mut().set_override(factor)
+    }
+    /// The operator override [1] (1 without rate limits).
+    fn speed_override(&self) -> f64 {
+        self.time_scaler().speed_override()
+    }
+    /// Installs speed caps over the path; needs rate limits.
+    fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
+        self.time_scaler_mut().set_caps(caps)
+    }
+    /// Brings the rate to rest and holds; needs rate limits.
+    fn pause(&mut self) -> Result<()> {
+        self.time_scaler_mut().pause()
+    }
+    /// Returns from a pause to the governed rate.
+    fn resume(&mut self) -> Result<()> {
+        self.time_scaler_mut().resume()
+    }
+    /// Brakes as fast as allowed, for good; where and when the motion comes to rest.
+    fn stop(&mut self) -> Result<StopReport> {
+        self.time_scaler_mut().stop()
+    }
+    /// Progress for an execution monitor.
+    fn progress(&self) -> Progress {
+        self.time_scaler().progress()
+    }
+    /// The rate as a speed-scaling factor.
+    fn speed_factor(&self, unit: FactorUnit) -> f64 {
+        self.time_scaler().speed_factor(unit)
+    }
+    /// The rate limits, if the rate is governed.
+    fn rate_limits(&self) -> Option<RateLimits> {
+        self.time_scaler().rate_limits()
+    }
+}
+
+impl Governed for TimeScaler {
+    fn time_scaler(&self) -> &TimeScaler {
+        self
+    }
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        self
     }
 }
 

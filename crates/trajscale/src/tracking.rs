@@ -2,11 +2,10 @@
 //! of eqs. 13-15 out, with the error measured by an [`ErrorMetric`] at each check.
 
 use crate::error::{check_finite, check_len, Error, Result, Status};
-use crate::governor::{FactorUnit, Progress, SpeedCaps, StopReport};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::nearest::{NearestConfig, NearestGrid};
 use crate::path::Path;
-use crate::time_scaler::{Measurement, Tick, TimeScaler};
+use crate::time_scaler::{Governed, Measurement, Tick, TimeScaler};
 
 /// A reference for the controller, owned by the caller (`len = dof` each).
 #[derive(Debug, Clone, PartialEq)]
@@ -98,12 +97,6 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         &self.scaler
     }
 
-    /// The time scaler, to drive it from outside between updates (e.g. a binding that shares it);
-    /// its duration must stay the path's.
-    pub fn scaler_mut(&mut self) -> &mut TimeScaler {
-        &mut self.scaler
-    }
-
     /// The error metric.
     pub fn metric(&self) -> &ErrorMetric<K> {
         &self.metric
@@ -112,42 +105,6 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     /// Error [%] measured at the last check (NaN before the first).
     pub fn last_error(&self) -> f64 {
         self.last_error
-    }
-
-    /// Sets the operator override [1] in [0, 1]; see [`TimeScaler::set_override`].
-    pub fn set_override(&mut self, factor: f64) -> Result<()> {
-        self.scaler.set_override(factor)
-    }
-
-    /// Installs speed caps over the path (e.g. [`SpeedCaps::joint_velocity`] of this path); see
-    /// [`TimeScaler::set_caps`].
-    pub fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
-        self.scaler.set_caps(caps)
-    }
-
-    /// Brings the reference to rest on the path; see [`TimeScaler::pause`].
-    pub fn pause(&mut self) -> Result<()> {
-        self.scaler.pause()
-    }
-
-    /// Returns from a pause to the governed rate; see [`TimeScaler::resume`].
-    pub fn resume(&mut self) -> Result<()> {
-        self.scaler.resume()
-    }
-
-    /// Brakes as fast as allowed, for good; see [`TimeScaler::stop`].
-    pub fn stop(&mut self) -> Result<StopReport> {
-        self.scaler.stop()
-    }
-
-    /// Progress for an execution monitor; see [`TimeScaler::progress`].
-    pub fn progress(&self) -> Progress {
-        self.scaler.progress()
-    }
-
-    /// The rate as a speed-scaling factor; see [`TimeScaler::speed_factor`].
-    pub fn speed_factor(&self, unit: FactorUnit) -> f64 {
-        self.scaler.speed_factor(unit)
     }
 
     /// Back to the start of the motion.
@@ -218,6 +175,16 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         self.last_error = error;
         write_reference(&self.path, &tick, out)?;
         Ok(tick)
+    }
+}
+
+/// The governor's operations act on the tracker's own time scaler.
+impl<P: Path, K: TaskMap> Governed for TrackingScaler<P, K> {
+    fn time_scaler(&self) -> &TimeScaler {
+        &self.scaler
+    }
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        &mut self.scaler
     }
 }
 

@@ -6,9 +6,10 @@
 mod alloc_counter;
 use alloc_counter::allocations_in;
 
+use trajscale::Governed;
 use trajscale::{
     Boundary, ErrorMetric, FactorUnit, JointSpace, Mode, NearestConfig, Path, PiecewisePath, Policy, RateLimits,
-    Reference, ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
+    RateMode, Reference, ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 fn spline(dof: usize, n: usize) -> PiecewisePath {
@@ -24,7 +25,11 @@ fn tracker(
 ) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof, 20);
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
-    let cfg = ScalerConfig { rate_slew, initial_check: true, ..ScalerConfig::new(9.5, 0.01, policy) };
+    let cfg = ScalerConfig {
+        rate: RateMode::from_keys(rate_slew, None, None).unwrap(),
+        initial_check: true,
+        ..ScalerConfig::new(9.5, 0.01, policy)
+    };
     let metric = ErrorMetric::new(JointSpace { dof }, 0.5).unwrap();
     TrackingScaler::new(path, TimeScaler::new(cfg).unwrap(), metric, nearest).unwrap()
 }
@@ -71,7 +76,9 @@ fn governed_tracker(dof: usize, mode: Mode) -> TrackingScaler<PiecewisePath, Joi
     let path = spline(dof, 20);
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.5, slowdown: 0.77 };
     let cfg = ScalerConfig { mode, initial_check: true, ..ScalerConfig::new(path.duration(), 0.01, policy) };
-    let scaler = TimeScaler::with_rate_limits(cfg, RateLimits { accel: 2.0, jerk: 20.0 }).unwrap();
+    let scaler =
+        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
+            .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut peak = vec![1e-6f64; dof];
     for k in 0..=1000 {
@@ -131,8 +138,12 @@ fn updates_allocate_nothing() {
                 Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 },
                 Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.2, max_factor: 3.0 },
             ] {
-                let cfg =
-                    ScalerConfig { mode, rate_slew: slew, initial_check: true, ..ScalerConfig::new(5.0, 0.01, policy) };
+                let cfg = ScalerConfig {
+                    mode,
+                    rate: RateMode::from_keys(slew, None, None).unwrap(),
+                    initial_check: true,
+                    ..ScalerConfig::new(5.0, 0.01, policy)
+                };
                 let mut sc = TimeScaler::new(cfg).unwrap();
                 let errors = [0.0, 0.3, 5.0, 50.0, f64::NAN, f64::INFINITY];
                 let n = allocations_in(|| {

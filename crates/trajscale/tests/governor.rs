@@ -9,8 +9,8 @@
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use trajscale::{
-    Boundary, ErrorMetric, FactorUnit, JointSpace, Mode, Path, PiecewisePath, Policy, RateLimits, RateProfile,
-    Reference, ScalerConfig, SpeedCaps, Status, TaskMap, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, FactorUnit, Governed, JointSpace, Mode, Path, PiecewisePath, Policy, RateLimits, RateMode,
+    RateProfile, Reference, ScalerConfig, SpeedCaps, Status, TaskMap, TimeScaler, TrackingScaler,
 };
 
 fn cases() -> u32 {
@@ -24,7 +24,7 @@ fn semi(e1: f64, e2: f64, speedup: f64, slowdown: f64) -> Policy {
 }
 
 fn governed(cfg: ScalerConfig) -> TimeScaler {
-    TimeScaler::with_rate_limits(cfg, LIMITS).unwrap()
+    TimeScaler::new(ScalerConfig { rate: RateMode::Governed(LIMITS), ..cfg }).unwrap()
 }
 
 /// Runs a scalar scaler at 1 kHz from `*t` to `until` with a constant error.
@@ -129,13 +129,15 @@ fn without_rate_limits_the_governor_calls_fail_naming_the_field() {
 #[test]
 fn bad_configuration_names_the_field() {
     let cfg = ScalerConfig::new(10.0, 0.05, semi(0.5, 10.0, 1.05, 0.77));
-    let bad = |l: RateLimits| TimeScaler::with_rate_limits(cfg, l).unwrap_err().field();
+    let bad = |l: RateLimits| TimeScaler::new(ScalerConfig { rate: RateMode::Governed(l), ..cfg }).unwrap_err().field();
     assert_eq!(bad(RateLimits { accel: 0.0, jerk: 1.0 }), "rate_accel");
     assert_eq!(bad(RateLimits { accel: f64::NAN, jerk: 1.0 }), "rate_accel");
     assert_eq!(bad(RateLimits { accel: 1.0, jerk: -1.0 }), "rate_jerk");
     assert_eq!(bad(RateLimits { accel: 1.0, jerk: f64::INFINITY }), "rate_jerk");
-    let slew = ScalerConfig { rate_slew: Some(1.0), ..cfg };
-    assert_eq!(TimeScaler::with_rate_limits(slew, LIMITS).unwrap_err().field(), "rate_slew");
+    // The file keys of a slew and of rate limits together name the slew; one limit alone the other.
+    assert_eq!(RateMode::from_keys(Some(1.0), Some(2.0), Some(20.0)).unwrap_err().field(), "rate_slew");
+    assert_eq!(RateMode::from_keys(None, Some(2.0), None).unwrap_err().field(), "rate_jerk");
+    assert_eq!(RateMode::from_keys(None, None, Some(2.0)).unwrap_err().field(), "rate_accel");
     let mut sc = governed(cfg);
     for f in [-0.1, 1.1, f64::NAN] {
         assert_eq!(sc.set_override(f).unwrap_err().field(), "override");
@@ -321,7 +323,7 @@ fn run_setup(su: &Setup) -> Result<(), TestCaseError> {
     let path = &su.path;
     let dof = path.dof();
     let (joint_peak, tool_peak) = peaks(path);
-    let scaler = TimeScaler::with_rate_limits(su.cfg, su.limits).unwrap();
+    let scaler = TimeScaler::new(ScalerConfig { rate: RateMode::Governed(su.limits), ..su.cfg }).unwrap();
     let metric = ErrorMetric::new(JointSpace { dof }, 1.0).unwrap();
     let mut tr = TrackingScaler::new(path.clone(), scaler, metric, None).unwrap();
     let v_joint: Option<Vec<f64>> =

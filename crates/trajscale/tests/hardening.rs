@@ -3,7 +3,7 @@
 
 use trajscale::{
     distance, Boundary, Error, ErrorMetric, JointSpace, NearestConfig, NearestGrid, Path, PiecewisePath, Policy,
-    Reference, ScalerConfig, ScalerState, TaskMap, TimeScaler, TrackingScaler, MAX_GRID_VALUES,
+    RateMode, Reference, ScalerConfig, ScalerState, TaskMap, TimeScaler, TrackingScaler, MAX_GRID_VALUES,
 };
 
 fn field<T: std::fmt::Debug>(result: trajscale::Result<T>) -> &'static str {
@@ -61,7 +61,7 @@ fn a_path_rebuilt_from_its_parts_evaluates_bit_for_bit() {
 
 #[test]
 fn a_scaler_resumed_from_its_state_continues_exactly() {
-    let cfg = ScalerConfig { rate_slew: Some(1.5), ..ScalerConfig::new(4.0, 0.05, POLICY) };
+    let cfg = ScalerConfig { rate: RateMode::Slew { rate: 1.5 }, ..ScalerConfig::new(4.0, 0.05, POLICY) };
     let error = |k: usize| 12.0 * ((k as f64) * 0.013).sin().abs();
     let mut original = TimeScaler::new(cfg).unwrap();
     for k in 0..700 {

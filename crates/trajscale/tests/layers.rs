@@ -130,3 +130,79 @@ fn the_check_sees_upward_imports_and_root_paths() {
     assert_eq!(violations("source/x.rs", "source", fine), Vec::<String>::new());
     assert_eq!(violations("new/x.rs", "new", "").len(), 1, "an unknown module is reported");
 }
+
+/// The top-level modules of the crate at `crates/<name>/src` and, for each, the top-level modules
+/// its files name through `crate::` (the root file, which declares them all, left out).
+fn module_graph(name: &str) -> std::collections::BTreeMap<String, std::collections::BTreeSet<String>> {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(name).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut graph = std::collections::BTreeMap::<String, std::collections::BTreeSet<String>>::new();
+    for path in &files {
+        let relative = path.strip_prefix(&src).expect("under src");
+        if relative == Path::new("lib.rs") {
+            continue;
+        }
+        let first = relative.components().next().expect("a component").as_os_str().to_string_lossy();
+        let module = first.trim_end_matches(".rs").to_string();
+        let source = std::fs::read_to_string(path).expect("read a source file");
+        let uses = graph.entry(module.clone()).or_default();
+        uses.extend(crate_paths(&source).into_iter().filter(|target| *target != module));
+    }
+    graph
+}
+
+/// A cycle of `graph` (`a → b → … → a`), if it has one.
+fn cycle(graph: &std::collections::BTreeMap<String, std::collections::BTreeSet<String>>) -> Option<Vec<String>> {
+    fn visit(
+        node: &str,
+        graph: &std::collections::BTreeMap<String, std::collections::BTreeSet<String>>,
+        stack: &mut Vec<String>,
+        done: &mut std::collections::BTreeSet<String>,
+    ) -> Option<Vec<String>> {
+        if let Some(at) = stack.iter().position(|n| n == node) {
+            let mut found = stack[at..].to_vec();
+            found.push(node.to_string());
+            return Some(found);
+        }
+        if done.contains(node) {
+            return None;
+        }
+        stack.push(node.to_string());
+        for next in graph.get(node).into_iter().flatten() {
+            if let Some(found) = visit(next, graph, stack, done) {
+                return Some(found);
+            }
+        }
+        stack.pop();
+        done.insert(node.to_string());
+        None
+    }
+    let mut done = std::collections::BTreeSet::new();
+    graph.keys().find_map(|node| visit(node, graph, &mut Vec::new(), &mut done))
+}
+
+#[test]
+fn the_scenario_crate_and_the_bindings_have_no_module_import_cycles() {
+    for name in ["trajscale", "trajscale-scenario", "trajscale-py", "trajscale-c"] {
+        let graph = module_graph(name);
+        assert!(graph.len() >= 4, "{name}: only {} modules found", graph.len());
+        if let Some(found) = cycle(&graph) {
+            panic!("{name}: the modules import each other in a cycle: {}", found.join(" → "));
+        }
+    }
+}
+
+#[test]
+fn the_cycle_check_finds_a_cycle() {
+    let edges = [("scaler", "governor"), ("governor", "tracking"), ("tracking", "scaler"), ("tracking", "errors")];
+    let mut graph = std::collections::BTreeMap::<String, std::collections::BTreeSet<String>>::new();
+    for (a, b) in edges {
+        graph.entry(a.into()).or_default().insert(b.into());
+    }
+    let found = cycle(&graph).expect("a cycle");
+    assert_eq!(found.first(), found.last());
+    assert_eq!(found.len(), 4, "{found:?}");
+    graph.get_mut("tracking").map(|uses| uses.remove("scaler"));
+    assert_eq!(cycle(&graph), None);
+}

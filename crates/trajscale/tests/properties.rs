@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use trajscale::{
     Boundary, ErrorMetric, JointSpace, Measurement, Mode, NearestConfig, NearestGrid, Path, PiecewisePath, Policy,
-    Reference, ScalerConfig, Status, Tick, TimeScaler, TrackingScaler, CHECK_SLACK,
+    RateMode, Reference, ScalerConfig, Status, Tick, TimeScaler, TrackingScaler, CHECK_SLACK,
 };
 
 fn cases() -> u32 {
@@ -94,7 +94,8 @@ fn scaler_config() -> impl Strategy<Value = ScalerConfig> {
             initial_check,
             min_rate,
             max_rate,
-            rate_slew,
+            rate: RateMode::from_keys(rate_slew, None, None).unwrap(),
+            ..ScalerConfig::default()
         })
 }
 
@@ -177,7 +178,7 @@ fn run_scaler(cfg: ScalerConfig, errors: &[f64], clocks: &[Clock]) -> Result<(),
     let bound = dur / cfg.min_rate;
     let finish_by = bound * (1.0 + 1e-9) + 1e-9;
     let mut sc = TimeScaler::new(cfg).map_err(|e| TestCaseError::fail(format!("{e}")))?;
-    let mut model = (cfg.rate_slew.is_none()).then(|| Model::new(cfg));
+    let mut model = (cfg.rate.slew().is_none()).then(|| Model::new(cfg));
     let mut next_k: u64 = 1; // the next regular check is at next_k·T_check
 
     let mut calls = 0;
@@ -273,7 +274,7 @@ fn run_scaler(cfg: ScalerConfig, errors: &[f64], clocks: &[Clock]) -> Result<(),
         // Continuity: between two ticks s moves by the rate(s) in force, never jumps (this is the
         // continuity of the map at every check, since no nearest-point replacement is used).
         let ds = tick.s - prev.s;
-        match cfg.rate_slew {
+        match cfg.rate.slew() {
             None => {
                 prop_assert_eq!(tick.rate_dot, 0.0);
                 if tick.status == Status::Working {

@@ -2,7 +2,7 @@
 //! the paper). Every expected number here comes from the formulas or from arithmetic written out in
 //! the comments, never from the scaler's own output.
 
-use trajscale::{Error, Measurement, Mode, Policy, ScalerConfig, Status, Tick, TimeScaler};
+use trajscale::{Error, Measurement, Mode, Policy, RateMode, ScalerConfig, Status, Tick, TimeScaler};
 
 fn semi(e1: f64, e2: f64, speedup: f64, slowdown: f64) -> Policy {
     Policy::SemiConstant { e1, e2, speedup, slowdown }
@@ -428,7 +428,10 @@ fn non_finite_error_is_the_slowest_factor() {
 /// 1 + 2 + (9 - 1.5)/0.5 = 18).
 #[test]
 fn rate_slew_ramps_by_hand() {
-    let cfg = ScalerConfig { rate_slew: Some(0.25), ..config(10.0, 1.0, semi(0.5, 10.0, 1.05, 0.5), Mode::Absolute) };
+    let cfg = ScalerConfig {
+        rate: RateMode::Slew { rate: 0.25 },
+        ..config(10.0, 1.0, semi(0.5, 10.0, 1.05, 0.5), Mode::Absolute)
+    };
     let mut sc = scaler(cfg);
     let dt = 0.001;
     let mut prev: Option<(f64, Tick)> = None;
@@ -475,7 +478,10 @@ fn rate_slew_ramps_by_hand() {
     assert!((end - 18.0).abs() <= dt + 1e-9, "finished at {end}");
 
     // Upward ramp: speedup 2, slew 0.5 → the rate climbs 1 → 2 over 2 s and stops there.
-    let cfg = ScalerConfig { rate_slew: Some(0.5), ..config(100.0, 1.0, semi(0.5, 10.0, 2.0, 0.5), Mode::Absolute) };
+    let cfg = ScalerConfig {
+        rate: RateMode::Slew { rate: 0.5 },
+        ..config(100.0, 1.0, semi(0.5, 10.0, 2.0, 0.5), Mode::Absolute)
+    };
     let mut sc = scaler(cfg);
     for i in 0..=10_000 {
         let t = i as f64 * 0.001;
@@ -608,9 +614,9 @@ fn invalid_configs_name_the_field() {
         (ScalerConfig { min_rate: f64::NAN, ..good }, "min_rate"),
         (ScalerConfig { max_rate: 0.9, ..good }, "max_rate"),
         (ScalerConfig { max_rate: f64::INFINITY, ..good }, "max_rate"),
-        (ScalerConfig { rate_slew: Some(0.0), ..good }, "rate_slew"),
-        (ScalerConfig { rate_slew: Some(f64::NAN), ..good }, "rate_slew"),
-        (ScalerConfig { rate_slew: Some(-1.0), ..good }, "rate_slew"),
+        (ScalerConfig { rate: RateMode::Slew { rate: 0.0 }, ..good }, "rate_slew"),
+        (ScalerConfig { rate: RateMode::Slew { rate: f64::NAN }, ..good }, "rate_slew"),
+        (ScalerConfig { rate: RateMode::Slew { rate: -1.0 }, ..good }, "rate_slew"),
     ];
     for (cfg, field) in cases {
         match TimeScaler::new(cfg) {
@@ -631,5 +637,8 @@ fn invalid_configs_name_the_field() {
     }
     assert_eq!(Mode::default(), Mode::Total);
     let d = ScalerConfig::new(3.0, 0.05, semi(0.5, 10.0, 1.05, 0.77));
-    assert_eq!((d.mode, d.initial_check, d.min_rate, d.max_rate, d.rate_slew), (Mode::Total, false, 0.05, 4.0, None));
+    assert_eq!(
+        (d.mode, d.initial_check, d.min_rate, d.max_rate, d.rate),
+        (Mode::Total, false, 0.05, 4.0, RateMode::Jump)
+    );
 }

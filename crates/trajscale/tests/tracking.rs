@@ -2,8 +2,8 @@
 //! the nearest-point search against analytic nearest points and a brute-force scan.
 
 use trajscale::{
-    Boundary, Error, ErrorMetric, JointSpace, Measurement, Mode, NearestConfig, Path, PiecewisePath, Policy, Reference,
-    ScalerConfig, Status, TaskMap, Tick, TimeScaler, TrackingScaler,
+    Boundary, Error, ErrorMetric, JointSpace, Measurement, Mode, NearestConfig, Path, PiecewisePath, Policy, RateMode,
+    Reference, ScalerConfig, Status, TaskMap, Tick, TimeScaler, TrackingScaler,
 };
 
 struct Rng(u64);
@@ -75,8 +75,12 @@ fn finite_difference_run(rate_slew: Option<f64>, mode: Mode) -> (usize, f64) {
     let knots = path.knots().to_vec();
     // The path is cubic per segment, so with a constant rate q_ref(t) is a cubic and the central
     // difference of dq has error h²·a³·|θ'''|/6: with h = 2.5e-4 and a ≤ 2 that is ≈ 1e-7·|θ'''|.
-    let cfg =
-        ScalerConfig { mode, rate_slew, max_rate: 2.0, ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6)) };
+    let cfg = ScalerConfig {
+        mode,
+        rate: RateMode::from_keys(rate_slew, None, None).unwrap(),
+        max_rate: 2.0,
+        ..ScalerConfig::new(1.0, 0.25, semi(0.5, 10.0, 1.3, 0.6))
+    };
     let mut tr = tracker(path, cfg, 1.0, None);
     let h = 2.5e-4;
     let mut out = Reference::new(3);
@@ -250,7 +254,8 @@ fn finished_holds_the_end_point_at_rest() {
 fn bad_clock_returns_the_last_reference() {
     let mut rng = Rng::new(2);
     let path = spline(&mut rng, 5, 2);
-    let cfg = ScalerConfig { rate_slew: Some(1.0), ..ScalerConfig::new(1.0, 0.2, semi(0.5, 10.0, 1.05, 0.5)) };
+    let cfg =
+        ScalerConfig { rate: RateMode::Slew { rate: 1.0 }, ..ScalerConfig::new(1.0, 0.2, semi(0.5, 10.0, 1.05, 0.5)) };
     let mut tr = tracker(path, cfg, 1.0, None);
     let mut out = Reference::new(2);
     for i in 0..=30 {
