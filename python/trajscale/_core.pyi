@@ -46,13 +46,16 @@ __all__ = [
     "_restore_time_scaler",
     "_restore_tracking",
     "arm_com_map",
+    "circle_pose_samples",
     "circle_samples",
     "hollerbach",
     "paper_com_reference",
     "paper_joint_path",
     "paper_task_info",
+    "polyline_pose_samples",
     "polyline_samples",
     "policy_defaults",
+    "quaternion_from_rotation",
     "robots",
     "scaler_defaults",
 ]
@@ -268,6 +271,8 @@ class TrackingScaler:
         tool_map: NativeTaskMap | Any = None,
         tool_dim: int | None = None,
         cells: int = 1000,
+        tool_angular_speed: float | None = None,
+        rotation_map: NativeTaskMap | None = None,
     ) -> None: ...
     def pause(self) -> None: ...
     def resume(self) -> None: ...
@@ -349,7 +354,10 @@ class Multibody:
     def bias(self, q: _Array, dq: _Array) -> _Array: ...
     def gravity(self, q: _Array) -> _Array: ...
     def frame_position(self, q: _Array, frame: str | None = None, offset: _ArrayLike = ...) -> _Array: ...
-    def frame_jacobian(self, q: _Array, frame: str | None = None, offset: _ArrayLike = ...) -> _Array: ...
+    def frame_jacobian(
+        self, q: _Array, frame: str | None = None, offset: _ArrayLike = ..., kind: str = "point"
+    ) -> _Array: ...
+    def frame_pose(self, q: _Array, frame: str | None = None, offset: _ArrayLike = ...) -> tuple[_Array, _Array]: ...
     def with_payload(self, mass: float, frame: str | None = None, offset: _ArrayLike = ...) -> Multibody: ...
     def inverse_kinematics(
         self,
@@ -359,16 +367,35 @@ class Multibody:
         offset: _ArrayLike = ...,
         tolerance: float = 1e-10,
         max_iterations: int = 500,
+        orientation: _ArrayLike | None = None,
+        orientation_weight: float = 0.2,
     ) -> _Array: ...
     def cartesian_path(
-        self, points: _Array, times: _Array, q_seed: _Array, frame: str | None = None, offset: _ArrayLike = ...
+        self,
+        points: _Array,
+        times: _Array,
+        q_seed: _Array,
+        frame: str | None = None,
+        offset: _ArrayLike = ...,
+        orientations: str | _ArrayLike | None = None,
     ) -> Spline: ...
     def frame_point(self, frame: str | None = None, offset: _ArrayLike = ...) -> NativeTaskMap: ...
+    def frame_pose_map(
+        self, frame: str | None = None, offset: _ArrayLike = ..., angle_scale: float = 1.0, combine: str = "norm"
+    ) -> NativeTaskMap: ...
+    def frame_rotation(self, frame: str | None = None) -> NativeTaskMap: ...
 
 def circle_samples(
     center: _ArrayLike, radius: float, normal: _ArrayLike, duration: float, samples: int
 ) -> tuple[_Array, _Array]: ...
 def polyline_samples(vertices: _Array, duration: float, samples_per_segment: int) -> tuple[_Array, _Array]: ...
+def circle_pose_samples(
+    center: _ArrayLike, radius: float, normal: _ArrayLike, duration: float, samples: int, start: _ArrayLike
+) -> tuple[_Array, _Array, _Array]: ...
+def polyline_pose_samples(
+    vertices: _Array, orientations: _Array, duration: float, samples_per_segment: int
+) -> tuple[_Array, _Array, _Array]: ...
+def quaternion_from_rotation(rotation: _Array) -> _Array: ...
 
 def arm_com_map() -> NativeTaskMap: ...
 def paper_task_info() -> tuple[float, float, float, float, tuple[float, float]]: ...
@@ -422,6 +449,7 @@ def _restore_time_scaler(
     state: tuple[
         tuple[float, float, float, float, float, float, float, bool, bool],
         tuple[float, float, list[float] | None, float, float, float, int, float | None] | None,
+        tuple[tuple[float, float, float], tuple[float, float, float, float, float, float, float, float, float]] | None,
     ],
     last: tuple[float, float, float, bool, int] | None,
 ) -> TimeScaler: ...

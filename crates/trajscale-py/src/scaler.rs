@@ -105,6 +105,7 @@ fn policy_repr(policy: &Policy) -> String {
         Policy::Hyperbolic { e_ok, min_factor, max_factor } => {
             format!("Hyperbolic(e_ok={e_ok}, min_factor={min_factor}, max_factor={max_factor})")
         }
+        Policy::SpeedAware(p) => crate::speed_aware::repr(&p),
     }
 }
 
@@ -113,6 +114,7 @@ pub fn policy_object(py: Python<'_>, policy: Policy) -> PyResult<Bound<'_, PyAny
     match policy {
         Policy::SemiConstant { .. } => Ok(Bound::new(py, SemiConstant { policy })?.into_any()),
         Policy::Hyperbolic { .. } => Ok(Bound::new(py, Hyperbolic { policy })?.into_any()),
+        Policy::SpeedAware(_) => Ok(Bound::new(py, crate::speed_aware::SpeedAware { policy })?.into_any()),
     }
 }
 
@@ -124,7 +126,10 @@ pub fn extract_policy(policy: &Bound<'_, PyAny>) -> PyResult<Policy> {
     if let Ok(p) = policy.cast::<Hyperbolic>() {
         return Ok(p.get().policy);
     }
-    Err(config_error("policy", "must be a SemiConstant or a Hyperbolic"))
+    if let Ok(p) = policy.cast::<crate::speed_aware::SpeedAware>() {
+        return Ok(p.get().policy);
+    }
+    Err(config_error("policy", "must be a SemiConstant, a Hyperbolic or a SpeedAware"))
 }
 
 /// The on-line time scaler driven by a scalar tracking error [%]: `s = a·t + b` maps clock
@@ -302,6 +307,16 @@ governor_methods! {
     #[getter]
     fn status(slf: &Bound<'_, Self>) -> PyResult<i32> {
         Ok(shared(slf)?.last.map_or(Status::Working as i32, |t| t.status as i32))
+    }
+
+    /// The speed-aware policy's estimate after the last check, a dict: `static_error` (the
+    /// part no rate removes), `speed_error` (the part the fit puts on speed at that check),
+    /// `budget` (what the speed-dependent part may be) [error unit]; `speed_gain` [error unit
+    /// per unit/s] and `accel_gain` [error unit per unit/s²]. `None` before the first check or
+    /// for another policy.
+    fn estimate<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let estimate = shared(slf)?.inner.estimate();
+        estimate.map(|e| crate::speed_aware::estimate_dict(slf.py(), &e)).transpose()
     }
 
     /// Pickles the settings and the exact state: the copy resumes bit for bit.

@@ -4,7 +4,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::PyClass;
-use trajscale::{GovernorState, Hold, ScalerConfig, ScalerState, SpeedCaps, Status, Tick};
+use trajscale::{GovernorState, Hold, ScalerConfig, ScalerState, SpeedAwareState, SpeedCaps, Status, Tick};
 
 use crate::convert::toml_value;
 use crate::errors::{busy, config_error, config_error_at, IntoPyResult};
@@ -84,20 +84,24 @@ pub fn tick_from((s, rate, rate_dot, checked, status): TickTuple) -> PyResult<Ti
 }
 
 /// The scaler's state as `(rate, target, offset, s, travel_time, t_last, t_next, started,
-/// finished)` and the governed rate's, if any (for pickling).
-pub type StateTuple = ((f64, f64, f64, f64, f64, f64, f64, bool, bool), Option<GovernorTuple>);
+/// finished)`, the governed rate's and the speed-aware fit's `(theta, covariance)`, if any (for
+/// pickling).
+pub type StateTuple =
+    ((f64, f64, f64, f64, f64, f64, f64, bool, bool), Option<GovernorTuple>, Option<([f64; 3], [f64; 9])>);
 
 /// A state as a [`StateTuple`].
 pub fn state_tuple(st: &ScalerState) -> StateTuple {
     let plain = (st.rate, st.target, st.offset, st.s, st.travel_time, st.t_last, st.t_next, st.started, st.finished);
-    (plain, st.governor.as_ref().map(governor_tuple))
+    let fit = st.speed_fit.as_ref().map(|f| (f.theta, f.covariance));
+    (plain, st.governor.as_ref().map(governor_tuple), fit)
 }
 
 /// A [`StateTuple`] of a motion lasting `duration` [s] as a state.
-pub fn state_from((plain, governor): StateTuple, duration: f64) -> PyResult<ScalerState> {
+pub fn state_from((plain, governor, fit): StateTuple, duration: f64) -> PyResult<ScalerState> {
     let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = plain;
     let governor = governor.map(|g| governor_from(g, duration)).transpose()?;
-    Ok(ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor })
+    let speed_fit = fit.map(|(theta, covariance)| SpeedAwareState { theta, covariance });
+    Ok(ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit })
 }
 
 /// The governed rate's state as `(rate_accel, rate_jerk, caps, rate, accel, override, hold,

@@ -199,6 +199,9 @@ impl TaskMap for SharedTaskMap {
     fn point(&self, q: &[f64], out: &mut [f64]) {
         self.0.point(q, out)
     }
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.0.distance(a, b)
+    }
 }
 
 type DynMap = Box<dyn TaskMap + Send + Sync>;
@@ -448,8 +451,10 @@ governor_methods! {
     /// velocity limits `joint_velocity` [joint unit/s] (array-like, `len = dof`; `ṡ ≤ min_i v_i /
     /// |θ_i'(s)|`) and/or a tool speed limit `tool_speed` [task unit/s] through `tool_map` (`ṡ ≤
     /// v / ‖dp/ds‖`; a `NativeTaskMap` or a callable `q -> point` with `tool_dim`), each over
-    /// `cells` equal cells of the path. Needs rate limits.
-    #[pyo3(signature = (*, joint_velocity = None, tool_speed = None, tool_map = None, tool_dim = None, cells = 1000))]
+    /// `cells` equal cells of the path; and/or a tool angular speed limit `tool_angular_speed`
+    /// [rad/s] through `rotation_map` (`robot.frame_rotation()`). Needs rate limits.
+    #[pyo3(signature = (*, joint_velocity = None, tool_speed = None, tool_map = None, tool_dim = None, cells = 1000, tool_angular_speed = None, rotation_map = None))]
+    #[allow(clippy::too_many_arguments)]
     fn set_caps(
         slf: &Bound<'_, Self>,
         joint_velocity: Option<&Bound<'_, PyAny>>,
@@ -457,6 +462,8 @@ governor_methods! {
         tool_map: Option<&Bound<'_, PyAny>>,
         tool_dim: Option<usize>,
         cells: usize,
+        tool_angular_speed: Option<f64>,
+        rotation_map: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let joint_velocity = joint_velocity.map(|v| vector(v, "joint_velocity")).transpose()?;
         let mut this = exclusive(slf)?;
@@ -466,8 +473,19 @@ governor_methods! {
             (Some(_), None) => return Err(config_error("tool_map", "a tool speed cap needs `tool_map`")),
             (None, _) => None,
         };
+        let angular = match (tool_angular_speed, rotation_map) {
+            (Some(w), Some(map)) => match map.cast::<NativeTaskMap>() {
+                Ok(native) => Some((Box::new(SharedTaskMap(native.get().inner.clone())) as DynMap, w)),
+                Err(_) => {
+                    return Err(config_error("rotation_map", "must be a native rotation map (Multibody.frame_rotation)"))
+                }
+            },
+            (Some(_), None) => return Err(config_error("rotation_map", "an angular speed cap needs `rotation_map`")),
+            (None, _) => None,
+        };
         let tool = tool.as_ref().map(|(map, v)| (&**map, *v));
-        let caps = SpeedCaps::for_path(this.inner.path(), joint_velocity.as_deref(), tool, cells);
+        let angular = angular.as_ref().map(|(map, w)| (&**map, *w));
+        let caps = SpeedCaps::for_path(this.inner.path(), joint_velocity.as_deref(), tool, angular, cells);
         // A Python path or tool map that failed while it was sampled.
         this.raise_pending()?;
         pending.raise()?;

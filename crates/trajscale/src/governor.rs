@@ -113,22 +113,44 @@ impl SpeedCaps {
         Self::from_cells(duration, caps)
     }
 
-    /// The caps of `path` from joint velocity limits [joint unit/s] (`len = dof`) and/or a tool
-    /// speed limit [task unit/s] through a task map (the smaller in each cell), over `cells` cells;
-    /// at least one must be given.
+    /// The caps of `path` from joint velocity limits [joint unit/s] (`len = dof`), a tool speed
+    /// limit [task unit/s] through a task map and a tool angular speed limit [rad/s] through a
+    /// rotation map (see [`SpeedCaps::tool_angular_speed`]), the smallest in each cell, over
+    /// `cells` cells; at least one must be given.
     pub fn for_path<P: Path, K: TaskMap + ?Sized>(
         path: &P,
         joint_velocity: Option<&[f64]>,
         tool: Option<(&K, f64)>,
+        angular: Option<(&K, f64)>,
         cells: usize,
     ) -> Result<Self> {
         let joint = joint_velocity.map(|v| Self::joint_velocity(path, v, cells)).transpose()?;
         let tool = tool.map(|(map, v)| Self::tool_speed(path, map, v, cells)).transpose()?;
-        match (joint, tool) {
-            (Some(j), Some(t)) => j.min(&t),
-            (Some(c), None) | (None, Some(c)) => Ok(c),
-            (None, None) => Err(Error::invalid("caps", "set joint_velocity or tool_speed")),
+        let angular = angular.map(|(map, w)| Self::tool_angular_speed(path, map, w, cells)).transpose()?;
+        let mut caps: Option<SpeedCaps> = None;
+        for c in [joint, tool, angular].into_iter().flatten() {
+            caps = Some(match caps {
+                Some(a) => a.min(&c)?,
+                None => c,
+            });
         }
+        caps.ok_or_else(|| Error::invalid("caps", "set joint_velocity, tool_speed or tool_angular_speed"))
+    }
+
+    /// A tool angular speed limit `w_max` [rad/s] (finite, > 0) through `rotation`, a task map of
+    /// dimension 9 writing the tool frame's rotation matrix divided by √2 (as
+    /// `robot::multibody::FrameRotation` does): then `‖d(point)/ds‖ = ‖ω‖/ṡ` exactly
+    /// (`‖Ṙ‖_F = ‖ω̂·R‖_F = √2·‖ω‖`), and the caps `ṡ ≤ w_max / ‖ω/ṡ‖` are [`SpeedCaps::tool_speed`]'s,
+    /// with the same bound over each cell.
+    pub fn tool_angular_speed<P: Path, K: TaskMap + ?Sized>(
+        path: &P,
+        rotation: &K,
+        w_max: f64,
+        cells: usize,
+    ) -> Result<Self> {
+        check_len("rotation map dim", 9, rotation.dim())?;
+        check_positive("tool_angular_speed", w_max)?;
+        Self::tool_speed(path, rotation, w_max, cells)
     }
 
     /// The smaller of two caps in each cell (both over the same duration and cells).
