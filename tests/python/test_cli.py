@@ -10,7 +10,7 @@ import pytest
 from trajscale import reproduce
 
 SCRIPT = Path(sys.executable).with_name("trajscale")
-CSVS = ["sim1/none.csv", "sim1/scaled.csv", "sim1/scaled_initial_check.csv", "sim2/none.csv", "sim2/scaled.csv", "sim2/nearest.csv"]
+CSVS = ["sim1/none.csv", "sim1/scaled.csv", "sim1/scaled_initial_check.csv", "sim1/speed_aware.csv", "sim2/none.csv", "sim2/scaled.csv", "sim2/nearest.csv", "sim2/speed_aware.csv"]
 
 
 def run(*args, check=True):
@@ -30,7 +30,7 @@ def test_reproduce_writes_every_file_and_is_deterministic(tmp_path):
     for name in CSVS + ["fig5.png", "fig6.png", "fig7.png", "fig8.png", "summary.json"]:
         assert (first / name).is_file(), name
     summary = json.loads((first / "summary.json").read_text())
-    assert set(summary) == {"sim1", "sim2"} and set(summary["sim2"]) == {"none", "scaled", "nearest"}
+    assert set(summary) == {"sim1", "sim2"} and set(summary["sim2"]) == {"none", "scaled", "nearest", "speed_aware"}
     assert summary["sim2"]["nearest"]["settings"]["scaler"]["t_check"] == 0.05
     reproduce.run(second, figures=False, echo=False)
     for name in CSVS:

@@ -25,8 +25,8 @@ timing = "error"
 def test_shipped_scenarios_have_the_papers_runs():
     assert {"paper_sim1", "paper_sim2", "paper_compare"} <= set(scenario.builtin_names())
     sim1, sim2 = scenario.builtin("paper_sim1"), scenario.builtin("paper_sim2")
-    assert sim1.runs == ["none", "scaled", "scaled_initial_check"]
-    assert sim2.runs == ["none", "scaled", "nearest"]
+    assert sim1.runs == ["none", "scaled", "scaled_initial_check", "speed_aware"]
+    assert sim2.runs == ["none", "scaled", "nearest", "speed_aware"]
     assert scenario.settings(sim1, "scaled")["scaler"]["t_check"] == 0.5
     assert scenario.settings(sim2, "nearest")["scaler"]["t_check"] == 0.05
     assert scenario.settings(sim1, "scaled_initial_check")["scaler"]["initial_check"] is True

@@ -9,9 +9,10 @@ use crate::errors::IntoPyResult;
 use crate::scaler::{shared, TimeScaler};
 
 /// Speed-aware policy (docs/speed-aware.md): a recursive least-squares fit, over the checks, of
-/// the error against the reference's speed `‖θ'(s)‖·ṡ` and acceleration `‖θ''(s)‖·ṡ²`, with an
-/// intercept for the part no rate removes; each check sets the largest rate at which the fit
-/// predicts the speed-dependent part within `max(target − static part, speed_error)`.
+/// the error's changes against those of the reference's speed `‖θ'(s)‖·ṡ` and acceleration
+/// `‖θ''(s)‖·ṡ²`; what the speed does not explain is the static part, which no rate removes.
+/// Each check sets the largest rate at which the fit predicts the speed-dependent part within
+/// `max(target − static part, speed_error)`.
 /// `target` > 0 and `speed_error` > 0 are in the error's unit (e.g. %), `memory` > 0 [s] is the
 /// time constant of the fit's forgetting. The rate is the policy's own (the scaler's `mode`
 /// does not apply), within `[min_rate, max_rate]`. Immutable: may be shared between threads.
@@ -82,17 +83,17 @@ pub fn repr(p: &Params) -> String {
     format!("SpeedAware(target={}, speed_error={}, memory={})", p.target, p.speed_error, p.memory)
 }
 
-/// The fit's state as `(theta, covariance)` (for pickling).
-pub type FitTuple = ([f64; 3], [f64; 9]);
+/// The fit's state as `(gains, covariance, last)` (for pickling).
+pub type FitTuple = ([f64; 2], [f64; 4], [f64; 3]);
 
 /// A fit's state as a [`FitTuple`].
 pub fn fit_tuple(s: &SpeedAwareState) -> FitTuple {
-    (s.theta, s.covariance)
+    (s.gains, s.covariance, s.last)
 }
 
 /// A [`FitTuple`] as a fit's state.
-pub fn fit_from((theta, covariance): FitTuple) -> SpeedAwareState {
-    SpeedAwareState { theta, covariance }
+pub fn fit_from((gains, covariance, last): FitTuple) -> SpeedAwareState {
+    SpeedAwareState { gains, covariance, last }
 }
 
 /// The estimate as a dict: `static_error`, `speed_gain`, `accel_gain`, `speed_error`, `budget`.

@@ -720,8 +720,12 @@ fn resumed_fit(policy: &Policy, saved: Option<SpeedAwareState>) -> Result<Option
     match (policy, saved) {
         (Policy::SpeedAware(p), None) => Ok(Some(SpeedFit::new(p))),
         (Policy::SpeedAware(_), Some(state)) => {
-            if state.theta.iter().chain(&state.covariance).any(|v| !v.is_finite()) {
-                return Err(Error::invalid("speed_fit", "the fit's coefficients and covariance must be finite"));
+            let finite = state.gains.iter().chain(&state.covariance).all(|v| v.is_finite());
+            if !finite || state.gains.iter().any(|k| *k < 0.0) || state.last.iter().any(|v| v.is_infinite()) {
+                return Err(Error::invalid(
+                    "speed_fit",
+                    "the gains must be finite and >= 0, the covariance finite, the last sample finite or NaN",
+                ));
             }
             Ok(Some(SpeedFit::from_state(state)))
         }
