@@ -14,7 +14,7 @@ use crate::scaler::{shared, TimeScaler};
 /// Each check sets the largest rate at which the fit predicts the speed-dependent part within
 /// `max(target − static part, speed_error)`.
 /// `target` > 0 and `speed_error` > 0 are in the error's unit (e.g. %), `memory` > 0 [s] is the
-/// time constant of the fit's forgetting. The rate is the policy's own (the scaler's `mode`
+/// time constant of the fit's forgetting (default: the core's, 1 s). The rate is the policy's own (the scaler's `mode`
 /// does not apply), within `[min_rate, max_rate]`. Immutable: may be shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
@@ -25,8 +25,9 @@ pub struct SpeedAware {
 #[pymethods]
 impl SpeedAware {
     #[new]
-    #[pyo3(signature = (target, speed_error, memory = Params::default().memory))]
-    fn new(target: f64, speed_error: f64, memory: f64) -> PyResult<Self> {
+    #[pyo3(signature = (target, speed_error, memory = None))]
+    fn new(target: f64, speed_error: f64, memory: Option<f64>) -> PyResult<Self> {
+        let memory = memory.unwrap_or(Params::default().memory);
         let policy = Policy::SpeedAware(Params { target, speed_error, memory });
         policy.validate().py()?;
         Ok(Self { policy })
