@@ -8,6 +8,7 @@
 
 mod config;
 mod governor;
+mod pose;
 mod scaler;
 mod speed_aware;
 mod status;
@@ -15,6 +16,7 @@ mod tracking;
 
 pub use config::*;
 pub use governor::*;
+pub use pose::*;
 pub use scaler::*;
 pub use speed_aware::*;
 pub use status::{ts_last_error_message, ts_status_string, TsStatus};

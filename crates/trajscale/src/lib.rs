@@ -1,6 +1,6 @@
 //! trajscale: tracking-error based on-line trajectory time scaling for robot manipulators
 //! (Szádeczky-Kardoss & Kiss, INES 2006). Real-time safe: no allocation after construction.
-#![doc = include_str!("../../../README.md")]
+#![doc = include_str!("../README.md")]
 // `!(x > 0.0)` rejects NaN as well as non-positive values: the validation relies on it.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 // Units are written in brackets (`[s]`, `[N·m]`), which rustdoc would read as links.
@@ -44,7 +44,7 @@ pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick
 pub use tracking::{Reference, TrackingScaler};
 
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};
-pub use robot::{FrameId, FramePoint, Multibody, PlantEffects, PlantEffectsConfig};
+pub use robot::{FrameId, FramePoint, JointDynamics, JointKind, Multibody, PlantEffects, PlantEffectsConfig, UrdfOptions};
 
 pub use controller::{ComputedTorque, Controller, IndependentPid, PdConfig, PdGravity, PidConfig};
 
