@@ -123,6 +123,21 @@ def open_folder(out: str | os.PathLike[str], *, force: bool = False, command: st
     return path
 
 
+def write_atomic(path: str | os.PathLike[str], text: str) -> None:
+    """Writes ``text`` to ``path`` whole or not at all: into a hidden sibling, renamed over
+    ``path`` (removed again if anything fails)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
 def strict(value: Any) -> Any:
     """``value`` with every non-finite float as ``None`` (JSON has no NaN or infinity)."""
     if isinstance(value, float) and not math.isfinite(value):

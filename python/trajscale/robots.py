@@ -15,6 +15,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from trajscale import files
 from trajscale._core import (
     ConfigError,
     Multibody,
@@ -95,9 +96,9 @@ def load(name_or_urdf_path: str | PathLike[str]) -> Multibody:
         if not path.is_file():
             raise _error(f"{key!r} is neither a shipped robot ({', '.join(sorted(shipped))}) nor a URDF file")
     try:
-        xml = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as err:
-        raise _error(f"{str(path)!r} cannot be read: {err}") from None
+        xml = files.read_text(path, what="URDF file")
+    except files.FileError as err:
+        raise _error(str(err)) from None
     return Multibody.from_urdf(xml, urdf_path=str(path.resolve()), tool_frame=tool)
 
 

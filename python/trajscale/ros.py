@@ -15,15 +15,26 @@ from __future__ import annotations
 import io
 import math
 import os
+import reprlib
 from dataclasses import dataclass
 from typing import IO, Any, Union
 
 import numpy as np
 import yaml
 
+from trajscale import files, strict_yaml
 from trajscale._core import ConfigError, NativePath, NonFiniteError, Sampled, ShapeError, Spline
 
 Source = Union[str, "os.PathLike[str]", IO[str]]
+
+#: Largest YAML text read [bytes].
+MAX_BYTES = 256 << 20
+
+_short = reprlib.Repr()
+_short.maxstring = 40
+_short.maxother = 40
+_short.maxlist = 8
+_short.maxdict = 8
 
 
 @dataclass(frozen=True)
@@ -107,9 +118,9 @@ def read_joint_trajectory(source: Source, *, index: int | None = None) -> JointT
     """
     name, text = _read(source)
     try:
-        documents = [d for d in yaml.safe_load_all(text) if d is not None and not _is_message_info(d)]
+        documents = [d for d in strict_yaml.load_all(text) if d is not None and not _is_message_info(d)]
     except yaml.YAMLError as err:
-        raise _fail(ConfigError, "yaml", f"{name}: not YAML: {err}") from None
+        raise _fail(ConfigError, "yaml", f"{name}: not YAML: {' '.join(str(err).split())}") from None
     if not documents:
         raise _fail(ConfigError, "yaml", f"{name}: holds no message")
     if index is None:
@@ -208,14 +219,24 @@ def _knot_accelerations(s: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndar
 def _read(source: Source) -> tuple[str, str]:
     """The source's name for messages, and its text."""
     if isinstance(source, io.TextIOBase) or hasattr(source, "read"):
-        return getattr(source, "name", "<stream>"), source.read()  # type: ignore[union-attr]
+        name = str(getattr(source, "name", "<stream>"))
+        try:
+            text = source.read(MAX_BYTES + 1)  # type: ignore[union-attr]
+        except (OSError, UnicodeDecodeError) as err:
+            raise _fail(ConfigError, "source", f"{name}: cannot be read: {err}") from None
+        if not isinstance(text, str):
+            raise _fail(ConfigError, "source", f"{name}: is not a text stream (open it in text mode)")
+        if len(text) > MAX_BYTES:
+            raise _fail(ConfigError, "source", f"{name}: is larger than {MAX_BYTES >> 20} MiB, the most trajscale reads")
+        return name, text
     if isinstance(source, str) and ("\n" in source or source.lstrip().startswith("{")):
         return "<text>", source
     try:
-        with open(source, encoding="utf-8") as f:  # type: ignore[arg-type]
-            return os.fspath(source), f.read()  # type: ignore[arg-type]
-    except OSError as err:
-        raise _fail(ConfigError, "source", f"cannot read {source!r}: {err.strerror}") from None
+        return os.fspath(source), files.read_text(source, limit=MAX_BYTES, what="YAML file")  # type: ignore[arg-type]
+    except files.FileError as err:
+        raise _fail(ConfigError, "source", str(err)) from None
+    except TypeError:
+        raise _fail(ConfigError, "source", f"must be a file name, an open text file or YAML text, got {type(source).__name__}") from None
 
 
 def _is_message_info(document: Any) -> bool:
@@ -246,7 +267,7 @@ def _parse(where: str, message: dict[str, Any]) -> JointTrajectory:
     if not isinstance(names, list) or not names or not all(isinstance(n, str) and n for n in names):
         raise _fail(ConfigError, "joint_names", f"{where}: `joint_names` must be a non-empty list of names")
     if len(set(names)) != len(names):
-        raise _fail(ConfigError, "joint_names", f"{where}: `joint_names` has duplicates: {names}")
+        raise _fail(ConfigError, "joint_names", f"{where}: `joint_names` has duplicates: {_short.repr(names)}")
     points = message["points"]
     if isinstance(points, list) and "..." in points:
         field = f"points[{points.index('...')}]"
@@ -280,15 +301,22 @@ def _parse(where: str, message: dict[str, Any]) -> JointTrajectory:
     )
 
 
+#: Largest ``sec`` of a Duration (an int32 in builtin_interfaces).
+MAX_SECONDS = 2**31 - 1
+#: Largest magnitude of an integer read as a float.
+MAX_FLOAT = int(np.finfo(float).max)
+
+
 def _duration(where: str, field: str, value: Any) -> float:
-    """A builtin_interfaces/Duration ``{sec, nanosec}`` in seconds (>= 0)."""
+    """A builtin_interfaces/Duration ``{sec, nanosec}`` in seconds (>= 0; sec an int32 as in the
+    message)."""
     if not isinstance(value, dict):
         raise _fail(ConfigError, field, f"{where}: `{field}` must be {{sec: ..., nanosec: ...}}")
     sec, nanosec = value.get("sec", 0), value.get("nanosec", 0)
     if not all(isinstance(v, int) and not isinstance(v, bool) for v in (sec, nanosec)):
-        raise _fail(ConfigError, field, f"{where}: `{field}` sec and nanosec must be integers, got {value}")
-    if not 0 <= nanosec < 1_000_000_000 or sec < 0:
-        raise _fail(ConfigError, field, f"{where}: `{field}` needs sec >= 0 and nanosec in [0, 1e9), got {value}")
+        raise _fail(ConfigError, field, f"{where}: `{field}` sec and nanosec must be integers, got {_short.repr(value)}")
+    if not 0 <= nanosec < 1_000_000_000 or not 0 <= sec <= MAX_SECONDS:
+        raise _fail(ConfigError, field, f"{where}: `{field}` needs sec in [0, {MAX_SECONDS}] and nanosec in [0, 1e9), got {_short.repr(value)}")
     return sec + nanosec * 1e-9
 
 
@@ -304,7 +332,9 @@ def _vector(where: str, field: str, value: Any, dof: int, *, required: bool) -> 
         raise _fail(ShapeError, field, f"{where}: `{field}` has length {len(value)}, expected {dof} (joint_names)")
     for j, v in enumerate(value):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise _fail(ConfigError, f"{field}[{j}]", f"{where}: `{field}[{j}]` must be a number, got {v!r}")
+            raise _fail(ConfigError, f"{field}[{j}]", f"{where}: `{field}[{j}]` must be a number, got {_short.repr(v)}")
+        if isinstance(v, int) and not -MAX_FLOAT <= v <= MAX_FLOAT:
+            raise _fail(NonFiniteError, f"{field}[{j}]", f"{where}: `{field}[{j}]` = {_short.repr(v)} is beyond a float's range")
         if not math.isfinite(v):
             raise _fail(NonFiniteError, f"{field}[{j}]", f"{where}: `{field}[{j}]` is {v}, must be finite")
     return np.array(value, dtype=float)

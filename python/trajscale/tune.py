@@ -5,6 +5,7 @@ its worst case over a grid of unknowns); the study lives in a journal file, so a
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import re
@@ -13,14 +14,16 @@ import sys
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Iterable, Iterator, Sequence
 
 from trajscale import backends
+from trajscale import journal as journals
 from trajscale import scenario as scenarios
 from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
 from trajscale.batch import threads_argument
-from trajscale.output import dumps, open_folder
+from trajscale.locks import folder_lock
+from trajscale.output import dumps, open_folder, write_atomic
 from trajscale.results import settings_columns, write_table
 from trajscale.scenario import Scenario, ScenarioError
 from trajscale.sweep import _scalar, pareto_front
@@ -30,6 +33,10 @@ METRICS = ("travel_time", "max_error", "max_error_2nd_half", "rms_error", "satur
 STUDY_NAME = "trajscale-tune"
 #: Exit status after a Ctrl-C (the shell's convention for SIGINT).
 INTERRUPTED = 130
+#: Most trials of a study (each is a journal record and a point of the sampler's model).
+MAX_TRIALS = 1_000_000
+#: Most trials asked together.
+MAX_BATCH = 100_000
 
 
 class SpecError(ScenarioError):
@@ -229,9 +236,16 @@ def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
     from optuna.storages.journal import JournalFileBackend
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = JournalStorage(JournalFileBackend(str(journal)))
-    study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=["minimize", "minimize"], load_if_exists=True)
-    stored, wanted = study.user_attrs.get("problem"), problem.fingerprint()
+    journals.repair(journal)
+    try:
+        # The folder's lock (locks.folder_lock) keeps other processes out: no lock file of Optuna's.
+        storage = JournalStorage(JournalFileBackend(str(journal), lock_obj=_HeldLock()))
+        study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=["minimize", "minimize"], load_if_exists=True)
+        stored = study.user_attrs.get("problem")
+    except Exception as err:  # Optuna's reader raises whatever a damaged line makes it raise
+        reason = " ".join(str(err).split())[:200] or type(err).__name__
+        raise _spec_error("--out", str(journal), f"is not a readable study journal ({reason}); remove it or use another --out") from None
+    wanted = problem.fingerprint()
     if stored is None:
         study.set_user_attr("problem", wanted)
     elif stored != wanted:
@@ -245,6 +259,16 @@ def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
     return study
 
 
+class _HeldLock:
+    """Optuna's journal lock when the folder's lock is held already: nothing to do."""
+
+    def acquire(self) -> bool:
+        return True
+
+    def release(self) -> None:
+        pass
+
+
 def counted(study: Any) -> list[Any]:
     """The trials that count against the budget: scored ones and those with invalid settings
     (not those an interruption cut short)."""
@@ -256,47 +280,82 @@ def counted(study: Any) -> list[Any]:
 
 def run_trials(study: Any, problem: Problem, trials: int, backend: Backend, *, batch: int = 4, progress: bool = True) -> bool:
     """Runs trials until ``trials`` count, ``batch`` at a time (their simulations go to the
-    backend together). Ctrl-C ends the run after the batch in flight (a second one at once);
-    returns False if interrupted."""
+    backend together, a slice of at most one chunk at a time). Ctrl-C stops within the slice in
+    flight, whose trials are told failed (not counted; a rerun draws new ones); a second one
+    raises KeyboardInterrupt. Returns False if interrupted."""
     import optuna
     from tqdm import tqdm
 
     distributions = {k: d.distribution() for k, d in problem.space.items()}
+    per_slice = max(1, backend.chunk_size() // max(1, len(problem.points)))
     with _StopOnInterrupt() as interrupt, tqdm(total=trials, initial=min(len(counted(study)), trials), desc="tune", unit="trial", disable=not progress, leave=False) as bar:
         while not interrupt.stopped and (left := trials - len(counted(study))) > 0:
-            asked = [study.ask(distributions) for _ in range(min(batch, left))]
-            for trial, score in zip(asked, evaluate(problem, [t.params for t in asked], backend)):
-                if "invalid" in score:
-                    trial.set_user_attr("invalid", score["invalid"])
-                    study.tell(trial, state=optuna.trial.TrialState.FAIL)
-                    continue
-                for key in ("worst", "points"):
-                    trial.set_user_attr(key, score[key])
-                for name, violation in score["constraints"].items():
-                    trial.set_constraint(name, violation)
-                study.tell(trial, score["values"])
-            bar.update(len(asked))
+            size = min(batch, left)
+            for start in range(0, size, per_slice):
+                if interrupt.stopped:
+                    break
+                asked = [study.ask(distributions) for _ in range(min(per_slice, size - start))]
+                try:
+                    with interrupt.raising():
+                        scores = evaluate(problem, [t.params for t in asked], backend)
+                except KeyboardInterrupt:
+                    if not interrupt.stopped:
+                        raise
+                    for trial in asked:  # cut short: failed, and not counted
+                        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                    break
+                for trial, score in zip(asked, scores):
+                    _tell(study, trial, score)
+                bar.update(len(asked))
             front = feasible_front(study)
             bar.set_postfix(front=len(front), best=f"{front[0]['travel_time']:.3f}s" if front else "-")
     return not interrupt.stopped
 
 
+def _tell(study: Any, trial: Any, score: dict[str, Any]) -> None:
+    """Records a trial's score (or its invalid settings) in the study."""
+    import optuna
+
+    if "invalid" in score:
+        trial.set_user_attr("invalid", score["invalid"])
+        study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        return
+    for key in ("worst", "points"):
+        trial.set_user_attr(key, score[key])
+    for name, violation in score["constraints"].items():
+        trial.set_constraint(name, violation)
+    study.tell(trial, score["values"])
+
+
 class _StopOnInterrupt:
-    """Turns the first Ctrl-C into a request to stop (``stopped``) and a second into
+    """Turns the first Ctrl-C into a request to stop (``stopped``; inside :meth:`raising` it also
+    raises KeyboardInterrupt, to cut the simulations in flight short) and a second into
     KeyboardInterrupt; only in the main thread (signal handlers live there)."""
 
     def __enter__(self) -> "_StopOnInterrupt":
         self.stopped = False
         self.previous = None
+        self._raise = False
         if threading.current_thread() is threading.main_thread():
             self.previous = signal.signal(signal.SIGINT, self._handle)
         return self
+
+    @contextlib.contextmanager
+    def raising(self) -> Iterator[None]:
+        """A block in which the first Ctrl-C raises too."""
+        self._raise = True
+        try:
+            yield
+        finally:
+            self._raise = False
 
     def _handle(self, signum: int, frame: Any) -> None:
         if self.stopped:
             raise KeyboardInterrupt
         self.stopped = True
-        print("\ntune: stopping after the trials in flight (Ctrl-C again to stop at once)", file=sys.stderr)
+        print("\ntune: stopping (Ctrl-C again to stop at once)", file=sys.stderr)
+        if self._raise:
+            raise KeyboardInterrupt
 
     def __exit__(self, *exc: Any) -> None:
         if self.previous is not None:
@@ -414,6 +473,9 @@ def run(
         raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
     if trials < 1 or batch < 1:
         raise _spec_error("--trials" if trials < 1 else "--batch", str(min(trials, batch)), "must be at least 1")
+    if trials > MAX_TRIALS or batch > MAX_BATCH:
+        option, value, most = ("--trials", trials, MAX_TRIALS) if trials > MAX_TRIALS else ("--batch", batch, MAX_BATCH)
+        raise _spec_error(option, str(value), f"must be at most {most}")
     loaded = scenario if isinstance(scenario, Scenario) else scenarios.load(scenario)
     run_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)
     if run_name is None or run_name not in loaded.runs or loaded.timing(run_name) not in ("error", "nearest"):
@@ -423,9 +485,10 @@ def run(
     problem = Problem(loaded, run_name, dict(space), metric, list(constraints), unknowns if robust else [{}])
     backend = backend or Backend()
     folder = open_folder(out, force=force, command="tune")
-    study = open_study(problem, folder / "study.journal", seed)
-    finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
-    report = write_outputs(study, problem, folder, unknowns, backend)
+    with folder_lock(folder, "tune"):
+        study = open_study(problem, folder / "study.journal", seed)
+        finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
+        report = write_outputs(study, problem, folder, unknowns, backend)
     report["interrupted"] = not finished
     if echo:
         _echo(report, folder)
@@ -449,7 +512,7 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
         write_table([{**p, **s} for p, s in zip(unknowns, checked.get("points", []))], out / "check")
         robust = f"robust over {len(problem.points)} unknowns" if len(problem.points) > 1 else "nominal"
         comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f} {problem.scenario.unit(problem.run)}"
-        (out / "scaler.toml").write_text(toml_tables(chosen_tables(problem.settings(), chosen["params"]), comment))
+        write_atomic(out / "scaler.toml", toml_tables(chosen_tables(problem.settings(), chosen["params"]), comment))
     report = {
         "run": title,
         "trials": len(counted(study)),
@@ -462,7 +525,7 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
         "points": len(problem.points),
         "unit": problem.scenario.unit(problem.run),
     }
-    (out / "tune.json").write_text(dumps(report, indent=1) + "\n")
+    write_atomic(out / "tune.json", dumps(report, indent=1) + "\n")
     _figure(rows, front, chosen, report, out / "pareto.png")
     return report
 

@@ -3,42 +3,65 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions};
+use trajscale::robot::{MAX_LENGTH, MAX_STATE};
 use trajscale::{Dynamics, Error, FrameId, FramePoint, Multibody as CoreMultibody};
 
-use crate::errors::{config_error, to_py, IntoPyResult, ShapeError};
+use crate::convert::{matrix, read_into, vector, zeros};
+use crate::errors::{config_error, shape_error, to_py, IntoPyResult};
 use crate::paths::{NativePath, Spline};
 use crate::tracking::NativeTaskMap;
 
-/// `array` as a slice of `len = n`, finite, or a typed error naming `field`.
-fn checked<'a>(field: &'static str, array: &'a PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<&'a [f64]> {
-    let s = array.as_slice()?;
-    if s.len() != n {
-        return Err(to_py(Error::SizeMismatch { field, expected: n, got: s.len() }));
-    }
-    if let Some(index) = s.iter().position(|v| !v.is_finite()) {
+/// The array-like `obj` (a list, any numeric array) as `n` finite values of magnitude at most
+/// [`MAX_STATE`], or a typed error naming `field`.
+fn checked(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let mut out = zeros(n, field)?;
+    read_into(obj, field, &mut out)?;
+    if let Some(index) = out.iter().position(|v| !v.is_finite()) {
         return Err(to_py(Error::NonFinite { field, index }));
     }
-    Ok(s)
+    if let Some(i) = out.iter().position(|v| v.abs() > MAX_STATE) {
+        return Err(config_error(field, format!("[{i}] = {:e} is beyond ±{MAX_STATE:e}", out[i])));
+    }
+    Ok(out)
 }
 
-/// A finite 3-vector, or a typed error naming `field`.
+/// `values` computed by an unchecked model method, or a typed error if they overflowed.
+fn finite_out(field: &'static str, values: Vec<f64>) -> PyResult<Vec<f64>> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(values)
+    } else {
+        Err(config_error(field, "the result overflows at these inputs (too large for the model)"))
+    }
+}
+
+/// A finite 3-vector of magnitude at most [`MAX_LENGTH`], or a typed error naming `field`.
 fn finite3(field: &'static str, v: &[f64; 3]) -> PyResult<()> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(to_py(Error::NonFinite { field, index })),
+        None if v.iter().any(|x| x.abs() > MAX_LENGTH) => {
+            Err(config_error(field, format!("{v:?} is beyond ±{MAX_LENGTH:e} m")))
+        }
         None => Ok(()),
     }
 }
 
-/// Rows of an `(n, 3)` array of points.
-fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
-    let view = array.as_array();
-    if view.ncols() != 3 {
-        return Err(ShapeError::new_err(format!("`{field}` must have shape (n, 3), got {:?}", view.shape())));
+/// The array-like `obj` as `n` finite values (accelerations, forces: the core bounds them).
+fn checked_vec(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let mut out = zeros(n, field)?;
+    read_into(obj, field, &mut out)?;
+    Ok(out)
+}
+
+/// Rows of an `(n, 3)` array-like of points.
+fn points3(field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+    let (values, rows, cols) = matrix(obj, field)?;
+    if cols != 3 {
+        return Err(shape_error(field, format!("`{field}` must have shape (n, 3), got ({rows}, {cols})")));
     }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+    Ok(values.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect())
 }
 
 /// Sample times `(n,)` [s] and points `(n, 3)` [m].
@@ -70,11 +93,7 @@ impl Multibody {
         }
     }
 
-    fn state<'a>(
-        &self,
-        q: &'a PyReadonlyArray1<'_, f64>,
-        dq: &'a PyReadonlyArray1<'_, f64>,
-    ) -> PyResult<(&'a [f64], &'a [f64])> {
+    fn state(&self, q: &Bound<'_, PyAny>, dq: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
         Ok((checked("q", q, self.inner.dof())?, checked("dq", dq, self.inner.dof())?))
     }
 }
@@ -152,12 +171,15 @@ impl Multibody {
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        ddq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        ddq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut tau = vec![0.0; self.inner.dof()];
-        self.inner.inverse_dynamics(q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau).py()?;
+        let n = self.inner.dof();
+        let mut tau = zeros(n, "tau")?;
+        let (q, dq) = self.state(q, dq)?;
+        let ddq = checked_vec("ddq", ddq, n)?;
+        self.inner.inverse_dynamics(&q, &dq, &ddq, &mut tau).py()?;
         Ok(tau.into_pyarray(py))
     }
 
@@ -165,41 +187,44 @@ impl Multibody {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        tau: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut ddq = vec![0.0; self.inner.dof()];
-        self.inner.forward_dynamics(q.as_slice()?, dq.as_slice()?, tau.as_slice()?, &mut ddq).py()?;
+        let n = self.inner.dof();
+        let mut ddq = zeros(n, "ddq")?;
+        let (q, dq) = self.state(q, dq)?;
+        let tau = checked_vec("tau", tau, n)?;
+        self.inner.forward_dynamics(&q, &dq, &tau, &mut ddq).py()?;
         Ok(ddq.into_pyarray(py))
     }
 
     /// The joint-space mass matrix `M(q)` (dof × dof).
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
         let mut m = vec![0.0; n * n];
-        self.inner.mass_matrix(checked("q", &q, n)?, &mut m);
-        m.into_pyarray(py).reshape([n, n])
+        self.inner.mass_matrix(&checked("q", q, n)?, &mut m);
+        finite_out("q", m)?.into_pyarray(py).reshape([n, n])
     }
 
     /// The bias `h(q, q̇) = C(q, q̇)·q̇ + g(q)`.
     fn bias<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, dq) = self.state(&q, &dq)?;
+        let (q, dq) = self.state(q, dq)?;
         let mut h = vec![0.0; self.inner.dof()];
-        self.inner.bias(q, dq, &mut h);
-        Ok(h.into_pyarray(py))
+        self.inner.bias(&q, &dq, &mut h);
+        Ok(finite_out("dq", h)?.into_pyarray(py))
     }
 
     /// The gravity torque `g(q)`.
-    fn gravity<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut g = vec![0.0; self.inner.dof()];
-        self.inner.gravity(checked("q", &q, self.inner.dof())?, &mut g);
-        Ok(g.into_pyarray(py))
+        self.inner.gravity(&checked("q", q, self.inner.dof())?, &mut g);
+        Ok(finite_out("q", g)?.into_pyarray(py))
     }
 
     /// World position [m] of the point at `offset` [m] in `frame`'s coordinates.
@@ -207,15 +232,15 @@ impl Multibody {
     fn frame_position<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, self.inner.dof())?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
         finite3("offset", &offset)?;
         let mut p = [0.0; 3];
-        self.inner.frame_position(q, id, offset, &mut p);
-        Ok(PyArray1::from_slice(py, &p))
+        self.inner.frame_position(&q, id, offset, &mut p);
+        Ok(finite_out("offset", p.to_vec())?.into_pyarray(py))
     }
 
     /// Linear Jacobian (3 × dof) of that point in world-aligned axes [m/rad or 1].
@@ -223,16 +248,16 @@ impl Multibody {
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, n)?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, n)?);
         finite3("offset", &offset)?;
         let mut jac = vec![0.0; 3 * n];
-        self.inner.frame_jacobian(q, id, offset, &mut jac);
-        jac.into_pyarray(py).reshape([3, n])
+        self.inner.frame_jacobian(&q, id, offset, &mut jac);
+        finite_out("offset", jac)?.into_pyarray(py).reshape([3, n])
     }
 
     /// A new model with a point mass `mass` [kg] at `offset` [m] in `frame`'s coordinates.
@@ -250,7 +275,7 @@ impl Multibody {
         &self,
         py: Python<'py>,
         target: [f64; 3],
-        q_seed: PyReadonlyArray1<'py, f64>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
         tolerance: f64,
@@ -258,7 +283,8 @@ impl Multibody {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let options = IkOptions { tolerance, max_iterations, ..IkOptions::default() };
         let id = self.frame_id(frame)?;
-        let q = core_mb::inverse_kinematics(&self.inner, id, offset, target, q_seed.as_slice()?, &options).py()?;
+        let q_seed = checked("q_seed", q_seed, self.inner.dof())?;
+        let q = core_mb::inverse_kinematics(&self.inner, id, offset, target, &q_seed, &options).py()?;
         Ok(q.into_pyarray(py))
     }
 
@@ -269,16 +295,16 @@ impl Multibody {
     fn cartesian_path<'py>(
         &self,
         py: Python<'py>,
-        points: PyReadonlyArray2<'py, f64>,
-        times: PyReadonlyArray1<'py, f64>,
-        q_seed: PyReadonlyArray1<'py, f64>,
+        points: &Bound<'py, PyAny>,
+        times: &Bound<'py, PyAny>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, Spline>> {
         let id = self.frame_id(frame)?;
-        let points = points3("path.points", &points)?;
-        let inner =
-            core_mb::cartesian_path(&self.inner, id, offset, &points, times.as_slice()?, q_seed.as_slice()?).py()?;
+        let points = points3("path.points", points)?;
+        let (times, q_seed) = (vector(times, "times")?, checked("q_seed", q_seed, self.inner.dof())?);
+        let inner = core_mb::cartesian_path(&self.inner, id, offset, &points, &times, &q_seed).py()?;
         Bound::new(py, PyClassInitializer::from(NativePath { inner }).add_subclass(Spline))
     }
 
@@ -317,11 +343,11 @@ pub fn circle_samples(
 #[pyfunction]
 pub fn polyline_samples<'py>(
     py: Python<'py>,
-    vertices: PyReadonlyArray2<'py, f64>,
+    vertices: &Bound<'py, PyAny>,
     duration: f64,
     samples_per_segment: usize,
 ) -> PyResult<Samples<'py>> {
-    let vertices = points3("polyline.vertices", &vertices)?;
+    let vertices = points3("polyline.vertices", vertices)?;
     samples_to_py(py, core_mb::polyline(&vertices, duration, samples_per_segment).py()?)
 }
 

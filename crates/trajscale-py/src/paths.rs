@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -14,12 +14,6 @@ use crate::errors::{callback_error, config_error, to_py, IntoPyResult, Pending};
 
 /// Three arrays `(q, dq, ddq)` handed back to Python.
 pub type Triple<'py, A> = (Bound<'py, A>, Bound<'py, A>, Bound<'py, A>);
-
-/// Copies a 2-D array into a row-major vector and returns it with its column count.
-pub fn rows(array: &PyReadonlyArray2<'_, f64>) -> (Vec<f64>, usize) {
-    let view = array.as_array();
-    (view.iter().copied().collect(), view.ncols())
-}
 
 /// A function of `trajscale._core` by name (the callables `__reduce__` hands to pickle).
 pub fn core_function<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {

@@ -12,7 +12,7 @@ use trajscale::{
 };
 
 use crate::error::{core, KeyError, KeyResult};
-use crate::load::io_message;
+use crate::files::{read_text, MAX_URDF_BYTES};
 use crate::schema::{PathSpec, PlantSpec, RobotSpec, Settings};
 
 /// The shipped robots' table (name → URDF file and tool frame), shared with Python.
@@ -96,9 +96,8 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
         }
         (None, Some(file)) => {
             let path = resolve(file);
-            let xml = std::fs::read_to_string(&path).map_err(|e| {
-                KeyError::new("robot.urdf", format!("{}: cannot be read: {}", path.display(), io_message(&e)))
-            })?;
+            let xml = read_text(&path, MAX_URDF_BYTES, "URDF file")
+                .map_err(|message| KeyError::new("robot.urdf", format!("{}: {message}", path.display())))?;
             (xml, None, "robot.urdf")
         }
         (None, None) => return Err(KeyError::new("robot", "needs name (a shipped robot) or urdf (a file)")),
@@ -150,6 +149,23 @@ fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
 }
 
 impl Robot {
+    /// The URDF's joint position limits `(lower, upper)` [rad or m] (±∞ for continuous joints);
+    /// None for the positioning tool.
+    pub(crate) fn position_limits(&self) -> Option<(&[f64], &[f64])> {
+        match &self.model {
+            Model::Paper => None,
+            Model::Urdf { model, .. } => Some(model.position_limits()),
+        }
+    }
+
+    /// The name of joint `j` (URDF robots).
+    pub(crate) fn joint_name(&self, j: usize) -> Option<&str> {
+        match &self.model {
+            Model::Paper => None,
+            Model::Urdf { model, .. } => model.joint_names().get(j).map(String::as_str),
+        }
+    }
+
     /// The controller's model: the robot as described.
     pub(crate) fn nominal(&self) -> Box<dyn Dynamics> {
         match &self.model {
@@ -290,6 +306,7 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     } else {
         return Err(KeyError::new("path", "needs exactly one of paper_circle, waypoints, csv, cartesian"));
     };
+    crate::limits::check_path(spec, robot, &path)?;
     let n = robot.dof;
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     path.eval(0.0, &mut q, &mut dq, &mut ddq);

@@ -1,17 +1,27 @@
 //! A sampled joint trajectory from a CSV file: rows `t, q1..qn[, dq1..dqn[, ddq1..ddqn]]`, as
-//! planners (MoveIt, TOPP-RA, Ruckig) export them. Every error names the row and column.
+//! planners (MoveIt, TOPP-RA, Ruckig) export them, as RFC 4180 allows: an optional UTF-8 byte-order
+//! mark, LF or CRLF line ends, an optional header line. Every error names the row and column.
 
 use std::path::Path;
 
 use trajscale::{Boundary, PiecewisePath};
 
-use crate::load::io_message;
+use crate::files::{read_text, MAX_CSV_BYTES};
 
 /// Reads the trajectory for a robot of `dof` joints. Positions only: a C² spline through them
 /// (rest to rest); with velocities: accelerations by central differences of the velocities; with
 /// both: the samples as they are. `Err` is `(row or 0 for the file, message)`.
 pub fn read_csv_path(file: &Path, dof: usize) -> Result<PiecewisePath, (usize, String)> {
-    let text = std::fs::read_to_string(file).map_err(|e| (0, format!("cannot be read: {}", io_message(&e))))?;
+    let text = read_text(file, MAX_CSV_BYTES, "CSV file").map_err(|message| (0, message))?;
+    parse_csv_path(&text, dof)
+}
+
+/// [`read_csv_path`] of the file's text.
+pub fn parse_csv_path(text: &str, dof: usize) -> Result<PiecewisePath, (usize, String)> {
+    if dof == 0 {
+        return Err((0, "the robot has no joints".into()));
+    }
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut times = Vec::new();
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut width = None;
@@ -22,8 +32,9 @@ pub fn read_csv_path(file: &Path, dof: usize) -> Result<PiecewisePath, (usize, S
             continue;
         }
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        // A first line that is not numbers is the header.
-        if times.is_empty() && width.is_none() && cells[0].parse::<f64>().is_err() {
+        // A first line with no number in it is the header; any other line is data (a mixed line is
+        // an error naming its first non-number, never a header that hides a row).
+        if times.is_empty() && width.is_none() && cells.iter().all(|c| c.parse::<f64>().is_err()) {
             width = Some(cells.len());
             continue;
         }
@@ -48,9 +59,9 @@ pub fn read_csv_path(file: &Path, dof: usize) -> Result<PiecewisePath, (usize, S
         width = Some(cells.len());
         let mut values = Vec::with_capacity(cells.len());
         for (column, cell) in cells.iter().enumerate() {
-            let v: f64 = cell.parse().map_err(|_| (row, format!("column {}: {cell:?} is not a number", column + 1)))?;
+            let v: f64 = cell.parse().map_err(|_| (row, format!("column {}: {} is not a number", column + 1, shown(cell))))?;
             if !v.is_finite() {
-                return Err((row, format!("column {}: {cell} is not a finite number", column + 1)));
+                return Err((row, format!("column {}: {} is not a finite number", column + 1, shown(cell))));
             }
             values.push(v);
         }
@@ -92,4 +103,12 @@ fn differentiate(s: &[f64], v: &[f64], dof: usize) -> Vec<f64> {
         }
     }
     out
+}
+
+/// A cell for a message: quoted, at most 40 characters.
+fn shown(cell: &str) -> String {
+    match cell.char_indices().nth(40) {
+        Some((end, _)) => format!("{:?}...", &cell[..end]),
+        None => format!("{cell:?}"),
+    }
 }

@@ -9,15 +9,20 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod build;
+mod counts;
 mod csv;
 mod error;
+mod files;
+mod limits;
 mod load;
 mod run;
 mod schema;
 
 pub use build::{shipped_robots, unit_label, Robot};
-pub use csv::read_csv_path;
+pub use counts::MAX_SUBSTEPS;
+pub use csv::{parse_csv_path, read_csv_path};
 pub use error::{Error, Result};
+pub use files::{read_text, MAX_CSV_BYTES, MAX_SCENARIO_BYTES, MAX_URDF_BYTES};
 pub use load::{Run, Scenario, TimingKind, TIMINGS};
 pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
 pub use schema::*;

@@ -7,6 +7,7 @@ use serde::de::DeserializeOwned;
 use toml::{Table, Value};
 
 use crate::error::{Error, KeyError, KeyResult, Result};
+use crate::files;
 use crate::schema::{choice, Settings};
 
 /// How a run is timed.
@@ -216,27 +217,8 @@ pub(crate) fn deserialize<T: DeserializeOwned>(table: &Table) -> KeyResult<T> {
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    let source = path.display().to_string();
-    if path.is_dir() {
-        return Err(Error::new(source, "", "is a folder, not a scenario file"));
-    }
-    let bytes =
-        std::fs::read(path).map_err(|e| Error::new(&source, "", format!("cannot be read: {}", io_message(&e))))?;
-    String::from_utf8(bytes)
-        .map_err(|e| Error::new(&source, "", format!("is not UTF-8 text (byte {})", e.utf8_error().valid_up_to())))
-}
-
-/// An I/O error in words, without the OS error number.
-pub(crate) fn io_message(err: &std::io::Error) -> String {
-    use std::io::ErrorKind;
-    match err.kind() {
-        ErrorKind::NotFound => "no such file".into(),
-        ErrorKind::PermissionDenied => "permission denied".into(),
-        _ => {
-            let text = err.to_string();
-            text.split(" (os error").next().unwrap_or(&text).to_lowercase()
-        }
-    }
+    files::read_text(path, files::MAX_SCENARIO_BYTES, "scenario file")
+        .map_err(|message| Error::new(path.display().to_string(), "", message))
 }
 
 fn toml_error(source: &str, text: &str, err: &toml::de::Error) -> Error {

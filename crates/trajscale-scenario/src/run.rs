@@ -23,6 +23,9 @@ use crate::schema::Settings;
 /// refused before they start unless `sim.max_time` bounds them.
 pub const MAX_TICKS: f64 = 1e7;
 
+/// Most integration steps of the plant in a run (ticks × `sim.substeps`).
+pub const MAX_PLANT_STEPS: f64 = 1e8;
+
 /// A run ready to simulate: its settings and the objects built from them.
 #[derive(Debug, Clone)]
 pub struct Prepared {
@@ -210,6 +213,7 @@ impl Prepared {
                     format!("has {} values for a robot of {n} joints", start.len()),
                 ));
             }
+            crate::limits::check_start(&s.path, &self.robot, start)?;
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
@@ -233,6 +237,18 @@ impl Prepared {
                 format!(
                     "the run could last {:.3e} s, {:.3e} control ticks (at most {MAX_TICKS:e} are simulated); bound it with a smaller sim.max_time",
                     self.max_time,
+                    self.max_time / s.sim.dt
+                ),
+            ));
+        }
+        // The plant's integration steps are bounded too: substeps multiply the work of each tick.
+        let steps = self.max_time / s.sim.dt * s.sim.substeps as f64;
+        if steps > MAX_PLANT_STEPS {
+            return Err(KeyError::new(
+                "sim.substeps",
+                format!(
+                    "{} substeps over {:.3e} control ticks make {steps:.3e} plant steps (at most {MAX_PLANT_STEPS:e}); use fewer substeps or a smaller sim.max_time",
+                    s.sim.substeps,
                     self.max_time / s.sim.dt
                 ),
             ));

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::counts::{count, whole, whole_opt, whole_u64, MAX_CARTESIAN_SAMPLES, MAX_PATH_SAMPLES, MAX_SUBSTEPS};
 use crate::error::{KeyError, KeyResult};
 
 /// Everything that defines one run besides its name and timing (the scenario's tables, merged
@@ -69,13 +70,17 @@ pub struct PathSpec {
     /// A Cartesian path of the tool, turned into a joint path by inverse kinematics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cartesian: Option<CartesianSpec>,
+    /// Run a path (or `sim.start`) beyond the URDF's joint position limits instead of refusing it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_beyond_limits: bool,
 }
 
 /// `[path.paper_circle]`: the paper's task (docs/positioning-tool.md), its defaults the spec's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PaperCircleSpec {
-    /// Samples of the joint path (≥ 2).
+    /// Samples of the joint path (2 ..= 10⁷).
+    #[serde(deserialize_with = "whole")]
     pub samples: usize,
     /// Circle centre [m].
     pub centre: [f64; 2],
@@ -130,7 +135,7 @@ pub struct CartesianSpec {
     pub seed: Option<Vec<f64>>,
     /// Samples of the Cartesian path: of the circle (default 401), or of each segment of the
     /// polyline (default 100); inverse kinematics at each, a C² spline between them.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "whole_opt")]
     pub samples: Option<usize>,
     /// Points of a polyline [m] (each len = 3), in the robot's base frame; the tool rests at each.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -254,6 +259,7 @@ pub struct SensorSpec {
     /// Standard deviation of white noise on each measured joint position and velocity (≥ 0).
     pub noise_std: f64,
     /// Seed of the noise.
+    #[serde(deserialize_with = "whole_u64")]
     pub seed: u64,
     /// Clock interval `[from, to)` [s] in which every reading fails.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -362,7 +368,8 @@ pub struct NearestSpec {
     /// How far ahead [s] (default: the rest of the path).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ahead: Option<f64>,
-    /// Grid points of the search (≥ 2).
+    /// Grid points of the search (≥ 2; the core bounds the grid's size).
+    #[serde(deserialize_with = "whole")]
     pub samples: usize,
 }
 
@@ -395,7 +402,8 @@ impl Default for TorqueLimitedSpec {
 pub struct SimSpec {
     /// Control period [s].
     pub dt: f64,
-    /// RK4 steps of the plant per control period (≥ 1).
+    /// RK4 steps of the plant per control period (1 ..= 1000).
+    #[serde(deserialize_with = "whole")]
     pub substeps: usize,
     /// Time simulated after the motion's end [s].
     pub extra_time: f64,
@@ -517,9 +525,7 @@ impl PathSpec {
 
 impl PaperCircleSpec {
     fn validate(&self) -> KeyResult<()> {
-        if self.samples < 2 {
-            return Err(KeyError::new("samples", format!("must be >= 2, got {}", self.samples)));
-        }
+        count("samples", self.samples, 2, MAX_PATH_SAMPLES)?;
         finite("centre[0]", self.centre[0])?;
         finite("centre[1]", self.centre[1])?;
         positive("radius", self.radius)?;
@@ -567,8 +573,8 @@ impl CartesianSpec {
     fn validate(&self) -> KeyResult<()> {
         positive("duration", self.duration)?;
         let fewest = if self.circle.is_some() { 3 } else { 2 };
-        if let Some(samples) = self.samples.filter(|n| *n < fewest) {
-            return Err(KeyError::new("samples", format!("must be >= {fewest}, got {samples}")));
+        if let Some(samples) = self.samples {
+            count("samples", samples, fewest, MAX_CARTESIAN_SAMPLES)?;
         }
         match (&self.points, &self.circle) {
             (Some(_), Some(_)) => return Err(KeyError::new("circle", "give either points or circle, not both")),
@@ -576,6 +582,14 @@ impl CartesianSpec {
             (Some(points), None) => {
                 if points.len() < 2 {
                     return Err(KeyError::new("points", format!("needs at least 2 points, got {}", points.len())));
+                }
+                // Inverse kinematics runs at every sample of every segment.
+                let total = (points.len() - 1).saturating_mul(self.samples.unwrap_or(100));
+                if total > MAX_CARTESIAN_SAMPLES {
+                    return Err(KeyError::new(
+                        "samples",
+                        format!("{total} samples over {} segments, at most {MAX_CARTESIAN_SAMPLES} in all", points.len() - 1),
+                    ));
                 }
                 for (i, p) in points.iter().enumerate() {
                     for (j, v) in p.iter().enumerate() {
@@ -689,9 +703,7 @@ impl ScalerSpec {
         if let Some(ahead) = self.nearest.ahead {
             at_least("nearest.ahead", ahead, 0.0)?;
         }
-        if self.nearest.samples < 2 {
-            return Err(KeyError::new("nearest.samples", format!("must be >= 2, got {}", self.nearest.samples)));
-        }
+        count("nearest.samples", self.nearest.samples, 2, usize::MAX)?;
         Ok(())
     }
 }
@@ -709,9 +721,7 @@ impl TorqueLimitedSpec {
 impl SimSpec {
     fn validate(&self) -> KeyResult<()> {
         within("dt", self.dt, 0.0, 0.1)?;
-        if self.substeps < 1 {
-            return Err(KeyError::new("substeps", "must be >= 1"));
-        }
+        count("substeps", self.substeps, 1, MAX_SUBSTEPS)?;
         at_least("extra_time", self.extra_time, 0.0)?;
         if let Some(t) = self.max_time {
             positive("max_time", t)?;

@@ -44,6 +44,11 @@ impl RateLimits {
     }
 }
 
+/// Most cells of computed speed caps (each samples the path three times).
+pub const MAX_CELLS: usize = 1_000_000;
+/// Most coordinates of a tool map of a tool speed cap.
+pub const MAX_TOOL_DIM: usize = 1_024;
+
 /// Speed caps known in advance along the path: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n` equal
 /// cells of `[0, T_orig]`. A cap computed from the path is the smallest over its whole (closed)
 /// cell, so it holds between the cells' ends too.
@@ -92,6 +97,12 @@ impl SpeedCaps {
     pub fn tool_speed<P: Path, K: TaskMap + ?Sized>(path: &P, map: &K, v_max: f64, cells: usize) -> Result<Self> {
         check_len("tool map dof", path.dof(), map.dof())?;
         check_positive("tool_speed", v_max)?;
+        if !(1..=MAX_TOOL_DIM).contains(&map.dim()) {
+            return Err(Error::invalid(
+                "tool_dim",
+                format!("the tool map gives {} coordinates; it must give 1 to {MAX_TOOL_DIM}", map.dim()),
+            ));
+        }
         let (dof, dim, duration) = (path.dof(), map.dim(), path.duration());
         let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
         let (mut lo, mut hi) = (vec![0.0; dim], vec![0.0; dim]);
@@ -149,8 +160,14 @@ fn sample_slopes(
     if cells == 0 {
         return Err(Error::invalid("cells", "must be at least 1"));
     }
+    if cells > MAX_CELLS {
+        return Err(Error::invalid("cells", format!("must be at most {MAX_CELLS}, got {cells}")));
+    }
     let points = 2 * cells + 1;
-    let mut rows = vec![0.0; points * width];
+    let mut rows = Vec::new();
+    rows.try_reserve_exact(points.saturating_mul(width))
+        .map_err(|_| Error::invalid("cells", format!("{cells} cells of {width} values do not fit in memory")))?;
+    rows.resize(points * width, 0.0);
     for (i, row) in rows.chunks_exact_mut(width).enumerate() {
         slope(duration * i as f64 / (points - 1) as f64, row);
     }
@@ -379,8 +396,8 @@ impl Governor {
         if !(rate.is_finite() && rate >= 0.0) {
             return Err(Error::invalid("rate", format!("the governed rate must be finite and >= 0, got {rate}")));
         }
-        if !accel.is_finite() {
-            return Err(Error::invalid("accel", format!("the rate acceleration must be finite, got {accel}")));
+        if !(accel.abs() <= limits.accel * (1.0 + 1e-9)) {
+            return Err(Error::invalid("accel", format!("the rate acceleration must be within ±rate_accel, got {accel}")));
         }
         if let Some(level) = fallback.filter(|l| !(l.is_finite() && *l >= 0.0)) {
             return Err(Error::invalid("fallback", format!("must be finite and >= 0, got {level}")));

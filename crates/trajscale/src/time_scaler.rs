@@ -322,6 +322,10 @@ impl TimeScaler {
         if governor.is_some() && cfg.rate_slew.is_some() {
             return Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"));
         }
+        // A restored state is checked as a constructor's input: the governed rate within its bounds.
+        if let Some(rate) = governor.as_ref().map(|g| g.rate).filter(|r| !(*r <= cfg.max_rate)) {
+            return Err(Error::invalid("rate", format!("the governed rate must be in [0, max_rate], got {rate}")));
+        }
         let governor = governor.map(|g| Governor::from_state(g, cfg.duration)).transpose()?;
         Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor })
     }

@@ -6,4 +6,4 @@ mod paper;
 mod paper_task;
 
 pub use paper::{paper_controller_config, PaperRun, Timing};
-pub use paper_task::{ComState, JointSamples, PaperTask};
+pub use paper_task::{ComState, JointSamples, PaperTask, MAX_PATH_SAMPLES};

@@ -4,15 +4,18 @@
 //! Joint-space quantities use each joint's own unit: positions [m] or [rad], velocities
 //! [m/s] or [rad/s], accelerations [m/s²] or [rad/s²], generalized forces [N] or [N·m].
 
+mod magnitudes;
 pub mod multibody;
 mod plant_effects;
 mod positioning_tool;
 
+pub use magnitudes::{MAX_EFFORT, MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_STATE};
 pub use multibody::{FrameId, FramePoint, Multibody};
 pub use plant_effects::{PlantEffects, PlantEffectsConfig};
 pub use positioning_tool::{constants, ArmCom, JointState, PositioningTool};
 
-use crate::error::{check_finite, check_len, Error, Result};
+use crate::error::{check_len, Error, Result};
+use magnitudes::{check_magnitude, check_result};
 
 /// Largest number of joints the allocation-free helpers of this module handle.
 pub const MAX_DOF: usize = 8;
@@ -105,14 +108,14 @@ pub fn inverse_dynamics<D: Dynamics + ?Sized>(
     let n = check_state(model, q, dq)?;
     check_len("ddq", n, ddq.len())?;
     check_len("tau", n, tau.len())?;
-    check_finite("ddq", ddq)?;
+    check_magnitude("ddq", ddq, MAX_EFFORT)?;
     let mut m = [0.0; MAX_DOF * MAX_DOF];
     model.mass_matrix(q, &mut m[..n * n]);
     model.bias(q, dq, tau);
     for (i, t) in tau.iter_mut().enumerate() {
         *t += dot(&m[i * n..(i + 1) * n], ddq);
     }
-    Ok(())
+    check_result("tau", tau)
 }
 
 /// Forward dynamics: solves `M(q)·q̈ = τ − h(q, q̇)` for the accelerations [m/s² or rad/s²]
@@ -129,10 +132,10 @@ pub fn forward_dynamics<D: Dynamics + ?Sized>(
     let n = check_state(model, q, dq)?;
     check_len("tau", n, tau.len())?;
     check_len("ddq", n, ddq.len())?;
-    check_finite("tau", tau)?;
+    check_magnitude("tau", tau, MAX_EFFORT)?;
     let mut m = [0.0; MAX_DOF * MAX_DOF];
     if accelerations(model, q, dq, tau, &mut m[..n * n], ddq) {
-        Ok(())
+        check_result("ddq", ddq)
     } else {
         Err(Error::invalid("mass_matrix", "not positive definite"))
     }
@@ -188,8 +191,8 @@ fn check_state<D: Dynamics + ?Sized>(model: &D, q: &[f64], dq: &[f64]) -> Result
     }
     check_len("q", n, q.len())?;
     check_len("dq", n, dq.len())?;
-    check_finite("q", q)?;
-    check_finite("dq", dq)?;
+    check_magnitude("q", q, MAX_STATE)?;
+    check_magnitude("dq", dq, MAX_STATE)?;
     Ok(n)
 }
 

@@ -124,6 +124,9 @@ impl PositioningTool {
     /// With a payload point mass `m_p` [kg] (≥ 0) at `L_P` from the pivot along the arm.
     pub fn with_payload(self, m_p: f64) -> Result<Self> {
         check_non_negative("payload", &[m_p])?;
+        if m_p > super::MAX_MASS {
+            return Err(crate::error::Error::invalid("payload", format!("{m_p:e} kg is beyond {:e} kg", super::MAX_MASS)));
+        }
         Ok(Self { payload: m_p, ..self })
     }
 

@@ -178,6 +178,10 @@ fn min_jerk(tau: f64) -> f64 {
     tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau))
 }
 
+/// Most samples of a Cartesian path (inverse kinematics runs at each; a mistyped size must be an
+/// error, not an allocation that aborts the process).
+pub const MAX_CARTESIAN_SAMPLES: usize = 1_000_000;
+
 /// One revolution of a circle of `radius` [m] about `center` [m] in the plane normal to
 /// `normal`, counter-clockwise about it, with a minimum-jerk angle over `duration` [s] (rest to
 /// rest), sampled at `samples` (≥ 3) uniform times. It starts on the world x axis projected into
@@ -199,6 +203,9 @@ pub fn circle(
     }
     if samples < 3 {
         return Err(Error::TooFewPoints { field: "circle.samples", min: 3, got: samples });
+    }
+    if samples > MAX_CARTESIAN_SAMPLES {
+        return Err(Error::invalid("circle.samples", format!("must be at most {MAX_CARTESIAN_SAMPLES}, got {samples}")));
     }
     let n = scale(1.0 / norm, normal);
     let seed = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
@@ -227,6 +234,13 @@ pub fn polyline(vertices: &[[f64; 3]], duration: f64, samples_per_segment: usize
     check_positive("polyline.duration", duration)?;
     if samples_per_segment < 2 {
         return Err(Error::TooFewPoints { field: "polyline.samples_per_segment", min: 2, got: samples_per_segment });
+    }
+    let total = samples_per_segment.saturating_mul(vertices.len() - 1);
+    if total > MAX_CARTESIAN_SAMPLES {
+        return Err(Error::invalid(
+            "polyline.samples_per_segment",
+            format!("{total} samples in all, at most {MAX_CARTESIAN_SAMPLES}"),
+        ));
     }
     let lengths: Vec<f64> = vertices.windows(2).map(|w| dot(sub(w[1], w[0]), sub(w[1], w[0])).sqrt()).collect();
     let total: f64 = lengths.iter().sum();

@@ -10,13 +10,17 @@ mod algorithms;
 mod ik;
 mod spatial;
 mod urdf;
+mod xml_limits;
 
 use std::sync::Arc;
 
-pub use ik::{cartesian_path, circle, inverse_kinematics, polyline, CartesianSamples, IkOptions};
+pub use ik::{
+    cartesian_path, circle, inverse_kinematics, polyline, CartesianSamples, IkOptions, MAX_CARTESIAN_SAMPLES,
+};
 use spatial::{Inertia, Pose, Vec3};
 
-use super::Dynamics;
+use super::magnitudes::{check_magnitude, check_result};
+use super::{Dynamics, MAX_EFFORT, MAX_LENGTH, MAX_MASS, MAX_STATE};
 use crate::error::{check_finite, check_len, check_non_negative, Error, Result};
 use crate::metric::TaskMap;
 
@@ -130,9 +134,9 @@ impl Multibody {
         self.check_state(q, dq)?;
         check_len("ddq", self.dof(), ddq.len())?;
         check_len("tau", self.dof(), tau.len())?;
-        check_finite("ddq", ddq)?;
+        check_magnitude("ddq", ddq, MAX_EFFORT)?;
         self.rnea(q, dq, ddq, tau);
-        Ok(())
+        check_result("tau", tau)
     }
 
     /// Forward dynamics: the accelerations `q̈` [rad/s² or m/s²] under joint forces `tau`, into
@@ -141,9 +145,9 @@ impl Multibody {
         self.check_state(q, dq)?;
         check_len("tau", self.dof(), tau.len())?;
         check_len("ddq", self.dof(), ddq.len())?;
-        check_finite("tau", tau)?;
+        check_magnitude("tau", tau, MAX_EFFORT)?;
         if self.accelerations(q, dq, tau, ddq) {
-            Ok(())
+            check_result("ddq", ddq)
         } else {
             Err(Error::invalid("mass_matrix", "not positive definite"))
         }
@@ -167,7 +171,8 @@ impl Multibody {
     /// carried by the body the frame is fixed to.
     pub fn with_payload(&self, mass: f64, frame: FrameId, offset: [f64; 3]) -> Result<Multibody> {
         check_non_negative("payload.mass", &[mass])?;
-        check_finite("payload.offset", &offset)?;
+        check_magnitude("payload.mass", &[mass], MAX_MASS)?;
+        check_magnitude("payload.offset", &offset, MAX_LENGTH)?;
         let Some(f) = self.frames.get(frame.0) else {
             return Err(Error::invalid(
                 "payload.frame",
@@ -193,8 +198,8 @@ impl Multibody {
     fn check_state(&self, q: &[f64], dq: &[f64]) -> Result<()> {
         check_len("q", self.dof(), q.len())?;
         check_len("dq", self.dof(), dq.len())?;
-        check_finite("q", q)?;
-        check_finite("dq", dq)
+        check_magnitude("q", q, MAX_STATE)?;
+        check_magnitude("dq", dq, MAX_STATE)
     }
 }
 

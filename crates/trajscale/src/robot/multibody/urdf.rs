@@ -11,10 +11,11 @@ use urdf_rs::{Joint, JointType, Link, Robot};
 use super::spatial::{rotate_tensor, rpy_rotation, scale, Inertia, Mat3, Pose, Vec3};
 use super::{Body, Frame, JointKind, Multibody};
 use crate::error::{Error, Result};
-use crate::robot::{cholesky_solve, Dynamics, MAX_DOF};
+use crate::robot::{cholesky_solve, Dynamics, MAX_DOF, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
 
 /// Parses a URDF document (no file I/O: the caller reads the file).
 pub(super) fn parse(xml: &str) -> Result<Multibody> {
+    super::xml_limits::check(xml)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::invalid("urdf", format!("not a valid URDF: {e}")))?;
     let tree = Tree::new(&robot)?;
     let model = tree.build(robot.name.clone())?;
@@ -239,6 +240,9 @@ fn pose(xyz: &Vec3, rpy: &Vec3, field: &'static str, owner: &str) -> Result<Pose
     if xyz.iter().chain(rpy).any(|v| !v.is_finite()) {
         return Err(Error::invalid(field, format!("`{owner}` has a non-finite <origin> (xyz {xyz:?}, rpy {rpy:?})")));
     }
+    if xyz.iter().any(|v| v.abs() > MAX_LENGTH) {
+        return Err(Error::invalid(field, format!("`{owner}`: <origin> xyz {xyz:?} is beyond ±{MAX_LENGTH:e} m")));
+    }
     Ok(Pose { rot: rpy_rotation(*rpy), pos: *xyz })
 }
 
@@ -253,6 +257,12 @@ fn link_inertia(link: &Link) -> Result<Inertia> {
         return Err(Error::invalid(
             "urdf.link",
             format!("link `{name}`: mass {mass} and inertia {ic:?} must be finite, mass ≥ 0"),
+        ));
+    }
+    if mass > MAX_MASS || ic.iter().flatten().any(|v| v.abs() > MAX_INERTIA) {
+        return Err(Error::invalid(
+            "urdf.link",
+            format!("link `{name}`: mass {mass:e} kg or an inertia entry beyond {MAX_MASS:e} kg, {MAX_INERTIA:e} kg·m²"),
         ));
     }
     if !positive_semidefinite(&ic) {

@@ -1,0 +1,46 @@
+"""Reading a user's file: a regular file only (a FIFO, a device or a folder would block or never
+end), at most a size limit, as UTF-8 text. The one place the package opens a file it is given."""
+
+from __future__ import annotations
+
+import os
+import stat
+
+#: Largest file read [bytes] unless a caller gives another limit.
+MAX_BYTES = 64 << 20
+
+
+class FileError(ValueError):
+    """A file cannot be read as text; the message names it and says why, on one line."""
+
+
+def read_text(path: str | os.PathLike[str], *, limit: int = MAX_BYTES, what: str = "file") -> str:
+    """The UTF-8 text of the regular file at ``path`` (at most ``limit`` bytes); ``what`` names the
+    kind of file in messages. Raises :class:`FileError`."""
+    name = os.fspath(path)
+    try:
+        # O_NONBLOCK: opening a FIFO must not wait for a writer; the type is checked right after.
+        fd = os.open(name, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as err:
+        raise FileError(f"{name}: cannot be read: {(err.strerror or str(err)).lower()}") from None
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise FileError(f"{name}: is a folder, not a {what}")
+        if not stat.S_ISREG(info.st_mode):
+            raise FileError(f"{name}: is not a regular file (a FIFO, socket or device), not a {what}")
+        if info.st_size > limit:
+            raise FileError(f"{name}: is larger than {limit >> 20} MiB, the most trajscale reads")
+        chunks, size = [], 0
+        while chunk := os.read(fd, 1 << 20):
+            chunks.append(chunk)
+            size += len(chunk)
+            if size > limit:
+                raise FileError(f"{name}: is larger than {limit >> 20} MiB, the most trajscale reads")
+    finally:
+        os.close(fd)
+    data = b"".join(chunks)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise FileError(f"{name}: is not UTF-8 text (byte {err.start})") from None
