@@ -151,8 +151,30 @@ def start_ray(backend: Backend) -> Any:
         if backend.address is None:
             ray.init(num_cpus=threads_for(backend.threads), include_dashboard=False, log_to_driver=False, configure_logging=False)
         else:
+            check_reachable(backend.address)
             ray.init(address=backend.address, log_to_driver=False, configure_logging=False)
     return ray
+
+
+#: Seconds to wait for a Ray address to accept a connection.
+CONNECT_TIMEOUT = 3.0
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """A ``ValueError`` (one line) unless ``address`` (``host:port`` or ``ray://host:port``)
+    accepts a TCP connection within ``timeout`` [s]: Ray itself retries an address that does not
+    answer for minutes. Other addresses (``auto``) are left to Ray."""
+    import socket
+
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        return
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except (OSError, OverflowError) as err:
+        reason = "no answer" if isinstance(err, TimeoutError) else (getattr(err, "strerror", None) or str(err)).lower()
+        raise ValueError(f"--ray {address}: no Ray cluster answers there ({reason} within {timeout:g} s)") from None
 
 
 def cluster_cpus(backend: Backend) -> int:

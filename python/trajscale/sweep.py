@@ -23,7 +23,9 @@ from trajscale import scenario as scenarios
 from trajscale.backends import Backend
 from trajscale.batch import threads_argument, threads_for
 from trajscale.results import settings_columns, write_table
-from trajscale.output import dumps, open_folder
+from trajscale import journal
+from trajscale.locks import folder_lock
+from trajscale.output import dumps, open_folder, write_atomic
 from trajscale.scenario import ScenarioError
 
 #: Grids with more runs than this print an estimate of their duration first.
@@ -31,6 +33,8 @@ LARGE_GRID = 10_000
 #: At most this many runs are drawn in the plot (besides the front).
 PLOTTED = 20_000
 METRICS = ("max_error_2nd_half", "max_error", "rms_error")
+#: The file of a sweep's folder that records its problem (the run and its resolved settings).
+PROBLEM = "problem.json"
 
 
 class SweepError(ScenarioError):
@@ -139,7 +143,14 @@ def run(
     loaded.timing(base_name)  # a ScenarioError if there is no such run
     check_grid(loaded, base_name, grid)
     folder = open_folder(out, force=force, command="sweep")
+    with folder_lock(folder, "sweep"):
+        return _run_locked(loaded, base_name, grid, folder, out, metric, threads, progress, echo, backend)
+
+
+def _run_locked(loaded: scenarios.Scenario, base_name: str, grid: dict[str, list[Any]], folder: Path, out: str | Path, metric: str, threads: int, progress: bool, echo: bool, backend: Backend | None) -> list[dict[str, Any]]:
+    """:func:`run` once the output folder is locked."""
     results_path = folder / "results.jsonl"
+    check_problem(folder / PROBLEM, {"run": base_name, "settings": scenarios.settings(loaded, base_name)}, results_path)
     done = {_key(r["params"]) for r in read_results(results_path)}
     total = size(grid)
     todo = total - sum(1 for p in combinations(grid) if _key(p) in done) if done else total
@@ -185,17 +196,32 @@ def estimate(loaded: scenarios.Scenario, run_name: str, count: int, threads: int
     return ""
 
 
+def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
+    """Refuses to add to ``results`` if they are of another problem than ``problem`` (the run and
+    its resolved settings, as in ``path``); records ``problem`` in ``path`` otherwise."""
+    wanted = json.loads(dumps(problem))
+    if path.is_file():
+        try:
+            stored = json.loads(path.read_text(encoding="utf-8"))
+        except ValueError:
+            stored = None
+        if stored != wanted:
+            differ = sorted(k for k in wanted["settings"] if not isinstance(stored, dict) or stored.get("settings", {}).get(k) != wanted["settings"][k])
+            what = f"the run ({stored.get('run')} here)" if isinstance(stored, dict) and stored.get("run") != wanted["run"] else f"settings ({', '.join(differ) or 'all'})"
+            raise SweepError(f"--out {path.parent}: holds a sweep of another problem ({what} differ from the scenario's); use another --out")
+    elif results.is_file() and results.stat().st_size > 0:
+        raise SweepError(f"--out {path.parent}: holds results of an unknown problem (no {PROBLEM}); use another --out")
+    else:
+        write_atomic(path, dumps(problem, indent=1) + "\n")
+
+
 def read_results(path: Path) -> list[dict[str, Any]]:
     """The results written so far. A last line cut short by an interruption is removed from the
     file (its run is done again); any other line that is not a result is an error naming it."""
     if not path.exists():
         return []
+    journal.repair(path)
     data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        cut = data.rfind(b"\n") + 1
-        with open(path, "r+b") as f:
-            f.truncate(cut)
-        data = data[:cut]
     rows = []
     for number, line in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
         try:

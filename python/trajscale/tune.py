@@ -488,15 +488,17 @@ def run(
     with folder_lock(folder, "tune"):
         study = open_study(problem, folder / "study.journal", seed)
         finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
-        report = write_outputs(study, problem, folder, unknowns, backend)
+        # after a Ctrl-C only what needs no simulation: the chosen settings' check waits for the rerun
+        report = write_outputs(study, problem, folder, unknowns, backend, simulate=finished)
     report["interrupted"] = not finished
     if echo:
         _echo(report, folder)
     return report
 
 
-def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[str, Any]], backend: Backend) -> dict[str, Any]:
-    """Every output file of a study; returns the summary written to ``tune.json``."""
+def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[str, Any]], backend: Backend, *, simulate: bool = True) -> dict[str, Any]:
+    """Every output file of a study (without ``simulate``: none that needs a simulation, the
+    reference, the check run and the figure); returns the summary written to ``tune.json``."""
     title = f"{problem.scenario.name}/{problem.run}"
     rows = trial_rows(study)
     front = pareto_front(rows, y=problem.metric)
@@ -504,12 +506,13 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
     write_table(simulation_rows(problem, study), out / "simulations")
     write_table([_flat_trial(r) for r in rows], out / "trials")
     write_table([_flat_trial(r) for r in front], out / "pareto")
-    reference, check = evaluate(problem, [{}], backend)[0], None
+    reference, check = (evaluate(problem, [{}], backend)[0] if simulate else {}), None
     if chosen is not None:
-        (checked,) = evaluate(problem, [chosen["params"]], backend, points=unknowns)
-        check = {k: checked[k] for k in ("worst", "constraints")} if "invalid" not in checked else dict(checked)
-        check["meets_constraints"] = "invalid" not in checked and all(v <= 0 for v in checked["constraints"].values())
-        write_table([{**p, **s} for p, s in zip(unknowns, checked.get("points", []))], out / "check")
+        if simulate:
+            (checked,) = evaluate(problem, [chosen["params"]], backend, points=unknowns)
+            check = {k: checked[k] for k in ("worst", "constraints")} if "invalid" not in checked else dict(checked)
+            check["meets_constraints"] = "invalid" not in checked and all(v <= 0 for v in checked["constraints"].values())
+            write_table([{**p, **s} for p, s in zip(unknowns, checked.get("points", []))], out / "check")
         robust = f"robust over {len(problem.points)} unknowns" if len(problem.points) > 1 else "nominal"
         comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f} {problem.scenario.unit(problem.run)}"
         write_atomic(out / "scaler.toml", toml_tables(chosen_tables(problem.settings(), chosen["params"]), comment))
@@ -526,7 +529,8 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
         "unit": problem.scenario.unit(problem.run),
     }
     write_atomic(out / "tune.json", dumps(report, indent=1) + "\n")
-    _figure(rows, front, chosen, report, out / "pareto.png")
+    if simulate:
+        _figure(rows, front, chosen, report, out / "pareto.png")
     return report
 
 
@@ -582,7 +586,9 @@ def _echo(report: dict[str, Any], out: Path) -> None:
     else:
         check = report["check"]
         print(f"chosen (trial {report['chosen']['trial']}): travel {report['chosen']['travel_time']:.3f} s, {metric} {report['chosen'][metric]:.3f} {unit}")
-        if "invalid" in check:
+        if check is None:
+            print("check over the unknowns: not run (interrupted; the rerun runs it)")
+        elif "invalid" in check:
             print(f"check over the unknowns failed: {check['invalid']}")
         else:
             print(f"check over the unknowns: worst travel {check['worst']['travel_time']:.3f} s, {metric} {_finite(check['worst'][metric]):.3f} {unit}, constraints {'met' if check['meets_constraints'] else 'NOT met'} everywhere")

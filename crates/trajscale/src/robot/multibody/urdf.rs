@@ -16,7 +16,11 @@ use crate::robot::{cholesky_solve, Dynamics, MAX_DOF, MAX_INERTIA, MAX_LENGTH, M
 /// Parses a URDF document (no file I/O: the caller reads the file).
 pub(super) fn parse(xml: &str) -> Result<Multibody> {
     super::xml_limits::check(xml)?;
-    let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::invalid("urdf", format!("not a valid URDF: {e}")))?;
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| {
+        // urdf-rs does not say where a number is bad; the streaming pass finds it.
+        let reason = super::xml_limits::bad_number(xml).unwrap_or_else(|| e.to_string().chars().take(300).collect());
+        Error::invalid("urdf", format!("not a valid URDF: {reason}"))
+    })?;
     let tree = Tree::new(&robot)?;
     let model = tree.build(robot.name.clone())?;
     check_massless_bodies(&model)?;

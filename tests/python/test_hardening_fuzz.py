@@ -1,0 +1,66 @@
+"""Issue 18, fuzzing the Python-side parsers: the JointTrajectory YAML reader (mutated echo
+output and generated documents with aliases, deep nesting, odd scalars) and the journals (cut at
+every point, bytes flipped). Each input gives a result or a typed error (ConfigError, ShapeError,
+NonFiniteError, or the tune's SpecError) with a short one-line message: never another exception.
+Example counts from the hypothesis profile (HYPOTHESIS_MAX_EXAMPLES)."""
+
+import json
+from pathlib import Path
+
+from hypothesis import given
+from hypothesis import strategies as st
+
+import trajscale as ts
+from trajscale import journal
+
+DATA = Path(__file__).parent / "data"
+ECHO = (DATA / "ros2_echo_joint_trajectory.yaml").read_text()
+TYPED = (ts.ConfigError, ts.ShapeError, ts.NonFiniteError)
+TOKENS = ["&a ", "*a", "[", "]", "{", "}", ": ", "- ", "\n", "  ", "!!python/object:os.system ", "1e999", "-.inf", ".nan",
+          "10" * 200, "~", "'", '"', "? ", "---\n", "...\n", "\t", "\ufeff", "&b [*a, *a, *a, *a]", "<<: *a\n"]
+
+
+def read(text: str):
+    try:
+        trajectory = ts.ros.read_joint_trajectory(text if "\n" in text else text + "\n", index=0)
+    except TYPED as err:
+        message = str(err)
+        assert len(message) < 600 and "\n" not in message, message
+        return None
+    assert trajectory.positions.shape == (len(trajectory.time_from_start), trajectory.dof)
+    return trajectory
+
+
+@given(st.lists(st.tuples(st.integers(0, len(ECHO)), st.integers(0, 40), st.sampled_from(TOKENS), st.integers(0, 2)), min_size=1, max_size=5))
+def test_mutated_echo_output_reads_or_fails_typed(edits):
+    text = ECHO
+    for at, length, token, kind in edits:
+        at = at % (len(text) + 1)
+        text = {0: text[:at] + text[at + length :], 1: text[:at] + token + text[at:], 2: text[:at] + text[at : at + length] * 3 + text[at:]}[kind]
+    read(text)
+
+
+scalars = st.one_of(st.integers(-(10**400), 10**400), st.floats(allow_nan=True), st.text(max_size=5), st.booleans(), st.none())
+values = st.recursive(scalars, lambda inner: st.one_of(st.lists(inner, max_size=4), st.dictionaries(st.sampled_from(["sec", "nanosec", "positions", "velocities", "points", "x"]), inner, max_size=4)), max_leaves=20)
+
+
+@given(st.lists(st.dictionaries(st.sampled_from(["positions", "velocities", "accelerations", "time_from_start"]), values), max_size=4), st.lists(st.text(min_size=1, max_size=3), max_size=3))
+def test_generated_messages_read_or_fail_typed(points, names):
+    import yaml
+
+    read(yaml.safe_dump({"joint_names": names, "points": points}, default_flow_style=True, width=10**6))
+
+
+@given(st.integers(0, 10**6), st.lists(st.integers(11, 255), max_size=8), st.integers(0, 4))
+def test_a_journal_cut_or_damaged_anywhere_keeps_its_whole_records(tmp_path_factory, cut, noise, where):
+    path = tmp_path_factory.mktemp("j") / "results.jsonl"
+    records = [{"params": {"t": i}, "travel_time": 1.0 + i} for i in range(6)]
+    whole = "".join(json.dumps(r) + "\n" for r in records).encode()
+    cut = cut % (len(whole) + 1)
+    path.write_bytes(whole[:cut] + bytes(noise) * (where == 0))
+    journal.repair(path)
+    lines = path.read_bytes().splitlines()
+    complete = whole[:cut].count(b"\n")
+    assert [json.loads(line) for line in lines[:complete]] == records[:complete]
+    assert len(lines) == complete  # the cut record and any bytes after it are gone
+    assert path.read_bytes().endswith(b"\n") or not path.read_bytes()
