@@ -22,6 +22,7 @@ from trajscale import scenario as scenarios
 from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
 from trajscale.batch import threads_argument
+from trajscale.extras import require
 from trajscale.locks import folder_lock
 from trajscale.output import dumps, open_folder, write_atomic
 from trajscale.results import settings_columns, write_table
@@ -469,6 +470,8 @@ def run(
     (``check.parquet``, ``check.csv``) and ``tune.json``. ``unknowns`` (overrides; default:
     ``compare``'s grid, :func:`unknowns_grid`) is the grid of the robust score and of the check
     run. Returns what ``tune.json`` holds, plus ``interrupted``."""
+    for module in ("optuna", "pyarrow"):
+        require(module, "tune", "trajscale tune")
     if metric not in METRICS[1:]:
         raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
     if trials < 1 or batch < 1:

@@ -109,7 +109,6 @@ def test_waypoints_and_starts_beyond_the_joint_limits_are_refused_unless_allowed
     assert info.value.field == "sim.start[5]"
 
 
-@pytest.mark.xfail(strict=True, reason="the scenario reads joint kinds from Multibody::joint_kinds once merged")
 def test_single_quoted_urdf_attributes_keep_revolute_joints_revolute(tmp_path):
     urdf(tmp_path, ONE_JOINT.replace('"', "'"), "sq.urdf")
     (tmp_path / "sq.toml").write_text(

@@ -15,6 +15,7 @@ mod error;
 mod files;
 mod limits;
 mod load;
+mod pose_csv;
 mod run;
 mod schema;
 
@@ -39,6 +40,9 @@ pub const SCALER_KEYS: &[&str] = &[
     "e_ok",
     "min_factor",
     "max_factor",
+    "target",
+    "speed_error",
+    "memory",
     "mode",
     "initial_check",
     "min_rate",

@@ -1,7 +1,7 @@
 //! Bounds on the magnitudes a model accepts, so that finite inputs give finite outputs: a mass of
 //! 1e308 kg or a velocity of 1e200 rad/s is finite but its products overflow `f64`. Far beyond
-//! any robot, far within `f64`: with every input inside them, the Newton–Euler terms (mass ×
-//! velocity² × length, summed over `MAX_DOF` bodies) stay below 1e60.
+//! any robot, far within `f64`: with every input inside them, each Newton–Euler term (mass ×
+//! velocity² × length) stays below 1e30, so that sums over any number of bodies stay finite.
 
 use crate::error::{check_finite, Error, Result};
 
