@@ -3,43 +3,65 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions, PoseCombine};
 use trajscale::robot::multibody::{FramePoseMap, FrameRotation};
+use trajscale::robot::{MAX_LENGTH, MAX_STATE};
 use trajscale::{Dynamics, Error, FrameId, FramePoint, Multibody as CoreMultibody};
 
-use crate::errors::{config_error, to_py, IntoPyResult, ShapeError};
+use crate::convert::{matrix, read_into, vector, zeros};
+use crate::errors::{config_error, shape_error, to_py, IntoPyResult};
 use crate::paths::{NativePath, Spline};
 use crate::tracking::NativeTaskMap;
 
-/// `array` as a slice of `len = n`, finite, or a typed error naming `field`.
-fn checked<'a>(field: &'static str, array: &'a PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<&'a [f64]> {
-    let s = array.as_slice()?;
-    if s.len() != n {
-        return Err(to_py(Error::SizeMismatch { field, expected: n, got: s.len() }));
-    }
-    if let Some(index) = s.iter().position(|v| !v.is_finite()) {
+/// The array-like `obj` (a list, any numeric array) as `n` finite values of magnitude at most
+/// [`MAX_STATE`], or a typed error naming `field`.
+fn checked(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let out = checked_vec(field, obj, n)?;
+    if let Some(index) = out.iter().position(|v| !v.is_finite()) {
         return Err(to_py(Error::NonFinite { field, index }));
     }
-    Ok(s)
+    if let Some(i) = out.iter().position(|v| v.abs() > MAX_STATE) {
+        return Err(config_error(field, format!("[{i}] = {:e} is beyond ±{MAX_STATE:e}", out[i])));
+    }
+    Ok(out)
+}
+
+/// The array-like `obj` as `n` values (accelerations, forces: the core checks them).
+fn checked_vec(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let mut out = zeros(n, field)?;
+    read_into(obj, field, &mut out)?;
+    Ok(out)
+}
+
+/// `values` computed by an unchecked model method, or a typed error if they overflowed.
+fn finite_out(field: &'static str, values: Vec<f64>) -> PyResult<Vec<f64>> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(values)
+    } else {
+        Err(config_error(field, "the result overflows at these inputs (too large for the model)"))
+    }
 }
 
 /// A finite 3-vector, or a typed error naming `field`.
 fn finite3(field: &'static str, v: &[f64; 3]) -> PyResult<()> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(to_py(Error::NonFinite { field, index })),
+        None if v.iter().any(|x| x.abs() > MAX_LENGTH) => {
+            Err(config_error(field, format!("{v:?} is beyond ±{MAX_LENGTH:e} m")))
+        }
         None => Ok(()),
     }
 }
 
 /// Rows of an `(n, 3)` array of points.
-fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
-    let view = array.as_array();
-    if view.ncols() != 3 {
-        return Err(ShapeError::new_err(format!("`{field}` must have shape (n, 3), got {:?}", view.shape())));
+fn points3(field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+    let (values, rows, cols) = matrix(obj, field)?;
+    if cols != 3 {
+        return Err(shape_error(field, format!("`{field}` must have shape (n, 3), got ({rows}, {cols})")));
     }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+    Ok(values.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect())
 }
 
 /// Sample times `(n,)` [s] and points `(n, 3)` [m].
@@ -49,15 +71,12 @@ type Samples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 type PoseSamples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
 
 /// Rows of an `(n, 4)` array of quaternions `[x, y, z, w]`.
-fn quaternions(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 4]>> {
-    let view = array.as_array();
-    if view.ncols() != 4 {
-        return Err(ShapeError::new_err(format!(
-            "`{field}` must have shape (n, 4) [x, y, z, w], got {:?}",
-            view.shape()
-        )));
+fn quaternions(field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 4]>> {
+    let (values, rows, cols) = matrix(obj, field)?;
+    if cols != 4 {
+        return Err(shape_error(field, format!("`{field}` must have shape (n, 4) [x, y, z, w], got ({rows}, {cols})")));
     }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2], r[3]]).collect())
+    Ok(values.chunks_exact(4).map(|r| [r[0], r[1], r[2], r[3]]).collect())
 }
 
 /// `(times, points, quaternions)` as numpy arrays `(n,)`, `(n, 3)` and `(n, 4)`.
@@ -110,11 +129,7 @@ impl Multibody {
         }
     }
 
-    fn state<'a>(
-        &self,
-        q: &'a PyReadonlyArray1<'_, f64>,
-        dq: &'a PyReadonlyArray1<'_, f64>,
-    ) -> PyResult<(&'a [f64], &'a [f64])> {
+    fn state(&self, q: &Bound<'_, PyAny>, dq: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
         Ok((checked("q", q, self.inner.dof())?, checked("dq", dq, self.inner.dof())?))
     }
 }
@@ -192,12 +207,15 @@ impl Multibody {
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        ddq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        ddq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut tau = vec![0.0; self.inner.dof()];
-        self.inner.inverse_dynamics(q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau).py()?;
+        let n = self.inner.dof();
+        let mut tau = zeros(n, "tau")?;
+        let (q, dq) = self.state(q, dq)?;
+        let ddq = checked_vec("ddq", ddq, n)?;
+        self.inner.inverse_dynamics(&q, &dq, &ddq, &mut tau).py()?;
         Ok(tau.into_pyarray(py))
     }
 
@@ -205,41 +223,44 @@ impl Multibody {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        tau: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut ddq = vec![0.0; self.inner.dof()];
-        self.inner.forward_dynamics(q.as_slice()?, dq.as_slice()?, tau.as_slice()?, &mut ddq).py()?;
+        let n = self.inner.dof();
+        let mut ddq = zeros(n, "ddq")?;
+        let (q, dq) = self.state(q, dq)?;
+        let tau = checked_vec("tau", tau, n)?;
+        self.inner.forward_dynamics(&q, &dq, &tau, &mut ddq).py()?;
         Ok(ddq.into_pyarray(py))
     }
 
     /// The joint-space mass matrix `M(q)` (dof × dof).
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
         let mut m = vec![0.0; n * n];
-        self.inner.mass_matrix(checked("q", &q, n)?, &mut m);
-        m.into_pyarray(py).reshape([n, n])
+        self.inner.mass_matrix(&checked("q", q, n)?, &mut m);
+        finite_out("q", m)?.into_pyarray(py).reshape([n, n])
     }
 
     /// The bias `h(q, q̇) = C(q, q̇)·q̇ + g(q)`.
     fn bias<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, dq) = self.state(&q, &dq)?;
+        let (q, dq) = self.state(q, dq)?;
         let mut h = vec![0.0; self.inner.dof()];
-        self.inner.bias(q, dq, &mut h);
-        Ok(h.into_pyarray(py))
+        self.inner.bias(&q, &dq, &mut h);
+        Ok(finite_out("dq", h)?.into_pyarray(py))
     }
 
     /// The gravity torque `g(q)`.
-    fn gravity<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut g = vec![0.0; self.inner.dof()];
-        self.inner.gravity(checked("q", &q, self.inner.dof())?, &mut g);
-        Ok(g.into_pyarray(py))
+        self.inner.gravity(&checked("q", q, self.inner.dof())?, &mut g);
+        Ok(finite_out("q", g)?.into_pyarray(py))
     }
 
     /// World position [m] of the point at `offset` [m] in `frame`'s coordinates.
@@ -247,15 +268,15 @@ impl Multibody {
     fn frame_position<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, self.inner.dof())?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
         finite3("offset", &offset)?;
         let mut p = [0.0; 3];
-        self.inner.frame_position(q, id, offset, &mut p);
-        Ok(PyArray1::from_slice(py, &p))
+        self.inner.frame_position(&q, id, offset, &mut p);
+        Ok(finite_out("offset", p.to_vec())?.into_pyarray(py))
     }
 
     /// Jacobian of that point in world-aligned axes: `kind = "point"` the linear one (3 × dof)
@@ -265,13 +286,13 @@ impl Multibody {
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
         kind: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, n)?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, n)?);
         finite3("offset", &offset)?;
         let rows = match kind {
             "point" => 3,
@@ -280,11 +301,11 @@ impl Multibody {
         };
         let mut jac = vec![0.0; rows * n];
         if rows == 3 {
-            self.inner.frame_jacobian(q, id, offset, &mut jac);
+            self.inner.frame_jacobian(&q, id, offset, &mut jac);
         } else {
-            self.inner.frame_pose_jacobian(q, id, offset, &mut jac);
+            self.inner.frame_pose_jacobian(&q, id, offset, &mut jac);
         }
-        jac.into_pyarray(py).reshape([rows, n])
+        finite_out("offset", jac)?.into_pyarray(py).reshape([rows, n])
     }
 
     /// The frame's placement: `(position (3,), rotation (3, 3))`, the position [m] of the point at
@@ -293,13 +314,13 @@ impl Multibody {
     fn frame_pose<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, self.inner.dof())?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
         finite3("offset", &offset)?;
-        let pose = self.inner.frame_pose(q, id, offset);
+        let pose = self.inner.frame_pose(&q, id, offset);
         let rotation = pose.rotation.as_flattened().to_vec().into_pyarray(py).reshape([3, 3])?;
         Ok((PyArray1::from_slice(py, &pose.position), rotation))
     }
@@ -321,7 +342,7 @@ impl Multibody {
         &self,
         py: Python<'py>,
         target: [f64; 3],
-        q_seed: PyReadonlyArray1<'py, f64>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
         tolerance: f64,
@@ -337,7 +358,7 @@ impl Multibody {
             ..IkOptions::default()
         };
         let id = self.frame_id(frame)?;
-        let seed = q_seed.as_slice()?;
+        let seed = &checked("q_seed", q_seed, self.inner.dof())?;
         let q = match orientation {
             None => core_mb::inverse_kinematics(&self.inner, id, offset, target, seed, &options).py()?,
             Some(quaternion) => {
@@ -359,31 +380,30 @@ impl Multibody {
     fn cartesian_path<'py>(
         &self,
         py: Python<'py>,
-        points: PyReadonlyArray2<'py, f64>,
-        times: PyReadonlyArray1<'py, f64>,
-        q_seed: PyReadonlyArray1<'py, f64>,
+        points: &Bound<'py, PyAny>,
+        times: &Bound<'py, PyAny>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
         orientations: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, Spline>> {
         let id = self.frame_id(frame)?;
-        let points = points3("path.points", &points)?;
-        let seed = q_seed.as_slice()?;
-        let samples = CartesianSamples { times: times.as_slice()?.to_vec(), points, orientations: None };
+        let points = points3("path.points", points)?;
+        let seed = &checked("q_seed", q_seed, self.inner.dof())?;
+        let samples = CartesianSamples { times: vector(times, "times")?, points, orientations: None };
         let samples = match orientations {
             None => samples,
             Some(o) if o.extract::<String>().is_ok_and(|s| s == "seed") => {
-                let seed = checked("q_seed", &q_seed, self.inner.dof())?;
                 finite3("offset", &offset)?;
                 samples.with_orientation(self.inner.frame_pose(seed, id, offset).quaternion()).py()?
             }
             Some(o) => match o.extract::<[f64; 4]>() {
                 Ok(quaternion) => samples.with_orientation(quaternion).py()?,
                 Err(_) => {
-                    let array: PyReadonlyArray2<'py, f64> = o.extract().map_err(|_| {
-                        ShapeError::new_err("`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)")
+                    let orientations = quaternions("path.orientations", o).map_err(|_| {
+                        shape_error("orientations", "`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)".into())
                     })?;
-                    CartesianSamples { orientations: Some(quaternions("path.orientations", &array)?), ..samples }
+                    CartesianSamples { orientations: Some(orientations), ..samples }
                 }
             },
         };
@@ -452,11 +472,11 @@ pub fn circle_samples(
 #[pyfunction]
 pub fn polyline_samples<'py>(
     py: Python<'py>,
-    vertices: PyReadonlyArray2<'py, f64>,
+    vertices: &Bound<'py, PyAny>,
     duration: f64,
     samples_per_segment: usize,
 ) -> PyResult<Samples<'py>> {
-    let vertices = points3("polyline.vertices", &vertices)?;
+    let vertices = points3("polyline.vertices", vertices)?;
     samples_to_py(py, core_mb::polyline(&vertices, duration, samples_per_segment).py()?)
 }
 
@@ -481,13 +501,13 @@ pub fn circle_pose_samples(
 #[pyfunction]
 pub fn polyline_pose_samples<'py>(
     py: Python<'py>,
-    vertices: PyReadonlyArray2<'py, f64>,
-    orientations: PyReadonlyArray2<'py, f64>,
+    vertices: &Bound<'py, PyAny>,
+    orientations: &Bound<'py, PyAny>,
     duration: f64,
     samples_per_segment: usize,
 ) -> PyResult<PoseSamples<'py>> {
-    let vertices = points3("polyline.vertices", &vertices)?;
-    let orientations = quaternions("polyline.orientations", &orientations)?;
+    let vertices = points3("polyline.vertices", vertices)?;
+    let orientations = quaternions("polyline.orientations", orientations)?;
     pose_samples_to_py(py, core_mb::polyline_poses(&vertices, &orientations, duration, samples_per_segment).py()?)
 }
 
@@ -495,13 +515,13 @@ pub fn polyline_pose_samples<'py>(
 #[pyfunction]
 pub fn quaternion_from_rotation<'py>(
     py: Python<'py>,
-    rotation: PyReadonlyArray2<'py, f64>,
+    rotation: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let r = rotation.as_array();
-    if r.shape() != [3, 3] {
-        return Err(ShapeError::new_err(format!("`rotation` must have shape (3, 3), got {:?}", r.shape())));
+    let (r, rows, cols) = matrix(rotation, "rotation")?;
+    if (rows, cols) != (3, 3) {
+        return Err(shape_error("rotation", format!("`rotation` must have shape (3, 3), got ({rows}, {cols})")));
     }
-    let m = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[[i, j]]));
+    let m = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[3 * i + j]));
     Ok(PyArray1::from_slice(py, &core_mb::quaternion_from_rotation(&m)))
 }
 

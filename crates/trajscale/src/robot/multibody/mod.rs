@@ -13,6 +13,7 @@ mod ik;
 mod pose;
 mod spatial;
 mod urdf;
+mod xml_limits;
 
 use std::fmt;
 use std::sync::{Arc, Mutex, TryLockError};
@@ -20,7 +21,7 @@ use std::sync::{Arc, Mutex, TryLockError};
 use algorithms::Workspace;
 pub use ik::{
     cartesian_path, circle, circle_turning, inverse_kinematics, polyline, polyline_poses, pose_inverse_kinematics,
-    pose_path, CartesianSamples, IkOptions,
+    pose_path, CartesianSamples, IkOptions, MAX_CARTESIAN_SAMPLES,
 };
 pub use pose::{
     length_per_radian, quaternion_from_rotation, rotation_angle, rotation_from_quaternion, rotation_from_rpy,
@@ -29,7 +30,8 @@ pub use pose::{
 use spatial::{Inertia, Pose, Vec3};
 pub use urdf::UrdfOptions;
 
-use super::Dynamics;
+use super::magnitudes::{check_magnitude, check_result};
+use super::{Dynamics, MAX_EFFORT, MAX_LENGTH, MAX_MASS, MAX_STATE};
 use crate::error::{check_finite, check_len, check_non_negative, Error, Result};
 use crate::metric::TaskMap;
 
@@ -274,9 +276,9 @@ impl Multibody {
         self.check_state(q, dq)?;
         check_len("ddq", self.dof(), ddq.len())?;
         check_len("tau", self.dof(), tau.len())?;
-        check_finite("ddq", ddq)?;
+        check_magnitude("ddq", ddq, MAX_EFFORT)?;
         self.with_workspace(|ws| self.rnea(ws, q, Some(dq), Some(ddq), tau));
-        Ok(())
+        check_result("tau", tau)
     }
 
     /// Forward dynamics: the accelerations `q̈` [rad/s² or m/s²] under joint forces `tau`, into
@@ -285,9 +287,9 @@ impl Multibody {
         self.check_state(q, dq)?;
         check_len("tau", self.dof(), tau.len())?;
         check_len("ddq", self.dof(), ddq.len())?;
-        check_finite("tau", tau)?;
+        check_magnitude("tau", tau, MAX_EFFORT)?;
         if self.with_workspace(|ws| self.accelerations(ws, q, dq, tau, ddq)) {
-            Ok(())
+            check_result("ddq", ddq)
         } else {
             Err(Error::invalid("mass_matrix", "not positive definite"))
         }
@@ -311,7 +313,8 @@ impl Multibody {
     /// carried by the body the frame is fixed to.
     pub fn with_payload(&self, mass: f64, frame: FrameId, offset: [f64; 3]) -> Result<Multibody> {
         check_non_negative("payload.mass", &[mass])?;
-        check_finite("payload.offset", &offset)?;
+        check_magnitude("payload.mass", &[mass], MAX_MASS)?;
+        check_magnitude("payload.offset", &offset, MAX_LENGTH)?;
         let Some(f) = self.frames.get(frame.0) else {
             return Err(Error::invalid(
                 "payload.frame",
@@ -346,8 +349,8 @@ impl Multibody {
     fn check_state(&self, q: &[f64], dq: &[f64]) -> Result<()> {
         check_len("q", self.dof(), q.len())?;
         check_len("dq", self.dof(), dq.len())?;
-        check_finite("q", q)?;
-        check_finite("dq", dq)
+        check_magnitude("q", q, MAX_STATE)?;
+        check_magnitude("dq", dq, MAX_STATE)
     }
 }
 
