@@ -80,10 +80,13 @@ def test_time_scaler_keywords_and_defaults_are_the_cores():
     assert info.value.field == "colour"
 
 
+CLASSES = {"semi_constant": "SemiConstant", "hyperbolic": "Hyperbolic", "speed_aware": "SpeedAware"}
+
+
 def test_policy_and_nearest_constructors_take_the_cores_parameters():
     policies = _core.policy_defaults()
-    assert set(policies) == {"semi_constant", "hyperbolic"}
-    for kind, cls in [("semi_constant", "SemiConstant"), ("hyperbolic", "Hyperbolic")]:
+    assert set(policies) == set(CLASSES)
+    for kind, cls in CLASSES.items():
         assert list(stub_parameters(cls)) == list(policies[kind])
         scaler = ts.TimeScaler(2.0, 0.1, getattr(ts, cls)(**policies[kind]))
         assert scaler.config["policy"] == {"kind": kind, **policies[kind]}
@@ -110,8 +113,8 @@ def python_accepts(path: str, value) -> bool:
     policies = _core.policy_defaults()
     try:
         if path.startswith("policy."):
-            kind = "hyperbolic" if path[7:] in policies["hyperbolic"] else "semi_constant"
-            getattr(ts, {"semi_constant": "SemiConstant", "hyperbolic": "Hyperbolic"}[kind])(**{**policies[kind], path[7:]: value})
+            kind = next(k for k in CLASSES if path[7:] in policies[k])
+            getattr(ts, CLASSES[kind])(**{**policies[kind], path[7:]: value})
         elif path.startswith("nearest."):
             ts.TimeScaler(2.0, defaults["t_check"], ts.SemiConstant(**policies["semi_constant"]), nearest={path[8:]: value})
         else:
@@ -125,10 +128,8 @@ def python_accepts(path: str, value) -> bool:
 
 @pytest.mark.parametrize("path", sorted(k[7:] for k in _core.SCALER_KEYS.values() if k != "scaler.policy.kind" and k != "scaler.mode" and k != "scaler.initial_check"))
 def test_the_scenario_and_python_accept_the_same_values_of_each_key(path):
-    loaded = _core.Scenario.parse(SCENARIO, "mirror.toml", ".")
-    hyperbolic = path[7:] in _core.policy_defaults()["hyperbolic"]
-    if hyperbolic:
-        loaded = _core.Scenario.parse(SCENARIO + 'scaler.policy.kind = "hyperbolic"\n', "mirror.toml", ".")
+    kind = next((k for k, params in _core.policy_defaults().items() if path[7:] in params), "semi_constant")
+    loaded = _core.Scenario.parse(SCENARIO + f'scaler.policy.kind = "{kind}"\n', "mirror.toml", ".")
     probes = [int(p) for p in PROBES if math.isfinite(p) and p == int(p)] if path.endswith("samples") else PROBES
     for value in probes:
         assert scenario_accepts(loaded, f"scaler.{path}", value) == python_accepts(path, value), (path, value)

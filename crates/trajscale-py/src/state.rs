@@ -84,15 +84,17 @@ pub fn tick_from((s, rate, rate_dot, checked, status): TickTuple) -> PyResult<Ti
 }
 
 /// The scaler's state as `(rate, target, offset, s, travel_time, t_last, t_next, started,
-/// finished)`, the governed rate's and the speed-aware fit's `(theta, covariance)`, if any (for
-/// pickling).
-pub type StateTuple =
-    ((f64, f64, f64, f64, f64, f64, f64, bool, bool), Option<GovernorTuple>, Option<([f64; 3], [f64; 9])>);
+/// finished)`, the governed rate's and the speed-aware fit's `(gains, covariance, last)`, if any
+/// (for pickling).
+pub type StateTuple = ((f64, f64, f64, f64, f64, f64, f64, bool, bool), Option<GovernorTuple>, Option<FitTuple>);
+
+/// The speed-aware fit's state as `(gains, covariance, last)`.
+pub type FitTuple = ([f64; 2], [f64; 4], [f64; 3]);
 
 /// A state as a [`StateTuple`].
 pub fn state_tuple(st: &ScalerState) -> StateTuple {
     let plain = (st.rate, st.target, st.offset, st.s, st.travel_time, st.t_last, st.t_next, st.started, st.finished);
-    let fit = st.speed_fit.as_ref().map(|f| (f.theta, f.covariance));
+    let fit = st.speed_fit.as_ref().map(|f| (f.gains, f.covariance, f.last));
     (plain, st.governor.as_ref().map(governor_tuple), fit)
 }
 
@@ -100,7 +102,7 @@ pub fn state_tuple(st: &ScalerState) -> StateTuple {
 pub fn state_from((plain, governor, fit): StateTuple, duration: f64) -> PyResult<ScalerState> {
     let (rate, target, offset, s, travel_time, t_last, t_next, started, finished) = plain;
     let governor = governor.map(|g| governor_from(g, duration)).transpose()?;
-    let speed_fit = fit.map(|(theta, covariance)| SpeedAwareState { theta, covariance });
+    let speed_fit = fit.map(|(gains, covariance, last)| SpeedAwareState { gains, covariance, last });
     Ok(ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit })
 }
 

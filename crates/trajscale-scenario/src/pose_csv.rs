@@ -5,7 +5,7 @@ use std::path::Path;
 
 use trajscale::robot::multibody::CartesianSamples;
 
-use crate::load::io_message;
+use crate::files::{read_text, MAX_CSV_BYTES};
 
 /// Columns of a row: the time, the position, the quaternion.
 const COLUMNS: usize = 8;
@@ -13,7 +13,7 @@ const COLUMNS: usize = 8;
 /// Reads the poses, their times shifted to start at 0 and scaled to end at `duration` [s].
 /// `Err` is `(row or 0 for the file, message)`.
 pub(crate) fn read_pose_csv(file: &Path, duration: f64) -> Result<CartesianSamples, (usize, String)> {
-    let text = std::fs::read_to_string(file).map_err(|e| (0, format!("cannot be read: {}", io_message(&e))))?;
+    let text = read_text(file, MAX_CSV_BYTES, "CSV file").map_err(|message| (0, message))?;
     let (mut times, mut points, mut quaternions) = (Vec::new(), Vec::new(), Vec::new());
     for (index, line) in text.lines().enumerate() {
         let row = index + 1;

@@ -602,6 +602,10 @@ impl TimeScaler {
         if governor.as_ref().map(|g| g.limits) != cfg.rate.limits() {
             return Err(Error::invalid("governor", "the saved governed state does not match the rate mode's limits"));
         }
+        // A restored state is checked as a constructor's input: the governed rate within its bounds.
+        if let Some(rate) = governor.as_ref().map(|g| g.rate).filter(|r| !(*r <= cfg.max_rate)) {
+            return Err(Error::invalid("rate", format!("the governed rate must be in [0, max_rate], got {rate}")));
+        }
         let governor = governor.map(|g| Governor::from_state(g, cfg.duration)).transpose()?;
         let fit = resumed_fit(&cfg.policy, speed_fit)?;
         Ok(Self { cfg, rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, fit })
@@ -1108,8 +1112,12 @@ fn resumed_fit(policy: &Policy, saved: Option<SpeedAwareState>) -> Result<Option
     match (policy, saved) {
         (Policy::SpeedAware(p), None) => Ok(Some(SpeedFit::new(p))),
         (Policy::SpeedAware(_), Some(state)) => {
-            if state.theta.iter().chain(&state.covariance).any(|v| !v.is_finite()) {
-                return Err(Error::invalid("speed_fit", "the fit's coefficients and covariance must be finite"));
+            let finite = state.gains.iter().chain(&state.covariance).all(|v| v.is_finite());
+            if !finite || state.gains.iter().any(|k| *k < 0.0) || state.last.iter().any(|v| v.is_infinite()) {
+                return Err(Error::invalid(
+                    "speed_fit",
+                    "the gains must be finite and >= 0, the covariance finite, the last sample finite or NaN",
+                ));
             }
             Ok(Some(SpeedFit::from_state(state)))
         }

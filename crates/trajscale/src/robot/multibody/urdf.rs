@@ -12,7 +12,7 @@ use urdf_rs::{Joint, JointType, Link, Robot};
 use super::spatial::{rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, Inertia, Mat3, Pose, Vec3};
 use super::{Body, Frame, FrameId, JointDynamics, JointKind, Multibody, Scratch, Warning};
 use crate::error::{Error, Result};
-use crate::robot::{cholesky_solve, Dynamics};
+use crate::robot::{cholesky_solve, Dynamics, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
 
 /// Which part of a URDF robot moves, as Pinocchio's `buildReducedModel` takes it: every joint
 /// that is not a coordinate is rigid at its position (its links' mass stays in the model).
@@ -37,7 +37,12 @@ const INERTIA_ROUNDING: f64 = 1e-3;
 
 /// Parses a URDF document (no file I/O: the caller reads the file).
 pub(super) fn parse(xml: &str, options: &UrdfOptions) -> Result<Multibody> {
-    let robot = urdf_rs::read_from_string(xml).map_err(|e| Error::invalid("urdf", format!("not a valid URDF: {e}")))?;
+    super::xml_limits::check(xml)?;
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| {
+        // urdf-rs does not say where a number is bad; the streaming pass finds it.
+        let reason = super::xml_limits::bad_number(xml).unwrap_or_else(|| e.to_string().chars().take(300).collect());
+        Error::invalid("urdf", format!("not a valid URDF: {reason}"))
+    })?;
     let tree = Tree::new(&robot)?;
     let roles = tree.roles(&robot, options)?;
     let model = tree.build(robot.name.clone(), &roles, options)?;
@@ -477,6 +482,9 @@ fn pose(xyz: &Vec3, rpy: &Vec3, field: &'static str, owner: &str) -> Result<Pose
     if xyz.iter().chain(rpy).any(|v| !v.is_finite()) {
         return Err(Error::invalid(field, format!("`{owner}` has a non-finite <origin> (xyz {xyz:?}, rpy {rpy:?})")));
     }
+    if xyz.iter().any(|v| v.abs() > MAX_LENGTH) {
+        return Err(Error::invalid(field, format!("`{owner}`: <origin> xyz {xyz:?} is beyond ±{MAX_LENGTH:e} m")));
+    }
     Ok(Pose { rot: rpy_rotation(*rpy), pos: *xyz })
 }
 
@@ -493,6 +501,12 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
         return Err(Error::invalid(
             "urdf.link",
             format!("link `{name}`: mass {mass} and inertia {ic:?} must be finite, mass ≥ 0"),
+        ));
+    }
+    if mass > MAX_MASS || ic.iter().flatten().any(|v| v.abs() > MAX_INERTIA) {
+        return Err(Error::invalid(
+            "urdf.link",
+            format!("link `{name}`: mass {mass:e} kg or an inertia entry beyond {MAX_MASS:e} kg, {MAX_INERTIA:e} kg·m²"),
         ));
     }
     let moments = symmetric_eigenvalues(&ic);
