@@ -221,7 +221,7 @@ def test_errors_name_the_file_and_the_message(tmp_path):
     bad.write_text(TWO.read_text().replace("  - -0.4\n", "  - .nan\n"))
     with pytest.raises(ts.NonFiniteError, match=r"plan.yaml, message 1: `points\[0\].velocities\[1\]`"):
         ros.read_joint_trajectory(bad, index=1)
-    with pytest.raises(ts.ConfigError, match="cannot read") as err:
+    with pytest.raises(ts.ConfigError, match=r"missing.yaml: cannot be read: no such file") as err:
         ros.read_joint_trajectory(str(tmp_path / "missing.yaml"))
     assert err.value.field == "source"
 

@@ -6,7 +6,7 @@ use trajscale::{Path, PiecewisePath};
 
 use crate::build::Robot;
 use crate::error::{KeyError, KeyResult};
-use crate::schema::PathSpec;
+use crate::schema::{shown, PathSpec};
 
 /// Slack [rad or m] for values written at a limit and rounded on the way (a spline's knot).
 const SLACK: f64 = 1e-9;
@@ -18,6 +18,7 @@ fn outside(q: &[f64], lower: &[f64], upper: &[f64]) -> Option<(usize, f64, f64, 
 
 fn describe(robot: &Robot, (j, v, lo, hi): (usize, f64, f64, f64)) -> String {
     let name = robot.joint_name(j).map_or(String::new(), |n| format!(" ({n})"));
+    let (v, lo, hi) = (shown(v), shown(lo), shown(hi));
     format!("joint {j}{name} at {v} is beyond its limits [{lo}, {hi}]; set path.allow_beyond_limits = true to run it anyway")
 }
 

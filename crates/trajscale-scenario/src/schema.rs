@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::counts::{count, whole, whole_opt, whole_u64, MAX_CARTESIAN_SAMPLES, MAX_PATH_SAMPLES, MAX_SUBSTEPS};
 use crate::error::{KeyError, KeyResult};
+use trajscale::robot::{MAX_LENGTH, MAX_STATE};
 
 /// Everything that defines one run besides its name and timing (the scenario's tables, merged
 /// with the run's own).
@@ -500,11 +501,33 @@ impl Default for SimSpec {
 
 // ---- range checks ------------------------------------------------------------------------------
 
-fn finite(key: &str, v: f64) -> KeyResult<()> {
-    if v.is_finite() {
-        Ok(())
+/// Largest magnitude of any number of a scenario: beyond every physical setting, far within
+/// `f64`, so that products of settings stay finite.
+pub const MAX_VALUE: f64 = 1e12;
+/// Smallest control period [s].
+pub const MIN_DT: f64 = 1e-6;
+
+/// `v` for a message: plain when short, in exponent form when it would be long.
+pub(crate) fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
     } else {
+        v.to_string()
+    }
+}
+
+fn finite(key: &str, v: f64) -> KeyResult<()> {
+    bounded(key, v, MAX_VALUE)
+}
+
+/// Finite with `|v| ≤ max`.
+fn bounded(key: &str, v: f64, max: f64) -> KeyResult<()> {
+    if !v.is_finite() {
         Err(KeyError::new(key, format!("must be a finite number, got {v}")))
+    } else if v.abs() > max {
+        Err(KeyError::new(key, format!("must be within ±{}, got {}", shown(max), shown(v))))
+    } else {
+        Ok(())
     }
 }
 
@@ -513,7 +536,7 @@ pub(crate) fn at_least(key: &str, v: f64, lo: f64) -> KeyResult<()> {
     if v >= lo {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be >= {lo}, got {v}")))
+        Err(KeyError::new(key, format!("must be >= {lo}, got {}", shown(v))))
     }
 }
 
@@ -522,7 +545,7 @@ pub(crate) fn positive(key: &str, v: f64) -> KeyResult<()> {
     if v > 0.0 {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be > 0, got {v}")))
+        Err(KeyError::new(key, format!("must be > 0, got {}", shown(v))))
     }
 }
 
@@ -531,7 +554,7 @@ fn within(key: &str, v: f64, lo_open: f64, hi: f64) -> KeyResult<()> {
     if v > lo_open && v <= hi {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be in ({lo_open}, {hi}], got {v}")))
+        Err(KeyError::new(key, format!("must be in ({lo_open}, {hi}], got {}", shown(v))))
     }
 }
 
@@ -573,7 +596,7 @@ impl RobotSpec {
         }
         if let Some(offset) = &self.tool_offset {
             for (i, v) in offset.iter().enumerate() {
-                finite(&format!("tool_offset[{i}]"), *v)?;
+                bounded(&format!("tool_offset[{i}]"), *v, MAX_LENGTH)?;
             }
         }
         Ok(())
@@ -785,6 +808,7 @@ impl PlantSpec {
         }
         positive("limit_scale", self.limit_scale)?;
         at_least("sensor.noise_std", self.sensor.noise_std, 0.0)?;
+        bounded("sensor.noise_std", self.sensor.noise_std, MAX_STATE)?;
         if let Some([from, to]) = self.sensor.dropout {
             at_least("sensor.dropout[0]", from, 0.0)?;
             finite("sensor.dropout[1]", to)?;
@@ -880,6 +904,7 @@ impl TorqueLimitedSpec {
 impl SimSpec {
     fn validate(&self) -> KeyResult<()> {
         within("dt", self.dt, 0.0, 0.1)?;
+        at_least("dt", self.dt, MIN_DT)?;
         count("substeps", self.substeps, 1, MAX_SUBSTEPS)?;
         at_least("extra_time", self.extra_time, 0.0)?;
         if let Some(t) = self.max_time {
@@ -887,7 +912,7 @@ impl SimSpec {
         }
         if let Some(start) = &self.start {
             for (i, v) in start.iter().enumerate() {
-                finite(&format!("start[{i}]"), *v)?;
+                bounded(&format!("start[{i}]"), *v, MAX_STATE)?;
             }
         }
         Ok(())
