@@ -36,6 +36,7 @@ __all__ = [
     "ScenarioError",
     "SemiConstant",
     "ShapeError",
+    "SpeedAware",
     "Spline",
     "StopReport",
     "TaskError",
@@ -54,8 +55,10 @@ __all__ = [
     "paper_task_info",
     "polyline_pose_samples",
     "polyline_samples",
+    "policy_defaults",
     "quaternion_from_rotation",
     "robots",
+    "scaler_defaults",
 ]
 
 STATUS_WORKING: int
@@ -121,7 +124,20 @@ class Hyperbolic:
     def __copy__(self) -> Self: ...
     def __deepcopy__(self, memo: dict[int, Any], /) -> Self: ...
 
-_Policy = SemiConstant | Hyperbolic
+@final
+class SpeedAware:
+    def __new__(cls, target: float, speed_error: float, memory: float | None = None) -> Self: ...
+    @property
+    def target(self) -> float: ...
+    @property
+    def speed_error(self) -> float: ...
+    @property
+    def memory(self) -> float: ...
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]: ...
+    def __copy__(self) -> Self: ...
+    def __deepcopy__(self, memo: dict[int, Any], /) -> Self: ...
+
+_Policy = SemiConstant | Hyperbolic | SpeedAware
 
 @final
 class Progress:
@@ -143,6 +159,8 @@ class Progress:
     def stopped(self) -> bool: ...
     @property
     def finished(self) -> bool: ...
+    @property
+    def late(self) -> bool: ...
 
 @final
 class StopReport:
@@ -168,6 +186,8 @@ class TimeScaler:
         rate_slew: float | None = None,
         rate_accel: float | None = None,
         rate_jerk: float | None = None,
+        max_duration: float | None = None,
+        nearest: dict[str, float | int | None] = {"back": 0.0, "ahead": None, "samples": 1000},
     ) -> Self: ...
     def update(self, t: float, error: float) -> float: ...
     def run(self, t: _ArrayLike, error: _ArrayLike) -> dict[str, _Array]: ...
@@ -179,6 +199,7 @@ class TimeScaler:
     def stop(self) -> StopReport: ...
     def progress(self) -> Progress: ...
     def speed_factor(self, percent: bool = False) -> float: ...
+    def estimate(self) -> dict[str, float] | None: ...
     @property
     def rate_limits(self) -> tuple[float, float] | None: ...
     @property
@@ -195,6 +216,10 @@ class TimeScaler:
     def s(self) -> float: ...
     @property
     def duration(self) -> float: ...
+    @property
+    def policy(self) -> _Policy: ...
+    @property
+    def config(self) -> dict[str, Any]: ...
     @property
     def checked(self) -> bool: ...
     @property
@@ -269,6 +294,8 @@ class TrackingScaler:
     def stop(self) -> StopReport: ...
     def progress(self) -> Progress: ...
     def speed_factor(self, percent: bool = False) -> float: ...
+    @property
+    def rate_limits(self) -> tuple[float, float] | None: ...
     @property
     def speed_override(self) -> float: ...
     @property
@@ -420,7 +447,10 @@ class Scenario:
 
 def robots() -> list[dict[str, Any]]: ...
 
-SCALER_KEYS: list[str]
+SCALER_KEYS: dict[str, str]
+
+def scaler_defaults() -> dict[str, Any]: ...
+def policy_defaults() -> dict[str, dict[str, float]]: ...
 
 def hollerbach(
     robot: PositioningTool, path: NativePath, torque_limits: _Array, samples: int = 20001
@@ -430,16 +460,13 @@ def hollerbach(
 def _restore_path(kind: str, dof: int, knots: _ArrayLike, coefficients: _ArrayLike) -> NativePath: ...
 def _restore_time_scaler(
     duration: float,
-    t_check: float,
-    policy: _Policy,
-    mode: str,
-    initial_check: bool,
-    min_rate: float,
-    max_rate: float,
-    rate_slew: float | None,
-    state: tuple[float, float, float, float, float, float, float, bool, bool],
+    config: str,
+    state: tuple[
+        tuple[float, float, float, float, float, float, float, bool, bool],
+        tuple[float, float, list[float] | None, float, float, float, int, float | None] | None,
+        tuple[tuple[float, float], tuple[float, float, float, float], tuple[float, float, float]] | None,
+    ],
     last: tuple[float, float, float, bool, int] | None,
-    governor: tuple[float, float, list[float] | None, float, float, float, int, float | None] | None = None,
 ) -> TimeScaler: ...
 def _restore_tracking(
     path: NativePath | _PathLike,

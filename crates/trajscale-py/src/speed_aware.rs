@@ -1,19 +1,18 @@
-//! Python `SpeedAware` (docs/speed-aware.md) and the speed-aware fit on `TimeScaler`: its
-//! estimate, and its state for pickling.
+//! Python `SpeedAware` (docs/speed-aware.md) and the speed-aware fit's estimate as a dict.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use trajscale::{Policy, SpeedAware as Params, SpeedAwareState, SpeedEstimate};
+use trajscale::{Policy, SpeedAware as Params, SpeedEstimate};
 
 use crate::errors::IntoPyResult;
-use crate::scaler::{shared, TimeScaler};
 
 /// Speed-aware policy (docs/speed-aware.md): a recursive least-squares fit, over the checks, of
-/// the error against the reference's speed `‖θ'(s)‖·ṡ` and acceleration `‖θ''(s)‖·ṡ²`, with an
-/// intercept for the part no rate removes; each check sets the largest rate at which the fit
-/// predicts the speed-dependent part within `max(target − static part, speed_error)`.
+/// the error's changes against those of the reference's speed `‖θ'(s)‖·ṡ` and acceleration
+/// `‖θ''(s)‖·ṡ²`; what the speed does not explain is the static part, which no rate removes.
+/// Each check sets the largest rate at which the fit predicts the speed-dependent part within
+/// `max(target − static part, speed_error)`.
 /// `target` > 0 and `speed_error` > 0 are in the error's unit (e.g. %), `memory` > 0 [s] is the
-/// time constant of the fit's forgetting. The rate is the policy's own (the scaler's `mode`
+/// time constant of the fit's forgetting (default: the core's, 1 s). The rate is the policy's own (the scaler's `mode`
 /// does not apply), within `[min_rate, max_rate]`. Immutable: may be shared between threads.
 #[pyclass(module = "trajscale._core", frozen)]
 #[derive(Clone)]
@@ -24,8 +23,9 @@ pub struct SpeedAware {
 #[pymethods]
 impl SpeedAware {
     #[new]
-    #[pyo3(signature = (target, speed_error, memory = Params::default().memory))]
-    fn new(target: f64, speed_error: f64, memory: f64) -> PyResult<Self> {
+    #[pyo3(signature = (target, speed_error, memory = None))]
+    fn new(target: f64, speed_error: f64, memory: Option<f64>) -> PyResult<Self> {
+        let memory = memory.unwrap_or(Params::default().memory);
         let policy = Policy::SpeedAware(Params { target, speed_error, memory });
         policy.validate().py()?;
         Ok(Self { policy })
@@ -82,21 +82,8 @@ pub fn repr(p: &Params) -> String {
     format!("SpeedAware(target={}, speed_error={}, memory={})", p.target, p.speed_error, p.memory)
 }
 
-/// The fit's state as `(theta, covariance)` (for pickling).
-pub type FitTuple = ([f64; 3], [f64; 9]);
-
-/// A fit's state as a [`FitTuple`].
-pub fn fit_tuple(s: &SpeedAwareState) -> FitTuple {
-    (s.theta, s.covariance)
-}
-
-/// A [`FitTuple`] as a fit's state.
-pub fn fit_from((theta, covariance): FitTuple) -> SpeedAwareState {
-    SpeedAwareState { theta, covariance }
-}
-
 /// The estimate as a dict: `static_error`, `speed_gain`, `accel_gain`, `speed_error`, `budget`.
-fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py, PyDict>> {
+pub fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("static_error", e.static_error)?;
     out.set_item("speed_gain", e.speed_gain)?;
@@ -104,17 +91,4 @@ fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py,
     out.set_item("speed_error", e.speed_error)?;
     out.set_item("budget", e.budget)?;
     Ok(out)
-}
-
-#[pymethods]
-impl TimeScaler {
-    /// The speed-aware policy's estimate after the last check, a dict: `static_error` (the
-    /// part no rate removes), `speed_error` (the part the fit puts on speed at that check),
-    /// `budget` (what the speed-dependent part may be) [error unit]; `speed_gain` [error unit
-    /// per unit/s] and `accel_gain` [error unit per unit/s²]. `None` before the first check or
-    /// for another policy.
-    fn estimate<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let estimate = shared(slf)?.inner.estimate();
-        estimate.map(|e| estimate_dict(slf.py(), &e)).transpose()
-    }
 }
