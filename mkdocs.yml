@@ -52,6 +52,7 @@ nav:
   - Conventions: conventions.md
   - Robots from URDF: robots.md
   - Poses: poses.md
+  - Speed-aware policy: speed-aware.md
   - The positioning tool: positioning-tool.md
   - ROS 2: ros2.md
   - Comparison: comparison.md
