@@ -202,7 +202,7 @@ unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fai
 unsafe fn on_tracking(
     name: &'static str,
     h: *mut TsTrackingScaler,
-    f: impl FnOnce(&mut TrackingScaler<trajscale::PiecewisePath, trajscale::JointSpace>) -> Result<(), Fail>,
+    f: impl FnOnce(&mut TrackingScaler<trajscale::PiecewisePath, crate::pose::ErrorMap>) -> Result<(), Fail>,
 ) -> TsStatus {
     guard(name, || {
         f(&mut deref_mut(h, "h")?.inner)?;

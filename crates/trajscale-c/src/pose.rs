@@ -6,9 +6,47 @@ use std::ffi::{c_char, c_void, CStr};
 use std::sync::Arc;
 
 use trajscale::robot::multibody::{length_per_radian, FramePoseMap, FrameRotation, PoseCombine};
-use trajscale::{Dynamics, Error, Multibody, TaskMap};
+use trajscale::{Dynamics, Error, JointSpace, Multibody, PiecewisePath, TaskMap};
 
+use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
+use crate::tracking::{build_with, rows, TsTrackingScaler};
+
+/// Where a C tracking scaler measures its error: the joints, or a tool pose.
+#[derive(Debug, Clone)]
+pub(crate) enum ErrorMap {
+    /// `‖q − q_ref‖`.
+    Joint(JointSpace),
+    /// The pose error of a `TsPoseMap`.
+    Pose(FramePoseMap),
+}
+
+impl TaskMap for ErrorMap {
+    fn dof(&self) -> usize {
+        match self {
+            ErrorMap::Joint(m) => m.dof(),
+            ErrorMap::Pose(m) => m.dof(),
+        }
+    }
+    fn dim(&self) -> usize {
+        match self {
+            ErrorMap::Joint(m) => m.dim(),
+            ErrorMap::Pose(m) => m.dim(),
+        }
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        match self {
+            ErrorMap::Joint(m) => m.point(q, out),
+            ErrorMap::Pose(m) => m.point(q, out),
+        }
+    }
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        match self {
+            ErrorMap::Joint(m) => m.distance(a, b),
+            ErrorMap::Pose(m) => m.distance(a, b),
+        }
+    }
+}
 
 /// A URDF robot's rigid-body model (opaque, immutable: may be shared between threads). Build it
 /// with `ts_multibody_from_urdf`, release it with `ts_multibody_free`.
@@ -248,6 +286,37 @@ pub unsafe extern "C" fn ts_pose_map_error(
         (*position, *angle) = map.errors(a, b);
         *distance = map.distance(a, b);
         Ok(TS_OK)
+    })
+}
+
+/// Builds a tracking scaler on the spline of `ts_tracking_new_spline` (the same arguments) whose
+/// error is the pose error of `map` (`dof` its model's): `e = 100·d / error_scale` [%] with `d`
+/// the map's combined distance [m] (so `error_scale = 0.001` gives mm). The map is copied.
+///
+/// # Safety
+/// Each pointer must be NULL or valid for the lengths given.
+#[no_mangle]
+pub unsafe extern "C" fn ts_tracking_new_spline_pose(
+    times: *const f64,
+    points: *const f64,
+    n: usize,
+    dof: usize,
+    boundary: TsBoundary,
+    cfg: *const TsScalerConfig,
+    map: *const TsPoseMap,
+    error_scale: f64,
+    nearest: *const TsNearestConfig,
+    out: *mut *mut TsTrackingScaler,
+) -> TsStatus {
+    guard("ts_tracking_new_spline_pose", || {
+        let out = deref_mut(out, "out")?;
+        *out = std::ptr::null_mut();
+        let (cfg, nearest, map) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?, deref(map, "map")?);
+        check_len("dof", map.inner.dof(), dof)?;
+        let times = slice(times, n, "times")?;
+        let points = slice(points, rows(n, dof)?, "points")?;
+        let path = PiecewisePath::spline(times, points, dof, to_boundary(boundary)?)?;
+        build_with(path, cfg, ErrorMap::Pose(map.inner.clone()), error_scale, nearest, out)
     })
 }
 

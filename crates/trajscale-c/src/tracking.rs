@@ -3,6 +3,8 @@
 
 use trajscale::{ErrorMetric, JointSpace, Path, PiecewisePath, Reference, TimeScaler, TrackingScaler};
 
+use crate::pose::ErrorMap;
+
 use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::scaler::TsTick;
 use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, status_code, Fail, TsStatus, TS_OK};
@@ -12,7 +14,7 @@ use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, status_
 /// `ts_tracking_new_quintic`, `ts_tracking_new_spline`, `ts_tracking_new_sampled`; release it
 /// with `ts_tracking_free`. Not thread-safe: one thread at a time.
 pub struct TsTrackingScaler {
-    pub(crate) inner: TrackingScaler<PiecewisePath, JointSpace>,
+    pub(crate) inner: TrackingScaler<PiecewisePath, ErrorMap>,
     reference: Reference,
 }
 
@@ -33,16 +35,32 @@ unsafe fn build(
     nearest: &TsNearestConfig,
     out: &mut *mut TsTrackingScaler,
 ) -> Result<TsStatus, Fail> {
+    let map = ErrorMap::Joint(JointSpace { dof: path.dof() });
+    build_with(path, cfg, map, error_scale, nearest, out)
+}
+
+/// [`build`] with the error measured through `map` (`error_scale` in its unit).
+///
+/// # Safety
+/// The pointers must be NULL or valid.
+pub(crate) unsafe fn build_with(
+    path: PiecewisePath,
+    cfg: &TsScalerConfig,
+    map: ErrorMap,
+    error_scale: f64,
+    nearest: &TsNearestConfig,
+    out: &mut *mut TsTrackingScaler,
+) -> Result<TsStatus, Fail> {
     let scaler = cfg.time_scaler(Some(path.duration()))?;
     let dof = path.dof();
-    let metric = ErrorMetric::new(JointSpace { dof }, error_scale)?;
+    let metric = ErrorMetric::new(map, error_scale)?;
     let inner = TrackingScaler::new(path, scaler, metric, nearest.to_core()?)?;
     *out = Box::into_raw(Box::new(TsTrackingScaler { inner, reference: Reference::new(dof) }));
     Ok(TS_OK)
 }
 
 /// `n · dof`, or a size mismatch on `n` (against the largest `n` that fits) if that overflows.
-fn rows(n: usize, dof: usize) -> Result<usize, Fail> {
+pub(crate) fn rows(n: usize, dof: usize) -> Result<usize, Fail> {
     n.checked_mul(dof)
         .ok_or_else(|| trajscale::Error::SizeMismatch { field: "n", expected: usize::MAX / dof, got: n }.into())
 }

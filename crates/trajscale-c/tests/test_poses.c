@@ -106,6 +106,33 @@ static void test_a_tilt_is_seen_by_the_pose_error(void) {
     CHECK_CODE(ts_pose_map_new(NULL, "tool0", zero, 1.0, TS_POSE_COMBINE_NORM, &none), TS_ERR_NULL);
 }
 
+/* A tracking scaler whose error is the pose error: a tilt of the measured tool about its own point
+ * is 1.146 mm at 1 mm per degree, 114.6 % of 1 mm. */
+static void test_tracking_with_the_pose_error(void) {
+    TsMultibody *h = ur5();
+    const double zero[3] = {0.0, 0.0, 0.0};
+    TsPoseMap *map = NULL;
+    CHECK_CODE(ts_pose_map_new(h, "tool0", zero, 1.0, TS_POSE_COMBINE_NORM, &map), TS_OK);
+    const double times[2] = {0.0, 1.0};
+    const double points[12] = {0.3, -1.2, 1.5, -1.9, -1.6, 0.4, 0.3, -1.2, 1.5, -1.9, -1.6, 0.6};
+    TsScalerConfig cfg = ts_scaler_config_default(1.0, 0.05, ts_policy_semi_constant(50.0, 200.0, 1.1, 0.8));
+    cfg.initial_check = true;
+    TsNearestConfig near = ts_nearest_config_default();
+    TsTrackingScaler *t = NULL;
+    CHECK_CODE(ts_tracking_new_spline_pose(times, points, 2, 5, TS_BOUNDARY_CLAMPED, &cfg, map, 0.001, &near, &t),
+               TS_ERR_SIZE_MISMATCH);
+    CHECK_CODE(ts_tracking_new_spline_pose(times, points, 2, 6, TS_BOUNDARY_CLAMPED, &cfg, map, 0.001, &near, &t),
+               TS_OK);
+    ts_pose_map_free(map); /* copied */
+    double q[6] = {0.3, -1.2, 1.5, -1.9, -1.6, 0.42}, q_ref[6], dq_ref[6], ddq_ref[6], e = NAN;
+    TsTick tick;
+    CHECK_CODE(ts_tracking_update(t, 0.0, q, 6, q_ref, dq_ref, ddq_ref, 6, &tick), TS_WORKING);
+    CHECK_CODE(ts_tracking_error(t, &e), TS_OK);
+    CHECK_NEAR(e, 100.0 * 0.02 * 180.0 / acos(-1.0), 1e-9);
+    ts_tracking_free(t);
+    ts_multibody_free(h);
+}
+
 /* Wrist 3 turns by 2 rad in 2 s along a joint spline; the scaler speeds up (perfect tracking)
  * and the angular cap of 0.5 rad/s must hold the tool's angular speed, measured from successive
  * frame rotations. */
@@ -161,6 +188,7 @@ int main(void) {
     const Test tests[] = {
         {"frame Jacobian is the pose's derivative", test_jacobian_is_the_derivative_of_the_pose},
         {"a tilt is seen by the pose error", test_a_tilt_is_seen_by_the_pose_error},
+        {"tracking with the pose error", test_tracking_with_the_pose_error},
         {"angular speed cap holds", test_angular_speed_cap_holds},
     };
     int passed = 0, failed = 0;
