@@ -360,9 +360,7 @@ fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
     let c = &s.scaler;
     let policy = match c.policy.as_str() {
         "hyperbolic" => Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor },
-        "speed_aware" => {
-            Policy::SpeedAware(SpeedAware { target: c.target, speed_error: c.speed_error, memory: c.memory })
-        }
+        "speed_aware" => Policy::SpeedAware(SpeedAware { target: c.target, speed_error: c.speed_error, memory: c.memory }),
         _ => Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown },
     };
     let cfg = ScalerConfig {

@@ -325,19 +325,8 @@ impl TimeScaler {
     /// fails with the name of the first invalid field.
     pub fn from_state(cfg: ScalerConfig, state: ScalerState) -> Result<Self> {
         cfg.validate()?;
-        let ScalerState {
-            rate,
-            target,
-            offset,
-            s,
-            travel_time,
-            t_last,
-            t_next,
-            started,
-            finished,
-            governor,
-            speed_fit,
-        } = state;
+        let ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit } =
+            state;
         for (field, value) in [("rate", rate), ("target", target)] {
             if !(value >= cfg.min_rate && value <= cfg.max_rate) {
                 return Err(Error::invalid(field, format!("must be in [min_rate, max_rate], got {value}")));

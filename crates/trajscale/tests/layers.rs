@@ -6,10 +6,7 @@ use std::path::{Path, PathBuf};
 
 /// Top-level modules of `src/` by layer, bottom up.
 const LAYERS: &[(&str, &[&str])] = &[
-    (
-        "algorithm",
-        &["error", "governor", "metric", "nearest", "path", "rate_profile", "speed_aware", "time_scaler", "tracking"],
-    ),
+    ("algorithm", &["error", "governor", "metric", "nearest", "path", "rate_profile", "speed_aware", "time_scaler", "tracking"]),
     ("models", &["robot"]),
     ("controllers", &["controller"]),
     ("reference sources", &["source"]),

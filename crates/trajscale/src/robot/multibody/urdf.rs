@@ -318,10 +318,7 @@ struct Builder {
 }
 
 fn joint_dynamics(joint: &Joint) -> JointDynamics {
-    joint
-        .dynamics
-        .as_ref()
-        .map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
+    joint.dynamics.as_ref().map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
 }
 
 impl Builder {
