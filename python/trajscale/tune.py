@@ -243,21 +243,36 @@ def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
         storage = JournalStorage(JournalFileBackend(str(journal), lock_obj=_HeldLock()))
         study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=["minimize", "minimize"], load_if_exists=True)
         stored = study.user_attrs.get("problem")
+        _check_trials(study, journal)
+        wanted = problem.fingerprint()
+        if stored is None:
+            study.set_user_attr("problem", wanted)
+        elif stored != wanted:
+            differ = [k for k in wanted if not isinstance(stored, dict) or stored.get(k) != wanted[k]]
+            raise _spec_error("--out", str(journal.parent), f"holds a study of another problem ({', '.join(differ)} differ); use another --out")
+        for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+            study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
+            study.enqueue_trial(trial.params)
+    except SpecError:
+        raise
     except Exception as err:  # Optuna's reader raises whatever a damaged line makes it raise
         reason = " ".join(str(err).split())[:200] or type(err).__name__
         raise _spec_error("--out", str(journal), f"is not a readable study journal ({reason}); remove it or use another --out") from None
-    wanted = problem.fingerprint()
-    if stored is None:
-        study.set_user_attr("problem", wanted)
-    elif stored != wanted:
-        differ = [k for k in wanted if stored.get(k) != wanted[k]]
-        raise _spec_error("--out", str(journal.parent), f"holds a study of another problem ({', '.join(differ)} differ); use another --out")
-    for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
-        study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
-        study.enqueue_trial(trial.params)
     # a resumed run draws other random numbers than the first one did
     study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.get_trials(deepcopy=False)), multivariate=True)
     return study
+
+
+def _check_trials(study: Any, journal: Path) -> None:
+    """Every scored trial of the journal has what the outputs read (two objective values, the
+    worst case of every metric, the points); else a SpecError naming the trial."""
+    import optuna
+
+    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+        worst, points = t.user_attrs.get("worst"), t.user_attrs.get("points")
+        metrics_ok = isinstance(worst, dict) and all(isinstance(worst.get(m), (int, float, type(None))) for m in METRICS)
+        if not (metrics_ok and isinstance(points, list) and t.values is not None and len(t.values) == 2):
+            raise _spec_error("--out", str(journal), f"trial {t.number} is not a scored trial of trajscale tune; remove the journal or use another --out")
 
 
 class _HeldLock:

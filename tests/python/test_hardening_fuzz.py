@@ -5,9 +5,12 @@ NonFiniteError, or the tune's SpecError) with a short one-line message: never an
 Example counts from the hypothesis profile (HYPOTHESIS_MAX_EXAMPLES)."""
 
 import json
+import os
 from pathlib import Path
 
-from hypothesis import given
+import pytest
+
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import trajscale as ts
@@ -64,3 +67,52 @@ def test_a_journal_cut_or_damaged_anywhere_keeps_its_whole_records(tmp_path_fact
     assert [json.loads(line) for line in lines[:complete]] == records[:complete]
     assert len(lines) == complete  # the cut record and any bytes after it are gone
     assert path.read_bytes().endswith(b"\n") or not path.read_bytes()
+
+
+@pytest.fixture(scope="module")
+def tune_journal(tmp_path_factory):
+    """A small study's journal and its problem."""
+    from trajscale import tune
+
+    out = tmp_path_factory.mktemp("tune") / "t"
+    space = tune.parse_space(["t_check=0.02:0.2", "policy=semi_constant,hyperbolic"])
+    tune.run("paper_sim2", space, out, trials=3, batch=3, progress=False, echo=False)
+    problem = tune.Problem(ts.scenario.builtin("paper_sim2"), "scaled", space)
+    assert len(tune.trial_rows(tune.open_study(problem, out / "study.journal"))) == 3  # the untampered one opens
+    return (out / "study.journal").read_bytes(), problem
+
+
+line_edits = st.tuples(st.integers(0, 10**6), st.sampled_from(["drop", "repeat", "cut", "garble", "swap"]), st.integers(0, 10**6))
+
+
+@settings(max_examples=int(os.environ.get("FUZZ_CASES", "25")))
+@given(st.lists(line_edits, min_size=1, max_size=3))
+def test_a_tampered_tune_journal_opens_or_fails_typed(tmp_path_factory, tune_journal, edits):
+    from trajscale import tune
+
+    data, problem = tune_journal
+    lines = data.splitlines(keepends=True)
+    for at, kind, arg in edits:
+        i = at % len(lines)
+        if kind == "drop":
+            del lines[i]
+        elif kind == "repeat":
+            lines.insert(i, lines[i])
+        elif kind == "cut":
+            lines[i] = lines[i][: arg % (len(lines[i]) + 1)]
+        elif kind == "garble":
+            j = arg % len(lines[i])
+            lines[i] = lines[i][:j] + bytes([arg % 256]) + lines[i][j + 1 :]
+        else:
+            j = arg % len(lines)
+            lines[i], lines[j] = lines[j], lines[i]
+        if not lines:
+            break
+    path = tmp_path_factory.mktemp("j") / "study.journal"
+    path.write_bytes(b"".join(lines))
+    try:
+        study = tune.open_study(problem, path)
+        tune.trial_rows(study)
+        tune.simulation_rows(problem, study)
+    except ts.ScenarioError as err:  # SpecError: names the journal
+        assert "\n" not in str(err) and len(str(err)) < 600
