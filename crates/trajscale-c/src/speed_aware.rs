@@ -101,3 +101,39 @@ pub unsafe extern "C" fn ts_tracking_estimate(h: *const TsTrackingScaler, out: *
         Ok(TS_OK)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ts_scaler_config_default;
+    use crate::scaler::{ts_time_scaler_free, ts_time_scaler_new, ts_time_scaler_update, TsTick};
+    use crate::status::{TS_ERR_INVALID_CONFIG, TS_ERR_NULL};
+
+    #[test]
+    fn a_speed_aware_scaler_built_from_c_reports_its_estimate() {
+        let cfg = ts_scaler_config_default(10.0, 0.05, ts_policy_speed_aware(2.0, 0.5, 1.0));
+        let mut h = std::ptr::null_mut();
+        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
+        let mut est = TsSpeedEstimate::default();
+        unsafe {
+            assert_eq!(ts_time_scaler_new(&cfg, &mut h), TS_OK);
+            assert_eq!(ts_time_scaler_estimate(h, &mut est), TS_OK);
+            assert!(!est.valid);
+            // The error is 1 + 2·rate: the scalar scaler's speed is its rate.
+            for i in 0..3000 {
+                let e = 1.0 + 2.0 * tick.rate.max(0.0);
+                ts_time_scaler_update(h, i as f64 * 1e-3, if i == 0 { 3.0 } else { e }, &mut tick);
+            }
+            assert_eq!(ts_time_scaler_estimate(h, &mut est), TS_OK);
+            // The two parts add up to the last error, 1 + 2·rate at that check (the rate has moved
+            // by less than 1 % since), and the new rate spends the budget: rate·speed_gain = budget.
+            assert!(est.valid && est.speed_gain > 0.0, "{est:?}");
+            assert!((est.static_error + est.speed_error - (1.0 + 2.0 * tick.rate)).abs() < 1e-2, "{est:?}");
+            assert!((tick.rate * est.speed_gain - est.budget).abs() < 1e-9, "{est:?} {}", tick.rate);
+            assert_eq!(ts_time_scaler_estimate(h, std::ptr::null_mut()), TS_ERR_NULL);
+            ts_time_scaler_free(h);
+            let bad = ts_scaler_config_default(10.0, 0.05, ts_policy_speed_aware(2.0, 0.0, 1.0));
+            assert_eq!(ts_time_scaler_new(&bad, &mut h), TS_ERR_INVALID_CONFIG);
+        }
+    }
+}
