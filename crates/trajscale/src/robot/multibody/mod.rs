@@ -2,7 +2,7 @@
 //! and locked joints merged into their parent body, mimic joints following their leader),
 //! gravity `(0, 0, −9.81)` m/s² along the URDF world's z.
 //!
-//! The model is immutable after construction. Its algorithms work in a [`Workspace`] sized for
+//! The model is immutable after construction. Its algorithms work in a `Workspace` sized for
 //! the model when it is built (Pinocchio's `Data`), so nothing allocates and there is no joint
 //! ceiling. Coordinates are numbered depth first from the root, children by joint name, as
 //! Pinocchio numbers them; a mimic joint is no coordinate. Joint friction, rotor inertia and
