@@ -4,6 +4,8 @@ your own) as ``Multibody`` models, with Cartesian tool paths turned into joint p
 from __future__ import annotations
 
 import sys
+import warnings
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -31,9 +33,13 @@ __all__ = [
     "Multibody",
     "PositioningTool",
     "PaperTask",
+    "URDFWarning",
     "arm_com_map",
     "available",
     "circle",
+    "describe",
+    "describe_file",
+    "ignored_elements",
     "load",
     "paper_task",
     "polyline",
@@ -82,10 +88,27 @@ def _error(message: str) -> ConfigError:
     return error
 
 
-def load(name_or_urdf_path: str | PathLike[str]) -> Multibody:
-    """A shipped robot by name (see ``available()``; its ``tool_frame`` set) or a URDF file by
-    path (no tool frame: pass ``frame=`` to the frame methods). A bad URDF raises a
-    ``ConfigError`` naming the joint or link."""
+class URDFWarning(UserWarning):
+    """Something in a URDF the model accepted as given (``Multibody.warnings``) or ignores."""
+
+
+def load(
+    name_or_urdf_path: str | PathLike[str],
+    *,
+    base: str | None = None,
+    tip: str | None = None,
+    locked: dict[str, float] | None = None,
+    tool_frame: str | None = None,
+) -> Multibody:
+    """A shipped robot by name (see ``available()``) or a URDF file by path.
+
+    The chain from link ``base`` (default: the root) to link ``tip`` (default: every joint below
+    ``base``) moves; ``locked`` joints (``{joint: position}``, [rad] or [m]) and every joint off
+    the chain are rigid at the given position (default 0), their links' mass kept, as Pinocchio's
+    ``buildReducedModel``. Mimic joints follow their leader. The tool frame is ``tool_frame``, else
+    the shipped robot's, else ``tip``, else the last link depth first (the tip of a serial chain).
+    A bad URDF or option raises a ``ConfigError`` naming the joint, link or option; what the model
+    accepted as given (an inertia negative within rounding) is shown as a ``URDFWarning``."""
     shipped = _shipped()
     key = str(name_or_urdf_path)
     if key in shipped:
@@ -98,7 +121,82 @@ def load(name_or_urdf_path: str | PathLike[str]) -> Multibody:
         xml = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as err:
         raise _error(f"{str(path)!r} cannot be read: {err}") from None
-    return Multibody.from_urdf(xml, urdf_path=str(path.resolve()), tool_frame=tool)
+    if tool_frame is None and tip is None:
+        tool_frame = tool
+    model = Multibody.from_urdf(
+        xml, urdf_path=str(path.resolve()), tool_frame=tool_frame, base=base, tip=tip, locked=locked
+    )
+    for message in model.warnings:
+        warnings.warn(f"{path}: {message}", URDFWarning, stacklevel=2)
+    return model
+
+
+# What a dynamics model does not read, by where it sits in the URDF, and why that is fine.
+_IGNORED = {
+    ("robot", "transmission"): "actuators and gear ratios are not modelled",
+    ("robot", "gazebo"): "simulator settings",
+    ("link", "visual"): "geometry, not dynamics",
+    ("link", "collision"): "geometry, not dynamics",
+    ("joint", "safety_controller"): "soft limits are not enforced",
+    ("joint", "calibration"): "calibration is not modelled",
+    ("joint", "dynamics"): 'used only by [plant] friction = "urdf"',
+}
+
+
+def ignored_elements(xml: str) -> list[str]:
+    """One line per kind of URDF element the model does not read (with how many there are and
+    why), in a fixed order; elements trajscale does not know at all are listed too."""
+    root = ET.fromstring(xml)
+    counts: dict[tuple[str, str], int] = {}
+    for child in root:
+        if child.tag in ("link", "joint"):
+            for element in child:
+                if (child.tag, element.tag) in _IGNORED:
+                    counts[child.tag, element.tag] = counts.get((child.tag, element.tag), 0) + 1
+        elif child.tag != "material" and isinstance(child.tag, str):
+            counts["robot", child.tag] = counts.get(("robot", child.tag), 0) + 1
+    lines = []
+    for (parent, tag), count in sorted(counts.items()):
+        why = _IGNORED.get((parent, tag), "not a URDF element trajscale reads")
+        where = "" if parent == "robot" else f" in <{parent}>"
+        lines.append(f"ignored: {count} <{tag}>{where} ({why})")
+    return lines
+
+
+def describe(model: Multibody, xml: str) -> str:
+    """What was read from a URDF: each coordinate's joint (kind, limits, ``<dynamics>``), the
+    joints that are no coordinate (mimic or rigid), the tool frame, one line per warning and per
+    kind of ignored element."""
+    lower, upper = model.position_limits
+    damping, friction = model.joint_dynamics
+    lines = [
+        f"{model.name}: {model.dof} joints, tool frame {model.tool_frame}",
+        f"  {'#':>2}  {'joint':28} {'type':9} {'lower':>8} {'upper':>8} {'velocity':>8} {'effort':>8}"
+        f" {'damping':>8} {'friction':>8}",
+    ]
+    columns = zip(
+        model.joint_names, model.joint_kinds, lower, upper, model.velocity_limits, model.effort_limits, damping, friction
+    )
+    for k, (name, kind, lo, hi, vel, eff, d, f) in enumerate(columns):
+        lines.append(f"  {k:>2}  {name:28} {kind:9} {lo:8.4g} {hi:8.4g} {vel:8.4g} {eff:8.4g} {d:8.4g} {f:8.4g}")
+    for joint in ET.fromstring(xml).findall("joint"):
+        name, kind = joint.get("name"), joint.get("type")
+        if kind == "fixed" or name in model.joint_names:
+            continue
+        mimic = joint.find("mimic")
+        role = f"mimics {mimic.get('joint')}" if mimic is not None else "rigid (locked or off the chain)"
+        lines.append(f"      {name:28} {kind:9} {role}")
+    lines += [f"warning: {w}" for w in model.warnings]
+    lines += ignored_elements(xml)
+    return "\n".join(lines)
+
+
+def describe_file(path: str | PathLike[str]) -> str:
+    """``describe`` of the URDF file at ``path`` (its warnings printed there, not warned)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", URDFWarning)
+        model = load(path)
+    return describe(model, Path(path).read_text(encoding="utf-8"))
 
 
 def circle(center, radius: float, normal, duration: float, samples: int = 401) -> tuple[np.ndarray, np.ndarray]:

@@ -1,4 +1,5 @@
-"""``trajscale robots``: the robots shipped with trajscale, with their joints, tool and limits."""
+"""``trajscale robots``: the robots shipped with trajscale, with their joints, tool and limits; or
+what was read from a URDF file (``trajscale robots FILE.urdf``)."""
 
 from __future__ import annotations
 
@@ -25,11 +26,17 @@ def format_table(rows: list[dict]) -> str:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers ``trajscale robots``."""
-    parser = sub.add_parser("robots", help="list the shipped robots (joints, tool frame, torque limits)")
+    parser = sub.add_parser("robots", help="list the shipped robots, or show what is read from a URDF file")
+    parser.add_argument("urdf", nargs="?", help="a URDF file: print its joints, limits, tool frame and warnings")
     parser.set_defaults(func=_command)
 
 
 def _command(args: argparse.Namespace) -> int:
+    if args.urdf is not None:
+        from trajscale import robots as robot_models
+
+        print(robot_models.describe_file(args.urdf))
+        return 0
     print(format_table(robots()))
     print("\nR: revolute, P: prismatic. Use one in a scenario as [robot] name = \"...\".")
     return 0

@@ -244,10 +244,9 @@ def test_a_users_urdf_loads_by_path(tmp_path):
     path = tmp_path / "mine.urdf"
     path.write_text(TREE.read_text())
     robot = robots.load(path)
-    assert robot.urdf_path == str(path.resolve()) and robot.tool_frame is None
-    with pytest.raises(ts.ConfigError, match="no tool frame"):
-        robot.frame_position(np.zeros(robot.dof))
-    assert robot.frame_position(np.zeros(robot.dof), "tool").shape == (3,)
+    # Its tool frame is the chain's tip: the last link depth first.
+    assert robot.urdf_path == str(path.resolve()) and robot.tool_frame == robot.frame_names[-1] == "tool"
+    np.testing.assert_array_equal(robot.frame_position(np.zeros(robot.dof)), robot.frame_position(np.zeros(robot.dof), "tool"))
 
 
 def test_readme_robot_example_runs():

@@ -5,10 +5,12 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions};
-use trajscale::{Dynamics, Error, FrameId, FramePoint, Multibody as CoreMultibody};
+use std::collections::BTreeMap;
 
-use crate::errors::{config_error, to_py, IntoPyResult, ShapeError};
+use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions};
+use trajscale::{Dynamics, Error, FrameId, FramePoint, JointKind, Multibody as CoreMultibody, UrdfOptions};
+
+use crate::errors::{to_py, IntoPyResult, ShapeError};
 use crate::paths::{NativePath, Spline};
 use crate::tracking::NativeTaskMap;
 
@@ -58,15 +60,14 @@ fn samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<Samples<'_>> {
 pub struct Multibody {
     pub inner: Arc<CoreMultibody>,
     urdf_path: Option<String>,
-    tool_frame: Option<String>,
 }
 
 impl Multibody {
     /// The frame called `frame`, or the tool frame.
     fn frame_id(&self, frame: Option<&str>) -> PyResult<FrameId> {
-        match frame.or(self.tool_frame.as_deref()) {
+        match frame {
             Some(name) => self.inner.frame(name).py(),
-            None => Err(config_error("frame", "this robot has no tool frame; name a frame")),
+            None => Ok(self.inner.tool_frame()),
         }
     }
 
@@ -81,16 +82,23 @@ impl Multibody {
 
 #[pymethods]
 impl Multibody {
-    /// The model of the URDF document `xml`; `urdf_path` and `tool_frame` are recorded (the
-    /// tool frame must exist).
+    /// The model of the URDF document `xml` (`urdf_path` is recorded): the chain from link `base`
+    /// (default the root) to link `tip` (default every joint below `base`) moves, `locked`
+    /// joints and every other are rigid at the given position [rad or m] (default 0), their mass
+    /// kept; `tool_frame` defaults to `tip`, else the last link depth first.
     #[staticmethod]
-    #[pyo3(signature = (xml, urdf_path = None, tool_frame = None))]
-    fn from_urdf(xml: &str, urdf_path: Option<String>, tool_frame: Option<String>) -> PyResult<Self> {
-        let inner = CoreMultibody::from_urdf_str(xml).py()?;
-        if let Some(tool) = &tool_frame {
-            inner.frame(tool).py()?;
-        }
-        Ok(Self { inner: Arc::new(inner), urdf_path, tool_frame })
+    #[pyo3(signature = (xml, urdf_path = None, tool_frame = None, base = None, tip = None, locked = None))]
+    fn from_urdf(
+        xml: &str,
+        urdf_path: Option<String>,
+        tool_frame: Option<String>,
+        base: Option<String>,
+        tip: Option<String>,
+        locked: Option<BTreeMap<String, f64>>,
+    ) -> PyResult<Self> {
+        let options = UrdfOptions { base, tip, locked: locked.unwrap_or_default(), tool_frame };
+        let inner = CoreMultibody::from_urdf_str_with(xml, &options).py()?;
+        Ok(Self { inner: Arc::new(inner), urdf_path })
     }
 
     /// The URDF file the model was read from (None if built from a string).
@@ -123,10 +131,38 @@ impl Multibody {
         self.inner.frame_names().to_vec()
     }
 
-    /// The default end-effector frame (None if not set).
+    /// The default end-effector frame: the one given, else the chain's tip link, else the last
+    /// link depth first (the tip of a serial chain).
     #[getter]
-    fn tool_frame(&self) -> Option<String> {
-        self.tool_frame.clone()
+    fn tool_frame(&self) -> String {
+        self.inner.tool_frame_name().to_owned()
+    }
+
+    /// What each coordinate's joint is: `"revolute"` (also continuous) or `"prismatic"`.
+    #[getter]
+    fn joint_kinds(&self) -> Vec<&'static str> {
+        let name = |k: &JointKind| match k {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        };
+        self.inner.joint_kinds().iter().map(name).collect()
+    }
+
+    /// The URDF's `<dynamics>` per coordinate: `(damping [N·m·s/rad or N·s/m], friction [N·m or
+    /// N])`, 0 where none is given.
+    #[getter]
+    fn joint_dynamics<'py>(&self, py: Python<'py>) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
+        let d = self.inner.joint_dynamics();
+        let damping: Vec<f64> = d.iter().map(|j| j.damping).collect();
+        let friction: Vec<f64> = d.iter().map(|j| j.friction).collect();
+        (damping.into_pyarray(py), friction.into_pyarray(py))
+    }
+
+    /// What the URDF held that the model accepted as given but a user should know, one sentence
+    /// each (`trajscale.robots.load` shows them with `warnings.warn`).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings().iter().map(ToString::to_string).collect()
     }
 
     /// `(lower, upper)` joint position limits [rad or m] (±inf for continuous joints).
@@ -239,7 +275,7 @@ impl Multibody {
     #[pyo3(signature = (mass, frame = None, offset = [0.0; 3]))]
     fn with_payload(&self, mass: f64, frame: Option<&str>, offset: [f64; 3]) -> PyResult<Self> {
         let inner = self.inner.with_payload(mass, self.frame_id(frame)?, offset).py()?;
-        Ok(Self { inner: Arc::new(inner), urdf_path: self.urdf_path.clone(), tool_frame: self.tool_frame.clone() })
+        Ok(Self { inner: Arc::new(inner), urdf_path: self.urdf_path.clone() })
     }
 
     /// Joint positions putting the point at `offset` in `frame` at `target` [m] (damped least
@@ -286,15 +322,17 @@ impl Multibody {
     /// e.g. for `TaskError(robot.frame_point(), scale=radius)`.
     #[pyo3(signature = (frame = None, offset = [0.0; 3]))]
     fn frame_point(&self, frame: Option<&str>, offset: [f64; 3]) -> PyResult<NativeTaskMap> {
-        let name = match frame.or(self.tool_frame.as_deref()) {
-            Some(name) => name,
-            None => return Err(config_error("frame", "this robot has no tool frame; name a frame")),
-        };
+        let name = frame.unwrap_or(self.inner.tool_frame_name());
         Ok(NativeTaskMap { inner: Arc::new(FramePoint::new(self.inner.clone(), name, offset).py()?), factory: None })
     }
 
     fn __repr__(&self) -> String {
-        format!("Multibody({:?}, dof={}, tool_frame={:?})", self.inner.name(), self.inner.dof(), self.tool_frame)
+        format!(
+            "Multibody({:?}, dof={}, tool_frame={:?})",
+            self.inner.name(),
+            self.inner.dof(),
+            self.inner.tool_frame_name()
+        )
     }
 }
 

@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use trajscale::robot::multibody::{cartesian_path, circle, polyline};
 use trajscale::{
-    ArmCom, Boundary, Dynamics, ErrorMetric, FrameId, FramePoint, JointSpace, Multibody, PaperTask, Path,
-    PiecewisePath, PlantEffects, PlantEffectsConfig, PositioningTool, TaskMap,
+    ArmCom, Boundary, Dynamics, ErrorMetric, FrameId, FramePoint, JointKind, JointSpace, Multibody, PaperTask, Path,
+    PiecewisePath, PlantEffects, PlantEffectsConfig, PositioningTool, TaskMap, UrdfOptions,
 };
 
 use crate::error::{core, KeyError, KeyResult};
@@ -103,20 +103,21 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
         }
         (None, None) => return Err(KeyError::new("robot", "needs name (a shipped robot) or urdf (a file)")),
     };
-    let model = Multibody::from_urdf_str(&xml).map_err(|e| core(key, e))?;
-    let frame_name = match spec.tool_frame.clone().or(default_frame) {
-        Some(f) => f,
-        None => model.frame_names().last().cloned().unwrap_or_default(),
+    let options = UrdfOptions {
+        base: spec.base.clone(),
+        tip: spec.tip.clone(),
+        locked: spec.locked.clone().unwrap_or_default(),
+        tool_frame: spec.tool_frame.clone().or(default_frame.filter(|_| spec.tip.is_none())),
     };
-    let frame = model.frame(&frame_name).map_err(|_| {
-        KeyError::new(
-            "robot.tool_frame",
-            format!("{frame_name:?} is not a link of the robot (have: {})", model.frame_names().join(", ")),
-        )
+    let model = Multibody::from_urdf_str_with(&xml, &options).map_err(|e| {
+        let option = e.field().strip_prefix("urdf.").filter(|f| ["base", "tip", "locked", "tool_frame"].contains(f));
+        core(option.map_or(key.to_string(), |f| format!("robot.{f}")), e)
     })?;
+    let frame = model.tool_frame();
+    let frame_name = model.tool_frame_name().to_string();
     let dof = model.dof();
     let limits: Vec<f64> = model.effort_limits().to_vec();
-    let revolute = model.joint_names().iter().map(|name| is_revolute(&xml, name)).collect();
+    let revolute = model.joint_kinds().iter().map(|k| *k == JointKind::Revolute).collect();
     Ok(Robot {
         name: spec.name.clone().unwrap_or_else(|| model.name().to_string()),
         dof,
@@ -124,14 +125,6 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
         revolute,
         tool_frame: frame_name,
         model: Model::Urdf { model: Arc::new(model), frame, offset: spec.tool_offset.unwrap_or_default() },
-    })
-}
-
-/// Whether the URDF declares joint `name` revolute or continuous (else it moves, so prismatic).
-fn is_revolute(xml: &str, name: &str) -> bool {
-    xml.split("<joint").skip(1).any(|j| {
-        let head = j.split('>').next().unwrap_or_default();
-        head.contains(&format!("name=\"{name}\"")) && (head.contains("\"revolute\"") || head.contains("\"continuous\""))
     })
 }
 
@@ -145,6 +138,15 @@ fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
     }
     if spec.tool_offset.is_some() {
         return Err(KeyError::new("robot.tool_offset", "the positioning tool's tool point has no offset"));
+    }
+    for (key, given) in [
+        ("robot.base", spec.base.is_some()),
+        ("robot.tip", spec.tip.is_some()),
+        ("robot.locked", spec.locked.is_some()),
+    ] {
+        if given {
+            return Err(KeyError::new(key, "the positioning tool has no URDF chain to choose from"));
+        }
     }
     Ok(robot)
 }
@@ -161,8 +163,19 @@ impl Robot {
     /// The real robot: the nominal one with a payload of `mass` [kg] at the tool and the plant's
     /// friction and armature.
     pub(crate) fn plant(&self, spec: &PlantSpec, mass: f64) -> KeyResult<Box<dyn Dynamics>> {
-        let viscous = per_joint("plant.friction.viscous", spec.friction.viscous.as_deref(), self.dof)?;
-        let coulomb = per_joint("plant.friction.coulomb", spec.friction.coulomb.as_deref(), self.dof)?;
+        let (viscous, coulomb) = match (&self.model, spec.friction.urdf) {
+            (Model::Urdf { model, .. }, true) => {
+                let dynamics = model.joint_dynamics();
+                (dynamics.iter().map(|d| d.damping).collect(), dynamics.iter().map(|d| d.friction).collect())
+            }
+            (Model::Paper, true) => {
+                return Err(KeyError::new("plant.friction", "\"urdf\" needs a URDF robot; give viscous and coulomb"))
+            }
+            _ => (
+                per_joint("plant.friction.viscous", spec.friction.viscous.as_deref(), self.dof)?,
+                per_joint("plant.friction.coulomb", spec.friction.coulomb.as_deref(), self.dof)?,
+            ),
+        };
         let armature = per_joint("plant.armature", spec.armature.as_deref(), self.dof)?;
         let extra = |viscous: Vec<f64>| PlantEffectsConfig {
             viscous,

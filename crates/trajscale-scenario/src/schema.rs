@@ -2,7 +2,9 @@
 //! naming the key path. Read by serde with `deny_unknown_fields`; written back (resolved) into
 //! `summary.json`.
 
-use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::error::{KeyError, KeyResult};
 
@@ -51,6 +53,16 @@ pub struct RobotSpec {
     /// The tool point in the tool frame [m] (len = 3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tool_offset: Option<[f64; 3]>,
+    /// The link the moving chain starts from (default: the URDF's root); joints above are rigid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<String>,
+    /// The link the moving chain ends at (default: every joint below `base` moves); also the
+    /// default tool frame of a URDF file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<String>,
+    /// Joints held rigid, `{ joint = position }` [rad or m]; joints off the chain are rigid at 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locked: Option<BTreeMap<String, f64>>,
 }
 
 /// `[path]`: exactly one of its sub-tables.
@@ -192,7 +204,8 @@ impl Default for ControllerSpec {
 pub struct PlantSpec {
     /// A payload at the tool.
     pub payload: PayloadSpec,
-    /// Joint friction.
+    /// Joint friction: a table, or `"urdf"` (the URDF's `<dynamics damping friction>`).
+    #[serde(deserialize_with = "friction_spec")]
     pub friction: FrictionSpec,
     /// Rotor inertia added to each joint's diagonal [kg·m² or kg] (len = dof).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -239,12 +252,42 @@ pub struct FrictionSpec {
     pub coulomb: Option<Vec<f64>>,
     /// Velocity over which the Coulomb friction changes sign [rad/s or m/s] (> 0).
     pub smoothing: f64,
+    /// Viscous and Coulomb friction from the URDF's `<dynamics damping friction>` (written
+    /// `friction = "urdf"`; not with `viscous` or `coulomb`).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub urdf: bool,
 }
 
 impl Default for FrictionSpec {
     fn default() -> Self {
-        Self { viscous: None, coulomb: None, smoothing: trajscale::robot::PlantEffectsConfig::default().smoothing }
+        Self {
+            viscous: None,
+            coulomb: None,
+            smoothing: trajscale::robot::PlantEffectsConfig::default().smoothing,
+            urdf: false,
+        }
     }
+}
+
+/// `plant.friction`: a `[plant.friction]` table (its own messages kept) or the word `"urdf"`.
+fn friction_spec<'de, D: Deserializer<'de>>(deserializer: D) -> Result<FrictionSpec, D::Error> {
+    struct Friction;
+    impl<'de> serde::de::Visitor<'de> for Friction {
+        type Value = FrictionSpec;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a [plant.friction] table or \"urdf\"")
+        }
+        fn visit_str<E: serde::de::Error>(self, word: &str) -> Result<FrictionSpec, E> {
+            match word {
+                "urdf" => Ok(FrictionSpec { urdf: true, ..FrictionSpec::default() }),
+                _ => Err(E::custom(format!("{word:?} is not a friction; give a table or \"urdf\""))),
+            }
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<FrictionSpec, A::Error> {
+            FrictionSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    deserializer.deserialize_any(Friction)
 }
 
 /// `[plant.sensor]`.
@@ -491,6 +534,9 @@ impl RobotSpec {
                 finite(&format!("tool_offset[{i}]"), *v)?;
             }
         }
+        for (joint, value) in self.locked.iter().flatten() {
+            finite(&format!("locked.{joint}"), *value)?;
+        }
         Ok(())
     }
 }
@@ -626,6 +672,9 @@ impl PlantSpec {
             all_at_least("friction.coulomb", c, 0.0)?;
         }
         positive("friction.smoothing", self.friction.smoothing)?;
+        if self.friction.urdf && (self.friction.viscous.is_some() || self.friction.coulomb.is_some()) {
+            return Err(KeyError::new("friction", "give either \"urdf\" or viscous and coulomb, not both"));
+        }
         if let Some(a) = &self.armature {
             all_at_least("armature", a, 0.0)?;
         }

@@ -443,7 +443,7 @@ fn malformed_urdfs_give_one_clear_error_naming_the_joint_or_link() {
             "inertia not positive semi-definite",
             chain("revolute", LIMIT).replace(r#"ixx="0.1""#, r#"ixx="-0.1""#),
             "urdf.link",
-            "link `a`: its rotational inertia has the eigenvalue -1e-1 kg·m² (largest 1e-1), physically impossible",
+            "link `a`: its rotational inertia has the eigenvalue -1.000e-1 kg·m² (largest 1.000e-1), physically impossible",
         ),
         (
             "non-finite origin",

@@ -81,12 +81,12 @@ impl fmt::Display for Warning {
         match self {
             Warning::NegativeInertia { link, eigenvalue, scale } => write!(
                 f,
-                "link `{link}`: its rotational inertia has the eigenvalue {eigenvalue:e} kg·m² (largest {scale:e}), \
+                "link `{link}`: its rotational inertia has the eigenvalue {eigenvalue:.3e} kg·m² (largest {scale:.3e}), \
                  negative within rounding; kept as given"
             ),
             Warning::InertiaTriangle { link, moments: [a, b, c] } => write!(
                 f,
-                "link `{link}`: principal moments {a:e}, {b:e}, {c:e} kg·m² break the triangle inequality; kept as given"
+                "link `{link}`: principal moments {a:.3e}, {b:.3e}, {c:.3e} kg·m² break the triangle inequality; kept as given"
             ),
         }
     }

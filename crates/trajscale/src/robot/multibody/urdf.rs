@@ -318,7 +318,10 @@ struct Builder {
 }
 
 fn joint_dynamics(joint: &Joint) -> JointDynamics {
-    joint.dynamics.as_ref().map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
+    joint
+        .dynamics
+        .as_ref()
+        .map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
 }
 
 impl Builder {
@@ -500,7 +503,7 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
         return Err(Error::invalid(
             "urdf.link",
             format!(
-                "link `{name}`: its rotational inertia has the eigenvalue {low:e} kg·m² (largest {high:e}), \
+                "link `{name}`: its rotational inertia has the eigenvalue {low:.3e} kg·m² (largest {high:.3e}), \
                  physically impossible (a rotational inertia has no negative principal moment)"
             ),
         ));

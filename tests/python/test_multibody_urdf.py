@@ -1,0 +1,194 @@
+"""URDF coverage against Pinocchio: a two-arm robot with 15 coordinates and mimic grippers
+(``buildModelFromUrdf(..., mimic=True)``), a sub-chain with locked joints (``buildReducedModel``),
+inertias negative within rounding (warned) or beyond it (refused), the default tool frame, and
+the joints' kinds and ``<dynamics>`` read from the file."""
+
+import warnings
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import trajscale as ts
+from trajscale import robots
+
+pin = pytest.importorskip("pinocchio")
+
+DUAL_ARM = Path(__file__).parents[1] / "data" / "urdf" / "dual_arm.urdf"
+RTOL = 1e-9
+STATES = 100
+
+
+def close(ours, theirs, rtol=RTOL):
+    """Agreement to `rtol` relative to the reference's largest entry (at least 1)."""
+    ours, theirs = np.asarray(ours), np.asarray(theirs)
+    assert ours.shape == theirs.shape
+    scale = max(1.0, float(np.max(np.abs(theirs))))
+    assert np.max(np.abs(ours - theirs)) <= rtol * scale, np.max(np.abs(ours - theirs)) / scale
+
+
+class Pin:
+    """Pinocchio's model, with our coordinates mapped to its configuration (a continuous joint is
+    `(cos q, sin q)`; a mimic joint has no coordinate of its own)."""
+
+    def __init__(self, model):
+        self.model, self.data = model, model.createData()
+        self.joints = [j for j in model.joints[1:] if j.nv == 1]
+
+    def config(self, q):
+        out = pin.neutral(self.model)
+        for joint, value in zip(self.joints, q, strict=True):
+            if joint.nq == 2:
+                out[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
+            else:
+                out[joint.idx_q] = value
+        return out
+
+    def rnea(self, q, dq, ddq):
+        return pin.rnea(self.model, self.data, self.config(q), dq, ddq)
+
+    def crba(self, q):
+        m = pin.crba(self.model, self.data, self.config(q))
+        return np.triu(m) + np.triu(m, 1).T
+
+    def point(self, q, frame):
+        """Position and LOCAL_WORLD_ALIGNED linear Jacobian of a frame's origin."""
+        fid = self.model.getFrameId(frame)
+        qp = self.config(q)
+        pin.framesForwardKinematics(self.model, self.data, qp)
+        p = self.data.oMf[fid].translation.copy()
+        return p, pin.computeFrameJacobian(self.model, self.data, qp, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+
+
+def states(model, seed, count=STATES):
+    rng = np.random.default_rng(seed)
+    lower, upper = model.position_limits
+    lo, hi = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
+    for _ in range(count):
+        yield rng.uniform(lo, hi), rng.uniform(-2, 2, model.dof), rng.uniform(-5, 5, model.dof)
+
+
+def agree(ours, theirs, frames, seed):
+    """Dynamics, kinematics and Jacobians of `ours` equal Pinocchio's `theirs`."""
+    for i, (q, dq, ddq) in enumerate(states(ours, seed)):
+        tau = theirs.rnea(q, dq, ddq)
+        close(ours.inverse_dynamics(q, dq, ddq), tau)
+        mass = theirs.crba(q)
+        close(ours.mass_matrix(q), mass)
+        close(ours.gravity(q), theirs.rnea(q, 0 * dq, 0 * dq))
+        bias = theirs.rnea(q, dq, 0 * dq)
+        close(ours.bias(q, dq), bias)
+        close(ours.forward_dynamics(q, dq, tau), np.linalg.solve(mass, tau - bias))
+        frame = frames[i % len(frames)]
+        p, jac = theirs.point(q, frame)
+        close(ours.frame_position(q, frame), p)
+        close(ours.frame_jacobian(q, frame), jac)
+
+
+def load_quietly(path, **options):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", robots.URDFWarning)
+        return robots.load(path, **options)
+
+
+def test_fifteen_coordinates_with_mimic_grippers_match_pinocchio():
+    ours = load_quietly(DUAL_ARM)
+    theirs = Pin(pin.buildModelFromUrdf(str(DUAL_ARM), mimic=True))
+    assert ours.dof == theirs.model.nv == 15
+    assert ours.joint_names == [n for n, j in zip(theirs.model.names[1:], theirs.model.joints[1:]) if j.nv == 1]
+    assert "left_finger_b_joint" not in ours.joint_names  # a mimic joint is no coordinate
+    frames = ["left_tool", "right_tool", "left_finger_b", "right_finger_b", "torso", "right_upper"]
+    agree(ours, theirs, frames, seed=1)
+
+
+def test_a_sub_chain_with_locked_joints_matches_pinocchios_reduced_model():
+    locked = {"left_elbow_joint": 0.4}
+    ours = load_quietly(DUAL_ARM, base="torso", tip="left_tool", locked=locked)
+    assert ours.joint_names == [
+        "left_shoulder_pan_joint",
+        "left_shoulder_lift_joint",
+        "left_upper_joint",
+        "left_forearm_joint",
+        "left_wrist_joint",
+    ]
+    assert ours.tool_frame == "left_tool"
+    # Pinocchio's full model (mimic joints as their own coordinates), every other joint locked:
+    # at 0, the mimic fingers where their leader at 0 puts them, the elbow at 0.4.
+    full = pin.buildModelFromUrdf(str(DUAL_ARM))
+    reference = pin.neutral(full)
+    lock_at = {"left_finger_b_joint": 0.8 * 0.0 + 0.005, **locked}
+    lock = []
+    for jid in range(1, full.njoints):
+        name = full.names[jid]
+        if name in ours.joint_names:
+            continue
+        lock.append(jid)
+        joint = full.joints[jid]
+        reference[joint.idx_q] = lock_at.get(name, 0.0)
+        if joint.nq == 2:
+            reference[joint.idx_q : joint.idx_q + 2] = np.cos(lock_at.get(name, 0.0)), np.sin(lock_at.get(name, 0.0))
+    reduced = pin.buildReducedModel(full, lock, reference)
+    assert list(reduced.names[1:]) == ours.joint_names
+    agree(ours, Pin(reduced), ["left_tool", "left_wrist", "right_tool", "left_finger_b"], seed=2)
+
+
+def test_the_other_arm_locked_keeps_its_mass():
+    free = load_quietly(DUAL_ARM, tip="left_tool")
+    held = load_quietly(DUAL_ARM, tip="left_tool", locked={"right_elbow_joint": 1.0})
+    q = np.full(free.dof, 0.2)
+    # The torso carries the right arm: moving its elbow changes the torso's inertia.
+    assert free.dof == held.dof == 7
+    assert abs(free.mass_matrix(q)[0, 0] - held.mass_matrix(q)[0, 0]) > 1e-3
+
+
+def test_inertia_negative_within_rounding_is_warned_beyond_it_refused():
+    with pytest.warns(robots.URDFWarning, match=r"right_upper.*-3\.5\d*e-8"):
+        robots.load(DUAL_ARM)
+    xml = DUAL_ARM.read_text(encoding="utf-8").replace('ixy="0.010500035"', 'ixy="0.0120"')
+    with pytest.raises(ts.ConfigError, match=r"link `right_upper`.*eigenvalue -1\.5\d*e-3.*impossible") as err:
+        robots.Multibody.from_urdf(xml)
+    assert err.value.field == "urdf.link"
+
+
+def test_a_users_urdf_gets_the_chains_tip_as_tool_frame():
+    model = load_quietly(DUAL_ARM)
+    assert model.tool_frame == model.frame_names[-1]
+    loaded = model.with_payload(2.0, model.tool_frame, [0.0, 0.0, 0.05])
+    assert loaded.mass_matrix(np.zeros(model.dof))[0, 0] > model.mass_matrix(np.zeros(model.dof))[0, 0]
+    assert load_quietly(DUAL_ARM, tip="right_tool").tool_frame == "right_tool"
+
+
+def test_joint_kinds_and_dynamics_are_the_files():
+    model = load_quietly(DUAL_ARM)
+    joints = {j.get("name"): j for j in ET.parse(DUAL_ARM).getroot().findall("joint")}
+    damping, friction = model.joint_dynamics
+    for k, name in enumerate(model.joint_names):
+        joint = joints[name]
+        kind = "prismatic" if joint.get("type") == "prismatic" else "revolute"
+        assert model.joint_kinds[k] == kind
+        dyn = joint.find("dynamics")
+        d = float(dyn.get("damping")) if dyn is not None else 0.0
+        f = float(dyn.get("friction")) if dyn is not None else 0.0
+        # A mimic finger's <dynamics> (damping 1, friction 0.5) acts through its leader.
+        multiplier = {"left_finger_a_joint": 0.8, "right_finger_a_joint": 1.0}.get(name, 0.0)
+        d, f = d + multiplier**2 * 1.0, f + multiplier * 0.5
+        assert damping[k] == pytest.approx(d, abs=1e-15) and friction[k] == pytest.approx(f, abs=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("options", "field", "needle"),
+    [
+        ({"base": "nowhere"}, "urdf.base", "no link `nowhere`"),
+        ({"tip": "left_tool", "base": "right_mount"}, "urdf.tip", "not below the base link `right_mount`"),
+        ({"locked": {"elbow": 0.0}}, "urdf.locked", "no joint `elbow`"),
+        ({"locked": {"left_elbow_joint": 9.0}}, "urdf.locked", "outside its limits"),
+        ({"locked": {"left_finger_b_joint": 0.0}}, "urdf.locked", "lock `left_finger_a_joint` instead"),
+        ({"locked": {"left_mount_joint": 0.0}}, "urdf.locked", "is fixed"),
+        ({"tool_frame": "hand"}, "urdf.tool_frame", "no link `hand`"),
+    ],
+)
+def test_bad_chain_options_name_the_option(options, field, needle):
+    with pytest.raises(ts.ConfigError, match=needle) as err:
+        load_quietly(DUAL_ARM, **options)
+    assert err.value.field == field
