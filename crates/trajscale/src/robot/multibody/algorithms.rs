@@ -124,6 +124,16 @@ impl Multibody {
     /// Composite rigid-body algorithm at the workspace's poses: `M(q)` row-major into `out`
     /// (`len = dof²`).
     pub(super) fn crba_at(&self, ws: &mut Workspace, out: &mut [f64]) {
+        if self.mimic {
+            self.crba_in::<true>(ws, out);
+        } else {
+            self.crba_in::<false>(ws, out);
+        }
+    }
+
+    /// CRBA; without `MIMIC` each body is its own coordinate with multiplier 1, so every entry
+    /// is written once (the faster loop, as fast as before mimic joints).
+    fn crba_in<const MIMIC: bool>(&self, ws: &mut Workspace, out: &mut [f64]) {
         let Workspace { poses, composite, .. } = ws;
         let n = self.joint_names.len();
         out.fill(0.0);
@@ -138,16 +148,28 @@ impl Multibody {
             }
             let s = body.subspace();
             let mut force = composite[i].apply(&s);
-            let (ci, mi) = (body.coord, body.multiplier);
-            out[ci * n + ci] += mi * mi * force.dot(&s);
+            let ci = body.coord;
+            if MIMIC {
+                out[ci * n + ci] += body.multiplier * body.multiplier * force.dot(&s);
+            } else {
+                out[ci * n + ci] = force.dot(&s);
+            }
             let mut j = i;
             while self.bodies[j].parent > 0 {
                 force = poses[j].force_out(&force);
                 j = self.bodies[j].parent - 1;
                 let other = &self.bodies[j];
-                let m = mi * other.multiplier * force.dot(&other.subspace());
-                out[ci * n + other.coord] += m;
-                out[other.coord * n + ci] += m;
+                let m = force.dot(&other.subspace());
+                let cj = other.coord;
+                if MIMIC {
+                    // `M = Gᵀ·M_bodies·G`: two bodies of one coordinate add to one entry twice.
+                    let m = body.multiplier * other.multiplier * m;
+                    out[ci * n + cj] += m;
+                    out[cj * n + ci] += m;
+                } else {
+                    out[ci * n + cj] = m;
+                    out[cj * n + ci] = m;
+                }
             }
         }
     }

@@ -172,6 +172,8 @@ pub struct Multibody {
     frame_names: Vec<String>,
     tool: FrameId,
     warnings: Vec<Warning>,
+    /// Whether any body is a mimic joint's (else body `k` is coordinate `k`, multiplier 1).
+    mimic: bool,
     scratch: Scratch,
 }
 

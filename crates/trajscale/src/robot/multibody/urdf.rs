@@ -377,6 +377,7 @@ impl Builder {
             None => self.frame_names.len() - 1,
         };
         let scratch = Scratch::new(self.bodies.len(), self.joint_names.len());
+        let mimic = self.bodies.len() > self.joint_names.len();
         Ok(Multibody {
             name,
             bodies: self.bodies,
@@ -391,6 +392,7 @@ impl Builder {
             frame_names: self.frame_names,
             tool: FrameId(tool),
             warnings: self.warnings,
+            mimic,
             scratch,
         })
     }
