@@ -11,7 +11,7 @@ use trajscale::source::{
 };
 use trajscale::{
     ComputedTorque, Controller, Dynamics, IndependentPid, Mode, NearestConfig, Path, PdConfig, PdGravity, PidConfig,
-    PiecewisePath, Policy, ScalerConfig, TimeScaler, TrackingScaler,
+    PiecewisePath, Policy, ScalerConfig, SpeedAware, TimeScaler, TrackingScaler,
 };
 
 use crate::build::{self, BuiltPath, Robot};
@@ -22,6 +22,9 @@ use crate::schema::Settings;
 /// Most control ticks a run may have (memory of its trace grows with them): longer runs are
 /// refused before they start unless `sim.max_time` bounds them.
 pub const MAX_TICKS: f64 = 1e7;
+
+/// Most integration steps of the plant in a run (ticks × `sim.substeps`).
+pub const MAX_PLANT_STEPS: f64 = 1e8;
 
 /// A run ready to simulate: its settings and the objects built from them.
 #[derive(Debug, Clone)]
@@ -101,7 +104,7 @@ impl Scenario {
     }
 
     /// Run `run` prepared for every row of `rows` (each a list of overrides, see
-    /// [`Scenario::expand`]); a row whose settings are invalid is its error (naming the key).
+    /// `Scenario::expand`); a row whose settings are invalid is its error (naming the key).
     pub fn variants(
         &self,
         run: &Run,
@@ -210,6 +213,7 @@ impl Prepared {
                     format!("has {} values for a robot of {n} joints", start.len()),
                 ));
             }
+            crate::limits::check_start(&s.path, &self.robot, start)?;
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
@@ -233,6 +237,18 @@ impl Prepared {
                 format!(
                     "the run could last {:.3e} s, {:.3e} control ticks (at most {MAX_TICKS:e} are simulated); bound it with a smaller sim.max_time",
                     self.max_time,
+                    self.max_time / s.sim.dt
+                ),
+            ));
+        }
+        // The plant's integration steps are bounded too: substeps multiply the work of each tick.
+        let steps = self.max_time / s.sim.dt * s.sim.substeps as f64;
+        if steps > MAX_PLANT_STEPS {
+            return Err(KeyError::new(
+                "sim.substeps",
+                format!(
+                    "{} substeps over {:.3e} control ticks make {steps:.3e} plant steps (at most {MAX_PLANT_STEPS:e}); use fewer substeps or a smaller sim.max_time",
+                    s.sim.substeps,
                     self.max_time / s.sim.dt
                 ),
             ));
@@ -358,10 +374,10 @@ impl Prepared {
 /// The scaler's configuration for a path of `duration` [s].
 fn scaler_config(s: &Settings, duration: f64) -> KeyResult<ScalerConfig> {
     let c = &s.scaler;
-    let policy = if c.policy == "hyperbolic" {
-        Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor }
-    } else {
-        Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown }
+    let policy = match c.policy.as_str() {
+        "hyperbolic" => Policy::Hyperbolic { e_ok: c.e_ok, min_factor: c.min_factor, max_factor: c.max_factor },
+        "speed_aware" => Policy::SpeedAware(SpeedAware { target: c.target, speed_error: c.speed_error, memory: c.memory }),
+        _ => Policy::SemiConstant { e1: c.e1, e2: c.e2, speedup: c.speedup, slowdown: c.slowdown },
     };
     let cfg = ScalerConfig {
         mode: Mode::parse(&c.mode).map_err(|e| core("scaler.mode", e))?,

@@ -41,7 +41,7 @@ impl Workspace {
 
 impl Body {
     /// The joint position [rad or m] at coordinates `q`.
-    fn position(&self, q: &[f64]) -> f64 {
+    pub(super) fn position(&self, q: &[f64]) -> f64 {
         self.multiplier * q[self.coord] + self.offset
     }
 
