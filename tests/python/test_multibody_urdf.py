@@ -3,6 +3,8 @@
 inertias negative within rounding (warned) or beyond it (refused), the default tool frame, and
 the joints' kinds and ``<dynamics>`` read from the file."""
 
+import subprocess
+import sys
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -192,3 +194,17 @@ def test_bad_chain_options_name_the_option(options, field, needle):
     with pytest.raises(ts.ConfigError, match=needle) as err:
         load_quietly(DUAL_ARM, **options)
     assert err.value.field == field
+
+
+def test_trajscale_robots_prints_what_was_read_from_a_urdf():
+    run = subprocess.run(
+        [sys.executable, "-m", "trajscale", "robots", str(DUAL_ARM)], capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 0, run.stderr
+    out = run.stdout
+    assert out.startswith("dual_arm: 15 joints, tool frame right_tool")
+    assert "left_wrist_joint" in out and "-inf" in out  # the continuous joint, unbounded
+    assert "left_finger_b_joint          prismatic mimics left_finger_a_joint" in out
+    assert "warning: link `right_upper`: its rotational inertia has the eigenvalue -3.500e-8" in out
+    for line in ("ignored: 1 <transmission>", "ignored: 1 <gazebo>", "ignored: 2 <safety_controller> in <joint>"):
+        assert line in out
