@@ -55,8 +55,10 @@ __all__ = [
     "paper_task_info",
     "polyline_pose_samples",
     "polyline_samples",
+    "policy_defaults",
     "quaternion_from_rotation",
     "robots",
+    "scaler_defaults",
 ]
 
 STATUS_WORKING: int
@@ -157,6 +159,8 @@ class Progress:
     def stopped(self) -> bool: ...
     @property
     def finished(self) -> bool: ...
+    @property
+    def late(self) -> bool: ...
 
 @final
 class StopReport:
@@ -182,6 +186,8 @@ class TimeScaler:
         rate_slew: float | None = None,
         rate_accel: float | None = None,
         rate_jerk: float | None = None,
+        max_duration: float | None = None,
+        nearest: dict[str, float | int | None] = {"back": 0.0, "ahead": None, "samples": 1000},
     ) -> Self: ...
     def update(self, t: float, error: float) -> float: ...
     def run(self, t: _ArrayLike, error: _ArrayLike) -> dict[str, _Array]: ...
@@ -210,6 +216,10 @@ class TimeScaler:
     def s(self) -> float: ...
     @property
     def duration(self) -> float: ...
+    @property
+    def policy(self) -> _Policy: ...
+    @property
+    def config(self) -> dict[str, Any]: ...
     @property
     def checked(self) -> bool: ...
     @property
@@ -284,6 +294,8 @@ class TrackingScaler:
     def stop(self) -> StopReport: ...
     def progress(self) -> Progress: ...
     def speed_factor(self, percent: bool = False) -> float: ...
+    @property
+    def rate_limits(self) -> tuple[float, float] | None: ...
     @property
     def speed_override(self) -> float: ...
     @property
@@ -448,7 +460,10 @@ class Scenario:
 
 def robots() -> list[dict[str, Any]]: ...
 
-SCALER_KEYS: list[str]
+SCALER_KEYS: dict[str, str]
+
+def scaler_defaults() -> dict[str, Any]: ...
+def policy_defaults() -> dict[str, dict[str, float]]: ...
 
 def hollerbach(
     robot: PositioningTool, path: NativePath, torque_limits: _Array, samples: int = 20001
@@ -458,17 +473,13 @@ def hollerbach(
 def _restore_path(kind: str, dof: int, knots: _ArrayLike, coefficients: _ArrayLike) -> NativePath: ...
 def _restore_time_scaler(
     duration: float,
-    t_check: float,
-    policy: _Policy,
-    mode: str,
-    initial_check: bool,
-    min_rate: float,
-    max_rate: float,
-    rate_slew: float | None,
-    state: tuple[float, float, float, float, float, float, float, bool, bool],
+    config: str,
+    state: tuple[
+        tuple[float, float, float, float, float, float, float, bool, bool],
+        tuple[float, float, list[float] | None, float, float, float, int, float | None] | None,
+        tuple[tuple[float, float], tuple[float, float, float, float], tuple[float, float, float]] | None,
+    ],
     last: tuple[float, float, float, bool, int] | None,
-    governor: tuple[float, float, list[float] | None, float, float, float, int, float | None] | None = None,
-    speed_fit: tuple[tuple[float, float], tuple[float, float, float, float], tuple[float, float, float]] | None = None,
 ) -> TimeScaler: ...
 def _restore_tracking(
     path: NativePath | _PathLike,

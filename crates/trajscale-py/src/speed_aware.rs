@@ -1,12 +1,10 @@
-//! Python `SpeedAware` (docs/speed-aware.md) and the speed-aware fit on `TimeScaler`: its
-//! estimate, and its state for pickling.
+//! Python `SpeedAware` (docs/speed-aware.md) and the speed-aware fit's estimate as a dict.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use trajscale::{Policy, SpeedAware as Params, SpeedAwareState, SpeedEstimate};
+use trajscale::{Policy, SpeedAware as Params, SpeedEstimate};
 
 use crate::errors::IntoPyResult;
-use crate::scaler::{shared, TimeScaler};
 
 /// Speed-aware policy (docs/speed-aware.md): a recursive least-squares fit, over the checks, of
 /// the error's changes against those of the reference's speed `‖θ'(s)‖·ṡ` and acceleration
@@ -84,21 +82,8 @@ pub fn repr(p: &Params) -> String {
     format!("SpeedAware(target={}, speed_error={}, memory={})", p.target, p.speed_error, p.memory)
 }
 
-/// The fit's state as `(gains, covariance, last)` (for pickling).
-pub type FitTuple = ([f64; 2], [f64; 4], [f64; 3]);
-
-/// A fit's state as a [`FitTuple`].
-pub fn fit_tuple(s: &SpeedAwareState) -> FitTuple {
-    (s.gains, s.covariance, s.last)
-}
-
-/// A [`FitTuple`] as a fit's state.
-pub fn fit_from((gains, covariance, last): FitTuple) -> SpeedAwareState {
-    SpeedAwareState { gains, covariance, last }
-}
-
 /// The estimate as a dict: `static_error`, `speed_gain`, `accel_gain`, `speed_error`, `budget`.
-fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py, PyDict>> {
+pub fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("static_error", e.static_error)?;
     out.set_item("speed_gain", e.speed_gain)?;
@@ -106,17 +91,4 @@ fn estimate_dict<'py>(py: Python<'py>, e: &SpeedEstimate) -> PyResult<Bound<'py,
     out.set_item("speed_error", e.speed_error)?;
     out.set_item("budget", e.budget)?;
     Ok(out)
-}
-
-#[pymethods]
-impl TimeScaler {
-    /// The speed-aware policy's estimate after the last check, a dict: `static_error` (the
-    /// part no rate removes), `speed_error` (the part the fit puts on speed at that check),
-    /// `budget` (what the speed-dependent part may be) [error unit]; `speed_gain` [error unit
-    /// per unit/s] and `accel_gain` [error unit per unit/s²]. `None` before the first check or
-    /// for another policy.
-    fn estimate<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let estimate = shared(slf)?.inner.estimate();
-        estimate.map(|e| estimate_dict(slf.py(), &e)).transpose()
-    }
 }

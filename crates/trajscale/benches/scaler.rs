@@ -13,9 +13,10 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, BenchmarkId, Criterion};
+use trajscale::Governed;
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, Reference,
-    ScalerConfig, SpeedAware, SpeedCaps, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Measurement, NearestConfig, Path, PiecewisePath, Policy, RateLimits, RateMode,
+    Reference, ScalerConfig, SpeedAware, SpeedCaps, TimeScaler, TrackingScaler,
 };
 
 const WAYPOINTS: usize = 20;
@@ -58,7 +59,9 @@ fn tracker_with(
 fn governed_tracker(dof: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
     let cfg = ScalerConfig::new(path.duration(), 0.05, policy());
-    let scaler = TimeScaler::with_rate_limits(cfg, RateLimits { accel: 2.0, jerk: 20.0 }).unwrap();
+    let scaler =
+        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
+            .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut limits = vec![1e-6f64; dof];
     for k in 0..=2000 {

@@ -40,7 +40,9 @@ pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use rate_profile::{RateProfile, RateState};
 pub use speed_aware::{PathSpeed, SpeedAware, SpeedAwareState, SpeedEstimate};
-pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK};
+pub use time_scaler::{
+    Governed, Measurement, Mode, Policy, RateMode, ScalerConfig, ScalerState, Tick, TimeScaler, CHECK_SLACK,
+};
 pub use tracking::{Reference, TrackingScaler};
 
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};

@@ -11,10 +11,14 @@
 //! which the predicted speed-dependent part stays within `max(target − e₀, speed_error)`: an error
 //! that slowing cannot remove never slows the motion.
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{check_positive, Result};
 
-/// Parameters of [`crate::time_scaler::Policy::SpeedAware`], all in the error's unit except `memory`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Parameters of [`crate::time_scaler::Policy::SpeedAware`], all in the error's unit except `memory`
+/// (in files each defaulted).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct SpeedAware {
     /// Total error to aim at [error unit] (> 0).
     pub target: f64,
