@@ -382,6 +382,7 @@ impl Builder {
             None => self.frame_names.len() - 1,
         };
         let scratch = Scratch::new(self.bodies.len(), self.joint_names.len());
+        let mimic = self.bodies.len() > self.joint_names.len();
         Ok(Multibody {
             name,
             bodies: self.bodies,
@@ -396,6 +397,7 @@ impl Builder {
             frame_names: self.frame_names,
             tool: FrameId(tool),
             warnings: self.warnings,
+            mimic,
             scratch,
         })
     }
@@ -517,7 +519,7 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
         return Err(Error::invalid(
             "urdf.link",
             format!(
-                "link `{name}`: its rotational inertia has the eigenvalue {low:e} kg·m² (largest {high:e}), \
+                "link `{name}`: its rotational inertia has the eigenvalue {low:.3e} kg·m² (largest {high:.3e}), \
                  physically impossible (a rotational inertia has no negative principal moment)"
             ),
         ));
