@@ -1,19 +1,28 @@
-"""Speed of the Panda circle closed loop (``panda_circle``, run ``semi_constant``): 1 kHz
-computed-torque control, the plant integrated by RK4 (one step per period), the error-based
-scaler in the loop, measured at the tool in mm.
+"""Speed of the Panda circle closed loop (``panda_circle``, run ``semi_constant``) against MuJoCo
+and Pinocchio loops in the same process: 1 kHz computed-torque control on the shipped Panda URDF
+(``python/trajscale/data/robots/panda.urdf``), the error-based scaler in the loop, the error
+measured at the tool in mm.
 
-Two engines in one script:
+Engines, each on the same URDF, controller law and scaler:
 
-(a) trajscale: the whole run in Rust (``trajscale.simulate``), its URDF model for the plant
-    and the controller, Coulomb and viscous friction in the plant;
-(b) MuJoCo (``mujoco`` from PyPI) stepping the same URDF with ``mjINT_RK4`` at 1 ms, the same
-    controller written in Python (computed torque on MuJoCo's own M(q) and bias, triple pole
-    at 10 rad/s, clamped integral, torque limits), the same trajscale scaler called each tick
-    with the tool point from MuJoCo's kinematics; the viscous friction as MuJoCo joint damping
-    (no Coulomb friction: MuJoCo's dry friction is a constraint, not the same model).
+(a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by RK4
+    (``[sim] integrator = "rk4"``, substeps ``"auto"``) and, as a second row, by semi-implicit
+    Euler with implicit joint damping (``"implicit_euler"``); viscous and smoothed Coulomb
+    friction in the plant;
+(b) MuJoCo (``mujoco`` from PyPI) stepping the URDF at 1 ms with ``implicitfast`` and with
+    ``RK4``, the controller written in Python (computed torque on MuJoCo's own ``M(q)`` and
+    bias, triple pole at 10 rad/s, clamped integral, torque limits), the same trajscale scaler
+    called each tick with the tool point from MuJoCo's kinematics; the viscous friction as
+    MuJoCo joint damping (no Coulomb friction: MuJoCo's dry friction is a constraint, not the
+    same model);
+(c) Pinocchio (``pin``): the same Python controller on ``crba``/``nonLinearEffects``, the plant
+    integrated by RK4 in Python on ``aba`` with the scenario's viscous and smoothed Coulomb
+    friction, the tool point from ``updateFramePlacement``.
 
-Reported: simulated seconds per wall second (the real-time factor), best of ``--repeat``.
-Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--mujoco-seconds 2]``.
+Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
+engine's ratio to trajscale's RK4 row. The Python loops run ``--python-seconds`` of the motion
+(their cost per tick does not depend on how far the motion is).
+Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--python-seconds 2] [--json]``.
 """
 
 from __future__ import annotations
@@ -30,87 +39,165 @@ from trajscale import robots, scenario
 RUN = "semi_constant"
 
 
-def ours(repeat: int) -> dict:
+def ours(repeat: int, integrator: str) -> dict:
     loaded = scenario.builtin("panda_circle")
-    ts.simulate(loaded, RUN)  # warm-up
+    overrides = {"sim.integrator": integrator}
+    ts.simulate(loaded, RUN, overrides)  # warm-up
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()
-        trace = ts.simulate(loaded, RUN)
+        trace = ts.simulate(loaded, RUN, overrides)
         best = min(best, time.perf_counter() - start)
     simulated = float(trace.t[-1])
-    return {"simulated_s": simulated, "wall_s": best, "real_time_factor": simulated / best, "ticks": len(trace.t), "max_error_mm": trace.summary["max_error"]}
+    return {"simulated_s": simulated, "wall_s": best, "ticks": len(trace.t), "max_error_mm": trace.summary["max_error"]}
 
 
-def mujoco_loop(seconds: float, repeat: int) -> dict:
+class Loop:
+    """The Python controller and the trajscale scaler, shared by the MuJoCo and Pinocchio loops."""
+
+    def __init__(self, model, n: int):
+        loaded = scenario.builtin("panda_circle")
+        self.settings = scenario.settings(loaded, RUN)
+        self.path = loaded.joint_path(RUN)
+        self.dt = self.settings["sim"]["dt"]
+        omega = self.settings["controller"]["omega"]
+        self.kp, self.kd, self.ki = 3 * omega**2, 3 * omega, omega**3
+        self.limit = self.settings["controller"]["integral_limit"]
+        self.tau_max = np.asarray(model.effort_limits)
+        self.tool = self.settings["robot"].get("tool_frame") or model.tool_frame
+        self.model, self.n = model, n
+        friction = self.settings["plant"]["friction"]
+        self.viscous, self.coulomb, self.smoothing = np.asarray(friction["viscous"]), np.asarray(friction["coulomb"]), friction["smoothing"]
+
+    def scaler(self):
+        sc = self.settings["scaler"]
+        policy = ts.SemiConstant(sc["e1"], sc["e2"], sc["speedup"], sc["slowdown"])
+        timer = ts.TimeScaler(self.path.duration, sc["t_check"], policy, initial_check=sc["initial_check"])
+        return ts.TrackingScaler(self.path, timer, ts.TaskError(self.model.frame_point(self.tool), 0.1))
+
+    def torque(self, mass, bias, q, dq, reference, integral):
+        """Computed torque, clamped; returns (tau, integral)."""
+        q_ref, dq_ref, ddq_ref = reference
+        e, de = q_ref - q, dq_ref - dq
+        integral = np.clip(integral + e * self.dt, -self.limit, self.limit)
+        tau = mass @ (ddq_ref + self.kd * de + self.kp * e + self.ki * integral) + bias
+        return np.clip(tau, -self.tau_max, self.tau_max), integral
+
+
+def best_of(repeat: int, once) -> float:
+    best = np.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        once()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def mujoco_loop(seconds: float, repeat: int, integrator: str) -> dict:
     import mujoco
 
-    loaded = scenario.builtin("panda_circle")
-    settings = scenario.settings(loaded, RUN)
     model = robots.load("panda")
-    urdf = model.urdf_path
-    m = mujoco.MjModel.from_xml_path(urdf)
-    m.opt.timestep = settings["sim"]["dt"]
-    m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    m.dof_damping[:] = settings["plant"]["friction"]["viscous"]
+    m = mujoco.MjModel.from_xml_path(model.urdf_path)
+    loop = Loop(model, m.nv)
+    m.opt.timestep = loop.dt
+    m.opt.integrator = {"rk4": mujoco.mjtIntegrator.mjINT_RK4, "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST}[integrator]
+    m.dof_damping[:] = loop.viscous
     n = m.nv
     # MuJoCo merges the fixed links into panda_link7: the tool point is at a fixed offset there.
-    tool = settings["robot"].get("tool_frame") or model.tool_frame
     link7 = m.body("panda_link7").id
     q0 = np.zeros(n)
-    p7, ptool = model.frame_position(q0, "panda_link7"), model.frame_position(q0, tool)
+    p7, ptool = model.frame_position(q0, "panda_link7"), model.frame_position(q0, loop.tool)
     d = mujoco.MjData(m)
-    d.qpos[:] = q0
     mujoco.mj_forward(m, d)
     offset = d.xmat[link7].reshape(3, 3).T @ (ptool - p7)
-    path = loaded.joint_path(RUN)
-    sc = settings["scaler"]
-    omega = settings["controller"]["omega"]
-    kp, kd, ki, limit = 3 * omega**2, 3 * omega, omega**3, settings["controller"]["integral_limit"]
-    tau_max = model.effort_limits
-    best, ticks = np.inf, int(round(seconds / m.opt.timestep))
-    for _ in range(repeat):
-        policy = ts.SemiConstant(sc["e1"], sc["e2"], sc["speedup"], sc["slowdown"])
-        scaler = ts.TrackingScaler(path, ts.TimeScaler(path.duration, sc["t_check"], policy, initial_check=sc["initial_check"]), ts.TaskError(model.frame_point(tool), 0.1))
+    ticks = int(round(seconds / loop.dt))
+
+    def once():
+        scaler = loop.scaler()
         d = mujoco.MjData(m)
-        d.qpos[:] = path.eval(0.0)[0]
+        d.qpos[:] = loop.path.eval(0.0)[0]
         integral, mass = np.zeros(n), np.zeros((n, n))
-        start = time.perf_counter()
         for k in range(ticks):
-            t = k * m.opt.timestep
             mujoco.mj_forward(m, d)
             point = d.xpos[link7] + d.xmat[link7].reshape(3, 3) @ offset
-            q_ref, dq_ref, ddq_ref = scaler.update(t, d.qpos.copy(), point)
-            e, de = q_ref - d.qpos, dq_ref - d.qvel
-            integral = np.clip(integral + e * m.opt.timestep, -limit, limit)
+            reference = scaler.update(k * loop.dt, d.qpos.copy(), point)
             mujoco.mj_fullM(m, d, mass)
-            tau = mass @ (ddq_ref + kd * de + kp * e + ki * integral) + d.qfrc_bias
-            d.qfrc_applied[:] = np.clip(tau, -tau_max, tau_max)
+            d.qfrc_applied[:], integral = loop.torque(mass, d.qfrc_bias, d.qpos, d.qvel, reference, integral)
             mujoco.mj_step(m, d)
-        best = min(best, time.perf_counter() - start)
-    return {"simulated_s": seconds, "wall_s": best, "real_time_factor": seconds / best, "ticks": ticks, "mujoco": mujoco.__version__}
+
+    return {"simulated_s": seconds, "wall_s": best_of(repeat, once), "ticks": ticks, "version": mujoco.__version__}
+
+
+def pinocchio_loop(seconds: float, repeat: int) -> dict:
+    import pinocchio as pin
+
+    model = robots.load("panda")
+    pm = pin.buildModelFromUrdf(model.urdf_path)
+    data = pm.createData()
+    loop = Loop(model, pm.nv)
+    tool = pm.getFrameId(loop.tool)
+    ticks, h = int(round(seconds / loop.dt)), loop.dt
+
+    def acc(q, v, tau):
+        return pin.aba(pm, data, q, v, tau - loop.viscous * v - loop.coulomb * np.tanh(v / loop.smoothing))
+
+    def once():
+        scaler = loop.scaler()
+        q, v = loop.path.eval(0.0)[0].copy(), np.zeros(pm.nv)
+        integral = np.zeros(pm.nv)
+        for k in range(ticks):
+            pin.framesForwardKinematics(pm, data, q)
+            point = data.oMf[tool].translation.copy()
+            reference = scaler.update(k * h, q.copy(), point)
+            mass = pin.crba(pm, data, q)
+            mass = np.triu(mass) + np.triu(mass, 1).T
+            bias = pin.nonLinearEffects(pm, data, q, v)
+            tau, integral = loop.torque(mass, bias, q, v, reference, integral)
+            k1q, k1v = v, acc(q, v, tau)
+            k2q, k2v = v + 0.5 * h * k1v, acc(q + 0.5 * h * k1q, v + 0.5 * h * k1v, tau)
+            k3q, k3v = v + 0.5 * h * k2v, acc(q + 0.5 * h * k2q, v + 0.5 * h * k2v, tau)
+            k4q, k4v = v + h * k3v, acc(q + h * k3q, v + h * k3v, tau)
+            q = q + h / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+            v = v + h / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+
+    return {"simulated_s": seconds, "wall_s": best_of(repeat, once), "ticks": ticks, "version": pin.__version__}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--mujoco-seconds", type=float, default=2.0, help="simulated time of the MuJoCo loop [s]")
+    ap.add_argument("--python-seconds", type=float, default=2.0, help="simulated time of the Python loops [s]")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
-    a = ours(args.repeat)
-    try:
-        b = mujoco_loop(args.mujoco_seconds, args.repeat)
-    except ImportError:
-        b = None
+    rows = {"trajscale rk4": ours(args.repeat, "rk4"), "trajscale implicit_euler": ours(args.repeat, "implicit_euler")}
+    for name, run in [
+        ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
+        ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
+        ("pinocchio rk4", lambda: pinocchio_loop(args.python_seconds, args.repeat)),
+    ]:
+        try:
+            rows[name] = run()
+        except ImportError as e:
+            rows[name] = {"missing": str(e)}
+    base = rows["trajscale rk4"]
+    for row in rows.values():
+        if "wall_s" in row:
+            row["real_time_factor"] = row["simulated_s"] / row["wall_s"]
+            row["us_per_tick"] = row["wall_s"] / row["ticks"] * 1e6
+            row["trajscale_rk4_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
     if args.json:
-        print(json.dumps({"trajscale": a, "mujoco_python": b}, indent=2))
+        print(json.dumps(rows, indent=2))
         return
-    print(f"Panda circle closed loop ({RUN}, RK4 at 1 kHz, computed torque, scaler in the loop), best of {args.repeat}:")
-    print(f"  (a) trajscale (Rust):          {a['simulated_s']:.3f} s simulated in {a['wall_s'] * 1e3:.1f} ms: {a['real_time_factor']:.0f}x real time ({a['wall_s'] / a['ticks'] * 1e6:.2f} µs per tick)")
-    if b is None:
-        print("  (b) MuJoCo: not installed (pip install mujoco)")
-    else:
-        print(f"  (b) MuJoCo {b['mujoco']} + Python controller: {b['simulated_s']:.3f} s simulated in {b['wall_s'] * 1e3:.1f} ms: {b['real_time_factor']:.1f}x real time ({b['wall_s'] / b['ticks'] * 1e6:.1f} µs per tick)")
+    print(f"Panda circle closed loop ({RUN}, 1 kHz computed torque, scaler in the loop), best of {args.repeat}:")
+    for name, row in rows.items():
+        if "wall_s" not in row:
+            print(f"  {name:26s} not installed ({row['missing']})")
+            continue
+        version = f" {row['version']}" if "version" in row else ""
+        print(
+            f"  {name + version:26s} {row['real_time_factor']:8.1f}x real time, {row['us_per_tick']:7.2f} µs per tick,"
+            f" trajscale rk4 is {row['trajscale_rk4_over_this']:6.2f}x this"
+        )
 
 
 if __name__ == "__main__":

@@ -283,7 +283,8 @@ impl Prepared {
         let plant_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
         let cfg = SimConfig {
             dt: s.sim.dt,
-            substeps: s.sim.substeps,
+            integrator: s.sim.integrator(),
+            substeps: s.sim.substeps(),
             extra_time: s.sim.extra_time,
             ..SimConfig::new(&plant_limits, self.max_time)
         };

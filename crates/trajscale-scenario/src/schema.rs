@@ -395,8 +395,13 @@ impl Default for TorqueLimitedSpec {
 pub struct SimSpec {
     /// Control period [s].
     pub dt: f64,
-    /// RK4 steps of the plant per control period (≥ 1).
-    pub substeps: usize,
+    /// How the plant is integrated between two control samples: `"rk4"` (classical RK4, the
+    /// default) or `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one
+    /// dynamics pass per step, stable at any friction, first order).
+    pub integrator: String,
+    /// Integration steps per control period: `"auto"` (RK4: as many as the stiffest joint's
+    /// damping over its inertia needs, 1 without stiff friction; implicit Euler: 1) or a number ≥ 1.
+    pub substeps: SubstepsSpec,
     /// Time simulated after the motion's end [s].
     pub extra_time: f64,
     /// Hard end of the run [s] (default: the slowest motion the timing allows plus `extra_time`).
@@ -409,7 +414,43 @@ pub struct SimSpec {
 
 impl Default for SimSpec {
     fn default() -> Self {
-        Self { dt: 1e-3, substeps: 1, extra_time: 1.0, max_time: None, start: None }
+        Self {
+            dt: 1e-3,
+            integrator: INTEGRATORS[0].0.into(),
+            substeps: SubstepsSpec::Word("auto".into()),
+            extra_time: 1.0,
+            max_time: None,
+            start: None,
+        }
+    }
+}
+
+/// Every `[sim] integrator`, as a scenario writes it.
+pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 2] =
+    [("rk4", trajscale::sim::Integrator::Rk4), ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler)];
+
+/// `[sim] substeps`: `"auto"` or a number of steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SubstepsSpec {
+    /// This many steps per control period (≥ 1).
+    Count(i64),
+    /// `"auto"`.
+    Word(String),
+}
+
+impl SimSpec {
+    /// The core's integrator (the name checked by `validate`).
+    pub fn integrator(&self) -> trajscale::sim::Integrator {
+        INTEGRATORS.iter().find(|(name, _)| *name == self.integrator).map_or(Default::default(), |(_, i)| *i)
+    }
+
+    /// The core's substeps (checked by `validate`).
+    pub fn substeps(&self) -> trajscale::sim::Substeps {
+        match self.substeps {
+            SubstepsSpec::Count(k) => trajscale::sim::Substeps::Fixed(k.max(1) as usize),
+            SubstepsSpec::Word(_) => trajscale::sim::Substeps::Auto,
+        }
     }
 }
 
@@ -709,8 +750,19 @@ impl TorqueLimitedSpec {
 impl SimSpec {
     fn validate(&self) -> KeyResult<()> {
         within("dt", self.dt, 0.0, 0.1)?;
-        if self.substeps < 1 {
-            return Err(KeyError::new("substeps", "must be >= 1"));
+        let names: Vec<&str> = INTEGRATORS.iter().map(|(name, _)| *name).collect();
+        choice("integrator", &self.integrator, &names)?;
+        match &self.substeps {
+            SubstepsSpec::Count(k) if !(1..=1_000_000).contains(k) => {
+                return Err(KeyError::new(
+                    "substeps",
+                    format!("must be \"auto\" or a number from 1 to 1000000, got {k}"),
+                ))
+            }
+            SubstepsSpec::Word(w) if w != "auto" => {
+                return Err(KeyError::new("substeps", format!("must be \"auto\" or a number >= 1, got {w:?}")))
+            }
+            _ => {}
         }
         at_least("extra_time", self.extra_time, 0.0)?;
         if let Some(t) = self.max_time {

@@ -51,6 +51,6 @@ pub use source::{
     TorqueLimitedConfig,
 };
 
-pub use sim::{simulate, Faults, PayloadChange, Plant, SimConfig, Summary, Trace};
+pub use sim::{simulate, Faults, Integrator, PayloadChange, Plant, SimConfig, Substeps, Summary, Trace};
 
 pub use presets::{paper_controller_config, PaperRun, PaperTask, Timing};

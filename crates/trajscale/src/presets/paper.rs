@@ -145,7 +145,7 @@ impl PaperRun {
         let limits = TAU_MAX.map(|l| l * self.limit_scale);
         let cfg = SimConfig {
             dt: self.dt,
-            substeps: self.substeps,
+            substeps: crate::sim::Substeps::Fixed(self.substeps),
             extra_time: self.extra_time,
             ..SimConfig::new(&limits, self.max_time())
         };

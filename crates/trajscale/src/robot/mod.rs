@@ -62,6 +62,14 @@ pub trait Dynamics {
             *o = 0.5 * (*o - hm);
         }
     }
+
+    /// Writes the joint-local damping `d_i = ∂h_i/∂q̇_i` at `dq` [N·m·s/rad or N·s/m] into `out`
+    /// (`len = dof`): viscous friction and the smoothed Coulomb term's slope, what the simulated
+    /// plant integrates implicitly or bounds its step by (`crate::sim`). Default: none (zeros).
+    fn joint_damping(&self, dq: &[f64], out: &mut [f64]) {
+        let _ = dq;
+        out.fill(0.0);
+    }
 }
 
 /// `Dynamics` for references and boxes of a model, so that other robots plug in as
@@ -86,6 +94,9 @@ macro_rules! forward_dynamics {
             }
             fn velocity_linear(&self, q: &[f64], dq: &[f64], out: &mut [f64]) {
                 (**self).velocity_linear(q, dq, out)
+            }
+            fn joint_damping(&self, dq: &[f64], out: &mut [f64]) {
+                (**self).joint_damping(dq, out)
             }
         }
     )*};

@@ -114,4 +114,14 @@ impl<D: Dynamics> Dynamics for PlantEffects<D> {
         self.model.velocity_linear(q, dq, out);
         self.add_friction(dq, out);
     }
+
+    /// The model's own damping plus `b + (f_c / ε)·sech²(q̇ / ε)`, the friction's slope (largest,
+    /// `b + f_c / ε`, at rest).
+    fn joint_damping(&self, dq: &[f64], out: &mut [f64]) {
+        self.model.joint_damping(dq, out);
+        for (k, o) in out.iter_mut().enumerate() {
+            let sech = 1.0 / (dq[k] / self.smoothing).cosh();
+            *o += self.viscous[k] + self.coulomb[k] / self.smoothing * sech * sech;
+        }
+    }
 }

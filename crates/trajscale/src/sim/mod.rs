@@ -1,18 +1,22 @@
 //! Closed-loop simulation: plant, controller and reference source at a fixed control period,
-//! the plant integrated by classical RK4 between samples with the torque held (zero-order hold).
+//! the plant integrated between samples with the torque held (zero-order hold), by RK4 or
+//! semi-implicit Euler with implicit joint damping ([`Integrator`]).
 
+mod integrator;
 mod sensor;
 mod trace;
 
+pub use integrator::{Integrator, Substeps, MAX_AUTO_SUBSTEPS, RK4_STEP_RATIO};
 pub use sensor::{Faults, PayloadChange};
 pub use trace::{Summary, Trace};
 
 use crate::controller::Controller;
-use crate::error::{check_len, check_positive, Error, Result};
+use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::metric::TaskMap;
-use crate::robot::{accelerations, Dynamics, MAX_DOF};
+use crate::robot::Dynamics;
 use crate::source::{ReferenceSource, SourceSample};
 use crate::tracking::Reference;
+use integrator::Stepper;
 use sensor::Sensor;
 
 /// Most control ticks a run may have (`max_time / dt`): 10⁸, a day at 1 kHz, whose trace of a
@@ -27,8 +31,10 @@ pub const INTERRUPT_EVERY: usize = 1000;
 pub struct SimConfig {
     /// Control period [s] (the spec: 1 ms).
     pub dt: f64,
-    /// RK4 steps of the plant per control period (≥ 1).
-    pub substeps: usize,
+    /// How the plant is integrated over a period.
+    pub integrator: Integrator,
+    /// Integration steps per control period.
+    pub substeps: Substeps,
     /// How long the run goes on after `s` reaches the path's end [s].
     pub extra_time: f64,
     /// Hard end of the run [s], finished or not.
@@ -39,16 +45,24 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
-    /// 1 kHz control, one RK4 step per period, 1 s after the end, at most `max_time` [s].
+    /// 1 kHz control, RK4 with its substeps picked from the plant's stiffness (one for a plant
+    /// without stiff friction), 1 s after the end, at most `max_time` [s].
     pub fn new(plant_limits: &[f64], max_time: f64) -> Self {
-        Self { dt: 1e-3, substeps: 1, extra_time: 1.0, max_time, plant_limits: plant_limits.to_vec() }
+        Self {
+            dt: 1e-3,
+            integrator: Integrator::Rk4,
+            substeps: Substeps::Auto,
+            extra_time: 1.0,
+            max_time,
+            plant_limits: plant_limits.to_vec(),
+        }
     }
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<()> {
         check_positive("dt", self.dt)?;
         check_positive("max_time", self.max_time)?;
-        if self.substeps == 0 {
+        if self.substeps == Substeps::Fixed(0) {
             return Err(Error::invalid("substeps", "must be at least 1"));
         }
         if !(self.extra_time >= 0.0 && self.extra_time.is_finite()) {
@@ -104,7 +118,8 @@ impl<D: Dynamics> Plant<D> {
 /// `interrupt` is called every [`INTERRUPT_EVERY`] ticks: `true` stops the run with
 /// [`Error::Interrupted`], the trace holding the ticks so far (pass `&|| false` for none).
 /// Fails on bad sizes, on a run longer than [`MAX_TICKS`] or whose trace does not fit in memory,
-/// or if the plant's state diverges.
+/// on a plant too stiff for [`Substeps::Auto`], or if the plant's state diverges (the error names
+/// the time, the joint, the likely cause and the key to change).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
     plant: &Plant<Pl>,
@@ -120,16 +135,20 @@ pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
 ) -> Result<()> {
     cfg.validate()?;
     let n = plant.model.dof();
-    if n > MAX_DOF {
-        return Err(Error::invalid("dof", format!("{n} joints, at most {MAX_DOF} supported")));
-    }
     for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("plant_limits", cfg.plant_limits.len())] {
         check_len(field, n, len)?;
     }
     check_len("controller dof", n, controller.dof())?;
     check_len("source dof", n, source.dof())?;
     check_len("task dof", n, task.dof())?;
-    let mut sim = Loop::new(n, task.dim(), q0, dq0, faults);
+    check_finite("q0", q0)?;
+    check_finite("dq0", dq0)?;
+    if let Some((_, after)) = &plant.after {
+        check_len("plant dof after the change", n, after.dof())?;
+    }
+    let models: Vec<&Pl> = std::iter::once(&plant.model).chain(plant.after.as_ref().map(|(_, m)| m)).collect();
+    let stepper = Stepper::new(cfg.integrator, cfg.substeps, &models, q0, cfg.dt)?;
+    let mut sim = Loop::new(n, task.dim(), q0, dq0, faults, stepper);
     controller.reset();
     source.reset();
     trace.clear();
@@ -154,7 +173,7 @@ pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
             end = (t + cfg.extra_time).min(cfg.max_time);
         }
         sim.record(t, &sample, task, trace);
-        sim.integrate(plant.at(t), cfg)?;
+        sim.stepper.period(plant.at(t), t + cfg.dt, cfg.dt, &mut sim.q, &mut sim.dq, &sim.tau)?;
     }
     Ok(())
 }
@@ -172,12 +191,11 @@ struct Loop {
     reference: Reference,
     sensor: Sensor,
     p: Vec<f64>,
-    /// Scratch for the plant's mass matrix (`dof²`).
-    mass: Vec<f64>,
+    stepper: Stepper,
 }
 
 impl Loop {
-    fn new(n: usize, dim: usize, q0: &[f64], dq0: &[f64], faults: &Faults) -> Self {
+    fn new(n: usize, dim: usize, q0: &[f64], dq0: &[f64], faults: &Faults, stepper: Stepper) -> Self {
         Self {
             q: q0.to_vec(),
             dq: dq0.to_vec(),
@@ -190,7 +208,7 @@ impl Loop {
             reference: Reference::new(n),
             sensor: Sensor::new(faults.clone()),
             p: vec![0.0; dim],
-            mass: vec![0.0; n * n],
+            stepper,
         }
     }
 
@@ -241,47 +259,5 @@ impl Loop {
         task.point(&self.reference.q, &mut self.p);
         trace.p_ref.extend_from_slice(&self.p);
         trace.saturated.push(self.saturated);
-    }
-
-    /// Classical RK4 over one control period with the torque held.
-    fn integrate<D: Dynamics>(&mut self, plant: &D, cfg: &SimConfig) -> Result<()> {
-        let h = cfg.dt / cfg.substeps as f64;
-        for _ in 0..cfg.substeps {
-            self.rk4_step(plant, h)?;
-        }
-        if self.q.iter().chain(&self.dq).any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite { field: "plant state", index: 0 });
-        }
-        Ok(())
-    }
-
-    fn rk4_step<D: Dynamics>(&mut self, plant: &D, h: f64) -> Result<()> {
-        let n = self.q.len();
-        let mut qk = [0.0; MAX_DOF];
-        let mut vk = [0.0; MAX_DOF];
-        let mut dq_sum = [0.0; MAX_DOF];
-        let mut ddq_sum = [0.0; MAX_DOF];
-        let mut acc = [0.0; MAX_DOF];
-        let (qk, vk, acc) = (&mut qk[..n], &mut vk[..n], &mut acc[..n]);
-        for (stage, (weight, advance)) in [(1.0, 0.0), (2.0, 0.5), (2.0, 0.5), (1.0, 1.0)].into_iter().enumerate() {
-            // Stage state: x + advance·h·k_{previous} (k in qk/vk/acc from the previous stage).
-            for i in 0..n {
-                let (dq_prev, ddq_prev) = if stage == 0 { (0.0, 0.0) } else { (vk[i], acc[i]) };
-                qk[i] = self.q[i] + advance * h * dq_prev;
-                vk[i] = self.dq[i] + advance * h * ddq_prev;
-            }
-            if !accelerations(plant, qk, vk, &self.tau, &mut self.mass, acc) {
-                return Err(Error::invalid("mass_matrix", "the plant's is not positive definite"));
-            }
-            for i in 0..n {
-                dq_sum[i] += weight * vk[i];
-                ddq_sum[i] += weight * acc[i];
-            }
-        }
-        for i in 0..n {
-            self.q[i] += h / 6.0 * dq_sum[i];
-            self.dq[i] += h / 6.0 * ddq_sum[i];
-        }
-        Ok(())
     }
 }
