@@ -42,7 +42,9 @@ pub use time_scaler::{Measurement, Mode, Policy, ScalerConfig, ScalerState, Tick
 pub use tracking::{Reference, TrackingScaler};
 
 pub use robot::{forward_dynamics, inverse_dynamics, ArmCom, Dynamics, PositioningTool};
-pub use robot::{FrameId, FramePoint, JointDynamics, JointKind, Multibody, PlantEffects, PlantEffectsConfig, UrdfOptions};
+pub use robot::{
+    FrameId, FramePoint, JointDynamics, JointKind, Multibody, PlantEffects, PlantEffectsConfig, UrdfOptions,
+};
 
 pub use controller::{ComputedTorque, Controller, IndependentPid, PdConfig, PdGravity, PidConfig};
 

@@ -163,11 +163,6 @@ impl Stepper {
         })
     }
 
-    /// Steps per control period.
-    pub(crate) fn substeps(&self) -> usize {
-        self.substeps
-    }
-
     /// Advances `(q, dq)` over one control period `dt` [s] from clock time `t` [s] with the
     /// torque `tau` held. Fails, naming the time, the joint, the likely cause and the key to
     /// change, if the state stops being finite or `M` positive definite.
@@ -231,8 +226,8 @@ impl Stepper {
         let n = q.len();
         plant.mass_and_bias(q, dq, &mut self.mass, &mut self.acc);
         plant.joint_damping(dq, &mut self.damping);
-        for i in 0..n {
-            self.acc[i] = tau[i] - self.acc[i];
+        for (i, (a, t)) in self.acc.iter_mut().zip(tau).enumerate() {
+            *a = t - *a;
             self.mass[i * n + i] += h * self.damping[i];
         }
         // acc = (M + h·D)⁻¹·(τ − h): the acceleration over the step.

@@ -160,7 +160,14 @@ impl Multibody {
     }
 
     /// Forward dynamics `q̈ = M⁻¹(τ − h)` by Cholesky; false if `M` is not positive definite.
-    pub(super) fn accelerations(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], ddq: &mut [f64]) -> bool {
+    pub(super) fn accelerations(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+        ddq: &mut [f64],
+    ) -> bool {
         // The mass buffer leaves the workspace for the call (a move, no allocation).
         let mut mass = std::mem::take(&mut ws.mass);
         self.crba_and_bias(ws, q, dq, &mut mass, ddq);

@@ -318,7 +318,10 @@ struct Builder {
 }
 
 fn joint_dynamics(joint: &Joint) -> JointDynamics {
-    joint.dynamics.as_ref().map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
+    joint
+        .dynamics
+        .as_ref()
+        .map_or_else(JointDynamics::default, |d| JointDynamics { damping: d.damping, friction: d.friction })
 }
 
 impl Builder {
