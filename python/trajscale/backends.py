@@ -13,6 +13,7 @@ from typing import Any, Callable, Iterable, Iterator, Mapping, TypeVar
 
 from trajscale import scenario as scenarios
 from trajscale.batch import chunks, threads_for
+from trajscale.extras import require
 
 R = TypeVar("R")
 
@@ -73,6 +74,7 @@ def from_args(args: argparse.Namespace) -> Backend:
     """The backend that :func:`add_arguments`' options (and ``--threads``) name."""
     if args.ray is None:
         return Backend("local", threads=args.threads, chunk=args.chunk, retries=args.retries)
+    require("ray", "ray", "--ray")  # before any work is done
     return Backend("ray", address=None if args.ray == "local" else args.ray, threads=args.threads, chunk=args.chunk, retries=args.retries)
 
 
@@ -142,17 +144,36 @@ def start_ray(backend: Backend) -> Any:
     """The ``ray`` module, connected: to the runtime already started in this process if any,
     else to ``backend.address``, else to a new local runtime with ``backend.threads`` CPUs
     (0: every core), without dashboard or usage reporting (no network needed)."""
-    try:
-        import ray
-    except ImportError:
-        raise ValueError("--ray needs the `ray` package: pip install 'trajscale[ray]'") from None
+    ray = require("ray", "ray", "--ray")
     if not ray.is_initialized():
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         if backend.address is None:
             ray.init(num_cpus=threads_for(backend.threads), include_dashboard=False, log_to_driver=False, configure_logging=False)
         else:
+            check_reachable(backend.address)
             ray.init(address=backend.address, log_to_driver=False, configure_logging=False)
     return ray
+
+
+#: Seconds to wait for a Ray address to accept a connection.
+CONNECT_TIMEOUT = 3.0
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """A ``ValueError`` (one line) unless ``address`` (``host:port`` or ``ray://host:port``)
+    accepts a TCP connection within ``timeout`` [s]: Ray itself retries an address that does not
+    answer for minutes. Other addresses (``auto``) are left to Ray."""
+    import socket
+
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit() or not host:
+        return
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except (OSError, OverflowError) as err:
+        reason = "no answer" if isinstance(err, TimeoutError) else (getattr(err, "strerror", None) or str(err)).lower()
+        raise ValueError(f"--ray {address}: no Ray cluster answers there ({reason} within {timeout:g} s)") from None
 
 
 def cluster_cpus(backend: Backend) -> int:

@@ -17,6 +17,25 @@
 #include <stdint.h>
 
 /**
+ * The rotation of a frame as the task map of an angular speed cap (opaque, immutable): points
+ * of dimension 9, the rotation matrix (row-major) divided by √2.
+ */
+typedef struct TsFrameRotation TsFrameRotation;
+
+/**
+ * A URDF robot's rigid-body model (opaque, immutable: may be shared between threads). Build it
+ * with `ts_multibody_from_urdf`, release it with `ts_multibody_free`.
+ */
+typedef struct TsMultibody TsMultibody;
+
+/**
+ * The pose of a tool frame as the task map of a pose error (opaque, immutable): points of
+ * dimension 12, the tool point [m] then the frame's rotation (row-major) times `L/√2`, with
+ * `L` [m/rad] the length an angle counts as.
+ */
+typedef struct TsPoseMap TsPoseMap;
+
+/**
  * An on-line time scaler (opaque): the map `s = a·t + b` and its periodic check. Build it with
  * `ts_time_scaler_new`, release it with `ts_time_scaler_free`. Not thread-safe: one thread at a
  * time.
@@ -32,7 +51,8 @@ typedef struct TsTimeScaler TsTimeScaler;
 typedef struct TsTrackingScaler TsTrackingScaler;
 
 /**
- * Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
+ * Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT`, `TS_POLICY_HYPERBOLIC` or
+ * `TS_POLICY_SPEED_AWARE`.
  */
 typedef int32_t TsPolicyKind;
 
@@ -79,6 +99,27 @@ typedef struct TsHyperbolic {
 } TsHyperbolic;
 
 /**
+ * Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
+ * the largest rate whose predicted speed-dependent error is within
+ * `max(target − static part, speed_error)`. The policy gives the rate itself (the mode does not
+ * apply), within `[min_rate, max_rate]`.
+ */
+typedef struct TsSpeedAware {
+    /**
+     * Total error to aim at [%, or the error's unit] (finite, > 0).
+     */
+    double target;
+    /**
+     * Speed-dependent error always allowed [error unit] (finite, > 0).
+     */
+    double speed_error;
+    /**
+     * Time constant of the fit's forgetting [s] (finite, > 0; the core's default 1).
+     */
+    double memory;
+} TsSpeedAware;
+
+/**
  * The parameters of a `TsPolicy`; the member read is the one its `kind` names.
  */
 typedef union TsPolicyParams {
@@ -90,6 +131,10 @@ typedef union TsPolicyParams {
      * Read when `kind == TS_POLICY_HYPERBOLIC`.
      */
     struct TsHyperbolic hyperbolic;
+    /**
+     * Read when `kind == TS_POLICY_SPEED_AWARE`.
+     */
+    struct TsSpeedAware speed_aware;
 } TsPolicyParams;
 
 /**
@@ -238,6 +283,21 @@ typedef struct TsCapsConfig {
      * Dimension of the tool point (≥ 1 when `tool_speed` is set).
      */
     size_t tool_dim;
+    /**
+     * Tool angular speed limit [rad/s] (finite, > 0) through `rotation_map`; 0: none (the
+     * default).
+     */
+    double tool_angular_speed;
+    /**
+     * The tool frame's rotation map (9 values: the rotation matrix / √2), e.g.
+     * `ts_frame_rotation_point` with a `TsFrameRotation` as `rotation_map_user`; needed when
+     * `tool_angular_speed` is set.
+     */
+    TsTaskMapFn rotation_map;
+    /**
+     * Passed to `rotation_map` as `user`.
+     */
+    void *rotation_map_user;
 } TsCapsConfig;
 
 /**
@@ -307,6 +367,17 @@ typedef struct TsProgress {
 typedef int32_t TsFactorUnit;
 
 /**
+ * How a pose error combines its position part `Δp` [m] and its angle `θ` [rad]:
+ * `TS_POSE_COMBINE_NORM` or `TS_POSE_COMBINE_LARGER`.
+ */
+typedef int32_t TsPoseCombine;
+
+/**
+ * End conditions of a spline through waypoints: `TS_BOUNDARY_CLAMPED` or `TS_BOUNDARY_NATURAL`.
+ */
+typedef int32_t TsBoundary;
+
+/**
  * The outcome of one update.
  */
 typedef struct TsTick {
@@ -333,9 +404,35 @@ typedef struct TsTick {
 } TsTick;
 
 /**
- * End conditions of a spline through waypoints: `TS_BOUNDARY_CLAMPED` or `TS_BOUNDARY_NATURAL`.
+ * The speed-aware policy's estimate after the last check.
  */
-typedef int32_t TsBoundary;
+typedef struct TsSpeedEstimate {
+    /**
+     * Whether there is one (false before the first check, or for another policy: then every
+     * other field is 0).
+     */
+    bool valid;
+    /**
+     * The part of the error no rate removes [error unit].
+     */
+    double static_error;
+    /**
+     * Sensitivity to the reference speed `‖θ'(s)‖·ṡ` [error unit per unit/s].
+     */
+    double speed_gain;
+    /**
+     * Sensitivity to the reference acceleration `‖θ''(s)‖·ṡ²` [error unit per unit/s²].
+     */
+    double accel_gain;
+    /**
+     * Speed-dependent part predicted at the last check [error unit].
+     */
+    double speed_error;
+    /**
+     * What the speed-dependent part may be [error unit].
+     */
+    double budget;
+} TsSpeedEstimate;
 
 /**
  * Eq. 19: three rate factors chosen by two error margins; parameters in `params.semi_constant`.
@@ -346,6 +443,12 @@ typedef int32_t TsBoundary;
  * Eq. 21: rate factor `e_ok / e`, clamped; parameters in `params.hyperbolic`.
  */
 #define TS_POLICY_HYPERBOLIC 1
+
+/**
+ * docs/speed-aware.md: the rate from a fit of the error against speed; parameters in
+ * `params.speed_aware`.
+ */
+#define TS_POLICY_SPEED_AWARE 2
 
 /**
  * Eq. 24 literally: `T_new = T_old / c` (the default, to reproduce the paper).
@@ -382,6 +485,16 @@ typedef int32_t TsBoundary;
  * `100·ṡ` (Universal Robots' speed-scaling broadcaster).
  */
 #define TS_FACTOR_PERCENT 1
+
+/**
+ * `√(Δp² + (L·θ)²)`: one distance.
+ */
+#define TS_POSE_COMBINE_NORM 0
+
+/**
+ * `max(Δp, L·θ)`: two channels, the larger counts.
+ */
+#define TS_POSE_COMBINE_LARGER 1
 
 /**
  * Success of a call that is not an update (the same value as `TS_WORKING`).
@@ -627,6 +740,168 @@ TsStatus ts_time_scaler_speed_factor(const struct TsTimeScaler *h,
                                      double *out);
 
 /**
+ * Reads the URDF document `xml` (NUL-terminated) and stores the model in `*out` (NULL on
+ * failure). Returns `TS_OK`, `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (the message names the
+ * joint or link).
+ *
+ * # Safety
+ * `xml` must be NULL or a NUL-terminated string; `out` NULL or valid.
+ */
+TsStatus ts_multibody_from_urdf(const char *xml,
+                                struct TsMultibody **out);
+
+/**
+ * Releases a model from `ts_multibody_from_urdf` (NULL: nothing). Maps built from it stay valid.
+ *
+ * # Safety
+ * `h` must be NULL or a handle not yet freed.
+ */
+void ts_multibody_free(struct TsMultibody *h);
+
+/**
+ * The number of moving joints into `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_multibody_dof(const struct TsMultibody *h,
+                          size_t *out);
+
+/**
+ * The pose of the frame (URDF link) `frame` at joint positions `q` (`len = dof`): the world
+ * position [m] of the point `offset` [m] (3 values in the frame) into `position` (3 values) and
+ * the frame's axes into `rotation` (3 × 3 row-major, its columns the axes in world coordinates).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_multibody_frame_pose(const struct TsMultibody *h,
+                                 const char *frame,
+                                 const double *q,
+                                 size_t dof,
+                                 const double *offset,
+                                 double *position,
+                                 double *rotation);
+
+/**
+ * The 6 × dof Jacobian of that pose into `jacobian` (row-major, `len = 6·dof`): rows 0-2 the
+ * point's linear velocity [m/s per joint unit/s], rows 3-5 the frame's angular velocity [rad/s
+ * per joint unit/s], both in world axes (Pinocchio's `LOCAL_WORLD_ALIGNED`, linear rows first).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_multibody_frame_jacobian(const struct TsMultibody *h,
+                                     const char *frame,
+                                     const double *q,
+                                     size_t dof,
+                                     const double *offset,
+                                     double *jacobian,
+                                     size_t len);
+
+/**
+ * Builds the pose map of `frame` (its position at `offset`, 3 values [m]) on model `h`, 1°
+ * counting as `angle_scale` [mm] (> 0), the parts combined by `combine`; stores it in `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_pose_map_new(const struct TsMultibody *h,
+                         const char *frame,
+                         const double *offset,
+                         double angle_scale,
+                         TsPoseCombine combine,
+                         struct TsPoseMap **out);
+
+/**
+ * Releases a pose map (NULL: nothing).
+ *
+ * # Safety
+ * `map` must be NULL or a handle not yet freed.
+ */
+void ts_pose_map_free(struct TsPoseMap *map);
+
+/**
+ * A `TsTaskMapFn`: the pose map's point (`dim` = 12) for joints `q` (`len = dof`), with `user`
+ * the `TsPoseMap`. Writes NaN into `p` if a length does not match. Allocates nothing.
+ *
+ * # Safety
+ * `q` and `p` valid for their lengths; `user` a `TsPoseMap` (or NULL: nothing is written).
+ */
+void ts_pose_map_point(const double *q,
+                       size_t dof,
+                       double *p,
+                       size_t dim,
+                       void *user);
+
+/**
+ * The pose error between two points `a`, `b` of a pose map (`len = dim = 12` each): its
+ * position part [m] into `*position`, its angle [rad] into `*angle` and the combined distance
+ * [m] into `*distance` (an error of `100·distance/scale` %).
+ *
+ * # Safety
+ * The pointers must be NULL or valid for the lengths given.
+ */
+TsStatus ts_pose_map_error(const struct TsPoseMap *map,
+                           const double *a,
+                           const double *b,
+                           size_t dim,
+                           double *position,
+                           double *angle,
+                           double *distance);
+
+/**
+ * Builds a tracking scaler on the spline of `ts_tracking_new_spline` (the same arguments) whose
+ * error is the pose error of `map` (`dof` its model's): `e = 100·d / error_scale` [%] with `d`
+ * the map's combined distance [m] (so `error_scale = 0.001` gives mm). The map is copied.
+ *
+ * # Safety
+ * Each pointer must be NULL or valid for the lengths given.
+ */
+TsStatus ts_tracking_new_spline_pose(const double *times,
+                                     const double *points,
+                                     size_t n,
+                                     size_t dof,
+                                     TsBoundary boundary,
+                                     const struct TsScalerConfig *cfg,
+                                     const struct TsPoseMap *map,
+                                     double error_scale,
+                                     const struct TsNearestConfig *nearest,
+                                     struct TsTrackingScaler **out);
+
+/**
+ * Builds the rotation map of `frame` on model `h` (for `TsCapsConfig.rotation_map`); stores it
+ * in `*out`.
+ *
+ * # Safety
+ * The pointers must be NULL or valid.
+ */
+TsStatus ts_frame_rotation_new(const struct TsMultibody *h,
+                               const char *frame,
+                               struct TsFrameRotation **out);
+
+/**
+ * Releases a rotation map (NULL: nothing).
+ *
+ * # Safety
+ * `map` must be NULL or a handle not yet freed.
+ */
+void ts_frame_rotation_free(struct TsFrameRotation *map);
+
+/**
+ * A `TsTaskMapFn`: the rotation map's point (`dim` = 9) for joints `q` (`len = dof`), with
+ * `user` the `TsFrameRotation`. Writes NaN into `p` if a length does not match.
+ *
+ * # Safety
+ * `q` and `p` valid for their lengths; `user` a `TsFrameRotation` (or NULL: nothing is written).
+ */
+void ts_frame_rotation_point(const double *q,
+                             size_t dof,
+                             double *p,
+                             size_t dim,
+                             void *user);
+
+/**
  * Builds a time scaler at rest at `s = 0` from `*cfg` and stores it in `*out` (NULL on failure).
  * Returns `TS_OK`, `TS_ERR_NULL`, or `TS_ERR_INVALID_CONFIG` (the message names the field).
  *
@@ -715,6 +990,34 @@ TsStatus ts_time_scaler_finished(const struct TsTimeScaler *h,
  */
 TsStatus ts_time_scaler_s(const struct TsTimeScaler *h,
                           double *out);
+
+/**
+ * A speed-aware policy with `target > 0` and `speed_error > 0` [error unit] and `memory > 0`
+ * [s] (e.g. 1). Not validated here.
+ */
+struct TsPolicy ts_policy_speed_aware(double target,
+                                      double speed_error,
+                                      double memory);
+
+/**
+ * Writes the speed-aware estimate of a time scaler into `*out` (`valid` false if none).
+ * Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_time_scaler_estimate(const struct TsTimeScaler *h,
+                                 struct TsSpeedEstimate *out);
+
+/**
+ * Writes the speed-aware estimate of a tracking scaler into `*out` (`valid` false if none).
+ * Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_tracking_estimate(const struct TsTrackingScaler *h,
+                              struct TsSpeedEstimate *out);
 
 /**
  * A static, NUL-terminated English name of status `code` (`"unknown status"` for an unknown

@@ -3,46 +3,98 @@
 
 use std::sync::Arc;
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
-use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions};
+use trajscale::robot::multibody::{self as core_mb, CartesianSamples, IkOptions, PoseCombine};
+use trajscale::robot::multibody::{FramePoseMap, FrameRotation};
+use trajscale::robot::{MAX_LENGTH, MAX_STATE};
 use trajscale::{Dynamics, Error, FrameId, FramePoint, Multibody as CoreMultibody};
 
-use crate::errors::{config_error, to_py, IntoPyResult, ShapeError};
+use crate::convert::{matrix, read_into, vector, zeros};
+use crate::errors::{config_error, shape_error, to_py, IntoPyResult};
 use crate::paths::{NativePath, Spline};
 use crate::tracking::NativeTaskMap;
 
-/// `array` as a slice of `len = n`, finite, or a typed error naming `field`.
-fn checked<'a>(field: &'static str, array: &'a PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<&'a [f64]> {
-    let s = array.as_slice()?;
-    if s.len() != n {
-        return Err(to_py(Error::SizeMismatch { field, expected: n, got: s.len() }));
-    }
-    if let Some(index) = s.iter().position(|v| !v.is_finite()) {
+/// The array-like `obj` (a list, any numeric array) as `n` finite values of magnitude at most
+/// [`MAX_STATE`], or a typed error naming `field`.
+fn checked(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let out = checked_vec(field, obj, n)?;
+    if let Some(index) = out.iter().position(|v| !v.is_finite()) {
         return Err(to_py(Error::NonFinite { field, index }));
     }
-    Ok(s)
+    if let Some(i) = out.iter().position(|v| v.abs() > MAX_STATE) {
+        return Err(config_error(field, format!("[{i}] = {:e} is beyond ±{MAX_STATE:e}", out[i])));
+    }
+    Ok(out)
+}
+
+/// The array-like `obj` as `n` values (accelerations, forces: the core checks them).
+fn checked_vec(field: &'static str, obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<f64>> {
+    let mut out = zeros(n, field)?;
+    read_into(obj, field, &mut out)?;
+    Ok(out)
+}
+
+/// `values` computed by an unchecked model method, or a typed error if they overflowed.
+fn finite_out(field: &'static str, values: Vec<f64>) -> PyResult<Vec<f64>> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(values)
+    } else {
+        Err(config_error(field, "the result overflows at these inputs (too large for the model)"))
+    }
 }
 
 /// A finite 3-vector, or a typed error naming `field`.
 fn finite3(field: &'static str, v: &[f64; 3]) -> PyResult<()> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(to_py(Error::NonFinite { field, index })),
+        None if v.iter().any(|x| x.abs() > MAX_LENGTH) => {
+            Err(config_error(field, format!("{v:?} is beyond ±{MAX_LENGTH:e} m")))
+        }
         None => Ok(()),
     }
 }
 
 /// Rows of an `(n, 3)` array of points.
-fn points3(field: &'static str, array: &PyReadonlyArray2<'_, f64>) -> PyResult<Vec<[f64; 3]>> {
-    let view = array.as_array();
-    if view.ncols() != 3 {
-        return Err(ShapeError::new_err(format!("`{field}` must have shape (n, 3), got {:?}", view.shape())));
+fn points3(field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+    let (values, rows, cols) = matrix(obj, field)?;
+    if cols != 3 {
+        return Err(shape_error(field, format!("`{field}` must have shape (n, 3), got ({rows}, {cols})")));
     }
-    Ok(view.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect())
+    Ok(values.chunks_exact(3).map(|r| [r[0], r[1], r[2]]).collect())
 }
 
 /// Sample times `(n,)` [s] and points `(n, 3)` [m].
 type Samples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// Sample times `(n,)` [s], points `(n, 3)` [m] and quaternions `(n, 4)` `[x, y, z, w]`.
+type PoseSamples<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// Rows of an `(n, 4)` array of quaternions `[x, y, z, w]`.
+fn quaternions(field: &'static str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 4]>> {
+    let (values, rows, cols) = matrix(obj, field)?;
+    if cols != 4 {
+        return Err(shape_error(field, format!("`{field}` must have shape (n, 4) [x, y, z, w], got ({rows}, {cols})")));
+    }
+    Ok(values.chunks_exact(4).map(|r| [r[0], r[1], r[2], r[3]]).collect())
+}
+
+/// `(times, points, quaternions)` as numpy arrays `(n,)`, `(n, 3)` and `(n, 4)`.
+fn pose_samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<PoseSamples<'_>> {
+    let n = s.points.len();
+    let quats: Vec<f64> = s.orientations.unwrap_or_default().into_iter().flatten().collect();
+    let (times, points) = samples_to_py(py, CartesianSamples { orientations: None, ..s })?;
+    Ok((times, points, quats.into_pyarray(py).reshape([n, 4])?))
+}
+
+/// The combination of a pose error by name: `norm` or `larger`.
+fn combine_of(name: &str) -> PyResult<PoseCombine> {
+    match name {
+        "norm" => Ok(PoseCombine::Norm),
+        "larger" => Ok(PoseCombine::Larger),
+        other => Err(config_error("combine", format!("must be \"norm\" or \"larger\", got {other:?}"))),
+    }
+}
 
 /// `(times, points)` as numpy arrays `(n,)` and `(n, 3)`.
 fn samples_to_py(py: Python<'_>, s: CartesianSamples) -> PyResult<Samples<'_>> {
@@ -62,6 +114,13 @@ pub struct Multibody {
 }
 
 impl Multibody {
+    /// The name `frame`, or the tool frame's.
+    fn frame_name<'a>(&'a self, frame: Option<&'a str>) -> PyResult<&'a str> {
+        frame
+            .or(self.tool_frame.as_deref())
+            .ok_or_else(|| config_error("frame", "this robot has no tool frame; name a frame"))
+    }
+
     /// The frame called `frame`, or the tool frame.
     fn frame_id(&self, frame: Option<&str>) -> PyResult<FrameId> {
         match frame.or(self.tool_frame.as_deref()) {
@@ -70,11 +129,7 @@ impl Multibody {
         }
     }
 
-    fn state<'a>(
-        &self,
-        q: &'a PyReadonlyArray1<'_, f64>,
-        dq: &'a PyReadonlyArray1<'_, f64>,
-    ) -> PyResult<(&'a [f64], &'a [f64])> {
+    fn state(&self, q: &Bound<'_, PyAny>, dq: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
         Ok((checked("q", q, self.inner.dof())?, checked("dq", dq, self.inner.dof())?))
     }
 }
@@ -152,12 +207,15 @@ impl Multibody {
     fn inverse_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        ddq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        ddq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut tau = vec![0.0; self.inner.dof()];
-        self.inner.inverse_dynamics(q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau).py()?;
+        let n = self.inner.dof();
+        let mut tau = zeros(n, "tau")?;
+        let (q, dq) = self.state(q, dq)?;
+        let ddq = checked_vec("ddq", ddq, n)?;
+        self.inner.inverse_dynamics(&q, &dq, &ddq, &mut tau).py()?;
         Ok(tau.into_pyarray(py))
     }
 
@@ -165,41 +223,44 @@ impl Multibody {
     fn forward_dynamics<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
-        tau: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let mut ddq = vec![0.0; self.inner.dof()];
-        self.inner.forward_dynamics(q.as_slice()?, dq.as_slice()?, tau.as_slice()?, &mut ddq).py()?;
+        let n = self.inner.dof();
+        let mut ddq = zeros(n, "ddq")?;
+        let (q, dq) = self.state(q, dq)?;
+        let tau = checked_vec("tau", tau, n)?;
+        self.inner.forward_dynamics(&q, &dq, &tau, &mut ddq).py()?;
         Ok(ddq.into_pyarray(py))
     }
 
     /// The joint-space mass matrix `M(q)` (dof × dof).
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
         let mut m = vec![0.0; n * n];
-        self.inner.mass_matrix(checked("q", &q, n)?, &mut m);
-        m.into_pyarray(py).reshape([n, n])
+        self.inner.mass_matrix(&checked("q", q, n)?, &mut m);
+        finite_out("q", m)?.into_pyarray(py).reshape([n, n])
     }
 
     /// The bias `h(q, q̇) = C(q, q̇)·q̇ + g(q)`.
     fn bias<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
-        dq: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
+        dq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, dq) = self.state(&q, &dq)?;
+        let (q, dq) = self.state(q, dq)?;
         let mut h = vec![0.0; self.inner.dof()];
-        self.inner.bias(q, dq, &mut h);
-        Ok(h.into_pyarray(py))
+        self.inner.bias(&q, &dq, &mut h);
+        Ok(finite_out("dq", h)?.into_pyarray(py))
     }
 
     /// The gravity torque `g(q)`.
-    fn gravity<'py>(&self, py: Python<'py>, q: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn gravity<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut g = vec![0.0; self.inner.dof()];
-        self.inner.gravity(checked("q", &q, self.inner.dof())?, &mut g);
-        Ok(g.into_pyarray(py))
+        self.inner.gravity(&checked("q", q, self.inner.dof())?, &mut g);
+        Ok(finite_out("q", g)?.into_pyarray(py))
     }
 
     /// World position [m] of the point at `offset` [m] in `frame`'s coordinates.
@@ -207,32 +268,61 @@ impl Multibody {
     fn frame_position<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, self.inner.dof())?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
         finite3("offset", &offset)?;
         let mut p = [0.0; 3];
-        self.inner.frame_position(q, id, offset, &mut p);
-        Ok(PyArray1::from_slice(py, &p))
+        self.inner.frame_position(&q, id, offset, &mut p);
+        Ok(finite_out("offset", p.to_vec())?.into_pyarray(py))
     }
 
-    /// Linear Jacobian (3 × dof) of that point in world-aligned axes [m/rad or 1].
-    #[pyo3(signature = (q, frame = None, offset = [0.0; 3]))]
+    /// Jacobian of that point in world-aligned axes: `kind = "point"` the linear one (3 × dof)
+    /// [m/rad or 1]; `kind = "pose"` the 6 × dof frame Jacobian, linear rows first then the
+    /// frame's angular velocity [rad/s per joint unit/s] (Pinocchio's `LOCAL_WORLD_ALIGNED`).
+    #[pyo3(signature = (q, frame = None, offset = [0.0; 3], kind = "point"))]
     fn frame_jacobian<'py>(
         &self,
         py: Python<'py>,
-        q: PyReadonlyArray1<'py, f64>,
+        q: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
+        kind: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
-        let (id, q) = (self.frame_id(frame)?, checked("q", &q, n)?);
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, n)?);
         finite3("offset", &offset)?;
-        let mut jac = vec![0.0; 3 * n];
-        self.inner.frame_jacobian(q, id, offset, &mut jac);
-        jac.into_pyarray(py).reshape([3, n])
+        let rows = match kind {
+            "point" => 3,
+            "pose" => 6,
+            other => return Err(config_error("kind", format!("must be \"point\" or \"pose\", got {other:?}"))),
+        };
+        let mut jac = vec![0.0; rows * n];
+        if rows == 3 {
+            self.inner.frame_jacobian(&q, id, offset, &mut jac);
+        } else {
+            self.inner.frame_pose_jacobian(&q, id, offset, &mut jac);
+        }
+        finite_out("offset", jac)?.into_pyarray(py).reshape([rows, n])
+    }
+
+    /// The frame's placement: `(position (3,), rotation (3, 3))`, the position [m] of the point at
+    /// `offset` [m] in the frame, the rotation's columns the frame's axes in world coordinates.
+    #[pyo3(signature = (q, frame = None, offset = [0.0; 3]))]
+    fn frame_pose<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: Option<&str>,
+        offset: [f64; 3],
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
+        finite3("offset", &offset)?;
+        let pose = self.inner.frame_pose(&q, id, offset);
+        let rotation = pose.rotation.as_flattened().to_vec().into_pyarray(py).reshape([3, 3])?;
+        Ok((PyArray1::from_slice(py, &pose.position), rotation))
     }
 
     /// A new model with a point mass `mass` [kg] at `offset` [m] in `frame`'s coordinates.
@@ -243,43 +333,108 @@ impl Multibody {
     }
 
     /// Joint positions putting the point at `offset` in `frame` at `target` [m] (damped least
-    /// squares from `q_seed`, within the joint limits). A `ConfigError` on `target` says why not.
-    #[pyo3(signature = (target, q_seed, frame = None, offset = [0.0; 3], tolerance = 1e-10, max_iterations = 500))]
+    /// squares from `q_seed`, within the joint limits); with `orientation` (a quaternion `[x, y,
+    /// z, w]`), also the frame's axes (the 6-D problem, a redundant arm pulled toward `q_seed`
+    /// in the null space; `orientation_weight` [m/rad]). A `ConfigError` on `target` says why not.
+    #[pyo3(signature = (target, q_seed, frame = None, offset = [0.0; 3], tolerance = 1e-10, max_iterations = 500, orientation = None, orientation_weight = 0.2))]
     #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
         &self,
         py: Python<'py>,
         target: [f64; 3],
-        q_seed: PyReadonlyArray1<'py, f64>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
         tolerance: f64,
         max_iterations: usize,
+        orientation: Option<[f64; 4]>,
+        orientation_weight: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let options = IkOptions { tolerance, max_iterations, ..IkOptions::default() };
+        let options = IkOptions {
+            tolerance,
+            angle_tolerance: tolerance,
+            max_iterations,
+            orientation_weight,
+            ..IkOptions::default()
+        };
         let id = self.frame_id(frame)?;
-        let q = core_mb::inverse_kinematics(&self.inner, id, offset, target, q_seed.as_slice()?, &options).py()?;
+        let seed = &checked("q_seed", q_seed, self.inner.dof())?;
+        let q = match orientation {
+            None => core_mb::inverse_kinematics(&self.inner, id, offset, target, seed, &options).py()?,
+            Some(quaternion) => {
+                let rotation = core_mb::rotation_from_quaternion("orientation", quaternion).py()?;
+                core_mb::pose_inverse_kinematics(&self.inner, id, offset, target, rotation, seed, &options).py()?
+            }
+        };
         Ok(q.into_pyarray(py))
     }
 
     /// The joint path (a `Spline`) moving the point at `offset` in `frame` through `points`
-    /// `(n, 3)` [m] at `times` `(n,)` [s], by inverse kinematics from `q_seed`. A `ConfigError`
-    /// on `path.points` names the first point out of reach or outside the joint limits.
-    #[pyo3(signature = (points, times, q_seed, frame = None, offset = [0.0; 3]))]
+    /// `(n, 3)` [m] at `times` `(n,)` [s], by inverse kinematics from `q_seed`. `orientations`:
+    /// None (the position alone), `"seed"` (the frame's orientation at `q_seed`, held), one
+    /// quaternion `[x, y, z, w]` (held) or one per point `(n, 4)`. A `ConfigError` on
+    /// `path.points` names the first point out of reach, outside the joint limits, singular or
+    /// where the joints would jump to another branch.
+    #[pyo3(signature = (points, times, q_seed, frame = None, offset = [0.0; 3], orientations = None))]
+    #[allow(clippy::too_many_arguments)]
     fn cartesian_path<'py>(
         &self,
         py: Python<'py>,
-        points: PyReadonlyArray2<'py, f64>,
-        times: PyReadonlyArray1<'py, f64>,
-        q_seed: PyReadonlyArray1<'py, f64>,
+        points: &Bound<'py, PyAny>,
+        times: &Bound<'py, PyAny>,
+        q_seed: &Bound<'py, PyAny>,
         frame: Option<&str>,
         offset: [f64; 3],
+        orientations: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, Spline>> {
         let id = self.frame_id(frame)?;
-        let points = points3("path.points", &points)?;
-        let inner =
-            core_mb::cartesian_path(&self.inner, id, offset, &points, times.as_slice()?, q_seed.as_slice()?).py()?;
+        let points = points3("path.points", points)?;
+        let seed = &checked("q_seed", q_seed, self.inner.dof())?;
+        let samples = CartesianSamples { times: vector(times, "times")?, points, orientations: None };
+        let samples = match orientations {
+            None => samples,
+            Some(o) if o.extract::<String>().is_ok_and(|s| s == "seed") => {
+                finite3("offset", &offset)?;
+                samples.with_orientation(self.inner.frame_pose(seed, id, offset).quaternion()).py()?
+            }
+            Some(o) => match o.extract::<[f64; 4]>() {
+                Ok(quaternion) => samples.with_orientation(quaternion).py()?,
+                Err(_) => {
+                    let orientations = quaternions("path.orientations", o).map_err(|_| {
+                        shape_error("orientations", "`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)".into())
+                    })?;
+                    CartesianSamples { orientations: Some(orientations), ..samples }
+                }
+            },
+        };
+        let inner = core_mb::pose_path(&self.inner, id, offset, &samples, seed, &IkOptions::default()).py()?;
         Bound::new(py, PyClassInitializer::from(NativePath { inner }).add_subclass(Spline))
+    }
+
+    /// The pose of `frame` (its position at `offset`) as a native task map of dimension 12 for a
+    /// pose error: `TaskError(robot.frame_pose_map(angle_scale=1.0), scale=0.001)` measures in
+    /// mm with 1° counting as `angle_scale` [mm/deg] (> 0); `combine = "norm"`: `√(Δp² + (L·θ)²)`,
+    /// `"larger"`: `max(Δp, L·θ)` (two channels, the larger counts).
+    #[pyo3(signature = (frame = None, offset = [0.0; 3], angle_scale = 1.0, combine = "norm"))]
+    fn frame_pose_map(
+        &self,
+        frame: Option<&str>,
+        offset: [f64; 3],
+        angle_scale: f64,
+        combine: &str,
+    ) -> PyResult<NativeTaskMap> {
+        let name = self.frame_name(frame)?;
+        let length = core_mb::length_per_radian(angle_scale).py()?;
+        let map = FramePoseMap::new(self.inner.clone(), name, offset, length, combine_of(combine)?).py()?;
+        Ok(NativeTaskMap { inner: Arc::new(map), factory: None })
+    }
+
+    /// The rotation of `frame` as a native task map of dimension 9 (the matrix / √2): the
+    /// `rotation_map` of an angular speed cap (`set_caps(tool_angular_speed=…)`).
+    #[pyo3(signature = (frame = None))]
+    fn frame_rotation(&self, frame: Option<&str>) -> PyResult<NativeTaskMap> {
+        let map = FrameRotation::new(self.inner.clone(), self.frame_name(frame)?).py()?;
+        Ok(NativeTaskMap { inner: Arc::new(map), factory: None })
     }
 
     /// The world position of the point at `offset` in `frame` as a native task map (3-D, [m]),
@@ -317,18 +472,66 @@ pub fn circle_samples(
 #[pyfunction]
 pub fn polyline_samples<'py>(
     py: Python<'py>,
-    vertices: PyReadonlyArray2<'py, f64>,
+    vertices: &Bound<'py, PyAny>,
     duration: f64,
     samples_per_segment: usize,
 ) -> PyResult<Samples<'py>> {
-    let vertices = points3("polyline.vertices", &vertices)?;
+    let vertices = points3("polyline.vertices", vertices)?;
     samples_to_py(py, core_mb::polyline(&vertices, duration, samples_per_segment).py()?)
 }
 
-/// Registers `Multibody`, `circle_samples` and `polyline_samples` on the module.
+/// The [`circle_samples`] with the tool turning with the circle: orientation `start` `[x, y,
+/// z, w]` at the start, turned about `normal` by the circle's angle (same timing law):
+/// `(times (n,), points (n, 3), quaternions (n, 4))`.
+#[pyfunction]
+pub fn circle_pose_samples(
+    py: Python<'_>,
+    center: [f64; 3],
+    radius: f64,
+    normal: [f64; 3],
+    duration: f64,
+    samples: usize,
+    start: [f64; 4],
+) -> PyResult<PoseSamples<'_>> {
+    pose_samples_to_py(py, core_mb::circle_turning(center, radius, normal, duration, samples, start).py()?)
+}
+
+/// The [`polyline_samples`] with a quaternion `[x, y, z, w]` per vertex `(m, 4)`, slerped on
+/// the position's timing law: `(times (n,), points (n, 3), quaternions (n, 4))`.
+#[pyfunction]
+pub fn polyline_pose_samples<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    orientations: &Bound<'py, PyAny>,
+    duration: f64,
+    samples_per_segment: usize,
+) -> PyResult<PoseSamples<'py>> {
+    let vertices = points3("polyline.vertices", vertices)?;
+    let orientations = quaternions("polyline.orientations", orientations)?;
+    pose_samples_to_py(py, core_mb::polyline_poses(&vertices, &orientations, duration, samples_per_segment).py()?)
+}
+
+/// The unit quaternion `[x, y, z, w]` (`w ≥ 0`) of a rotation matrix `(3, 3)`.
+#[pyfunction]
+pub fn quaternion_from_rotation<'py>(
+    py: Python<'py>,
+    rotation: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (r, rows, cols) = matrix(rotation, "rotation")?;
+    if (rows, cols) != (3, 3) {
+        return Err(shape_error("rotation", format!("`rotation` must have shape (3, 3), got ({rows}, {cols})")));
+    }
+    let m = [0, 1, 2].map(|i| [0, 1, 2].map(|j| r[3 * i + j]));
+    Ok(PyArray1::from_slice(py, &core_mb::quaternion_from_rotation(&m)))
+}
+
+/// Registers `Multibody`, the Cartesian sample generators and the quaternion helper on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Multibody>()?;
     m.add_function(wrap_pyfunction!(circle_samples, m)?)?;
     m.add_function(wrap_pyfunction!(polyline_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_pose_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(polyline_pose_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(quaternion_from_rotation, m)?)?;
     Ok(())
 }

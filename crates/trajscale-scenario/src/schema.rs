@@ -4,7 +4,9 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::counts::{count, whole, whole_opt, whole_u64, MAX_CARTESIAN_SAMPLES, MAX_PATH_SAMPLES, MAX_SUBSTEPS};
 use crate::error::{KeyError, KeyResult};
+use trajscale::robot::{MAX_LENGTH, MAX_STATE};
 
 /// Everything that defines one run besides its name and timing (the scenario's tables, merged
 /// with the run's own).
@@ -24,9 +26,9 @@ pub struct Settings {
     /// Where and in which unit the tracking error is measured.
     #[serde(default)]
     pub error: ErrorSpec,
-    /// The error-based scaler.
+    /// The error-based scaler: the core's configuration itself (its duration is the path's).
     #[serde(default)]
-    pub scaler: ScalerSpec,
+    pub scaler: trajscale::ScalerConfig,
     /// The torque-limited on-line baseline.
     #[serde(default)]
     pub torque_limited: TorqueLimitedSpec,
@@ -69,13 +71,17 @@ pub struct PathSpec {
     /// A Cartesian path of the tool, turned into a joint path by inverse kinematics.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cartesian: Option<CartesianSpec>,
+    /// Run a path (or `sim.start`) beyond the URDF's joint position limits instead of refusing it.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub allow_beyond_limits: bool,
 }
 
 /// `[path.paper_circle]`: the paper's task (docs/positioning-tool.md), its defaults the spec's.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PaperCircleSpec {
-    /// Samples of the joint path (≥ 2).
+    /// Samples of the joint path (2 ..= 10⁷).
+    #[serde(deserialize_with = "whole")]
     pub samples: usize,
     /// Circle centre [m].
     pub centre: [f64; 2],
@@ -119,18 +125,20 @@ pub struct CsvSpec {
     pub file: String,
 }
 
-/// `[path.cartesian]`: a polyline through points or a circle, of the tool point.
+/// `[path.cartesian]`: a polyline through points, a circle, or poses read from a CSV file, of the
+/// tool; with or without the tool frame's orientation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CartesianSpec {
-    /// Original travel time [s] (a rest-to-rest minimum-jerk timing along the whole path).
+    /// Original travel time [s] (a rest-to-rest minimum-jerk timing along the whole path; a
+    /// file's own times are scaled to it).
     pub duration: f64,
     /// Joint positions to start the inverse kinematics from (len = dof; default: the robot's home).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<Vec<f64>>,
     /// Samples of the Cartesian path: of the circle (default 401), or of each segment of the
     /// polyline (default 100); inverse kinematics at each, a C² spline between them.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "whole_opt")]
     pub samples: Option<usize>,
     /// Points of a polyline [m] (each len = 3), in the robot's base frame; the tool rests at each.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -138,6 +146,62 @@ pub struct CartesianSpec {
     /// A circle.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub circle: Option<CircleSpec>,
+    /// A CSV file of poses, rows `t, x, y, z, qx, qy, qz, qw` [s, m, quaternion] (a header line
+    /// is allowed), relative to the scenario; inverse kinematics at each row.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<String>,
+    /// The tool frame's orientation: `free` (the position alone; the default without
+    /// `quaternion`, `rpy` or `quaternions`), `seed` (the seed's, held), `fixed` (`quaternion` or
+    /// `rpy`, held) or `turning` (a circle's: from `quaternion`, `rpy` or the seed's, turned
+    /// about the normal with the circle). `quaternions` give one per polyline point (slerp
+    /// between them on the position's timing law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation: Option<String>,
+    /// An orientation as a quaternion `[x, y, z, w]` in the base frame.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+    /// An orientation as fixed-axis roll, pitch, yaw [rad] (URDF's `Rz·Ry·Rx`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy: Option<[f64; 3]>,
+    /// One quaternion `[x, y, z, w]` per polyline point.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternions: Option<Vec<[f64; 4]>>,
+}
+
+/// How `[path.cartesian]` prescribes the tool frame's orientation (resolved from its keys).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum OrientationLaw {
+    /// Position only.
+    Free,
+    /// Held at the seed's orientation.
+    Seed,
+    /// Held at the given quaternion `[x, y, z, w]`.
+    Fixed([f64; 4]),
+    /// Turning with a circle from the given start (`None`: the seed's).
+    Turning(Option<[f64; 4]>),
+    /// One per polyline point (`quaternions`), or per row of the file.
+    PerPoint,
+}
+
+impl CartesianSpec {
+    /// The orientation law its keys give (validated).
+    pub fn orientation_law(&self) -> OrientationLaw {
+        let given = self.quaternion.or_else(|| self.rpy.map(quaternion_of_rpy));
+        match self.orientation.as_deref() {
+            Some("seed") => OrientationLaw::Seed,
+            Some("turning") => OrientationLaw::Turning(given),
+            Some("fixed") => OrientationLaw::Fixed(given.unwrap_or([0.0, 0.0, 0.0, 1.0])),
+            Some(_) => OrientationLaw::Free,
+            None if self.quaternions.is_some() || self.file.is_some() => OrientationLaw::PerPoint,
+            None => given.map_or(OrientationLaw::Free, OrientationLaw::Fixed),
+        }
+    }
+}
+
+/// The quaternion `[x, y, z, w]` of fixed-axis roll, pitch, yaw [rad].
+fn quaternion_of_rpy(rpy: [f64; 3]) -> [f64; 4] {
+    use trajscale::robot::multibody::{quaternion_from_rotation, rotation_from_rpy};
+    quaternion_from_rotation(&rotation_from_rpy(rpy))
 }
 
 /// `[path.cartesian.circle]`: one revolution, starting on the base's x axis projected into its
@@ -254,6 +318,7 @@ pub struct SensorSpec {
     /// Standard deviation of white noise on each measured joint position and velocity (≥ 0).
     pub noise_std: f64,
     /// Seed of the noise.
+    #[serde(deserialize_with = "whole_u64")]
     pub seed: u64,
     /// Clock interval `[from, to)` [s] in which every reading fails.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -274,102 +339,27 @@ pub struct PayloadChangeSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ErrorSpec {
-    /// `tool` (the tool point, by forward kinematics) or `joint`.
+    /// `tool` (the tool point, by forward kinematics), `pose` (the tool point and the tool
+    /// frame's orientation) or `joint`.
     pub space: String,
-    /// `percent` (of `scale`), `mm` (tool) or `deg` (joint).
+    /// `percent` (of `scale`), `mm` (tool, pose) or `deg` (joint).
     pub unit: String,
     /// The length [m] or angle [rad] the error is a percentage of (default: the circle's radius).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub scale: Option<f64>,
+    /// The pose error's weight of the orientation: 1° counts as `angle_scale` mm (> 0; needed
+    /// for `space = "pose"`, only there).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_scale: Option<f64>,
+    /// How the pose error combines its parts: `norm` (`√(Δp² + (L·θ)²)`, the default) or
+    /// `larger` (two channels, `max(Δp, L·θ)`: the scaler acts on the larger).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub combine: Option<String>,
 }
 
 impl Default for ErrorSpec {
     fn default() -> Self {
-        Self { space: "tool".into(), unit: "percent".into(), scale: None }
-    }
-}
-
-/// `[scaler]`: the error-based scaler (eqs. 19-29 of the paper).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct ScalerSpec {
-    /// `semi_constant` (eq. 19) or `hyperbolic` (eq. 21).
-    pub policy: String,
-    /// Check period [s].
-    pub t_check: f64,
-    /// Lower error margin [error unit].
-    pub e1: f64,
-    /// Upper error margin [error unit].
-    pub e2: f64,
-    /// Rate factor below `e1` (≥ 1).
-    pub speedup: f64,
-    /// Rate factor above `e2` (in (0, 1]).
-    pub slowdown: f64,
-    /// Normal error of the hyperbolic policy [error unit].
-    pub e_ok: f64,
-    /// Smallest factor of the hyperbolic policy.
-    pub min_factor: f64,
-    /// Largest factor of the hyperbolic policy.
-    pub max_factor: f64,
-    /// `total`, `remaining` or `absolute`.
-    pub mode: String,
-    /// Check once at `t = 0`.
-    pub initial_check: bool,
-    /// Smallest rate [1].
-    pub min_rate: f64,
-    /// Largest rate [1].
-    pub max_rate: f64,
-    /// Ramp the rate with `|d²s/dt²| ≤ rate_slew` [1/s] (default: jump).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub rate_slew: Option<f64>,
-    /// The nearest-point search (timing `nearest`).
-    pub nearest: NearestSpec,
-}
-
-impl Default for ScalerSpec {
-    fn default() -> Self {
-        let cfg = trajscale::ScalerConfig::new(
-            2.0,
-            0.5,
-            trajscale::Policy::Hyperbolic { e_ok: 2.0, min_factor: 0.5, max_factor: 1.5 },
-        );
-        Self {
-            policy: "semi_constant".into(),
-            t_check: 0.5,
-            e1: 0.5,
-            e2: 10.0,
-            speedup: 1.05,
-            slowdown: 0.77,
-            e_ok: 2.0,
-            min_factor: 0.5,
-            max_factor: 1.5,
-            mode: "total".into(),
-            initial_check: false,
-            min_rate: cfg.min_rate,
-            max_rate: cfg.max_rate,
-            rate_slew: None,
-            nearest: NearestSpec::default(),
-        }
-    }
-}
-
-/// `[scaler.nearest]`: the search window around the current `s` and its grid.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct NearestSpec {
-    /// How far back the search looks [s].
-    pub back: f64,
-    /// How far ahead [s] (default: the rest of the path).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub ahead: Option<f64>,
-    /// Grid points of the search (≥ 2).
-    pub samples: usize,
-}
-
-impl Default for NearestSpec {
-    fn default() -> Self {
-        let d = trajscale::NearestConfig::default();
-        Self { back: d.back, ahead: d.ahead.is_finite().then_some(d.ahead), samples: d.samples }
+        Self { space: "tool".into(), unit: "percent".into(), scale: None, angle_scale: None, combine: None }
     }
 }
 
@@ -429,14 +419,56 @@ impl Default for SimSpec {
 pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 2] =
     [("rk4", trajscale::sim::Integrator::Rk4), ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler)];
 
-/// `[sim] substeps`: `"auto"` or a number of steps.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// `[sim] substeps`: `"auto"` or a number of steps (an integer, or an integer-valued float as
+/// grids give).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum SubstepsSpec {
-    /// This many steps per control period (≥ 1).
-    Count(i64),
+    /// This many steps per control period (1 ..= `MAX_SUBSTEPS`).
+    Count(usize),
     /// `"auto"`.
     Word(String),
+}
+
+impl<'de> Deserialize<'de> for SubstepsSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(SubstepsVisitor)
+    }
+}
+
+struct SubstepsVisitor;
+
+impl serde::de::Visitor<'_> for SubstepsVisitor {
+    type Value = SubstepsSpec;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("\"auto\" or a whole number >= 1")
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SubstepsSpec, E> {
+        match v {
+            "auto" => Ok(SubstepsSpec::Word(v.into())),
+            _ => Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v:?}"))),
+        }
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<SubstepsSpec, E> {
+        usize::try_from(v).map(SubstepsSpec::Count).map_err(|_| E::custom(format!("{v} is too large")))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<SubstepsSpec, E> {
+        u64::try_from(v)
+            .map_err(|_| E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+            .and_then(|v| self.visit_u64(v))
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SubstepsSpec, E> {
+        if v.is_finite() && v.fract() == 0.0 && (0.0..=1e15).contains(&v) {
+            self.visit_u64(v as u64)
+        } else {
+            Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+        }
+    }
 }
 
 impl SimSpec {
@@ -448,7 +480,7 @@ impl SimSpec {
     /// The core's substeps (checked by `validate`).
     pub fn substeps(&self) -> trajscale::sim::Substeps {
         match self.substeps {
-            SubstepsSpec::Count(k) => trajscale::sim::Substeps::Fixed(k.max(1) as usize),
+            SubstepsSpec::Count(k) => trajscale::sim::Substeps::Fixed(k),
             SubstepsSpec::Word(_) => trajscale::sim::Substeps::Auto,
         }
     }
@@ -456,11 +488,33 @@ impl SimSpec {
 
 // ---- range checks ------------------------------------------------------------------------------
 
-fn finite(key: &str, v: f64) -> KeyResult<()> {
-    if v.is_finite() {
-        Ok(())
+/// Largest magnitude of any number of a scenario: beyond every physical setting, far within
+/// `f64`, so that products of settings stay finite.
+pub const MAX_VALUE: f64 = 1e12;
+/// Smallest control period [s].
+pub const MIN_DT: f64 = 1e-6;
+
+/// `v` for a message: plain when short, in exponent form when it would be long.
+pub(crate) fn shown(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e6).contains(&v.abs()) {
+        format!("{v:e}")
     } else {
+        v.to_string()
+    }
+}
+
+fn finite(key: &str, v: f64) -> KeyResult<()> {
+    bounded(key, v, MAX_VALUE)
+}
+
+/// Finite with `|v| ≤ max`.
+fn bounded(key: &str, v: f64, max: f64) -> KeyResult<()> {
+    if !v.is_finite() {
         Err(KeyError::new(key, format!("must be a finite number, got {v}")))
+    } else if v.abs() > max {
+        Err(KeyError::new(key, format!("must be within ±{}, got {}", shown(max), shown(v))))
+    } else {
+        Ok(())
     }
 }
 
@@ -469,7 +523,7 @@ pub(crate) fn at_least(key: &str, v: f64, lo: f64) -> KeyResult<()> {
     if v >= lo {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be >= {lo}, got {v}")))
+        Err(KeyError::new(key, format!("must be >= {lo}, got {}", shown(v))))
     }
 }
 
@@ -478,7 +532,7 @@ pub(crate) fn positive(key: &str, v: f64) -> KeyResult<()> {
     if v > 0.0 {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be > 0, got {v}")))
+        Err(KeyError::new(key, format!("must be > 0, got {}", shown(v))))
     }
 }
 
@@ -487,7 +541,7 @@ fn within(key: &str, v: f64, lo_open: f64, hi: f64) -> KeyResult<()> {
     if v > lo_open && v <= hi {
         Ok(())
     } else {
-        Err(KeyError::new(key, format!("must be in ({lo_open}, {hi}], got {v}")))
+        Err(KeyError::new(key, format!("must be in ({lo_open}, {hi}], got {}", shown(v))))
     }
 }
 
@@ -514,7 +568,7 @@ impl Settings {
         self.controller.validate().map_err(|e| e.under("controller"))?;
         self.plant.validate().map_err(|e| e.under("plant"))?;
         self.error.validate().map_err(|e| e.under("error"))?;
-        self.scaler.validate().map_err(|e| e.under("scaler"))?;
+        validate_scaler(&self.scaler).map_err(|e| e.under("scaler"))?;
         self.torque_limited.validate().map_err(|e| e.under("torque_limited"))?;
         self.sim.validate().map_err(|e| e.under("sim"))
     }
@@ -529,7 +583,7 @@ impl RobotSpec {
         }
         if let Some(offset) = &self.tool_offset {
             for (i, v) in offset.iter().enumerate() {
-                finite(&format!("tool_offset[{i}]"), *v)?;
+                bounded(&format!("tool_offset[{i}]"), *v, MAX_LENGTH)?;
             }
         }
         Ok(())
@@ -558,9 +612,7 @@ impl PathSpec {
 
 impl PaperCircleSpec {
     fn validate(&self) -> KeyResult<()> {
-        if self.samples < 2 {
-            return Err(KeyError::new("samples", format!("must be >= 2, got {}", self.samples)));
-        }
+        count("samples", self.samples, 2, MAX_PATH_SAMPLES)?;
         finite("centre[0]", self.centre[0])?;
         finite("centre[1]", self.centre[1])?;
         positive("radius", self.radius)?;
@@ -608,15 +660,22 @@ impl CartesianSpec {
     fn validate(&self) -> KeyResult<()> {
         positive("duration", self.duration)?;
         let fewest = if self.circle.is_some() { 3 } else { 2 };
-        if let Some(samples) = self.samples.filter(|n| *n < fewest) {
-            return Err(KeyError::new("samples", format!("must be >= {fewest}, got {samples}")));
+        if let Some(samples) = self.samples {
+            count("samples", samples, fewest, MAX_CARTESIAN_SAMPLES)?;
         }
-        match (&self.points, &self.circle) {
-            (Some(_), Some(_)) => return Err(KeyError::new("circle", "give either points or circle, not both")),
-            (None, None) => return Err(KeyError::new("", "needs points (a polyline) or circle")),
-            (Some(points), None) => {
+        match (&self.points, &self.circle, &self.file) {
+            (None, None, None) => return Err(KeyError::new("", "needs points (a polyline), circle or file (poses)")),
+            (Some(points), None, None) => {
                 if points.len() < 2 {
                     return Err(KeyError::new("points", format!("needs at least 2 points, got {}", points.len())));
+                }
+                // Inverse kinematics runs at every sample of every segment.
+                let total = (points.len() - 1).saturating_mul(self.samples.unwrap_or(100));
+                if total > MAX_CARTESIAN_SAMPLES {
+                    return Err(KeyError::new(
+                        "samples",
+                        format!("{total} samples over {} segments, at most {MAX_CARTESIAN_SAMPLES} in all", points.len() - 1),
+                    ));
                 }
                 for (i, p) in points.iter().enumerate() {
                     for (j, v) in p.iter().enumerate() {
@@ -624,7 +683,7 @@ impl CartesianSpec {
                     }
                 }
             }
-            (None, Some(circle)) => {
+            (None, Some(circle), None) => {
                 for (j, v) in circle.centre.iter().chain(&circle.normal).enumerate() {
                     finite(&format!("circle.{}[{}]", if j < 3 { "centre" } else { "normal" }, j % 3), *v)?;
                 }
@@ -633,14 +692,78 @@ impl CartesianSpec {
                 }
                 positive("circle.radius", circle.radius)?;
             }
+            (None, None, Some(_)) => {}
+            _ => return Err(KeyError::new("", "give only one of points, circle and file")),
         }
         if let Some(seed) = &self.seed {
             for (i, v) in seed.iter().enumerate() {
                 finite(&format!("seed[{i}]"), *v)?;
             }
         }
-        Ok(())
+        self.validate_orientation()
     }
+
+    /// The orientation keys: one law, its quaternions non-zero and finite.
+    fn validate_orientation(&self) -> KeyResult<()> {
+        if let Some(q) = &self.quaternion {
+            quaternion("quaternion", q)?;
+        }
+        if let Some(rpy) = &self.rpy {
+            for (j, v) in rpy.iter().enumerate() {
+                finite(&format!("rpy[{j}]"), *v)?;
+            }
+        }
+        if self.quaternion.is_some() && self.rpy.is_some() {
+            return Err(KeyError::new("rpy", "give either quaternion or rpy, not both"));
+        }
+        let given = self.quaternion.is_some() || self.rpy.is_some();
+        if let Some(quaternions) = &self.quaternions {
+            let Some(points) = &self.points else {
+                return Err(KeyError::new("quaternions", "give one per point of a polyline (points)"));
+            };
+            if quaternions.len() != points.len() {
+                return Err(KeyError::new(
+                    "quaternions",
+                    format!("has {} quaternions for {} points", quaternions.len(), points.len()),
+                ));
+            }
+            for (i, q) in quaternions.iter().enumerate() {
+                quaternion(&format!("quaternions[{i}]"), q)?;
+            }
+            if given {
+                return Err(KeyError::new("quaternions", "give either quaternions (per point) or one orientation"));
+            }
+        }
+        let per_point = self.quaternions.is_some() || self.file.is_some();
+        let Some(law) = &self.orientation else {
+            return Ok(());
+        };
+        choice("orientation", law, &["free", "seed", "fixed", "turning"])?;
+        match law.as_str() {
+            _ if per_point => Err(KeyError::new(
+                "orientation",
+                "is given per point (quaternions, or the file's columns); leave orientation out",
+            )),
+            "free" | "seed" if given => Err(KeyError::new(
+                "orientation",
+                format!("{law:?} takes no quaternion or rpy (use orientation = \"fixed\")"),
+            )),
+            "fixed" if !given => Err(KeyError::new("orientation", "\"fixed\" needs quaternion or rpy")),
+            "turning" if self.circle.is_none() => Err(KeyError::new("orientation", "\"turning\" is for a circle")),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// A quaternion `[x, y, z, w]`: finite, not zero.
+fn quaternion(key: &str, q: &[f64; 4]) -> KeyResult<()> {
+    for (j, v) in q.iter().enumerate() {
+        finite(&format!("{key}[{j}]"), *v)?;
+    }
+    if q.iter().map(|v| v * v).sum::<f64>() < 1e-18 {
+        return Err(KeyError::new(key, "a quaternion [x, y, z, w] must not be zero"));
+    }
+    Ok(())
 }
 
 impl ControllerSpec {
@@ -672,6 +795,7 @@ impl PlantSpec {
         }
         positive("limit_scale", self.limit_scale)?;
         at_least("sensor.noise_std", self.sensor.noise_std, 0.0)?;
+        bounded("sensor.noise_std", self.sensor.noise_std, MAX_STATE)?;
         if let Some([from, to]) = self.sensor.dropout {
             at_least("sensor.dropout[0]", from, 0.0)?;
             finite("sensor.dropout[1]", to)?;
@@ -689,11 +813,13 @@ impl PlantSpec {
 
 impl ErrorSpec {
     fn validate(&self) -> KeyResult<()> {
-        choice("space", &self.space, &["tool", "joint"])?;
+        choice("space", &self.space, &["tool", "pose", "joint"])?;
         choice("unit", &self.unit, &["percent", "mm", "deg"])?;
         match (self.space.as_str(), self.unit.as_str()) {
             ("joint", "mm") => return Err(KeyError::new("unit", "mm is a unit of the tool's error, not the joints'")),
-            ("tool", "deg") => return Err(KeyError::new("unit", "deg is a unit of the joints' error, not the tool's")),
+            ("tool" | "pose", "deg") => {
+                return Err(KeyError::new("unit", "deg is a unit of the joints' error, not the tool's"))
+            }
             _ => {}
         }
         if let Some(scale) = self.scale {
@@ -702,39 +828,52 @@ impl ErrorSpec {
             }
             positive("scale", scale)?;
         }
+        match (self.space.as_str(), self.angle_scale) {
+            ("pose", None) => {
+                return Err(KeyError::new("angle_scale", "is needed for space = \"pose\": the mm that 1° counts as"))
+            }
+            ("pose", Some(a)) => positive("angle_scale", a)?,
+            (_, Some(_)) => return Err(KeyError::new("angle_scale", "is only for space = \"pose\"")),
+            _ => {}
+        }
+        if let Some(combine) = &self.combine {
+            if self.space != "pose" {
+                return Err(KeyError::new("combine", "is only for space = \"pose\""));
+            }
+            choice("combine", combine, &["norm", "larger"])?;
+        }
         Ok(())
     }
 }
 
-impl ScalerSpec {
-    fn validate(&self) -> KeyResult<()> {
-        choice("policy", &self.policy, &["semi_constant", "hyperbolic"])?;
-        choice("mode", &self.mode, &["total", "remaining", "absolute"])?;
-        positive("t_check", self.t_check)?;
-        at_least("e1", self.e1, 0.0)?;
-        finite("e2", self.e2)?;
-        if !(self.e2 > self.e1) {
-            return Err(KeyError::new("e2", format!("must be > e1 = {}, got {}", self.e1, self.e2)));
-        }
-        at_least("speedup", self.speedup, 1.0)?;
-        within("slowdown", self.slowdown, 0.0, 1.0)?;
-        positive("e_ok", self.e_ok)?;
-        within("min_factor", self.min_factor, 0.0, 1.0)?;
-        at_least("max_factor", self.max_factor, 1.0)?;
-        within("min_rate", self.min_rate, 0.0, 1.0)?;
-        at_least("max_rate", self.max_rate, 1.0)?;
-        if let Some(slew) = self.rate_slew {
-            positive("rate_slew", slew)?;
-        }
-        at_least("nearest.back", self.nearest.back, 0.0)?;
-        if let Some(ahead) = self.nearest.ahead {
-            at_least("nearest.ahead", ahead, 0.0)?;
-        }
-        if self.nearest.samples < 2 {
-            return Err(KeyError::new("nearest.samples", format!("must be >= 2, got {}", self.nearest.samples)));
-        }
-        Ok(())
+/// `table` with `scaler.policy.kind` filled in (the core's default kind) where a policy table
+/// gives only parameters.
+pub(crate) fn with_policy_kind(table: &toml::Table) -> std::borrow::Cow<'_, toml::Table> {
+    let policy = table.get("scaler").and_then(|s| s.get("policy")).and_then(|p| p.as_table());
+    if policy.is_none_or(|p| p.contains_key("kind")) {
+        return std::borrow::Cow::Borrowed(table);
     }
+    let mut table = table.clone();
+    if let Some(toml::Value::Table(p)) = table.get_mut("scaler").and_then(|s| s.get_mut("policy")) {
+        p.insert("kind".into(), trajscale::Policy::default().kind().into());
+    }
+    std::borrow::Cow::Owned(table)
+}
+
+/// The checks of `[scaler]`: the core's own, each error at its key path.
+pub(crate) fn validate_scaler(c: &trajscale::ScalerConfig) -> KeyResult<()> {
+    c.policy.validate().map_err(|e| core_at("policy", e))?;
+    c.nearest.validate().map_err(|e| core_at("nearest", e))?;
+    c.validate().map_err(|e| core_at("", e))
+}
+
+/// A core error at the key of its field under `table` (`""`: the scaler's own).
+fn core_at(table: &str, err: trajscale::Error) -> KeyError {
+    let message = match &err {
+        trajscale::Error::InvalidConfig { reason, .. } => reason.clone(),
+        other => other.to_string(),
+    };
+    KeyError::new(err.field(), message).under(table)
 }
 
 impl TorqueLimitedSpec {
@@ -750,19 +889,11 @@ impl TorqueLimitedSpec {
 impl SimSpec {
     fn validate(&self) -> KeyResult<()> {
         within("dt", self.dt, 0.0, 0.1)?;
+        at_least("dt", self.dt, MIN_DT)?;
         let names: Vec<&str> = INTEGRATORS.iter().map(|(name, _)| *name).collect();
         choice("integrator", &self.integrator, &names)?;
-        match &self.substeps {
-            SubstepsSpec::Count(k) if !(1..=1_000_000).contains(k) => {
-                return Err(KeyError::new(
-                    "substeps",
-                    format!("must be \"auto\" or a number from 1 to 1000000, got {k}"),
-                ))
-            }
-            SubstepsSpec::Word(w) if w != "auto" => {
-                return Err(KeyError::new("substeps", format!("must be \"auto\" or a number >= 1, got {w:?}")))
-            }
-            _ => {}
+        if let SubstepsSpec::Count(k) = self.substeps {
+            count("substeps", k, 1, MAX_SUBSTEPS)?;
         }
         at_least("extra_time", self.extra_time, 0.0)?;
         if let Some(t) = self.max_time {
@@ -770,7 +901,7 @@ impl SimSpec {
         }
         if let Some(start) = &self.start {
             for (i, v) in start.iter().enumerate() {
-                finite(&format!("start[{i}]"), *v)?;
+                bounded(&format!("start[{i}]"), *v, MAX_STATE)?;
             }
         }
         Ok(())

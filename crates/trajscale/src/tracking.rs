@@ -2,11 +2,11 @@
 //! of eqs. 13-15 out, with the error measured by an [`ErrorMetric`] at each check.
 
 use crate::error::{check_finite, check_len, Error, Result, Status};
-use crate::governor::{FactorUnit, Progress, SpeedCaps, StopReport};
 use crate::metric::{ErrorMetric, TaskMap};
 use crate::nearest::{NearestConfig, NearestGrid};
 use crate::path::Path;
-use crate::time_scaler::{Measurement, Tick, TimeScaler};
+use crate::speed_aware::PathSpeed;
+use crate::time_scaler::{Governed, Measurement, Tick, TimeScaler};
 
 /// A reference for the controller, owned by the caller (`len = dof` each).
 #[derive(Debug, Clone, PartialEq)]
@@ -98,12 +98,6 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         &self.scaler
     }
 
-    /// The time scaler, to drive it from outside between updates (e.g. a binding that shares it);
-    /// its duration must stay the path's.
-    pub fn scaler_mut(&mut self) -> &mut TimeScaler {
-        &mut self.scaler
-    }
-
     /// The error metric.
     pub fn metric(&self) -> &ErrorMetric<K> {
         &self.metric
@@ -112,42 +106,6 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     /// Error [%] measured at the last check (NaN before the first).
     pub fn last_error(&self) -> f64 {
         self.last_error
-    }
-
-    /// Sets the operator override [1] in [0, 1]; see [`TimeScaler::set_override`].
-    pub fn set_override(&mut self, factor: f64) -> Result<()> {
-        self.scaler.set_override(factor)
-    }
-
-    /// Installs speed caps over the path (e.g. [`SpeedCaps::joint_velocity`] of this path); see
-    /// [`TimeScaler::set_caps`].
-    pub fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
-        self.scaler.set_caps(caps)
-    }
-
-    /// Brings the reference to rest on the path; see [`TimeScaler::pause`].
-    pub fn pause(&mut self) -> Result<()> {
-        self.scaler.pause()
-    }
-
-    /// Returns from a pause to the governed rate; see [`TimeScaler::resume`].
-    pub fn resume(&mut self) -> Result<()> {
-        self.scaler.resume()
-    }
-
-    /// Brakes as fast as allowed, for good; see [`TimeScaler::stop`].
-    pub fn stop(&mut self) -> Result<StopReport> {
-        self.scaler.stop()
-    }
-
-    /// Progress for an execution monitor; see [`TimeScaler::progress`].
-    pub fn progress(&self) -> Progress {
-        self.scaler.progress()
-    }
-
-    /// The rate as a speed-scaling factor; see [`TimeScaler::speed_factor`].
-    pub fn speed_factor(&self, unit: FactorUnit) -> f64 {
-        self.scaler.speed_factor(unit)
     }
 
     /// Back to the start of the motion.
@@ -187,7 +145,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     pub fn measure(&mut self, s_c: f64, q: &[f64]) -> Result<Measurement> {
         check_len("q", self.path.dof(), q.len())?;
         self.metric.map().point(q, &mut self.ws.p_meas);
-        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
+        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c).0)
     }
 
     /// The error [%] of measured point `p` against the reference at `s_c` [s], or under the
@@ -195,7 +153,7 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
     pub fn measure_point(&mut self, s_c: f64, p: &[f64]) -> Result<Measurement> {
         check_len("p", self.metric.map().dim(), p.len())?;
         self.ws.p_meas.copy_from_slice(p);
-        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c))
+        Ok(measure(&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws, s_c).0)
     }
 
     fn step(&mut self, t: f64, measured: Measured<'_>, out: &mut Reference) -> Result<Tick> {
@@ -205,19 +163,29 @@ impl<P: Path, K: TaskMap> TrackingScaler<P, K> {
         check_len("out.ddq", dof, out.ddq.len())?;
         let (path, metric, nearest, ws) = (&self.path, &self.metric, self.nearest.as_ref(), &mut self.ws);
         let mut error = self.last_error;
-        let tick = self.scaler.update_with(t, |s_c| {
+        let tick = self.scaler.update_along(t, |s_c| {
             // The measured point is needed only when a check fires.
             match measured {
                 Measured::Joints(q) => metric.map().point(q, &mut ws.p_meas),
                 Measured::Point(p) => ws.p_meas.copy_from_slice(p),
             }
-            let m = measure(path, metric, nearest, ws, s_c);
+            let (m, speed) = measure(path, metric, nearest, ws, s_c);
             error = m.error;
-            m
+            (m, speed)
         });
         self.last_error = error;
         write_reference(&self.path, &tick, out)?;
         Ok(tick)
+    }
+}
+
+/// The governor's operations act on the tracker's own time scaler.
+impl<P: Path, K: TaskMap> Governed for TrackingScaler<P, K> {
+    fn time_scaler(&self) -> &TimeScaler {
+        &self.scaler
+    }
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        &mut self.scaler
     }
 }
 
@@ -244,14 +212,15 @@ fn write_reference(path: &impl Path, tick: &Tick, out: &mut Reference) -> Result
     check_finite("ddq_ref", &out.ddq)
 }
 
-/// The error of `ws.p_meas` against the path at `s_c`, or at the nearest point in the window.
+/// The error of `ws.p_meas` against the path at `s_c`, or at the nearest point in the window,
+/// and how fast the path moves at the point measured against.
 fn measure<P: Path, K: TaskMap>(
     path: &P,
     metric: &ErrorMetric<K>,
     nearest: Option<&(NearestConfig, NearestGrid)>,
     ws: &mut Workspace,
     s_c: f64,
-) -> Measurement {
+) -> (Measurement, PathSpeed) {
     let Workspace { q, dq, ddq, p_meas, p_ref, last_nearest } = ws;
     let mut point_at = |s: f64, out: &mut [f64]| {
         path.eval(s, q, dq, ddq);
@@ -271,5 +240,7 @@ fn measure<P: Path, K: TaskMap>(
         _ => None,
     };
     point_at(s_used.unwrap_or(s_c), p_ref);
-    Measurement { error: metric.percent(p_meas, p_ref), s_c: s_used }
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let speed = PathSpeed { velocity: norm(dq), acceleration: norm(ddq) };
+    (Measurement { error: metric.percent(p_meas, p_ref), s_c: s_used }, speed)
 }
