@@ -247,14 +247,19 @@ impl Prepared {
                 ),
             ));
         }
-        // The plant's integration steps are bounded too: substeps multiply the work of each tick.
-        let steps = self.max_time / s.sim.dt * s.sim.substeps as f64;
+        // The plant's integration steps are bounded too: substeps multiply the work of each tick
+        // (`"auto"` counts as one here; the core caps it at MAX_AUTO_SUBSTEPS per tick).
+        let substeps = match s.sim.substeps() {
+            trajscale::sim::Substeps::Fixed(k) => k,
+            trajscale::sim::Substeps::Auto => 1,
+        };
+        let steps = self.max_time / s.sim.dt * substeps as f64;
         if steps > MAX_PLANT_STEPS {
             return Err(KeyError::new(
                 "sim.substeps",
                 format!(
                     "{} substeps over {:.3e} control ticks make {steps:.3e} plant steps (at most {MAX_PLANT_STEPS:e}); use fewer substeps or a smaller sim.max_time",
-                    s.sim.substeps,
+                    substeps,
                     self.max_time / s.sim.dt
                 ),
             ));
@@ -305,7 +310,8 @@ impl Prepared {
         let plant_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
         let cfg = SimConfig {
             dt: s.sim.dt,
-            substeps: s.sim.substeps,
+            integrator: s.sim.integrator(),
+            substeps: s.sim.substeps(),
             extra_time: s.sim.extra_time,
             ..SimConfig::new(&plant_limits, self.max_time)
         };

@@ -428,9 +428,13 @@ impl Default for TorqueLimitedSpec {
 pub struct SimSpec {
     /// Control period [s].
     pub dt: f64,
-    /// RK4 steps of the plant per control period (1 ..= 1000).
-    #[serde(deserialize_with = "whole")]
-    pub substeps: usize,
+    /// How the plant is integrated between two control samples: `"rk4"` (classical RK4, the
+    /// default) or `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one
+    /// dynamics pass per step, stable at any friction, first order).
+    pub integrator: String,
+    /// Integration steps per control period: `"auto"` (RK4: as many as the stiffest joint's
+    /// damping over its inertia needs, 1 without stiff friction; implicit Euler: 1) or a number ≥ 1.
+    pub substeps: SubstepsSpec,
     /// Time simulated after the motion's end [s].
     pub extra_time: f64,
     /// Hard end of the run [s] (default: the slowest motion the timing allows plus `extra_time`).
@@ -443,7 +447,85 @@ pub struct SimSpec {
 
 impl Default for SimSpec {
     fn default() -> Self {
-        Self { dt: 1e-3, substeps: 1, extra_time: 1.0, max_time: None, start: None }
+        Self {
+            dt: 1e-3,
+            integrator: INTEGRATORS[0].0.into(),
+            substeps: SubstepsSpec::Word("auto".into()),
+            extra_time: 1.0,
+            max_time: None,
+            start: None,
+        }
+    }
+}
+
+/// Every `[sim] integrator`, as a scenario writes it.
+pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 2] =
+    [("rk4", trajscale::sim::Integrator::Rk4), ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler)];
+
+/// `[sim] substeps`: `"auto"` or a number of steps (an integer, or an integer-valued float as
+/// grids give).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum SubstepsSpec {
+    /// This many steps per control period (1 ..= `MAX_SUBSTEPS`).
+    Count(usize),
+    /// `"auto"`.
+    Word(String),
+}
+
+impl<'de> Deserialize<'de> for SubstepsSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(SubstepsVisitor)
+    }
+}
+
+struct SubstepsVisitor;
+
+impl serde::de::Visitor<'_> for SubstepsVisitor {
+    type Value = SubstepsSpec;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("\"auto\" or a whole number >= 1")
+    }
+
+    fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<SubstepsSpec, E> {
+        match v {
+            "auto" => Ok(SubstepsSpec::Word(v.into())),
+            _ => Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v:?}"))),
+        }
+    }
+
+    fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<SubstepsSpec, E> {
+        usize::try_from(v).map(SubstepsSpec::Count).map_err(|_| E::custom(format!("{v} is too large")))
+    }
+
+    fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<SubstepsSpec, E> {
+        u64::try_from(v)
+            .map_err(|_| E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+            .and_then(|v| self.visit_u64(v))
+    }
+
+    fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SubstepsSpec, E> {
+        if v.is_finite() && v.fract() == 0.0 && (0.0..=1e15).contains(&v) {
+            self.visit_u64(v as u64)
+        } else {
+            Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+        }
+    }
+}
+
+impl SimSpec {
+    /// The core's integrator (the name checked by `validate`).
+    pub fn integrator(&self) -> trajscale::sim::Integrator {
+        INTEGRATORS.iter().find(|(name, _)| *name == self.integrator).map_or(Default::default(), |(_, i)| *i)
+    }
+
+    /// The core's substeps (checked by `validate`).
+    pub fn substeps(&self) -> trajscale::sim::Substeps {
+        match self.substeps {
+            SubstepsSpec::Count(k) => trajscale::sim::Substeps::Fixed(k),
+            SubstepsSpec::Word(_) => trajscale::sim::Substeps::Auto,
+        }
     }
 }
 
@@ -857,7 +939,11 @@ impl SimSpec {
     fn validate(&self) -> KeyResult<()> {
         within("dt", self.dt, 0.0, 0.1)?;
         at_least("dt", self.dt, MIN_DT)?;
-        count("substeps", self.substeps, 1, MAX_SUBSTEPS)?;
+        let names: Vec<&str> = INTEGRATORS.iter().map(|(name, _)| *name).collect();
+        choice("integrator", &self.integrator, &names)?;
+        if let SubstepsSpec::Count(k) = self.substeps {
+            count("substeps", k, 1, MAX_SUBSTEPS)?;
+        }
         at_least("extra_time", self.extra_time, 0.0)?;
         if let Some(t) = self.max_time {
             positive("max_time", t)?;
