@@ -16,6 +16,7 @@ use trajscale::{
 
 use crate::error::{core, KeyError, KeyResult};
 use crate::files::{read_text, MAX_URDF_BYTES};
+use crate::limits::JointLimits;
 use crate::schema::{CartesianSpec, OrientationLaw, PathSpec, PlantSpec, RobotSpec, Settings};
 
 /// The shipped robots' table (name → URDF file and tool frame), shared with Python.
@@ -145,20 +146,15 @@ fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
 }
 
 impl Robot {
-    /// The URDF's joint position limits `(lower, upper)` [rad or m] (±∞ for continuous joints);
+    /// The URDF's joint position limits [rad or m] (±∞ for continuous joints) and joint names;
     /// None for the positioning tool.
-    pub(crate) fn position_limits(&self) -> Option<(&[f64], &[f64])> {
+    pub(crate) fn joint_limits(&self) -> Option<JointLimits<'_>> {
         match &self.model {
             Model::Paper => None,
-            Model::Urdf { model, .. } => Some(model.position_limits()),
-        }
-    }
-
-    /// The name of joint `j` (URDF robots).
-    pub(crate) fn joint_name(&self, j: usize) -> Option<&str> {
-        match &self.model {
-            Model::Paper => None,
-            Model::Urdf { model, .. } => model.joint_names().get(j).map(String::as_str),
+            Model::Urdf { model, .. } => {
+                let (lower, upper) = model.position_limits();
+                Some(JointLimits { lower, upper, names: model.joint_names() })
+            }
         }
     }
 
@@ -321,7 +317,7 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     } else {
         return Err(KeyError::new("path", "needs exactly one of paper_circle, waypoints, csv, cartesian"));
     };
-    crate::limits::check_path(spec, robot, &path)?;
+    crate::limits::check_path(spec, robot.joint_limits(), &path)?;
     let n = robot.dof;
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     path.eval(0.0, &mut q, &mut dq, &mut ddq);

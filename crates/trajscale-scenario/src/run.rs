@@ -215,7 +215,7 @@ impl Prepared {
                     format!("has {} values for a robot of {n} joints", start.len()),
                 ));
             }
-            crate::limits::check_start(&s.path, &self.robot, start)?;
+            crate::limits::check_start(&s.path, self.robot.joint_limits(), start)?;
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
