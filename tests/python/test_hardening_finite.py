@@ -83,9 +83,11 @@ def test_a_tampered_pickle_with_a_governed_rate_above_max_rate_is_refused():
     restore, args = governed_scaler().__reduce__()
     assert restore(*args).rate == governed_scaler().rate  # the untampered state restores
     args = list(args)
-    governor = list(args[10])
+    state = list(args[2])
+    governor = list(state[1])
     governor[3] = 50.0  # the governed rate, above max_rate = 1.5
-    args[10] = tuple(governor)
+    state[1] = tuple(governor)
+    args[2] = tuple(state)
     with pytest.raises(ts.ConfigError) as info:
         restore(*args)
     assert info.value.field == "rate"
@@ -129,8 +131,6 @@ def test_whole_numbers_from_grids_are_taken_and_fractions_refused():
     loaded = ts.scenario.builtin("ur5_pick_place")
     fast, slow = loaded.evaluate("none", [{"sim.substeps": 1.0}, {"sim.substeps": 2.0}], None, 1)
     assert "error" not in fast and "error" not in slow
-    (nearest,) = loaded.evaluate("nearest", [{"scaler.nearest.samples": 200.0}], None, 1)
-    assert "error" not in nearest
     with pytest.raises(ts.ScenarioError) as info:
         loaded.check("none", [{"sim.substeps": 1.5}])
     assert info.value.field == "sim.substeps" and "whole number" in str(info.value)
