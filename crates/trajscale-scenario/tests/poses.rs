@@ -29,6 +29,8 @@ unit = "mm"
 angle_scale = 1.0
 [scaler]
 t_check = 0.05
+[scaler.policy]
+kind = "semi_constant"
 e1 = 0.5
 e2 = 2.0
 [plant.friction]
