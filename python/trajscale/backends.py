@@ -168,30 +168,43 @@ def evaluate_chunks(
     *,
     backend: Backend = Backend(),
     count: int | None = None,
+    durations: Iterable[float] | None = None,
 ) -> Iterator[list[dict[str, Any]]]:
-    """:func:`trajscale.scenario.evaluate_chunks` on ``backend``: the figures of merit of every
-    (settings row, unknowns row) pair, settings major, one chunk at a time and in order. ``count``
-    (the number of pairs, if known) sizes Ray's chunks. On Ray the workers read the scenario from
+    """The figures of merit of every (settings row, unknowns row) pair of ``run``, settings
+    major, one chunk at a time and in order, on ``backend`` (the one chunk runner of ``compare``,
+    ``sweep`` and ``tune``). ``count`` (the number of pairs, if known) sizes Ray's chunks. With
+    ``durations`` (one travel time [s] per pair), each pair runs as its equal-time baseline: the
+    plan retimed uniformly to that time, no feedback. On Ray the workers read the scenario from
     its text, so it must have been loaded from a file."""
     unknowns = [dict(u) for u in unknowns]
     pairs = ({**dict(s), **u} for s in settings_rows for u in unknowns)
-    parts = chunks(pairs, backend.chunk_size(count))
+    jobs = zip(pairs, durations) if durations is not None else ((p, None) for p in pairs)
+    parts = chunks(jobs, backend.chunk_size(count))
     if backend.kind == "local":
-        offline = scenarios.offline_path(scenario, run)
-        return map_chunks(lambda rows, threads: scenario.evaluate(run, rows, offline, threads), parts, backend)
+        offline = None if durations is not None else scenarios.offline_path(scenario, run)
+        return map_chunks(lambda part, threads: _evaluate(scenario, run, part, offline, threads), parts, backend)
     source = Path(scenario.source)
     if not source.is_file():
         raise ValueError(f"--ray: scenario {scenario.name!r} was not loaded from a file; save it and load that")
     job = (source.read_text(encoding="utf-8"), str(source), str(source.parent), run)
-    return map_chunks(evaluate_part, ((job, rows) for rows in parts), backend)
+    return map_chunks(evaluate_part, ((job, part) for part in parts), backend)
 
 
-def evaluate_part(part: tuple[tuple[str, str, str, str], list[dict[str, Any]]], threads: int) -> list[dict[str, Any]]:
-    """A Ray task's body: one chunk of rows of a run of the scenario given as (text, source,
-    folder, run), simulated in Rust on ``threads`` threads."""
+def _evaluate(scenario: scenarios.Scenario, run: str, part: list[tuple[dict[str, Any], float | None]], offline: Any, threads: int) -> list[dict[str, Any]]:
+    rows = [row for row, _ in part]
+    durations = [d for _, d in part]
+    if durations and durations[0] is not None:
+        return scenario.evaluate(run, rows, None, threads, durations)
+    return scenario.evaluate(run, rows, offline, threads)
+
+
+def evaluate_part(part: tuple[tuple[str, str, str, str], list[tuple[dict[str, Any], float | None]]], threads: int) -> list[dict[str, Any]]:
+    """A Ray task's body: one chunk of (row, duration to stretch to or None) of a run of the
+    scenario given as (text, source, folder, run), simulated in Rust on ``threads`` threads."""
     (text, source, folder, run), rows = part
     scenario = _parsed(text, source, folder)
-    return scenario.evaluate(run, rows, scenarios.offline_path(scenario, run), threads)
+    stretched = bool(rows) and rows[0][1] is not None
+    return _evaluate(scenario, run, rows, None if stretched else scenarios.offline_path(scenario, run), threads)
 
 
 @lru_cache(maxsize=8)

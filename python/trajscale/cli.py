@@ -11,7 +11,7 @@ import argparse
 import sys
 
 #: Modules that each register one subcommand with ``add_parser(sub)``.
-COMMANDS = ("reproduce", "simulation", "compare", "sweep", "tune", "shipped")
+COMMANDS = ("reproduce", "run", "compare", "sweep", "tune", "robots")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,5 +1,6 @@
-"""Figures in the manner of the paper's: CoM paths with the reference circle (Figs. 5, 7),
-travel time against clock time (Figs. 6, 8), and error and rate against time."""
+"""Figures in the manner of the paper's: tool paths with the reference circle (Figs. 5, 7),
+travel time against clock time (Figs. 6, 8), and error and rate against time. Legends and units
+come from the traces (each run's ``label`` and error ``unit``)."""
 
 from __future__ import annotations
 
@@ -14,29 +15,41 @@ import numpy as np  # noqa: E402
 
 from trajscale.simulation import Trace  # noqa: E402
 
-#: The paper's legend for each run.
-LABELS = {
-    "none": "without time scaling",
-    "scaled": "with time scaling",
-    "scaled_initial_check": "with time scaling and checking at the beginning",
-    "nearest": "with improved time scaling (nearest point)",
+#: Colours and line styles by timing, taken in the order of the runs of that timing.
+STYLES = {
+    "none": [("tab:red", "--")],
+    "error": [("tab:blue", "-"), ("tab:green", "-."), ("tab:orange", ":"), ("tab:brown", "-")],
+    "nearest": [("tab:purple", "-"), ("tab:pink", "-.")],
 }
-STYLES = {"none": ("tab:red", "--"), "scaled": ("tab:blue", "-"), "scaled_initial_check": ("tab:green", "-."), "nearest": ("tab:purple", "-")}
+OTHER = [("tab:olive", "-"), ("tab:cyan", "--"), ("tab:gray", ":")]
 
 
-def _style(name: str) -> dict:
-    color, line = STYLES.get(name, (None, "-"))
-    return {"color": color, "linestyle": line, "label": LABELS.get(name, name)}
+def _styles(traces: Mapping[str, Trace]) -> dict[str, dict]:
+    """Each run's colour, line style and legend (its label)."""
+    used: dict[str, int] = {}
+    out = {}
+    for name, trace in traces.items():
+        palette = STYLES.get(trace.timing, OTHER)
+        k = used.get(trace.timing, 0)
+        used[trace.timing] = k + 1
+        color, line = palette[k % len(palette)]
+        out[name] = {"color": color, "linestyle": line, "label": trace.label or name}
+    return out
+
+
+def _units(traces: Mapping[str, Trace]) -> str:
+    return ", ".join(dict.fromkeys(t.unit for t in traces.values()))
 
 
 def com_paths(traces: Mapping[str, Trace], centre: tuple[float, float], radius: float, title: str, path: Path) -> Path:
-    """Paths of the arm's CoM with the reference circle."""
+    """Paths of the tool point [m] with the reference circle (``centre``, ``radius`` [m])."""
+    styles = _styles(traces)
     fig, ax = plt.subplots(figsize=(6, 6))
     angle = np.linspace(0, 2 * np.pi, 400)
     ax.plot(centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), color="black", lw=1, label="reference path")
     for name, trace in traces.items():
-        ax.plot(trace.p[:, 0], trace.p[:, 1], lw=1.4, **_style(name))
-        ax.plot(*trace.p[0], "o", color=_style(name)["color"], ms=4)
+        ax.plot(trace.p[:, 0], trace.p[:, 1], lw=1.4, **styles[name])
+        ax.plot(*trace.p[0], "o", color=styles[name]["color"], ms=4)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -48,10 +61,11 @@ def com_paths(traces: Mapping[str, Trace], centre: tuple[float, float], radius: 
 
 def travel_times(traces: Mapping[str, Trace], title: str, path: Path) -> Path:
     """Travel time of the motion against clock time (steps at the checks)."""
+    styles = _styles(traces)
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, trace in traces.items():
         moving = trace.rate > 0
-        ax.step(trace.t[moving], trace.travel_time[moving], where="post", lw=1.6, **_style(name))
+        ax.step(trace.t[moving], trace.travel_time[moving], where="post", lw=1.6, **styles[name])
     ax.set_xlabel("clock time t [s]")
     ax.set_ylabel("time of the motion [s]")
     ax.set_title(title)
@@ -61,12 +75,13 @@ def travel_times(traces: Mapping[str, Trace], title: str, path: Path) -> Path:
 
 
 def errors_and_rates(traces: Mapping[str, Trace], title: str, path: Path) -> Path:
-    """Tracking error (log scale) and rate ds/dt against clock time."""
+    """Tracking error (log scale, in the traces' unit) and rate ds/dt against clock time."""
+    styles = _styles(traces)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for name, trace in traces.items():
-        top.semilogy(trace.t, np.maximum(trace.error, 1e-4), lw=1.2, **_style(name))
-        bottom.plot(trace.t, trace.rate, lw=1.2, **_style(name))
-    top.set_ylabel("CoM error [% of R]")
+        top.semilogy(trace.t, np.maximum(trace.error, 1e-4), lw=1.2, **styles[name])
+        bottom.plot(trace.t, trace.rate, lw=1.2, **styles[name])
+    top.set_ylabel(f"tracking error [{_units(traces)}]")
     top.set_title(title)
     bottom.set_ylabel("rate ds/dt")
     bottom.set_xlabel("clock time t [s]")

@@ -111,3 +111,36 @@ def polyline(vertices, duration: float, samples_per_segment: int = 100) -> tuple
     """Straight segments through ``vertices`` ``(m, 3)`` [m], at rest at each vertex, each
     taking a share of ``duration`` [s] proportional to its length: ``(times, points)``."""
     return polyline_samples(np.asarray(vertices, dtype=float), duration, samples_per_segment)
+
+
+# ---- ``trajscale robots``: the command that lists the shipped robots ----------------------------
+
+
+def shipped() -> list[dict]:
+    """Each shipped robot: ``name``, ``dof``, ``tool_frame``, nominal torque ``limits`` [N·m or N]
+    and which joints are ``revolute``."""
+    from trajscale import _core
+
+    return _core.robots()
+
+
+def format_table(rows: list[dict]) -> str:
+    """The robots as an aligned text table."""
+    lines = [f"{'robot':18} {'dof':>3}  {'tool frame':16} {'joints':10} torque limits [N·m or N]"]
+    for r in rows:
+        joints = "".join("R" if revolute else "P" for revolute in r["revolute"])
+        limits = ", ".join(f"{v:g}" for v in r["limits"])
+        lines.append(f"{r['name']:18} {r['dof']:>3}  {r['tool_frame']:16} {joints:10} {limits}")
+    return "\n".join(lines)
+
+
+def add_parser(sub) -> None:
+    """Registers ``trajscale robots``."""
+    parser = sub.add_parser("robots", help="list the shipped robots (joints, tool frame, torque limits)")
+    parser.set_defaults(func=_command)
+
+
+def _command(args) -> int:
+    print(format_table(shipped()))
+    print("\nR: revolute, P: prismatic. Use one in a scenario as [robot] name = \"...\".")
+    return 0

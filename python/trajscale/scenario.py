@@ -14,11 +14,11 @@ import json
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Mapping
+from typing import Any, Iterable, Mapping
 
 from trajscale._core import Scenario, ScenarioError
 
-__all__ = ["Scenario", "ScenarioError", "load", "builtin", "builtin_names", "settings", "evaluate", "evaluate_chunks", "offline_path"]
+__all__ = ["Scenario", "ScenarioError", "load", "builtin", "builtin_names", "settings", "evaluate", "offline_path"]
 
 
 def load(path: str | Path) -> Scenario:
@@ -82,11 +82,11 @@ def evaluate(
     unknowns: Iterable[Mapping[str, Any]] = ({},),
     *,
     threads: int = 0,
-    chunk: int = 0,
 ) -> list[dict[str, Any]]:
     """Figures of merit of ``run`` for every pair of a settings row and an unknowns row, settings
     major (``[(s0, u0), (s0, u1), ..., (s1, u0), ...]``); both are dicts of overrides, merged (the
-    unknowns last).
+    unknowns last), all simulated in one call of Rust on ``threads`` threads (0: every core; more
+    are capped). Many runs in chunks, or on Ray: :func:`trajscale.backends.evaluate_chunks`.
 
     An override's key is a key path of the scenario (``scaler.t_check``, ``plant.payload.mass``),
     a key of ``[scaler]`` (``t_check``), or one of ``payload`` [kg], ``friction`` (viscous, on every
@@ -94,29 +94,11 @@ def evaluate(
     ``travel_time`` [s], ``finished``, ``max_error``, ``max_error_2nd_half``, ``rms_error`` (in the
     run's error unit, ``Scenario.unit``), ``path_length`` [m], ``max_torque`` (per joint),
     ``saturation_time`` [s] (non-finite values are ``None``), or ``{"error": message}`` for a run
-    that failed. A bad override raises :class:`ScenarioError` naming its key before its chunk
-    runs. Runs go to Rust ``chunk`` pairs at a time (default 64 per thread) on ``threads`` threads
-    (0: every core; more are capped). Ctrl-C stops within a second (``KeyboardInterrupt``).
+    that failed. A bad override raises :class:`ScenarioError` naming its key. Ctrl-C stops within
+    a second (``KeyboardInterrupt``).
     """
-    return [r for part in evaluate_chunks(scenario, run, settings_rows, unknowns, threads=threads, chunk=chunk) for r in part]
+    from trajscale.batch import threads_for
 
-
-def evaluate_chunks(
-    scenario: Scenario,
-    run: str,
-    settings_rows: Iterable[Mapping[str, Any]] = ({},),
-    unknowns: Iterable[Mapping[str, Any]] = ({},),
-    *,
-    threads: int = 0,
-    chunk: int = 0,
-) -> Iterator[list[dict[str, Any]]]:
-    """:func:`evaluate` one chunk at a time: the rows may be a lazy iterator (a sweep's grid is
-    never held whole)."""
-    from trajscale.batch import chunks, threads_for
-
-    threads = threads_for(threads)
     unknowns = [dict(u) for u in unknowns]
-    pairs = ({**dict(s), **u} for s in settings_rows for u in unknowns)
-    offline = offline_path(scenario, run)
-    for part in chunks(pairs, chunk or 64 * threads):
-        yield scenario.evaluate(run, part, offline, threads)
+    pairs = [{**dict(s), **u} for s in settings_rows for u in unknowns]
+    return scenario.evaluate(run, pairs, offline_path(scenario, run), threads_for(threads))

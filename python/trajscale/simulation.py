@@ -1,9 +1,8 @@
 """Closed-loop simulation of a scenario's runs: a :class:`Trace` of whole numpy columns per run
-(the loop runs in Rust), its CSV, and the ``trajscale run`` command."""
+(the loop runs in Rust) and its CSV."""
 
 from __future__ import annotations
 
-import argparse
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,8 @@ class Trace:
     summary: dict[str, Any] = field(default_factory=dict)
     name: str = ""
     unit: str = "%"
+    label: str = ""  # the run's legend in figures (its scenario ``label``; default its name)
+    timing: str = ""  # how the run is timed (``none``, ``error``, ``nearest``, ...)
 
     def columns(self) -> list[str]:
         """The CSV's column names: ``t, s, rate, travel_time, error, q1.., q1_ref.., tau1..``,
@@ -72,7 +73,7 @@ class Trace:
         for width in (dof, dof, dof, dim, dim):
             blocks.append(data[:, at : at + width])
             at += width
-        return cls(*(data[:, i] for i in range(5)), *blocks, saturated=data[:, at] != 0, name=path.stem)
+        return cls(*(data[:, i] for i in range(5)), *blocks, saturated=data[:, at] != 0, name=path.stem, label=path.stem)
 
 
 def simulate(scenario: Scenario, run: str | None = None, overrides: dict[str, Any] | None = None) -> Trace:
@@ -84,45 +85,21 @@ def simulate(scenario: Scenario, run: str | None = None, overrides: dict[str, An
             raise scenarios.ScenarioError(f"{scenario.source}: runs: name one of {', '.join(names)}")
         run = names[0]
     columns, summary = scenario.simulate(run, scenarios.offline_path(scenario, run) if run in names else None, overrides)
-    return Trace(**columns, summary=summary, name=run, unit=scenario.unit(run))
+    return Trace(**columns, summary=summary, name=run, unit=scenario.unit(run), label=scenario.label(run), timing=scenario.timing(run))
 
 
 def simulate_scenario(scenario: Scenario) -> dict[str, Trace]:
-    """Every run of a scenario, by name."""
+    """Every run of a scenario, by name (the first that fails raises; ``trajscale run`` records
+    failures instead, :func:`trajscale.run.run_scenario`)."""
     return {name: simulate(scenario, name) for name in scenario.runs}
 
 
+def summary(scenario: Scenario, name: str, trace: Trace) -> dict[str, Any]:
+    """Run ``name``'s figures of merit with its status, timing, error unit and resolved settings
+    (an entry of ``summary.json``)."""
+    return {"status": "ok", **trace.summary, "timing": scenario.timing(name), "unit": trace.unit, "settings": scenarios.settings(scenario, name)}
+
+
 def summaries(scenario: Scenario, traces: dict[str, Trace]) -> dict[str, dict[str, Any]]:
-    """Each run's figures of merit with its timing, error unit and resolved settings (for
-    ``summary.json``)."""
-    return {
-        name: {**trace.summary, "timing": scenario.timing(name), "unit": trace.unit, "settings": scenarios.settings(scenario, name)}
-        for name, trace in traces.items()
-    }
-
-
-def add_parser(sub: argparse._SubParsersAction) -> None:
-    """Registers ``trajscale run``."""
-    from trajscale.output import add_out_arguments
-
-    parser = sub.add_parser("run", help="run every run of a scenario; write one CSV per run and summary.json")
-    parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
-    add_out_arguments(parser, default=None)
-    parser.set_defaults(func=_run)
-
-
-def _run(args: argparse.Namespace) -> int:
-    from trajscale.output import AtomicDir, check_target, dumps
-    from trajscale.reproduce import format_table
-
-    check_target(args.out, force=args.force)
-    loaded = scenarios.load(args.scenario)
-    traces = simulate_scenario(loaded)
-    summary = summaries(loaded, traces)
-    with AtomicDir(args.out, force=args.force, command="run") as tmp:
-        for name, trace in traces.items():
-            trace.to_csv(tmp / f"{name}.csv")
-        (tmp / "summary.json").write_text(dumps(summary, indent=2) + "\n")
-    print(format_table({loaded.name: summary}))
-    print(f"\nwrote {args.out}/")
-    return 0
+    """:func:`summary` of each run."""
+    return {name: summary(scenario, name, trace) for name, trace in traces.items()}

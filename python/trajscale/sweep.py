@@ -11,17 +11,17 @@ import bisect
 import itertools
 import json
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any, Iterable, Iterator
 
-import numpy as np
 from tqdm import tqdm
 
-from trajscale import backends
+from trajscale import backends, options, stretched
 from trajscale import scenario as scenarios
 from trajscale.backends import Backend
-from trajscale.batch import threads_argument, threads_for
+from trajscale.batch import threads_for
 from trajscale.results import settings_columns, write_table
 from trajscale.output import dumps, open_folder
 from trajscale.scenario import ScenarioError
@@ -30,7 +30,7 @@ from trajscale.scenario import ScenarioError
 LARGE_GRID = 10_000
 #: At most this many runs are drawn in the plot (besides the front).
 PLOTTED = 20_000
-METRICS = ("max_error_2nd_half", "max_error", "rms_error")
+METRICS = options.METRICS
 
 
 class SweepError(ScenarioError):
@@ -44,9 +44,10 @@ def _error(key: str, message: str) -> SweepError:
 
 
 def parse_grid(specs: Iterable[str]) -> dict[str, list[Any]]:
-    """``KEY=v1,v2,...`` or ``KEY=lo:hi:n`` (n ≥ 1 values, evenly spaced) → values per key. A key
-    is a key path of the scenario or a key of ``[scaler]``; ``none`` removes a key (e.g.
-    ``rate_slew=none,2``). The values are checked against the scenario by :func:`run`."""
+    """``KEY=v1,v2,...`` or ``KEY=lo:hi:n`` (n values evenly spaced; ``lo:hi:n:log`` geometrically,
+    :mod:`trajscale.options`) → values per key. A key is a key path of the scenario or a key of
+    ``[scaler]``; ``none`` removes a key (e.g. ``rate_slew=none,2``). The values are checked
+    against the scenario by :func:`run`."""
     grid: dict[str, list[Any]] = {}
     for spec in specs:
         key, sep, text = spec.partition("=")
@@ -62,29 +63,15 @@ def parse_grid(specs: Iterable[str]) -> dict[str, list[Any]]:
 
 
 def _values(key: str, text: str) -> list[Any]:
-    if text.count(":") == 2:
-        lo, hi, n = text.split(":")
-        try:
-            lo_v, hi_v, count = float(lo), float(hi), int(n)
-        except ValueError:
-            raise _error(key, f"range {text!r} must be lo:hi:n with numbers lo, hi and a whole n") from None
-        if count < 1:
-            raise _error(key, f"range {text!r} has n = {count}; it must be at least 1")
-        if not (math.isfinite(lo_v) and math.isfinite(hi_v)):
-            raise _error(key, f"range {text!r} must have finite ends")
-        return [lo_v] if count == 1 else [float(v) for v in np.linspace(lo_v, hi_v, count)]
-    return [_scalar(v.strip()) for v in text.split(",")]
-
-
-def _scalar(text: str) -> Any:
-    if text.lower() == "none":
-        return None
-    if text.lower() in ("true", "false"):
-        return text.lower() == "true"
+    if not options.is_range(text):
+        return [options.scalar(v.strip()) for v in text.split(",")]
     try:
-        return float(text)
-    except ValueError:
-        return text
+        r = options.parse_range(text)
+    except ValueError as err:
+        raise _error(key, str(err)) from None
+    if r.count is None:
+        raise _error(key, f"range {text!r} needs a count: lo:hi:n (a sweep runs every value)")
+    return r.values()
 
 
 def size(grid: dict[str, list[Any]]) -> int:
@@ -118,22 +105,28 @@ def run(
     out: str | Path,
     *,
     run_name: str | None = None,
-    metric: str = "max_error_2nd_half",
+    metric: str = options.DEFAULT_METRIC,
     threads: int = 0,
     progress: bool = True,
     echo: bool = True,
     force: bool = False,
     backend: Backend | None = None,
+    fail_fast: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs the grid on ``run_name`` (default: the scenario's first error-based run) on
     ``backend`` (default: local, ``threads`` threads), appending each finished chunk, in order,
-    to ``OUT/results.jsonl``; runs already there are skipped (resume). Writes every result with
-    all its settings (``results.parquet``, ``results.csv``) and the Pareto front of travel time
-    against ``metric`` (``pareto.csv``, ``pareto.png``) at the end and returns every result. The default metric leaves out the first half of the motion, where a
-    robot that starts off the path has the same large error under every setting."""
+    to ``OUT/results.jsonl``; runs already there are skipped (resume). A grid point whose run
+    fails is recorded with ``status`` ``failed`` and its ``error``; with ``fail_fast`` the sweep
+    stops after the chunk that holds the first. Writes every result with all its settings
+    (``results.parquet``, ``results.csv``), the Pareto front of travel time against ``metric``
+    with each front point's stretched twin (``pareto.csv``), the stretched curve
+    (``stretched.csv``) and both in ``pareto.png`` at the end, and returns every result. The
+    default metric leaves out the first half of the motion, where a robot that starts off the
+    path has the same large error under every setting."""
     threads = threads_for(threads)
+    backend = backend or Backend(threads=threads)
     loaded = scenario_path if isinstance(scenario_path, scenarios.Scenario) else scenarios.load(scenario_path)
-    base_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)
+    base_name = run_name or next((n for n in loaded.runs if stretched.error_based(loaded, n)), None)
     if base_name is None:
         raise SweepError(f"{loaded.source}: runs: has no error-based run to sweep; name one with --run")
     loaded.timing(base_name)  # a ScenarioError if there is no such run
@@ -148,22 +141,32 @@ def run(
     pending = (p for p in combinations(grid) if _key(p) not in done)
     with tqdm(total=todo, desc="sweep", unit="run", disable=not progress, leave=False) as bar:
         chunk: list[dict[str, Any]] = []
-        for part in backends.evaluate_chunks(loaded, base_name, _recording(pending, chunk), backend=backend or Backend(threads=threads), count=todo):
+        for part in backends.evaluate_chunks(loaded, base_name, _recording(pending, chunk), backend=backend, count=todo):
             with open(results_path, "a") as f:
                 for params, summary in zip(chunk[: len(part)], part):
-                    f.write(dumps({"params": params, **summary}) + "\n")
+                    f.write(dumps({"params": params, **stretched.with_status(summary)}) + "\n")
             del chunk[: len(part)]
             bar.update(len(part))
+            if fail_fast and any("error" in r for r in part):
+                break
     results = list(read_results(results_path))
     base = settings_columns(scenarios.settings(loaded, base_name))
     write_table([{**base, **settings_columns(r["params"]), **{k: v for k, v in r.items() if k != "params"}} for r in results], folder / "results")
-    front = _write_front(results, folder, metric, loaded.unit(base_name))
+    front, curve = _write_front(results, folder, metric, loaded, base_name, backend)
     if echo:
-        print(f"{len(results)} runs ({todo} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs):")
+        unit = loaded.unit(base_name)
+        print(f"{len(results)} runs ({todo} new) of {loaded.name}/{base_name}; Pareto front ({len(front)} runs), beside the plan stretched to the same time:")
         for r in front:
-            print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {loaded.unit(base_name)}  {r['params']}")
-        print(f"wrote {out}/ (results.jsonl, results.parquet, results.csv, pareto.csv, pareto.png)")
+            twin = r["stretched"].get(metric)
+            beside = f"stretched {twin:7.3f}" if twin is not None else f"stretched {r['stretched']['status']}"
+            print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {unit}  {beside}  {r['params']}")
+        print(f"wrote {out}/ (results.jsonl, results.parquet, results.csv, pareto.csv, stretched.csv, pareto.png)")
     return results
+
+
+def failures(results: Iterable[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The results whose run failed."""
+    return [r for r in results if "error" in r]
 
 
 def _recording(params: Iterator[dict[str, Any]], seen: list[dict[str, Any]]) -> Iterator[dict[str, Any]]:
@@ -237,55 +240,84 @@ def pareto_front(results: Iterable[dict[str, Any]], x: str = "travel_time", y: s
     return front.items
 
 
-def _write_front(results: list[dict[str, Any]], out: Path, metric: str, unit: str) -> list[dict[str, Any]]:
+def _write_front(results: list[dict[str, Any]], out: Path, metric: str, loaded: scenarios.Scenario, run: str, backend: Backend) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Writes ``pareto.csv`` (the front, each point with its stretched twin's ``metric``),
+    ``stretched.csv`` (the stretched curve over the results' travel times) and ``pareto.png``;
+    returns the front (each point with its ``stretched`` twin) and the curve."""
     import csv
 
+    front = pareto_front(results, y=metric)
+    for r, twin in zip(front, stretched.twins(loaded, run, [r["params"] for r in front], front, backend=backend)):
+        r["stretched"] = twin
+    times = [r["travel_time"] for r in results if "error" not in r and r.get("finished") and r.get("travel_time") is not None]
+    curve = stretched.curve(loaded, run, min(times), max(times), metric=metric, backend=backend) if times else []
+    keys = sorted({k for r in front for k in r["params"]})
+    with open(out / "pareto.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["travel_time", *METRICS, f"stretched_{metric}", *keys])
+        for r in front:
+            writer.writerow([r["travel_time"], *(r[m] for m in METRICS), r["stretched"].get(metric), *(r["params"].get(k) for k in keys)])
+    with open(out / "stretched.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["duration", "travel_time", metric])
+        writer.writerows([c["duration"], c["travel_time"], c[metric]] for c in curve)
+    ok = [r for r in itertools.islice((r for r in results if "error" not in r and r.get(metric) is not None), PLOTTED)]
+    figure(ok, front, curve, metric, loaded.unit(run), out / "pareto.png")
+    return front, curve
+
+
+def figure(runs: list[dict[str, Any]], front: list[dict[str, Any]], curve: list[dict[str, Any]], metric: str, unit: str, path: Path, *, title: str = "") -> None:
+    """``metric`` against travel time: the runs, their Pareto front, and the stretched curve (the
+    plan retimed uniformly, no feedback) with each front point's twin."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    front = pareto_front(results, y=metric)
-    keys = sorted({k for r in front for k in r["params"]})
-    with open(out / "pareto.csv", "w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(["travel_time", *METRICS, *keys])
-        for r in front:
-            writer.writerow([r["travel_time"], *(r[m] for m in METRICS), *(r["params"].get(k) for k in keys)])
-    ok = [r for r in itertools.islice((r for r in results if "error" not in r and r.get(metric) is not None), PLOTTED)]
     fig, ax = plt.subplots(figsize=(7, 5))
-    ax.scatter([r["travel_time"] for r in ok], [r[metric] for r in ok], s=6, alpha=0.4, label="runs")
+    ax.scatter([r["travel_time"] for r in runs], [r[metric] for r in runs], s=6, alpha=0.4, label="runs")
     ax.plot([r["travel_time"] for r in front], [r[metric] for r in front], "-o", color="tab:red", ms=4, label="Pareto front")
+    drawn = [c for c in curve if c[metric] is not None]
+    ax.plot([c["travel_time"] for c in drawn], [c[metric] for c in drawn], "--", color="0.3", label="the plan stretched (no feedback)")
+    twins = [(r["travel_time"], r["stretched"][metric]) for r in front if r.get("stretched", {}).get(metric) is not None]
+    if twins:
+        ax.plot(*zip(*twins), "x", color="0.3", ms=6, label="stretched to each front point's time")
     ax.set_xlabel("travel time [s]")
     ax.set_ylabel(f"{metric} [{unit}]")
     ax.set_yscale("log")
     ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(out / "pareto.png", dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
-    return front
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers ``trajscale sweep``."""
-    parser = sub.add_parser("sweep", help="grid over a run's settings; results, Pareto front and plot (resumable)")
+    parser = sub.add_parser("sweep", help="grid over a run's settings; results, Pareto front beside the stretched plan, plot (resumable)")
     parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
     from trajscale._core import SCALER_KEYS
 
     keys = ", ".join(SCALER_KEYS)
-    parser.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help=f"t_check=0.02,0.05, e1=0.1:1:10, plant.payload.mass=0,1 (repeatable); KEY is a key path of the scenario or one of {keys}")
+    parser.add_argument("--grid", action="append", required=True, metavar="KEY=VALUES", help=f"t_check=0.02,0.05, e1=0.1:1:10 (lo:hi:n, n values; lo:hi:n:log geometric), plant.payload.mass=0,1 (repeatable); KEY is a key path of the scenario or one of {keys}")
     parser.add_argument("--run", dest="run_name", help="which run to vary [default: its first error-based run]")
-    parser.add_argument("--metric", default="max_error_2nd_half", choices=list(METRICS), help="error axis of the Pareto front")
-    parser.add_argument("--out", required=True, help="output folder; results.jsonl there is resumed")
-    parser.add_argument("--force", action="store_true", help="write into --out even if it is not an earlier trajscale output")
-    parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads (0: every core; more are capped)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    backends.add_arguments(parser)
+    options.add_metric(parser, "error axis of the Pareto front")
+    options.add_out(parser, default=None, resumed="results.jsonl")
+    options.add_fail_fast(parser, "grid point")
+    options.add_threads(parser)
+    options.add_backend(parser)
     parser.set_defaults(func=_command)
 
 
 def _command(args: argparse.Namespace) -> int:
+    """``trajscale sweep``: 0 done, 1 if a grid point failed (the count printed last)."""
     grid = parse_grid(args.grid)
-    run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, progress=not args.no_progress, force=args.force, backend=backends.from_args(args))
-    return 0
+    results = run(args.scenario, grid, args.out, run_name=args.run_name, metric=args.metric, progress=not args.no_progress, force=args.force, backend=backends.from_args(args), fail_fast=args.fail_fast)
+    failed = failures(results)
+    for r in failed[:20]:
+        print(f"trajscale sweep: failed: {r['params']}: {r['error']}", file=sys.stderr)
+    if failed:
+        print(f"trajscale sweep: {options.failures_line(len(failed), len(results), 'grid points')}", file=sys.stderr)
+    return 1 if failed else 0

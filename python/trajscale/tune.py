@@ -15,18 +15,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
-from trajscale import backends
+from trajscale import backends, options, stretched, unknowns
 from trajscale import scenario as scenarios
 from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
-from trajscale.batch import threads_argument
 from trajscale.output import dumps, open_folder
 from trajscale.results import settings_columns, write_table
 from trajscale.scenario import Scenario, ScenarioError
-from trajscale.sweep import _scalar, pareto_front
+from trajscale.sweep import pareto_front
 
 #: The metrics of a simulation that objectives and constraints may name (all minimized).
-METRICS = ("travel_time", "max_error", "max_error_2nd_half", "rms_error", "saturation_time", "path_length")
+METRICS = options.FIGURES
 STUDY_NAME = "trajscale-tune"
 #: Exit status after a Ctrl-C (the shell's convention for SIGINT).
 INTERRUPTED = 130
@@ -65,17 +64,19 @@ class Dimension:
 
 
 def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
-    """``KEY=lo:hi`` (uniform), ``KEY=lo:hi:log`` (log-uniform) or ``KEY=a,b,c`` (one of;
-    ``none`` removes the key, e.g. ``rate_slew=none,2``) → the range per key. The form is checked
-    here, the values against a scenario by :func:`check_space`; every error names the spec."""
+    """``KEY=lo:hi`` (uniform), ``KEY=lo:hi:log`` (log-uniform), ``KEY=lo:hi:n`` (one of the n
+    values evenly spaced, ``lo:hi:n:log`` geometrically: the range grammar of
+    :mod:`trajscale.options`) or ``KEY=a,b,c`` (one of; ``none`` removes the key, e.g.
+    ``rate_slew=none,2``) → the range per key. The form is checked here, the values against a
+    scenario by :func:`check_space`; every error names the spec."""
     space: dict[str, Dimension] = {}
     for spec in specs:
         key, sep, text = (part.strip() for part in spec.partition("="))
         if not sep or not text or not key:
-            raise _spec_error("--space", spec, "expected KEY=lo:hi, KEY=lo:hi:log or KEY=a,b,c")
+            raise _spec_error("--space", spec, "expected KEY=lo:hi, KEY=lo:hi:log, KEY=lo:hi:n or KEY=a,b,c")
         if key in space:
             raise _spec_error("--space", spec, f"`{key}` is given twice")
-        space[key] = _range(spec, key, text) if ":" in text else _choices(spec, key, text)
+        space[key] = _range(spec, key, text) if options.is_range(text) else _choices(spec, key, text)
     if not space:
         raise _spec_error("--space", "", "give at least one KEY=range")
     return space
@@ -102,24 +103,17 @@ def check_space(scenario: Scenario, run: str, space: dict[str, Dimension]) -> No
 
 
 def _range(spec: str, key: str, text: str) -> Dimension:
-    parts = text.split(":")
-    if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] != "log"):
-        raise _spec_error("--space", spec, "a range is lo:hi or lo:hi:log")
     try:
-        low, high = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise _spec_error("--space", spec, "lo and hi must be numbers") from None
-    if not (math.isfinite(low) and math.isfinite(high)):
-        raise _spec_error("--space", spec, "lo and hi must be finite")
-    if not low < high:
-        raise _spec_error("--space", spec, "lo must be below hi")
-    if len(parts) == 3 and low <= 0:
-        raise _spec_error("--space", spec, "a log range needs lo > 0")
-    return Dimension(key, low, high, log=len(parts) == 3, spec=spec)
+        r = options.parse_range(text)
+    except ValueError as err:
+        raise _spec_error("--space", spec, str(err)) from None
+    if r.count is not None:
+        return Dimension(key, choices=tuple(r.values()), spec=spec)
+    return Dimension(key, r.low, r.high, log=r.log, spec=spec)
 
 
 def _choices(spec: str, key: str, text: str) -> Dimension:
-    values = tuple(_scalar(v.strip()) for v in text.split(","))
+    values = tuple(options.scalar(v.strip()) for v in text.split(","))
     if len(set(values)) != len(values):
         raise _spec_error("--space", spec, "a value is given twice")
     return Dimension(key, choices=values, spec=spec)
@@ -162,13 +156,11 @@ def parse_constraint(spec: str) -> Constraint:
     return Constraint(metric, op, bound)
 
 
-def unknowns_grid(payloads: Sequence[float] | None = None, frictions: Sequence[float] | None = None, limit_scales: Sequence[float] | None = None) -> list[dict[str, float]]:
-    """The grid of unknowns as overrides, as in ``trajscale compare`` (whose values are the
-    defaults): payload [kg], viscous friction of every revolute joint [N·m·s/rad], real torque
-    limits / nominal."""
-    from trajscale import compare
-
-    return compare.grid(payloads or compare.PAYLOADS, frictions or compare.FRICTIONS, limit_scales or compare.LIMIT_SCALES)
+def unknowns_grid(scenario: Scenario, payloads: Sequence[float] | None = None, frictions: Sequence[float] | None = None, limit_scales: Sequence[float] | None = None) -> list[dict[str, float]]:
+    """The grid of unknowns as overrides, as in ``trajscale compare``: the scenario's
+    ``[unknowns]``, each list replaced by the one given (payload [kg], viscous friction of every
+    revolute joint [N·m·s/rad], real torque limits / nominal)."""
+    return unknowns.grid(unknowns.of_scenario(scenario, payloads, frictions, limit_scales))
 
 
 @dataclass
@@ -217,7 +209,7 @@ def evaluate(problem: Problem, params_list: Sequence[dict[str, Any]], backend: B
     for i in range(len(params_list)):
         mine = summaries[i * len(points) : (i + 1) * len(points)]
         error = next((s["error"] for s in mine if "error" in s), None)
-        scores.append({"invalid": error.removeprefix(f"{problem.scenario.source}: ")} if error else {**problem.score(mine), "points": mine})
+        scores.append({"invalid": error.removeprefix(f"{problem.scenario.source}: "), "points": mine} if error else {**problem.score(mine), "points": mine})
     return scores
 
 
@@ -254,10 +246,11 @@ def counted(study: Any) -> list[Any]:
     return [t for t in study.get_trials(deepcopy=False) if t.state == State.COMPLETE or (t.state == State.FAIL and "invalid" in t.user_attrs)]
 
 
-def run_trials(study: Any, problem: Problem, trials: int, backend: Backend, *, batch: int = 4, progress: bool = True) -> bool:
+def run_trials(study: Any, problem: Problem, trials: int, backend: Backend, *, batch: int = 4, progress: bool = True, fail_fast: bool = False) -> bool:
     """Runs trials until ``trials`` count, ``batch`` at a time (their simulations go to the
-    backend together). Ctrl-C ends the run after the batch in flight (a second one at once);
-    returns False if interrupted."""
+    backend together); with ``fail_fast``, stops after the batch holding the first failed trial.
+    Ctrl-C ends the run after the batch in flight (a second one at once); returns False if
+    interrupted."""
     import optuna
     from tqdm import tqdm
 
@@ -276,6 +269,8 @@ def run_trials(study: Any, problem: Problem, trials: int, backend: Backend, *, b
                     trial.set_constraint(name, violation)
                 study.tell(trial, score["values"])
             bar.update(len(asked))
+            if fail_fast and any("invalid" in t.user_attrs for t in study.get_trials(deepcopy=False)):
+                break
             front = feasible_front(study)
             bar.set_postfix(front=len(front), best=f"{front[0]['travel_time']:.3f}s" if front else "-")
     return not interrupt.stopped
@@ -392,7 +387,7 @@ def run(
     *,
     trials: int = 100,
     run_name: str | None = None,
-    metric: str = "max_error_2nd_half",
+    metric: str = options.DEFAULT_METRIC,
     constraints: Sequence[Constraint] = (),
     robust: bool = False,
     unknowns: list[dict[str, Any]] | None = None,
@@ -402,16 +397,20 @@ def run(
     progress: bool = True,
     echo: bool = True,
     force: bool = False,
+    fail_fast: bool = False,
 ) -> dict[str, Any]:
     """Tunes ``space`` on ``run_name`` (default: the scenario's first error-based run) for
     ``trials`` trials, resuming the study in ``OUT/study.journal``. Writes ``simulations`` and
     ``trials`` (Parquet and CSV), the Pareto front (``pareto.csv``, ``pareto.parquet``,
     ``pareto.png``), the chosen settings (``scaler.toml``), their check run over ``unknowns``
-    (``check.parquet``, ``check.csv``) and ``tune.json``. ``unknowns`` (overrides; default:
-    ``compare``'s grid, :func:`unknowns_grid`) is the grid of the robust score and of the check
-    run. Returns what ``tune.json`` holds, plus ``interrupted``."""
-    if metric not in METRICS[1:]:
-        raise _spec_error("--metric", metric, f"choose from {', '.join(METRICS[1:])}")
+    (``check.parquet``, ``check.csv``) and ``tune.json``; the front's points beside the plan
+    stretched to their travel times, and the stretched curve. ``unknowns`` (overrides; default:
+    the scenario's ``[unknowns]`` grid, :func:`unknowns_grid`) is the grid of the robust score and
+    of the check run. A trial whose settings the core rejects, or whose run fails, is recorded
+    with its error (``failed`` in ``tune.json``); ``fail_fast`` stops after the first. Returns
+    what ``tune.json`` holds, plus ``interrupted``."""
+    if metric not in options.METRICS:
+        raise _spec_error("--metric", metric, f"choose from {', '.join(options.METRICS)}")
     if trials < 1 or batch < 1:
         raise _spec_error("--trials" if trials < 1 else "--batch", str(min(trials, batch)), "must be at least 1")
     loaded = scenario if isinstance(scenario, Scenario) else scenarios.load(scenario)
@@ -419,12 +418,12 @@ def run(
     if run_name is None or run_name not in loaded.runs or loaded.timing(run_name) not in ("error", "nearest"):
         raise _spec_error("--run", str(run_name), f"is not an error-based run of {loaded.source} (runs: {', '.join(loaded.runs)})")
     check_space(loaded, run_name, space)
-    unknowns = unknowns or unknowns_grid()
+    unknowns = unknowns or unknowns_grid(loaded)
     problem = Problem(loaded, run_name, dict(space), metric, list(constraints), unknowns if robust else [{}])
     backend = backend or Backend()
     folder = open_folder(out, force=force, command="tune")
     study = open_study(problem, folder / "study.journal", seed)
-    finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress)
+    finished = run_trials(study, problem, trials, backend, batch=batch, progress=progress, fail_fast=fail_fast)
     report = write_outputs(study, problem, folder, unknowns, backend)
     report["interrupted"] = not finished
     if echo:
@@ -444,16 +443,21 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
     reference, check = evaluate(problem, [{}], backend)[0], None
     if chosen is not None:
         (checked,) = evaluate(problem, [chosen["params"]], backend, points=unknowns)
-        check = {k: checked[k] for k in ("worst", "constraints")} if "invalid" not in checked else dict(checked)
+        check = {k: checked[k] for k in ("worst", "constraints")} if "invalid" not in checked else {"invalid": checked["invalid"]}
         check["meets_constraints"] = "invalid" not in checked and all(v <= 0 for v in checked["constraints"].values())
-        write_table([{**p, **s} for p, s in zip(unknowns, checked.get("points", []))], out / "check")
+        write_table([{**p, **stretched.with_status(s)} for p, s in zip(unknowns, checked["points"])], out / "check")
         robust = f"robust over {len(problem.points)} unknowns" if len(problem.points) > 1 else "nominal"
         comment = f"trajscale tune {title}: {len(counted(study))} trials, {robust}, constraints: {', '.join(map(str, problem.constraints)) or 'none'}\n" f"worst case: travel {chosen['travel_time']:.3f} s, {problem.metric} {chosen[problem.metric]:.3f} {problem.scenario.unit(problem.run)}"
         (out / "scaler.toml").write_text(toml_tables(chosen_tables(problem.settings(), chosen["params"]), comment))
+    twins = _stretched_front(study, problem, front, backend)
+    times = [r["travel_time"] for r in rows if math.isfinite(r["travel_time"])]
+    curve = stretched.curve(problem.scenario, problem.run, min(times), max(times), problem.points, metric=problem.metric, backend=backend) if times else []
     report = {
         "run": title,
         "trials": len(counted(study)),
-        "front": [_flat_trial(r) for r in front],
+        "failed": failed_trials(study),
+        "front": [{**_flat_trial(r), f"stretched_{problem.metric}": twin} for r, twin in zip(front, twins)],
+        "stretched": curve,
         "chosen": _flat_trial(chosen) if chosen else None,
         "reference": {k: reference.get(k) for k in ("worst", "constraints", "invalid") if k in reference},
         "check": check,
@@ -465,6 +469,23 @@ def write_outputs(study: Any, problem: Problem, out: Path, unknowns: list[dict[s
     (out / "tune.json").write_text(dumps(report, indent=1) + "\n")
     _figure(rows, front, chosen, report, out / "pareto.png")
     return report
+
+
+def failed_trials(study: Any) -> list[dict[str, Any]]:
+    """The trials whose settings the core rejected or whose run failed, with the error."""
+    return [{"trial": t.number, "params": dict(t.params), "error": t.user_attrs["invalid"]} for t in study.get_trials(deepcopy=False) if "invalid" in t.user_attrs]
+
+
+def _stretched_front(study: Any, problem: Problem, front: list[dict[str, Any]], backend: Backend) -> list[float | None]:
+    """Per front point, the worst ``metric`` over the problem's points of the plan stretched to
+    the trial's travel time at each point (None if a twin did not run); one batch of runs."""
+    trials = {t.number: t for t in study.get_trials(deepcopy=False)}
+    rows = [p for _ in front for p in problem.points]
+    results = [s for r in front for s in trials[r["trial"]].user_attrs["points"]]
+    twins = stretched.twins(problem.scenario, problem.run, rows, results, backend=backend)
+    n = len(problem.points)
+    values = [[t.get(problem.metric) for t in twins[i * n : (i + 1) * n]] for i in range(len(front))]
+    return [None if any(v is None for v in mine) else max(mine) for mine in values]
 
 
 def _flat_trial(row: dict[str, Any]) -> dict[str, Any]:
@@ -483,6 +504,11 @@ def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dic
         picked = [r for r in rows if r["feasible"] == feasible]
         ax.scatter([r["travel_time"] for r in picked], [r[metric] for r in picked], s=8, color=color, alpha=0.6, label=label)
     ax.plot([r["travel_time"] for r in front], [r[metric] for r in front], "-o", color="tab:red", ms=4, label="Pareto front (feasible)")
+    drawn = [c for c in report["stretched"] if c[metric] is not None]
+    ax.plot([c["travel_time"] for c in drawn], [c[metric] for c in drawn], "--", color="0.3", label="the plan stretched (no feedback)")
+    twins = [(r["travel_time"], r[f"stretched_{metric}"]) for r in report["front"] if r[f"stretched_{metric}"] is not None]
+    if twins:
+        ax.plot(*zip(*twins), "x", color="0.3", ms=6, label="stretched to each front point's time")
     ref = report["reference"].get("worst")
     if ref:
         ax.plot(ref["travel_time"], ref[metric], "k*", ms=12, label="the scenario's settings")
@@ -530,35 +556,39 @@ def _echo(report: dict[str, Any], out: Path) -> None:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers ``trajscale tune``."""
-    from trajscale import compare
-
-    parser = sub.add_parser("tune", help="multi-objective search (Optuna) over a run's settings, optionally robust over unknowns (resumable)")
+    parser = sub.add_parser("tune", help="multi-objective search (Optuna) over a run's settings, optionally robust over unknowns, beside the stretched plan (resumable)")
     parser.add_argument("scenario", help=f"a scenario TOML file, or a shipped one ({', '.join(scenarios.builtin_names())})")
-    parser.add_argument("--space", action="append", required=True, metavar="KEY=RANGE", help="e1=0.1:2, t_check=0.01:0.5:log, policy=semi_constant,hyperbolic; a key of [scaler] or any key path (repeatable)")
+    parser.add_argument("--space", action="append", required=True, metavar="KEY=RANGE", help="e1=0.1:2 (uniform), t_check=0.01:0.5:log (log-uniform), e2=5:15:3 (one of 3 values), policy=semi_constant,hyperbolic; a key of [scaler] or any key path (repeatable)")
     parser.add_argument("--constraint", action="append", default=[], metavar="METRIC<=VALUE", help="a hard constraint on the worst case, e.g. max_error_2nd_half<=3 (repeatable)")
-    parser.add_argument("--metric", default="max_error_2nd_half", choices=METRICS[1:], help="the error objective (the other is travel_time)")
+    options.add_metric(parser, "the error objective (the other is travel_time)")
     parser.add_argument("--trials", type=int, default=100, help="trial budget of the study, counting resumed trials [default: 100]")
     parser.add_argument("--batch", type=int, default=4, help="trials asked and simulated together [default: 4]")
     parser.add_argument("--robust", action="store_true", help="score each trial by its worst case over the unknowns' grid")
-    parser.add_argument("--payload", type=compare._values, default=list(compare.PAYLOADS), metavar="KG,...", help=f"payloads [kg] of the unknowns' grid [default: {','.join(map(str, compare.PAYLOADS))}]")
-    parser.add_argument("--friction", type=compare._values, default=list(compare.FRICTIONS), metavar="B,...", help=f"viscous friction of every revolute joint [N·m·s/rad] [default: {','.join(map(str, compare.FRICTIONS))}]")
-    parser.add_argument("--limit-scale", type=compare._values, default=list(compare.LIMIT_SCALES), metavar="K,...", help=f"real torque limits / nominal [default: {','.join(map(str, compare.LIMIT_SCALES))}]")
+    options.add_unknowns(parser, "the unknowns' grid (--robust and the check run)")
     parser.add_argument("--run", dest="run_name", help="which run to tune [default: its first error-based run]")
     parser.add_argument("--seed", type=int, default=0, help="the sampler's seed [default: 0]")
-    parser.add_argument("--out", required=True, help="output folder; its study.journal is resumed")
-    parser.add_argument("--force", action="store_true", help="write into --out even if it is not an earlier trajscale output")
-    parser.add_argument("--threads", type=threads_argument, default=0, help="worker threads, or CPUs of a local Ray runtime (0: every core)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    backends.add_arguments(parser)
+    options.add_out(parser, default=None, resumed="study.journal")
+    options.add_fail_fast(parser, "trial")
+    options.add_threads(parser)
+    options.add_backend(parser)
     parser.set_defaults(func=_command)
 
 
 def _command(args: argparse.Namespace) -> int:
-    """``trajscale tune``: 0 done, 1 no feasible trial, 130 interrupted (resumable)."""
+    """``trajscale tune``: 0 done; 1 if a trial or the check run failed (the count printed last)
+    or no trial is feasible; 130 interrupted (resumable)."""
     space = parse_space(args.space)
     constraints = [parse_constraint(c) for c in args.constraint]
-    unknowns = unknowns_grid(args.payload, args.friction, args.limit_scale)
-    report = run(args.scenario, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress, force=args.force)
+    loaded = scenarios.load(args.scenario)
+    unknowns = unknowns_grid(loaded, args.payload, args.friction, args.limit_scale)
+    report = run(loaded, space, args.out, trials=args.trials, run_name=args.run_name, metric=args.metric, constraints=constraints, robust=args.robust, unknowns=unknowns, batch=args.batch, seed=args.seed, backend=backends.from_args(args), progress=not args.no_progress, force=args.force, fail_fast=args.fail_fast)
     if report["interrupted"]:
         return INTERRUPTED
-    return 0 if report["chosen"] is not None else 1
+    failures = [f"trial {f['trial']} {f['params']}: {f['error']}" for f in report["failed"]]
+    if report["check"] and "invalid" in report["check"]:
+        failures.append(f"the check run of the chosen settings over the unknowns: {report['check']['invalid']}")
+    for line in failures[:20]:
+        print(f"trajscale tune: failed: {line}", file=sys.stderr)
+    if failures:
+        print(f"trajscale tune: {options.failures_line(len(failures), report['trials'] + (report['check'] is not None), 'trials and check runs')}", file=sys.stderr)
+    return 1 if failures or report["chosen"] is None else 0

@@ -35,7 +35,7 @@ def test_more_threads_than_cores_are_capped():
 def test_compare_with_a_huge_thread_count_runs_on_the_cores(tmp_path):
     result = trajscale("compare", "paper_sim2", "--payload", "0", "--friction", "0", "--limit-scale", "1", "--threads", "100000", "--out", str(tmp_path / "c"), "--no-progress")
     assert result.returncode == 0, result.stderr
-    assert (tmp_path / "c" / "compare.csv").read_text().count("\n") == 4
+    assert (tmp_path / "c" / "compare.csv").read_text().count("\n") == 6  # header, 3 methods, 2 stretched twins
 
 
 @pytest.mark.parametrize("command", ["sweep", "compare"])
@@ -46,7 +46,7 @@ def test_a_negative_thread_count_runs_nothing(tmp_path, command):
     assert "wrote" not in result.stdout and not (tmp_path / "o").exists()
 
 
-@pytest.mark.parametrize("grid, words", [("e1=0:1:0", "has n = 0"), ("e1=0:1", "invalid type"), ("=1", "expected KEY=")])
+@pytest.mark.parametrize("grid, words", [("e1=0:1:0", "n must be a whole number of at least 1"), ("e1=0:1", "needs a count: lo:hi:n"), ("=1", "expected KEY=")])
 def test_an_empty_or_bad_grid_runs_nothing_and_says_why(tmp_path, grid, words):
     line = one_line_error(trajscale("sweep", "paper_sim2", "--grid", grid, "--out", str(tmp_path / "s")), "sweep")
     assert words in line, line

@@ -9,8 +9,9 @@ import pytest
 from trajscale import compare, sweep
 from trajscale.scenario import ScenarioError
 
-ROW_KEYS = {"method", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit"}
-METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "hyperbolic", "smooth", "nearest")
+ROW_KEYS = {"method", "status", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit", "error"}
+# each error-based method is followed by its stretched twin (the plan retimed to the same time)
+METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "semi_constant/stretched", "hyperbolic", "hyperbolic/stretched", "smooth", "smooth/stretched", "nearest", "nearest/stretched")
 
 
 @pytest.fixture(scope="module")
@@ -29,12 +30,12 @@ def test_compare_writes_every_method_at_every_grid_point(compared):
     out, rows = compared
     assert (out / "compare.png").is_file()
     data = json.loads((out / "compare.json").read_text())
-    assert data == rows and len(rows) == 8 * 27
+    assert data == rows and len(rows) == len(METHODS) * 27
     assert ROW_KEYS <= set(rows[0])
     assert [r["method"] for r in rows[::27]] == list(METHODS)
     with open(out / "compare.csv") as f:
         assert len(list(csv.DictReader(f))) == len(rows)
-    assert all(r["finished"] for r in rows)
+    assert all(r["finished"] and r["status"] == "ok" for r in rows)
 
 
 def test_offline_methods_are_faster_and_toppra_fastest(compared):
@@ -59,7 +60,8 @@ def test_pareto_front_matches_brute_force():
 
 def test_compare_takes_its_unknowns_as_options(tmp_path):
     rows = compare.run("paper_sim2", tmp_path / "c", payloads=[0.0, 2.0], frictions=[0.0], limit_scales=[1.0], progress=False, figures=False, echo=False)
-    assert [(r["method"], r["payload"]) for r in rows] == [(m, p) for m in ("none", "scaled", "nearest") for p in (0.0, 2.0)]
+    methods = ("none", "scaled", "scaled/stretched", "nearest", "nearest/stretched")
+    assert [(r["method"], r["payload"]) for r in rows] == [(m, p) for m in methods for p in (0.0, 2.0)]
     heavy, light = pick(rows, "none", 2.0, 0.0), pick(rows, "none", 0.0, 0.0)
     assert heavy["max_error_2nd_half"] > light["max_error_2nd_half"]
 

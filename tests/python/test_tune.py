@@ -19,7 +19,7 @@ from trajscale.results import read_table
 SCRIPT = Path(sys.executable).with_name("trajscale")
 SPACE = ["e1=0.1:2", "e2=2:20", "t_check=0.01:0.5:log", "slowdown=0.5:0.95", "speedup=1.01:1.5"]
 PAPER = scenario.builtin("paper_sim2")
-SMALL_GRID = tune.unknowns_grid(payloads=(0.0, 0.5), frictions=(0.0, 1.5), limit_scales=(1.0, 0.8))
+SMALL_GRID = tune.unknowns_grid(PAPER, payloads=(0.0, 0.5), frictions=(0.0, 1.5), limit_scales=(1.0, 0.8))
 
 
 def study_of(out):

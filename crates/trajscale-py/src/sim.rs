@@ -121,9 +121,27 @@ impl Scenario {
         self.inner.runs.iter().map(|r| r.name.clone()).collect()
     }
 
+    /// The `[unknowns]` grid: `{"payload": [...], "friction": [...], "limit_scale": [...]}`, only
+    /// the unknowns the table lists (kg, N·m·s/rad, 1).
+    #[getter]
+    fn unknowns<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        for (name, values) in self.inner.unknowns.lists() {
+            if !values.is_empty() {
+                out.set_item(name, values.to_vec())?;
+            }
+        }
+        Ok(out)
+    }
+
     /// The timing of run `run` (`none`, `error`, `nearest`, `hollerbach`, `torque_limited`, `toppra`).
     fn timing(&self, run: &str) -> PyResult<&'static str> {
         Ok(self.inner.find(run).map_err(to_py)?.timing.name())
+    }
+
+    /// The legend of run `run` in figures (its `label`, default its name).
+    fn label(&self, run: &str) -> PyResult<String> {
+        Ok(self.inner.find(run).map_err(to_py)?.label.clone())
     }
 
     /// The resolved settings of run `run` as JSON text (every table, defaults filled in).
@@ -202,8 +220,10 @@ impl Scenario {
     /// such as `scaler.t_check` or `plant.payload.mass`, a `[scaler]` key, or `payload`,
     /// `friction`, `limit_scale`; `None` removes a key), on `threads` threads (0: every core;
     /// more are capped). A row whose settings are invalid, or whose run fails, gives
-    /// `{"error": message}` (the message names the key).
-    #[pyo3(signature = (run, rows, offline = None, threads = 0))]
+    /// `{"error": message}` (the message names the key). With `durations` (one travel time [s]
+    /// per row), each row runs as its equal-time baseline instead: the run's path retimed
+    /// uniformly to that duration, no feedback (`stretched`).
+    #[pyo3(signature = (run, rows, offline = None, threads = 0, durations = None))]
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
@@ -211,12 +231,18 @@ impl Scenario {
         rows: &Bound<'py, PyList>,
         offline: Option<PyRef<'py, NativePath>>,
         threads: usize,
+        durations: Option<Vec<f64>>,
     ) -> PyResult<Bound<'py, PyList>> {
         let overrides: Vec<Vec<(String, Option<Value>)>> =
             rows.iter().map(|row| overrides_of(row.cast::<PyDict>()?)).collect::<PyResult<_>>()?;
         let the_run = self.inner.find(run).map_err(to_py)?;
         let offline = offline.map(|p| p.inner.clone());
-        let prepared = py.detach(|| self.inner.variants(the_run, &overrides, offline)).map_err(to_py)?;
+        let prepared = py
+            .detach(|| match &durations {
+                Some(d) => self.inner.stretched_variants(the_run, &overrides, d),
+                None => self.inner.variants(the_run, &overrides, offline),
+            })
+            .map_err(to_py)?;
         let results = interruptible(py, |cancel| scenario::simulate_many(&prepared, threads, cancel))?;
         let out = PyList::empty(py);
         for result in results {

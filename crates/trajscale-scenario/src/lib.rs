@@ -1,5 +1,5 @@
 //! trajscale scenarios: one TOML schema (`[robot]`, `[path]`, `[controller]`, `[plant]`, `[error]`,
-//! `[scaler]`, `[torque_limited]`, `[sim]`, `[[runs]]`) parsed once, with every error naming the
+//! `[scaler]`, `[torque_limited]`, `[sim]`, `[[runs]]`, `[unknowns]`) parsed once, with every error naming the
 //! file and the key path; the robots, paths and runs built from it and simulated.
 //!
 //! Unlike the core, this crate reads files: the scenario, the URDF and CSV files it names
@@ -14,6 +14,7 @@ mod error;
 mod load;
 mod run;
 mod schema;
+mod unknowns;
 
 pub use build::{shipped_robots, unit_label, Robot};
 pub use csv::read_csv_path;
@@ -22,6 +23,7 @@ pub use load::{Run, Scenario, TimingKind, TIMINGS};
 pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
 pub use schema::*;
 pub use toml::Value;
+pub use unknowns::Unknowns;
 
 /// The keys of `[scaler]` (an override may name them without the `scaler.` prefix).
 pub const SCALER_KEYS: &[&str] = &[

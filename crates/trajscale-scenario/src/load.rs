@@ -8,6 +8,7 @@ use toml::{Table, Value};
 
 use crate::error::{Error, KeyError, KeyResult, Result};
 use crate::schema::{choice, Settings};
+use crate::unknowns::Unknowns;
 
 /// How a run is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,6 +56,8 @@ pub struct Run {
     pub name: String,
     /// How it is timed.
     pub timing: TimingKind,
+    /// Its legend in figures (`label`; default: its name).
+    pub label: String,
     /// Its settings: the scenario's tables with the run's own over them.
     pub settings: Settings,
     merged: Table,
@@ -73,6 +76,8 @@ pub struct Scenario {
     pub base_dir: PathBuf,
     /// Its runs, in file order.
     pub runs: Vec<Run>,
+    /// The grid of unknowns of `compare` (`[unknowns]`).
+    pub unknowns: Unknowns,
 }
 
 impl Scenario {
@@ -92,12 +97,24 @@ impl Scenario {
         let name = take_string(&mut table, "name").map_err(file)?;
         let description = take_string(&mut table, "description").map_err(file)?.unwrap_or_default();
         let name = name.ok_or_else(|| Error::new(source, "name", "is missing (the scenario's name)"))?;
+        let unknowns = match table.remove("unknowns") {
+            Some(Value::Table(t)) => deserialize::<Unknowns>(&t).and_then(|u| u.validate().map(|_| u)),
+            Some(other) => Err(KeyError::new("", format!("must be a table, got {}", other.type_str()))),
+            None => Ok(Unknowns::default()),
+        };
+        let unknowns = unknowns.map_err(|e| e.under("unknowns").in_file(source))?;
         let runs = match table.remove("runs") {
             Some(Value::Array(runs)) if !runs.is_empty() => runs,
             _ => return Err(Error::new(source, "runs", "needs at least one run ([[runs]] tables)")),
         };
-        let mut scenario =
-            Scenario { name, description, source: source.into(), base_dir: base_dir.into(), runs: Vec::new() };
+        let mut scenario = Scenario {
+            name,
+            description,
+            source: source.into(),
+            base_dir: base_dir.into(),
+            runs: Vec::new(),
+            unknowns,
+        };
         for (i, run) in runs.into_iter().enumerate() {
             let run = scenario.run(i, run, &table).map_err(file)?;
             scenario.runs.push(run);
@@ -121,6 +138,7 @@ impl Scenario {
             KeyError::new(format!("{prefix}.timing"), format!("is missing (one of {})", timing_names()))
         })?;
         let timing = parse_timing(&timing).map_err(|e| e.under(&prefix))?;
+        let label = take_string(&mut own, "label").map_err(|e| e.under(&prefix))?.unwrap_or_else(|| name.clone());
         let mut merged = base.clone();
         merge(&mut merged, own.clone());
         let settings = settings_of(&merged).map_err(|e| {
@@ -132,7 +150,7 @@ impl Scenario {
                 KeyError::new(e.key, format!("{} (in run {name:?})", e.message))
             }
         })?;
-        Ok(Run { name, timing, settings, merged })
+        Ok(Run { name, timing, label, settings, merged })
     }
 
     /// The run called `name`.

@@ -36,6 +36,8 @@ pub struct Prepared {
     pub robot: Robot,
     path: BuiltPath,
     offline: Option<PiecewisePath>,
+    /// The plan's travel time when it is stretched (retimed uniformly, no feedback) [s].
+    stretch: Option<f64>,
     max_time: f64,
     source: String,
 }
@@ -78,6 +80,7 @@ impl Scenario {
             robot,
             path,
             offline,
+            stretch: None,
             max_time: 0.0,
             source: self.source.clone(),
         };
@@ -117,6 +120,26 @@ impl Scenario {
                 self.prepare_like(&base, run, settings)
             })
             .collect())
+    }
+
+    /// [`Scenario::variants`] of run `run`, each as the equal-time baseline: the run's path
+    /// retimed uniformly (constant rate `T_path / T`, no feedback) to the travel time `T` [s] in
+    /// `durations` (one per row), with the row's plant and controller.
+    pub fn stretched_variants(
+        &self,
+        run: &Run,
+        rows: &[Vec<(String, Option<Value>)>],
+        durations: &[f64],
+    ) -> Result<Vec<Result<Prepared>>> {
+        if rows.len() != durations.len() {
+            return Err(Error::new(
+                &self.source,
+                "",
+                format!("{} rows but {} durations to stretch to", rows.len(), durations.len()),
+            ));
+        }
+        let variants = self.variants(run, rows, None)?;
+        Ok(variants.into_iter().zip(durations).map(|(prepared, &duration)| prepared?.stretched(duration)).collect())
     }
 
     /// Short names of overrides as full key paths: `payload` → `plant.payload.mass`, `limit_scale`
@@ -191,6 +214,35 @@ impl Prepared {
         &self.path.path
     }
 
+    /// This run as its equal-time baseline: the path retimed uniformly to `duration` [s] (rate
+    /// `T_path / duration`), run at that fixed timing with no feedback, on the same plant,
+    /// controller and error metric.
+    pub fn stretched(mut self, duration: f64) -> Result<Prepared> {
+        if !(duration.is_finite() && duration > 0.0) {
+            let message = format!("the travel time to stretch run {:?} to must be > 0 s, got {duration}", self.name);
+            return Err(Error::new(&self.source, "stretched", message));
+        }
+        self.timing = TimingKind::None;
+        self.offline = None;
+        self.stretch = Some(duration);
+        self.check().map_err(|e| e.in_file(&self.source))?;
+        Ok(self)
+    }
+
+    /// The travel time [s] of the plan when stretched ([`Prepared::stretched`]).
+    pub fn stretch(&self) -> Option<f64> {
+        self.stretch
+    }
+
+    /// The path a fixed timing follows: the plan stretched to its duration, if it is.
+    fn fixed_path(&self) -> KeyResult<PiecewisePath> {
+        let path = &self.path.path;
+        match self.stretch {
+            Some(duration) => path.time_scaled(path.duration() / duration).map_err(|e| core("stretched", e)),
+            None => Ok(path.clone()),
+        }
+    }
+
     /// Cross-table checks (sizes against the robot, the timing's needs) and the run's length.
     fn check(&mut self) -> KeyResult<()> {
         let s = &self.settings;
@@ -215,7 +267,7 @@ impl Prepared {
         build::metric(s, &self.robot, &self.path)?;
         let duration = self.path.path.duration();
         let slowest = match self.timing {
-            TimingKind::None => duration,
+            TimingKind::None => self.stretch.unwrap_or(duration),
             TimingKind::Toppra | TimingKind::Hollerbach => self.offline.as_ref().map_or(duration, |p| p.duration()),
             TimingKind::Error | TimingKind::Nearest => duration / s.scaler.min_rate,
             TimingKind::TorqueLimited => duration / DEFAULT_MIN_RATE,
@@ -299,7 +351,7 @@ impl Prepared {
                 .map_err(|e| core("", e))
         };
         match self.timing {
-            TimingKind::None => go(&mut FixedTiming::new(path, metric)),
+            TimingKind::None => go(&mut FixedTiming::new(self.fixed_path()?, metric)),
             TimingKind::Toppra => go(&mut FixedTiming::new(self.offline.clone().unwrap_or(path), metric)),
             TimingKind::Hollerbach => {
                 let samples = path.knots().len().saturating_sub(1).saturating_mul(10).saturating_add(1);
