@@ -55,7 +55,7 @@ def measured(f) -> tuple[float, float]:
 def tune_speed(backend: Backend, trials: int, robust: bool, batch: int) -> dict:
     """Trials per wall second and CPU seconds per trial of the search loop (Optuna and the
     simulations; no output files)."""
-    points = tune.unknowns_grid() if robust else [{}]
+    points = tune.unknowns_grid(PAPER) if robust else [{}]
     problem = tune.Problem(PAPER, "scaled", tune.parse_space(SPACE), constraints=[tune.parse_constraint("max_error_2nd_half<=5")], points=points)
     with tempfile.TemporaryDirectory() as tmp:
         study = tune.open_study(problem, Path(tmp) / "study.journal", seed=0)

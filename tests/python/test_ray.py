@@ -1,5 +1,6 @@
-"""The Ray backend on a local runtime (2 CPUs, no dashboard): a sweep and a tune give exactly the
-local backend's results, in the same order, and a chunk whose worker dies is run again."""
+"""The Ray backend on a local runtime (2 CPUs, no dashboard): a sweep, a tune and a compare give
+exactly the local backend's results, in the same order, and a chunk whose worker dies is run
+again."""
 
 import os
 import sys
@@ -8,7 +9,7 @@ import pytest
 
 ray = pytest.importorskip("ray")
 
-from trajscale import sweep, tune  # noqa: E402
+from trajscale import compare, scenario, sweep, tune  # noqa: E402
 from trajscale.backends import Backend, map_chunks  # noqa: E402
 from trajscale.results import read_table  # noqa: E402
 
@@ -34,9 +35,17 @@ def test_a_sweep_gives_the_local_rows_in_the_same_order(tmp_path):
     assert read_table(tmp_path / "ray" / "results.parquet") == read_table(tmp_path / "local" / "results.parquet")
 
 
+def test_a_compare_gives_the_local_rows_with_their_stretched_twins(tmp_path):
+    kwargs = dict(payloads=[0.0, 0.5], frictions=[1.5], limit_scales=[1.0, 0.8], progress=False, figures=False, echo=False)
+    local = compare.run("paper_sim2", tmp_path / "local", backend=Backend(), **kwargs)
+    on_ray = compare.run("paper_sim2", tmp_path / "ray", backend=RAY, **kwargs)
+    assert len(local) == 5 * 4 and on_ray == local
+    assert (tmp_path / "ray" / "compare.csv").read_bytes() == (tmp_path / "local" / "compare.csv").read_bytes()
+
+
 def test_a_tune_gives_the_local_trials(tmp_path):
     space = tune.parse_space(["e1=0.1:2", "slowdown=0.5:0.95"])
-    grid = tune.unknowns_grid((0.0, 0.5), (1.5,), (1.0,))
+    grid = tune.unknowns_grid(scenario.builtin("paper_sim2"), (0.0, 0.5), (1.5,), (1.0,))
     kwargs = dict(trials=6, batch=3, robust=True, unknowns=grid, constraints=[tune.parse_constraint("max_error_2nd_half<=6")], progress=False, echo=False)
     local = tune.run("paper_sim2", space, tmp_path / "local", backend=Backend(), **kwargs)
     on_ray = tune.run("paper_sim2", space, tmp_path / "ray", backend=RAY, **kwargs)

@@ -49,7 +49,10 @@ fn baselines_match_the_core_description() {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../python/trajscale/scenarios/paper_sim2.toml"),
     )
     .unwrap()
-    .replace("name = \"nearest\"\ntiming = \"nearest\"", "name = \"h\"\ntiming = \"hollerbach\"\n[[runs]]\nname = \"tl\"\ntiming = \"torque_limited\"\nplant.payload.mass = 0.5");
+    .replace(
+        "name = \"nearest\"\nlabel = \"with improved time scaling (nearest point)\"\ntiming = \"nearest\"",
+        "name = \"h\"\ntiming = \"hollerbach\"\n[[runs]]\nname = \"tl\"\ntiming = \"torque_limited\"\nplant.payload.mass = 0.5",
+    );
     let scenario = Scenario::parse(&text, "mem.toml", std::path::Path::new(".")).unwrap();
     let cancel = AtomicBool::new(false);
     let (h, _) = scenario.simulate("h", None, &cancel).unwrap();

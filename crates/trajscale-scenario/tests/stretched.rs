@@ -48,7 +48,7 @@ fn a_stretched_run_needs_a_positive_time_and_one_per_row() {
 
 fn with_unknowns(table: &str) -> Result<Scenario, trajscale_scenario::Error> {
     let text = format!(
-        "name = \"u\"\n[robot]\nname = \"positioning_tool\"\n[path.paper_circle]\n{table}\n[[runs]]\nname = \"a\"\ntiming = \"none\"\n"
+        "name = \"u\"\n{table}\n[robot]\nname = \"positioning_tool\"\n[path.paper_circle]\n[[runs]]\nname = \"a\"\ntiming = \"none\"\n"
     );
     Scenario::parse(&text, "u.toml", Path::new("."))
 }

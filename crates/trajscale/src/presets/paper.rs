@@ -1,5 +1,9 @@
-//! One run of the paper's task on the positioning tool, from a plain description: the piece
-//! that scenario files, `reproduce`, comparisons and sweeps all call.
+//! One run of the paper's task on the positioning tool, described directly on the core and
+//! independently of the scenario runner (`trajscale-scenario`, which `run`, `reproduce`,
+//! `compare`, `sweep` and `tune` use): the reference its tests check the shipped paper scenarios
+//! against bit for bit, and the workload of the simulation benchmark and the profiling example.
+//! Its run length and Hollerbach's sample count restate the runner's rules on purpose, so that
+//! the test compares two derivations.
 
 use super::PaperTask;
 use crate::controller::{ComputedTorque, PidConfig};
