@@ -22,6 +22,7 @@ from trajscale import backends, options, stretched
 from trajscale import scenario as scenarios
 from trajscale.backends import Backend
 from trajscale.batch import threads_for
+from trajscale.extras import require
 from trajscale.results import settings_columns, write_table
 from trajscale.output import dumps, open_folder
 from trajscale.scenario import ScenarioError
@@ -123,6 +124,7 @@ def run(
     (``stretched.csv``) and both in ``pareto.png`` at the end, and returns every result. The
     default metric leaves out the first half of the motion, where a robot that starts off the
     path has the same large error under every setting."""
+    require("pyarrow", "sweep", "trajscale sweep")
     threads = threads_for(threads)
     backend = backend or Backend(threads=threads)
     loaded = scenario_path if isinstance(scenario_path, scenarios.Scenario) else scenarios.load(scenario_path)

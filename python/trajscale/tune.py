@@ -20,6 +20,7 @@ from trajscale import scenario as scenarios
 from trajscale._core import SCALER_KEYS
 from trajscale.backends import Backend
 from trajscale.output import dumps, open_folder
+from trajscale.extras import require
 from trajscale.results import settings_columns, write_table
 from trajscale.scenario import Scenario, ScenarioError
 from trajscale.sweep import pareto_front
@@ -409,6 +410,8 @@ def run(
     of the check run. A trial whose settings the core rejects, or whose run fails, is recorded
     with its error (``failed`` in ``tune.json``); ``fail_fast`` stops after the first. Returns
     what ``tune.json`` holds, plus ``interrupted``."""
+    for module in ("optuna", "pyarrow"):
+        require(module, "tune", "trajscale tune")
     if metric not in options.METRICS:
         raise _spec_error("--metric", metric, f"choose from {', '.join(options.METRICS)}")
     if trials < 1 or batch < 1:
