@@ -537,9 +537,11 @@ def _figure(rows: list[dict[str, Any]], front: list[dict[str, Any]], chosen: dic
 def _echo(report: dict[str, Any], out: Path) -> None:
     metric, unit = report["metric"], report["unit"]
     each = f"worst case over {report['points']} unknowns" if report["points"] > 1 else "nominal"
-    print(f"{report['trials']} trials of {report['run']} ({each}); Pareto front of the feasible trials ({len(report['front'])}):")
+    print(f"{report['trials']} trials of {report['run']} ({each}); Pareto front of the feasible trials ({len(report['front'])}), beside the plan stretched to the same time:")
     for r in report["front"][:10]:
-        print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {unit}  trial {r['trial']}")
+        twin = r[f"stretched_{metric}"]
+        beside = f"stretched {twin:7.3f}" if twin is not None else "stretched       -"
+        print(f"  travel {r['travel_time']:7.3f} s  {metric} {r[metric]:7.3f} {unit}  {beside}  trial {r['trial']}")
     ref = report["reference"]
     if ref.get("worst"):
         print(f"the scenario's settings: travel {ref['worst']['travel_time']:.3f} s, {metric} {_finite(ref['worst'][metric]):.3f} {unit}")
