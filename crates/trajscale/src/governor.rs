@@ -44,6 +44,11 @@ impl RateLimits {
     }
 }
 
+/// Most cells of computed speed caps (each samples the path three times).
+pub const MAX_CELLS: usize = 1_000_000;
+/// Most coordinates of a tool map of a tool speed cap.
+pub const MAX_TOOL_DIM: usize = 1_024;
+
 /// Speed caps known in advance along the path: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n` equal
 /// cells of `[0, T_orig]`. A cap computed from the path is the smallest over its whole (closed)
 /// cell, so it holds between the cells' ends too.
@@ -92,6 +97,12 @@ impl SpeedCaps {
     pub fn tool_speed<P: Path, K: TaskMap + ?Sized>(path: &P, map: &K, v_max: f64, cells: usize) -> Result<Self> {
         check_len("tool map dof", path.dof(), map.dof())?;
         check_positive("tool_speed", v_max)?;
+        if !(1..=MAX_TOOL_DIM).contains(&map.dim()) {
+            return Err(Error::invalid(
+                "tool_dim",
+                format!("the tool map gives {} coordinates; it must give 1 to {MAX_TOOL_DIM}", map.dim()),
+            ));
+        }
         let (dof, dim, duration) = (path.dof(), map.dim(), path.duration());
         let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
         let (mut lo, mut hi) = (vec![0.0; dim], vec![0.0; dim]);
@@ -111,6 +122,30 @@ impl SpeedCaps {
         let gap = |a: &[f64], b: &[f64]| crate::metric::distance(a, b);
         let caps = (0..cells).map(|k| v_max / cell_bound(&slopes, dim, k, norm, gap)).collect();
         Self::from_cells(duration, caps)
+    }
+
+    /// The caps of `path` from joint velocity limits [joint unit/s] (`len = dof`), a tool speed
+    /// limit [task unit/s] through a task map and a tool angular speed limit [rad/s] through a
+    /// rotation map (see [`SpeedCaps::tool_angular_speed`]), the smallest in each cell, over
+    /// `cells` cells; at least one must be given.
+    pub fn for_path<P: Path, K: TaskMap + ?Sized>(
+        path: &P,
+        joint_velocity: Option<&[f64]>,
+        tool: Option<(&K, f64)>,
+        angular: Option<(&K, f64)>,
+        cells: usize,
+    ) -> Result<Self> {
+        let joint = joint_velocity.map(|v| Self::joint_velocity(path, v, cells)).transpose()?;
+        let tool = tool.map(|(map, v)| Self::tool_speed(path, map, v, cells)).transpose()?;
+        let angular = angular.map(|(map, w)| Self::tool_angular_speed(path, map, w, cells)).transpose()?;
+        let mut caps: Option<SpeedCaps> = None;
+        for c in [joint, tool, angular].into_iter().flatten() {
+            caps = Some(match caps {
+                Some(a) => a.min(&c)?,
+                None => c,
+            });
+        }
+        caps.ok_or_else(|| Error::invalid("caps", "set joint_velocity, tool_speed or tool_angular_speed"))
     }
 
     /// A tool angular speed limit `w_max` [rad/s] (finite, > 0) through `rotation`, a task map of
@@ -165,8 +200,14 @@ fn sample_slopes(
     if cells == 0 {
         return Err(Error::invalid("cells", "must be at least 1"));
     }
+    if cells > MAX_CELLS {
+        return Err(Error::invalid("cells", format!("must be at most {MAX_CELLS}, got {cells}")));
+    }
     let points = 2 * cells + 1;
-    let mut rows = vec![0.0; points * width];
+    let mut rows = Vec::new();
+    rows.try_reserve_exact(points.saturating_mul(width))
+        .map_err(|_| Error::invalid("cells", format!("{cells} cells of {width} values do not fit in memory")))?;
+    rows.resize(points * width, 0.0);
     for (i, row) in rows.chunks_exact_mut(width).enumerate() {
         slope(duration * i as f64 / (points - 1) as f64, row);
     }
@@ -309,6 +350,9 @@ pub struct Progress {
     pub stopped: bool,
     /// `s` has reached `T_orig`.
     pub finished: bool,
+    /// The deadline (`max_duration`) cannot be met any more, even at the fastest the rate
+    /// limits, the override and the caps allow (false without a deadline).
+    pub late: bool,
 }
 
 /// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
@@ -395,8 +439,8 @@ impl Governor {
         if !(rate.is_finite() && rate >= 0.0) {
             return Err(Error::invalid("rate", format!("the governed rate must be finite and >= 0, got {rate}")));
         }
-        if !accel.is_finite() {
-            return Err(Error::invalid("accel", format!("the rate acceleration must be finite, got {accel}")));
+        if !(accel.abs() <= limits.accel * (1.0 + 1e-9)) {
+            return Err(Error::invalid("accel", format!("the rate acceleration must be within ±rate_accel, got {accel}")));
         }
         if let Some(level) = fallback.filter(|l| !(l.is_finite() && *l >= 0.0)) {
             return Err(Error::invalid("fallback", format!("must be finite and >= 0, got {level}")));
@@ -431,10 +475,6 @@ impl Governor {
         }
         self.speed_override = factor;
         Ok(())
-    }
-
-    pub(crate) fn limits(&self) -> RateLimits {
-        self.limits
     }
 
     pub(crate) fn speed_override(&self) -> f64 {
@@ -472,6 +512,41 @@ impl Governor {
     pub(crate) fn braking(&self) -> (f64, f64) {
         let p = self.limits.profile(self.rate, self.accel, 0.0);
         (p.duration(), p.distance())
+    }
+
+    /// Time [s] to cover `remaining` [s] of the path if the rate heads to `decision` [1] (times
+    /// the override) now and brakes to rest at the end (caps not counted; `+inf` at override 0).
+    pub(crate) fn arrival(&self, remaining: f64, decision: f64) -> f64 {
+        let v = decision * self.speed_override;
+        if !(v > 0.0) {
+            return f64::INFINITY;
+        }
+        let (reach, brake) = (self.limits.profile(self.rate, self.accel, v), self.limits.profile(v, 0.0, 0.0));
+        let cruise = remaining - reach.distance() - brake.distance();
+        // Too short to reach `v`: the two profiles' durations bound the time from above.
+        reach.duration() + brake.duration() + cruise.max(0.0) / v
+    }
+
+    /// A lower bound [s] of the time from `s` [s] to the end (`remaining` [s] of the path to go)
+    /// at the fastest rate `max_rate` [1] allows: the profile's, or every cell ahead at its cap.
+    pub(crate) fn fastest(&self, s: f64, remaining: f64, max_rate: f64) -> f64 {
+        let profile = self.arrival(remaining, max_rate);
+        let Some(caps) = &self.caps else {
+            return profile;
+        };
+        let v = max_rate * self.speed_override;
+        let cell = caps.duration / caps.caps.len() as f64;
+        let first = caps.cell(s);
+        let capped: f64 = caps.caps[first..]
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| {
+                let start = ((first + i) as f64 * cell).max(s);
+                let end = ((first + i + 1) as f64 * cell).min(self.duration);
+                (end - start).max(0.0) / c.min(v)
+            })
+            .sum();
+        profile.max(capped)
     }
 
     /// Moves the rate on by `dt` [s] from original time `s` [s] towards the check's `decision`
