@@ -35,7 +35,7 @@ def test_more_threads_than_cores_are_capped():
 def test_compare_with_a_huge_thread_count_runs_on_the_cores(tmp_path):
     result = trajscale("compare", "paper_sim2", "--payload", "0", "--friction", "0", "--limit-scale", "1", "--threads", "100000", "--out", str(tmp_path / "c"), "--no-progress")
     assert result.returncode == 0, result.stderr
-    assert (tmp_path / "c" / "compare.csv").read_text().count("\n") == 6  # header, 3 methods, 2 stretched twins
+    assert (tmp_path / "c" / "compare.csv").read_text().count("\n") == 8  # header, 4 methods, 3 stretched twins
 
 
 @pytest.mark.parametrize("command", ["sweep", "compare"])

@@ -11,7 +11,7 @@ from trajscale.scenario import ScenarioError
 
 ROW_KEYS = {"method", "status", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit", "error"}
 # each error-based method is followed by its stretched twin (the plan retimed to the same time)
-METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "semi_constant/stretched", "hyperbolic", "hyperbolic/stretched", "smooth", "smooth/stretched", "nearest", "nearest/stretched")
+METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "semi_constant/stretched", "hyperbolic", "hyperbolic/stretched", "smooth", "smooth/stretched", "nearest", "nearest/stretched", "speed_aware", "speed_aware/stretched")
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def test_pareto_front_matches_brute_force():
 
 def test_compare_takes_its_unknowns_as_options(tmp_path):
     rows = compare.run("paper_sim2", tmp_path / "c", payloads=[0.0, 2.0], frictions=[0.0], limit_scales=[1.0], progress=False, figures=False, echo=False)
-    methods = ("none", "scaled", "scaled/stretched", "nearest", "nearest/stretched")
+    methods = ("none", "scaled", "scaled/stretched", "nearest", "nearest/stretched", "speed_aware", "speed_aware/stretched")
     assert [(r["method"], r["payload"]) for r in rows] == [(m, p) for m in methods for p in (0.0, 2.0)]
     heavy, light = pick(rows, "none", 2.0, 0.0), pick(rows, "none", 0.0, 0.0)
     assert heavy["max_error_2nd_half"] > light["max_error_2nd_half"]

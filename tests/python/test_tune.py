@@ -32,7 +32,7 @@ def study_of(out):
 def tuned(out):
     """paper_sim2 with its [scaler] table replaced by the written scaler.toml, as a user would."""
     source = Path(PAPER.source)
-    text = re.sub(r"^\[scaler\]\n(?:[^\[\n].*\n|\n)*", "", source.read_text(), flags=re.M)
+    text = re.sub(r"^\[scaler(?:\.[a-z_]+)?\]\n(?:[^\[\n].*\n|\n)*", "", source.read_text(), flags=re.M)
     assert "t_check" not in text
     return scenario.Scenario.parse(text + (out / "scaler.toml").read_text(), "tuned.toml", str(source.parent))
 
@@ -186,7 +186,7 @@ def test_the_cli_names_a_bad_spec_and_exits_2(tmp_path):
 
 
 def test_cli_tune_writes_its_files(tmp_path):
-    result = subprocess.run([str(SCRIPT), "tune", "paper_sim2", "--space", "e1=0.1:2", "--space", "policy=semi_constant,hyperbolic", "--trials", "6", "--out", str(tmp_path / "out"), "--no-progress"], capture_output=True, text=True, timeout=120)
+    result = subprocess.run([str(SCRIPT), "tune", "paper_sim2", "--space", "e1=0.1:2", "--space", "slowdown=0.5:0.95", "--trials", "6", "--out", str(tmp_path / "out"), "--no-progress"], capture_output=True, text=True, timeout=120)
     tmp_path = tmp_path / "out"
     assert result.returncode == 0, result.stderr
     for name in ("study.journal", "simulations.parquet", "simulations.csv", "trials.parquet", "trials.csv", "pareto.parquet", "pareto.csv", "pareto.png", "check.parquet", "check.csv", "scaler.toml", "tune.json"):
