@@ -211,6 +211,12 @@ typedef struct TsScalerConfig {
      * Largest rate jerk `|s⃛|` [1/s²] of the governed rate; 0 with `rate_accel` = 0: none.
      */
     double rate_jerk;
+    /**
+     * A deadline [s] of clock time for the whole motion (from `t = 0`): the rate's floor rises
+     * so that it ends by then, within `max_rate`. Exactly 0 means none (the default);
+     * otherwise finite, > 0 and at least `duration / max_rate`.
+     */
+    double max_duration;
 } TsScalerConfig;
 
 /**
@@ -359,6 +365,11 @@ typedef struct TsProgress {
      * `s` has reached `T_orig`.
      */
     bool finished;
+    /**
+     * The deadline (`max_duration`) cannot be met any more, even at the fastest the rate
+     * limits, the override and the caps allow (false without a deadline).
+     */
+    bool late;
 } TsProgress;
 
 /**
@@ -579,8 +590,9 @@ struct TsPolicy ts_policy_hyperbolic(double e_ok,
                                      double max_factor);
 
 /**
- * The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
- * check, rates in [0.05, 4.0], no rate slew (0), no rate limits (0, 0). Not validated here.
+ * The core's defaults (`trajscale::ScalerConfig`) around `duration` [s], `t_check` [s] and
+ * `policy`: mode total, no initial check, rates in [0.05, 4.0], no rate slew (0), no rate
+ * limits (0, 0), no deadline (0). Not validated here.
  */
 struct TsScalerConfig ts_scaler_config_default(double duration,
                                                double t_check,

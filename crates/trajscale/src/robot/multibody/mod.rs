@@ -2,7 +2,7 @@
 //! and locked joints merged into their parent body, mimic joints following their leader),
 //! gravity `(0, 0, −9.81)` m/s² along the URDF world's z.
 //!
-//! The model is immutable after construction. Its algorithms work in a [`Workspace`] sized for
+//! The model is immutable after construction. Its algorithms work in a `Workspace` sized for
 //! the model when it is built (Pinocchio's `Data`), so nothing allocates and there is no joint
 //! ceiling. Coordinates are numbered depth first from the root, children by joint name, as
 //! Pinocchio numbers them; a mimic joint is no coordinate. Joint friction, rotor inertia and
@@ -91,12 +91,12 @@ impl fmt::Display for Warning {
         match self {
             Warning::NegativeInertia { link, eigenvalue, scale } => write!(
                 f,
-                "link `{link}`: its rotational inertia has the eigenvalue {eigenvalue:e} kg·m² (largest {scale:e}), \
+                "link `{link}`: its rotational inertia has the eigenvalue {eigenvalue:.3e} kg·m² (largest {scale:.3e}), \
                  negative within rounding; kept as given"
             ),
             Warning::InertiaTriangle { link, moments: [a, b, c] } => write!(
                 f,
-                "link `{link}`: principal moments {a:e}, {b:e}, {c:e} kg·m² break the triangle inequality; kept as given"
+                "link `{link}`: principal moments {a:.3e}, {b:.3e}, {c:.3e} kg·m² break the triangle inequality; kept as given"
             ),
         }
     }
@@ -182,6 +182,8 @@ pub struct Multibody {
     frame_names: Vec<String>,
     tool: FrameId,
     warnings: Vec<Warning>,
+    /// Whether any body is a mimic joint's (else body `k` is coordinate `k`, multiplier 1).
+    mimic: bool,
     scratch: Scratch,
 }
 

@@ -1,0 +1,73 @@
+"""The simulated plant on every shipped arm and on a test arm with a light last link
+(``tests/data/urdf/light_wrist.urdf``, 1.4e-4 kg·m² at its last joint): ``trajscale compare``'s
+default grid (viscous friction up to 3 N·m·s/rad on every revolute joint, payload, torque limits)
+finishes every run with the default ``[sim]`` (RK4, ``substeps = "auto"``), and explicit RK4 at
+one step per period fails there with the one-line diagnosis naming the key to change."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from trajscale import compare, robots, scenario, simulate
+
+LIGHT_WRIST = Path(__file__).resolve().parents[1] / "data" / "urdf" / "light_wrist.urdf"
+START = {"ur5": [0.0, -1.57, 1.57, -1.57, -1.57, 0.0], "panda": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], "iiwa": [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0]}
+START["light_wrist"] = START["panda"]
+
+
+def write_scenario(tmp_path: Path, arm: str, sim: str = "") -> Path:
+    """A 1.5 s joint motion of ``arm`` (0.4 rad on every joint and back), runs ``none`` and ``error``."""
+    start = np.asarray(START[arm])
+    points = [start.tolist(), (start + 0.4).tolist(), start.tolist()]
+    robot = f'urdf = "{LIGHT_WRIST}"\ntool_frame = "panda_link7"' if arm == "light_wrist" else f'name = "{arm}"'
+    text = f"""name = "plant_{arm}"
+[robot]
+{robot}
+[path.waypoints]
+times = [0.0, 0.75, 1.5]
+points = {points}
+boundary = "clamped"
+[error]
+space = "joint"
+unit = "deg"
+[scaler]
+t_check = 0.05
+e1 = 0.05
+e2 = 0.5
+speedup = 1.05
+slowdown = 0.77
+[sim]
+extra_time = 0.3
+{sim}
+[[runs]]
+name = "none"
+timing = "none"
+[[runs]]
+name = "error"
+timing = "error"
+"""
+    path = tmp_path / f"{arm}.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("arm", [*robots.available(), "light_wrist"])
+def test_the_default_compare_grid_finishes_on_every_arm(tmp_path, arm):
+    rows = compare.run(str(write_scenario(tmp_path, arm)), tmp_path / "out", threads=1, progress=False, figures=False, echo=False)
+    assert len(rows) == 2 * len(compare.grid())
+    assert max(r["friction"] for r in rows) == 3.0
+    bad = [r for r in rows if not (r["finished"] and np.isfinite(r["max_error"]))]
+    assert not bad, bad
+
+
+def test_one_rk4_step_per_period_on_the_light_wrist_names_the_time_joint_and_key(tmp_path):
+    loaded = scenario.load(write_scenario(tmp_path, "light_wrist", 'substeps = 1\n[plant.friction]\nviscous = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]'))
+    with pytest.raises(scenario.ScenarioError) as caught:
+        simulate(loaded, "none")
+    message = str(caught.value)
+    assert "\n" not in message.strip()
+    for part in ("diverged at t = ", "joint 7", "sim.substeps", "implicit_euler"):
+        assert part in message, message
