@@ -1,5 +1,5 @@
 //! trajscale scenarios: one TOML schema (`[robot]`, `[path]`, `[controller]`, `[plant]`, `[error]`,
-//! `[scaler]`, `[torque_limited]`, `[sim]`, `[[runs]]`) parsed once, with every error naming the
+//! `[scaler]`, `[torque_limited]`, `[sim]`, `[[runs]]`, `[unknowns]`) parsed once, with every error naming the
 //! file and the key path; the robots, paths and runs built from it and simulated.
 //!
 //! Unlike the core, this crate reads files: the scenario, the URDF and CSV files it names
@@ -20,6 +20,7 @@ mod load;
 mod pose_csv;
 mod run;
 mod schema;
+mod unknowns;
 
 pub use build::{shipped_robots, unit_label, Robot};
 pub use counts::MAX_SUBSTEPS;
@@ -30,6 +31,7 @@ pub use load::{Run, Scenario, TimingKind, TIMINGS};
 pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
 pub use schema::*;
 pub use toml::Value;
+pub use unknowns::Unknowns;
 
 /// The keys of `[scaler]` by short name (an override may use it instead of the key path), each
 /// with its key path: read from the core's `ScalerConfig` (its default and every policy kind's
