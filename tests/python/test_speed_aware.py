@@ -167,4 +167,4 @@ def test_every_shipped_scenario_has_a_speed_aware_run():
     for name in scenario.builtin_names():
         loaded = scenario.builtin(name)
         assert "speed_aware" in loaded.runs, name
-        assert scenario.settings(loaded, "speed_aware")["scaler"]["policy"] == "speed_aware", name
+        assert scenario.settings(loaded, "speed_aware")["scaler"]["policy"]["kind"] == "speed_aware", name
