@@ -5,7 +5,7 @@
 //! Run: `cargo run --release -p trajscale --example 02_governed_rate`.
 
 use trajscale::{Boundary, ErrorMetric, JointSpace, PiecewisePath, Policy, RateLimits, Reference, ScalerConfig};
-use trajscale::{SpeedCaps, TimeScaler, TrackingScaler};
+use trajscale::{Governed, RateMode, SpeedCaps, TimeScaler, TrackingScaler};
 
 const CAP: f64 = 0.8; // joint velocity limit [rad/s]
 
@@ -16,7 +16,8 @@ fn main() -> Result<(), trajscale::Error> {
     let caps = SpeedCaps::joint_velocity(&path, &[CAP, CAP], 1000)?; // before the motion: it allocates
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
     let limits = RateLimits { accel: 2.0, jerk: 20.0 }; // |s̈| ≤ 2 /s, |s⃛| ≤ 20 /s²
-    let scaler = TimeScaler::with_rate_limits(ScalerConfig::new(2.0, 0.05, policy), limits)?;
+    let scaler =
+        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(limits), ..ScalerConfig::new(2.0, 0.05, policy) })?;
     let mut tracking = TrackingScaler::new(path, scaler, ErrorMetric::new(JointSpace { dof: 2 }, 0.1)?, None)?;
     tracking.set_caps(&caps)?;
     tracking.set_override(0.8)?; // the operator's speed slider, in [0, 1]; may change at any time

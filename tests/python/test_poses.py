@@ -239,8 +239,7 @@ unit = "mm"
 angle_scale = 1.0
 [scaler]
 t_check = 0.05
-e1 = 0.5
-e2 = 2.0
+policy = { e1 = 0.5, e2 = 2.0 }
 [plant.friction]
 viscous = [0.5, 0.5, 0.5, 0.2, 0.2, 0.2]
 [[runs]]

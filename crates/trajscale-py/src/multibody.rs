@@ -401,7 +401,10 @@ impl Multibody {
                 Ok(quaternion) => samples.with_orientation(quaternion).py()?,
                 Err(_) => {
                     let orientations = quaternions("path.orientations", o).map_err(|_| {
-                        shape_error("orientations", "`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)".into())
+                        shape_error(
+                            "orientations",
+                            "`orientations` must be None, \"seed\", a quaternion (4,) or (n, 4)".into(),
+                        )
                     })?;
                     CartesianSamples { orientations: Some(orientations), ..samples }
                 }

@@ -59,7 +59,8 @@ pub fn parse_csv_path(text: &str, dof: usize) -> Result<PiecewisePath, (usize, S
         width = Some(cells.len());
         let mut values = Vec::with_capacity(cells.len());
         for (column, cell) in cells.iter().enumerate() {
-            let v: f64 = cell.parse().map_err(|_| (row, format!("column {}: {} is not a number", column + 1, shown(cell))))?;
+            let v: f64 =
+                cell.parse().map_err(|_| (row, format!("column {}: {} is not a number", column + 1, shown(cell))))?;
             if !v.is_finite() {
                 return Err((row, format!("column {}: {} is not a finite number", column + 1, shown(cell))));
             }

@@ -13,7 +13,9 @@ const SLACK: f64 = 1e-9;
 
 /// The first joint of `q` outside `[lower, upper]`: `(joint, value, lower, upper)`.
 fn outside(q: &[f64], lower: &[f64], upper: &[f64]) -> Option<(usize, f64, f64, f64)> {
-    (0..q.len()).find(|&j| !(q[j] >= lower[j] - SLACK && q[j] <= upper[j] + SLACK)).map(|j| (j, q[j], lower[j], upper[j]))
+    (0..q.len())
+        .find(|&j| !(q[j] >= lower[j] - SLACK && q[j] <= upper[j] + SLACK))
+        .map(|j| (j, q[j], lower[j], upper[j]))
 }
 
 fn describe(robot: &Robot, (j, v, lo, hi): (usize, f64, f64, f64)) -> String {

@@ -569,7 +569,10 @@ impl CartesianSpec {
                 if total > MAX_CARTESIAN_SAMPLES {
                     return Err(KeyError::new(
                         "samples",
-                        format!("{total} samples over {} segments, at most {MAX_CARTESIAN_SAMPLES} in all", points.len() - 1),
+                        format!(
+                            "{total} samples over {} segments, at most {MAX_CARTESIAN_SAMPLES} in all",
+                            points.len() - 1
+                        ),
                     ));
                 }
                 for (i, p) in points.iter().enumerate() {

@@ -15,10 +15,26 @@ const SOURCES: [&str; 2] = [
 ];
 
 const TOKENS: &[&str] = &[
-    "\n[sim]\nsubsteps = 1e9\n", "\n[sim]\nsubsteps = 2.0\n", "\n[sim]\nsubsteps = 2.5\n", "\n[plant.payload]\nmass = 1e300\n",
-    "\n[path.paper_circle]\nsamples = 1e15\n", "\n[scaler.nearest]\nsamples = 1e12\n", "= [[[[[[[[", "]]]]", "\"", "'''",
-    "inf", "nan", "-0.0", "1e999", "99999999999999999999", "\u{feff}", "\r\n", "\n[[runs]]\nname = \"x\"\ntiming = \"error\"\n",
-    "\n[path]\nallow_beyond_limits = true\n", "{a = {b = {c = {}}}}",
+    "\n[sim]\nsubsteps = 1e9\n",
+    "\n[sim]\nsubsteps = 2.0\n",
+    "\n[sim]\nsubsteps = 2.5\n",
+    "\n[plant.payload]\nmass = 1e300\n",
+    "\n[path.paper_circle]\nsamples = 1e15\n",
+    "\n[scaler.nearest]\nsamples = 1e12\n",
+    "= [[[[[[[[",
+    "]]]]",
+    "\"",
+    "'''",
+    "inf",
+    "nan",
+    "-0.0",
+    "1e999",
+    "99999999999999999999",
+    "\u{feff}",
+    "\r\n",
+    "\n[[runs]]\nname = \"x\"\ntiming = \"error\"\n",
+    "\n[path]\nallow_beyond_limits = true\n",
+    "{a = {b = {c = {}}}}",
 ];
 
 fn config() -> ProptestConfig {

@@ -440,7 +440,10 @@ impl Governor {
             return Err(Error::invalid("rate", format!("the governed rate must be finite and >= 0, got {rate}")));
         }
         if !(accel.abs() <= limits.accel * (1.0 + 1e-9)) {
-            return Err(Error::invalid("accel", format!("the rate acceleration must be within ±rate_accel, got {accel}")));
+            return Err(Error::invalid(
+                "accel",
+                format!("the rate acceleration must be within ±rate_accel, got {accel}"),
+            ));
         }
         if let Some(level) = fallback.filter(|l| !(l.is_finite() && *l >= 0.0)) {
             return Err(Error::invalid("fallback", format!("must be finite and >= 0, got {level}")));

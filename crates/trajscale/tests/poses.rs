@@ -16,8 +16,8 @@ use trajscale::robot::multibody::{
     rotation_from_quaternion, CartesianSamples, FramePoseMap, FrameRotation, IkOptions, PoseCombine,
 };
 use trajscale::{
-    Dynamics, ErrorMetric, FramePoint, Multibody, Path, Policy, RateLimits, Reference, ScalerConfig, SpeedCaps,
-    TaskMap, TimeScaler, TrackingScaler,
+    Dynamics, ErrorMetric, FramePoint, Multibody, Path, Policy, RateLimits, RateMode, Reference, ScalerConfig,
+    SpeedCaps, TaskMap, TimeScaler, TrackingScaler,
 };
 
 const UR5: &str = include_str!("../../../python/trajscale/data/robots/ur5.urdf");
@@ -283,7 +283,9 @@ fn angular_speed_caps_are_never_exceeded() {
         // Tracked exactly: the scaler speeds up to its largest rate, and the cap must hold it back.
         let policy = Policy::SemiConstant { e1: 1.0, e2: 2.0, speedup: 1.2, slowdown: 0.8 };
         let config = ScalerConfig::new(path.duration(), 0.05, policy);
-        let scaler = TimeScaler::with_rate_limits(config, RateLimits { accel: 5.0, jerk: 50.0 }).unwrap();
+        let scaler =
+            TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 5.0, jerk: 50.0 }), ..config })
+                .unwrap();
         let map = FramePoint::new(model.clone(), "tool0", [0.0; 3]).unwrap();
         let mut tracker =
             TrackingScaler::new(path.clone(), scaler, ErrorMetric::new(map, 0.01).unwrap(), None).unwrap();

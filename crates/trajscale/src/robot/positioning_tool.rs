@@ -125,7 +125,10 @@ impl PositioningTool {
     pub fn with_payload(self, m_p: f64) -> Result<Self> {
         check_non_negative("payload", &[m_p])?;
         if m_p > super::MAX_MASS {
-            return Err(crate::error::Error::invalid("payload", format!("{m_p:e} kg is beyond {:e} kg", super::MAX_MASS)));
+            return Err(crate::error::Error::invalid(
+                "payload",
+                format!("{m_p:e} kg is beyond {:e} kg", super::MAX_MASS),
+            ));
         }
         Ok(Self { payload: m_p, ..self })
     }

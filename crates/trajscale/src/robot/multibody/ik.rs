@@ -431,7 +431,10 @@ fn circle_with(
         return Err(Error::TooFewPoints { field: "circle.samples", min: 3, got: samples });
     }
     if samples > MAX_CARTESIAN_SAMPLES {
-        return Err(Error::invalid("circle.samples", format!("must be at most {MAX_CARTESIAN_SAMPLES}, got {samples}")));
+        return Err(Error::invalid(
+            "circle.samples",
+            format!("must be at most {MAX_CARTESIAN_SAMPLES}, got {samples}"),
+        ));
     }
     let n = scale(1.0 / norm, normal);
     let seed = if n[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };

@@ -506,7 +506,9 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
     if mass > MAX_MASS || ic.iter().flatten().any(|v| v.abs() > MAX_INERTIA) {
         return Err(Error::invalid(
             "urdf.link",
-            format!("link `{name}`: mass {mass:e} kg or an inertia entry beyond {MAX_MASS:e} kg, {MAX_INERTIA:e} kg·m²"),
+            format!(
+                "link `{name}`: mass {mass:e} kg or an inertia entry beyond {MAX_MASS:e} kg, {MAX_INERTIA:e} kg·m²"
+            ),
         ));
     }
     let moments = symmetric_eigenvalues(&ic);

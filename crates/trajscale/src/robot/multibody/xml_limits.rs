@@ -40,7 +40,10 @@ pub(super) fn check(xml: &str) -> Result<()> {
             Ok(_) => {}
             Err(e) => {
                 let message: String = e.to_string().chars().take(200).collect();
-                return Err(Error::invalid("urdf", format!("not a valid URDF: not XML at byte {}: {message}", reader.error_position())));
+                return Err(Error::invalid(
+                    "urdf",
+                    format!("not a valid URDF: not XML at byte {}: {message}", reader.error_position()),
+                ));
             }
         }
         if elements > MAX_URDF_ELEMENTS {
@@ -51,8 +54,28 @@ pub(super) fn check(xml: &str) -> Result<()> {
 
 /// Attributes of URDF elements that hold numbers (one or more, space separated).
 const NUMERIC: &[&str] = &[
-    "value", "ixx", "ixy", "ixz", "iyy", "iyz", "izz", "xyz", "rpy", "quat_xyzw", "lower", "upper", "effort",
-    "velocity", "damping", "friction", "multiplier", "offset", "radius", "length", "size", "scale",
+    "value",
+    "ixx",
+    "ixy",
+    "ixz",
+    "iyy",
+    "iyz",
+    "izz",
+    "xyz",
+    "rpy",
+    "quat_xyzw",
+    "lower",
+    "upper",
+    "effort",
+    "velocity",
+    "damping",
+    "friction",
+    "multiplier",
+    "offset",
+    "radius",
+    "length",
+    "size",
+    "scale",
 ];
 
 /// Where the first number of the URDF that is not one is: `link `l1`: <mass value="abc">`, for
