@@ -51,7 +51,8 @@ typedef struct TsTimeScaler TsTimeScaler;
 typedef struct TsTrackingScaler TsTrackingScaler;
 
 /**
- * Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT` or `TS_POLICY_HYPERBOLIC`.
+ * Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT`, `TS_POLICY_HYPERBOLIC` or
+ * `TS_POLICY_SPEED_AWARE`.
  */
 typedef int32_t TsPolicyKind;
 
@@ -98,6 +99,27 @@ typedef struct TsHyperbolic {
 } TsHyperbolic;
 
 /**
+ * Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
+ * the largest rate whose predicted speed-dependent error is within
+ * `max(target − static part, speed_error)`. The policy gives the rate itself (the mode does not
+ * apply), within `[min_rate, max_rate]`.
+ */
+typedef struct TsSpeedAware {
+    /**
+     * Total error to aim at [%, or the error's unit] (finite, > 0).
+     */
+    double target;
+    /**
+     * Speed-dependent error always allowed [error unit] (finite, > 0).
+     */
+    double speed_error;
+    /**
+     * Time constant of the fit's forgetting [s] (finite, > 0; the core's default 1).
+     */
+    double memory;
+} TsSpeedAware;
+
+/**
  * The parameters of a `TsPolicy`; the member read is the one its `kind` names.
  */
 typedef union TsPolicyParams {
@@ -109,6 +131,10 @@ typedef union TsPolicyParams {
      * Read when `kind == TS_POLICY_HYPERBOLIC`.
      */
     struct TsHyperbolic hyperbolic;
+    /**
+     * Read when `kind == TS_POLICY_SPEED_AWARE`.
+     */
+    struct TsSpeedAware speed_aware;
 } TsPolicyParams;
 
 /**
@@ -185,6 +211,12 @@ typedef struct TsScalerConfig {
      * Largest rate jerk `|s⃛|` [1/s²] of the governed rate; 0 with `rate_accel` = 0: none.
      */
     double rate_jerk;
+    /**
+     * A deadline [s] of clock time for the whole motion (from `t = 0`): the rate's floor rises
+     * so that it ends by then, within `max_rate`. Exactly 0 means none (the default);
+     * otherwise finite, > 0 and at least `duration / max_rate`.
+     */
+    double max_duration;
 } TsScalerConfig;
 
 /**
@@ -333,6 +365,11 @@ typedef struct TsProgress {
      * `s` has reached `T_orig`.
      */
     bool finished;
+    /**
+     * The deadline (`max_duration`) cannot be met any more, even at the fastest the rate
+     * limits, the override and the caps allow (false without a deadline).
+     */
+    bool late;
 } TsProgress;
 
 /**
@@ -373,6 +410,37 @@ typedef struct TsTick {
 } TsTick;
 
 /**
+ * The speed-aware policy's estimate after the last check.
+ */
+typedef struct TsSpeedEstimate {
+    /**
+     * Whether there is one (false before the first check, or for another policy: then every
+     * other field is 0).
+     */
+    bool valid;
+    /**
+     * The part of the error no rate removes [error unit].
+     */
+    double static_error;
+    /**
+     * Sensitivity to the reference speed `‖θ'(s)‖·ṡ` [error unit per unit/s].
+     */
+    double speed_gain;
+    /**
+     * Sensitivity to the reference acceleration `‖θ''(s)‖·ṡ²` [error unit per unit/s²].
+     */
+    double accel_gain;
+    /**
+     * Speed-dependent part predicted at the last check [error unit].
+     */
+    double speed_error;
+    /**
+     * What the speed-dependent part may be [error unit].
+     */
+    double budget;
+} TsSpeedEstimate;
+
+/**
  * End conditions of a spline through waypoints: `TS_BOUNDARY_CLAMPED` or `TS_BOUNDARY_NATURAL`.
  */
 typedef int32_t TsBoundary;
@@ -386,6 +454,12 @@ typedef int32_t TsBoundary;
  * Eq. 21: rate factor `e_ok / e`, clamped; parameters in `params.hyperbolic`.
  */
 #define TS_POLICY_HYPERBOLIC 1
+
+/**
+ * docs/speed-aware.md: the rate from a fit of the error against speed; parameters in
+ * `params.speed_aware`.
+ */
+#define TS_POLICY_SPEED_AWARE 2
 
 /**
  * Eq. 24 literally: `T_new = T_old / c` (the default, to reproduce the paper).
@@ -516,8 +590,9 @@ struct TsPolicy ts_policy_hyperbolic(double e_ok,
                                      double max_factor);
 
 /**
- * The spec's defaults around `duration` [s], `t_check` [s] and `policy`: mode total, no initial
- * check, rates in [0.05, 4.0], no rate slew (0), no rate limits (0, 0). Not validated here.
+ * The core's defaults (`trajscale::ScalerConfig`) around `duration` [s], `t_check` [s] and
+ * `policy`: mode total, no initial check, rates in [0.05, 4.0], no rate slew (0), no rate
+ * limits (0, 0), no deadline (0). Not validated here.
  */
 struct TsScalerConfig ts_scaler_config_default(double duration,
                                                double t_check,
@@ -908,6 +983,34 @@ TsStatus ts_time_scaler_finished(const struct TsTimeScaler *h,
  */
 TsStatus ts_time_scaler_s(const struct TsTimeScaler *h,
                           double *out);
+
+/**
+ * A speed-aware policy with `target > 0` and `speed_error > 0` [error unit] and `memory > 0`
+ * [s] (e.g. 1). Not validated here.
+ */
+struct TsPolicy ts_policy_speed_aware(double target,
+                                      double speed_error,
+                                      double memory);
+
+/**
+ * Writes the speed-aware estimate of a time scaler into `*out` (`valid` false if none).
+ * Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_time_scaler_estimate(const struct TsTimeScaler *h,
+                                 struct TsSpeedEstimate *out);
+
+/**
+ * Writes the speed-aware estimate of a tracking scaler into `*out` (`valid` false if none).
+ * Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
+ *
+ * # Safety
+ * `h` must be NULL or a live handle; `out` NULL or writable.
+ */
+TsStatus ts_tracking_estimate(const struct TsTrackingScaler *h,
+                              struct TsSpeedEstimate *out);
 
 /**
  * A static, NUL-terminated English name of status `code` (`"unknown status"` for an unknown
