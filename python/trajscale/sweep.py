@@ -91,11 +91,13 @@ def combinations(grid: dict[str, list[Any]]) -> Iterator[dict[str, Any]]:
 
 
 def check_grid(loaded: scenarios.Scenario, run_name: str, grid: dict[str, list[Any]]) -> None:
-    """Each value of each key against the scenario's schema (one at a time, the run's other
-    settings as they are); the error names the key."""
+    """Each value of each key against the scenario's schema (one key at a time, the other keys at
+    their first value, since some keys go together, such as ``rate_accel`` and ``rate_jerk``); the
+    error names the key."""
+    first = {key: values[0] for key, values in grid.items() if values}
     for key, values in grid.items():
         try:
-            loaded.check(run_name, [{key: v} for v in values])
+            loaded.check(run_name, [{**first, key: v} for v in values])
         except ScenarioError as err:
             raise _error(key, str(err).removeprefix(f"{loaded.source}: ")) from None
 

@@ -39,7 +39,10 @@ def cli_without(hidden, *args):
 def test_a_missing_extra_is_one_line_naming_it(tmp_path, hidden, args, extra):
     done = cli_without(hidden, *args, "--out", str(tmp_path / "out"))
     lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2 and len(lines) == 1, done.stderr
+    if args[0] == "run":  # runs fail alone: the failed run's line, then the count of failures
+        assert done.returncode == 1 and len(lines) == 2 and "1 of" in lines[1], done.stderr
+    else:
+        assert done.returncode == 2 and len(lines) == 1, done.stderr
     assert f"needs the `{hidden[0]}` package: pip install 'trajscale[{extra}]'" in lines[0]
 
 

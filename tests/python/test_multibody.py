@@ -3,6 +3,8 @@ continuous, branches, fixed links) at a few hundred random states; inverse kinem
 Cartesian paths; bad URDFs and bad input give typed errors naming the culprit."""
 
 import re
+import runpy
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -249,9 +251,10 @@ def test_a_users_urdf_loads_by_path(tmp_path):
     np.testing.assert_array_equal(robot.frame_position(np.zeros(robot.dof)), robot.frame_position(np.zeros(robot.dof), "tool"))
 
 
-def test_readme_robot_example_runs():
-    readme = Path(__file__).parents[2] / "README.md"
-    block = next(b for b in re.findall(r"```python\n(.*?)```", readme.read_text(), flags=re.S) if "robots.load" in b)
-    namespace: dict = {}
-    exec(compile(block, "README.md", "exec"), namespace)
+def test_your_urdf_example_runs(monkeypatch):
+    """The README points at examples/03_your_urdf.py for a user's robot; it runs on the Panda's file."""
+    example = Path(__file__).parents[2] / "examples" / "03_your_urdf.py"
+    monkeypatch.setattr(sys, "argv", [str(example)])
+    namespace = runpy.run_path(str(example), run_name="__main__")
     assert isinstance(namespace["path"], ts.Spline) and namespace["tau"].shape == (7,)
+    assert namespace["on_circle"] < 1e-6  # the IK put the tool on the circle [m]

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from trajscale import compare, robots, scenario, simulate
+from trajscale import compare, robots, scenario, simulate, tune
 
 LIGHT_WRIST = Path(__file__).resolve().parents[1] / "data" / "urdf" / "light_wrist.urdf"
 START = {"ur5": [0.0, -1.57, 1.57, -1.57, -1.57, 0.0], "panda": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], "iiwa": [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0]}
@@ -35,6 +35,8 @@ space = "joint"
 unit = "deg"
 [scaler]
 t_check = 0.05
+[scaler.policy]
+kind = "semi_constant"
 e1 = 0.05
 e2 = 0.5
 speedup = 1.05
@@ -42,6 +44,10 @@ slowdown = 0.77
 [sim]
 extra_time = 0.3
 {sim}
+[unknowns]  # the grid compare used by default before scenarios had one, friction up to 3
+payload = [0.0, 0.5, 1.0]
+friction = [0.0, 1.5, 3.0]
+limit_scale = [1.0, 0.8, 0.6]
 [[runs]]
 name = "none"
 timing = "none"
@@ -56,8 +62,10 @@ timing = "error"
 
 @pytest.mark.parametrize("arm", [*robots.available(), "light_wrist"])
 def test_the_default_compare_grid_finishes_on_every_arm(tmp_path, arm):
-    rows = compare.run(str(write_scenario(tmp_path, arm)), tmp_path / "out", threads=1, progress=False, figures=False, echo=False)
-    assert len(rows) == 2 * len(compare.grid())
+    path = write_scenario(tmp_path, arm)
+    rows = compare.run(str(path), tmp_path / "out", threads=1, progress=False, figures=False, echo=False)
+    # Its two runs and the error-based run's stretched twin at every point of the default grid.
+    assert len(rows) == 3 * len(tune.unknowns_grid(scenario.load(str(path))))
     assert max(r["friction"] for r in rows) == 3.0
     bad = [r for r in rows if not (r["finished"] and np.isfinite(r["max_error"]))]
     assert not bad, bad

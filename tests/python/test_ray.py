@@ -39,7 +39,8 @@ def test_a_compare_gives_the_local_rows_with_their_stretched_twins(tmp_path):
     kwargs = dict(payloads=[0.0, 0.5], frictions=[1.5], limit_scales=[1.0, 0.8], progress=False, figures=False, echo=False)
     local = compare.run("paper_sim2", tmp_path / "local", backend=Backend(), **kwargs)
     on_ray = compare.run("paper_sim2", tmp_path / "ray", backend=RAY, **kwargs)
-    assert len(local) == 5 * 4 and on_ray == local
+    # paper_sim2's runs none, scaled, nearest, speed_aware and the three error-based runs' twins
+    assert len(local) == 7 * 4 and on_ray == local
     assert (tmp_path / "ray" / "compare.csv").read_bytes() == (tmp_path / "local" / "compare.csv").read_bytes()
 
 

@@ -119,7 +119,7 @@ def test_nominally_speed_aware_is_dominated_neither_by_its_stretched_twin_nor_by
 @pytest.mark.parametrize("name", sorted(PAPER_RUN))
 def test_at_the_median_over_the_compare_grid_speed_aware_is_not_dominated(name):
     loaded = scenario.builtin(name)
-    points = compare.grid()
+    points = tune.unknowns_grid(loaded)  # compare's default grid: the scenario's [unknowns]
     sa = loaded.evaluate("speed_aware", points)
     paper = loaded.evaluate(PAPER_RUN[name], points)
     twins = loaded.evaluate("none", [{**stretched_override(loaded, r["travel_time"]), **p} for r, p in zip(sa, points)])

@@ -12,8 +12,8 @@ JERK = 20.0
 def test_a_sweep_over_rate_accel_runs_and_each_trace_respects_its_bound(tmp_path):
     results = sweep.run("paper_sim2", {"rate_accel": ACCELS, "rate_jerk": [JERK]}, tmp_path, run_name="scaled", progress=False, echo=False)
     assert sorted(r["params"]["rate_accel"] for r in results) == ACCELS
-    assert all(r["metrics"]["finished"] for r in results), results
-    times = {r["params"]["rate_accel"]: r["metrics"]["travel_time"] for r in results}
+    assert all(r["status"] == "ok" and r["finished"] for r in results), results
+    times = {r["params"]["rate_accel"]: r["travel_time"] for r in results}
     assert times[0.5] > times[2.0]  # a gentler rate takes longer to reach the same decisions
     loaded = scenario.builtin("paper_sim2")
     for accel in ACCELS:

@@ -242,7 +242,7 @@ public:
     Status stop(StopReport &out) noexcept { return detail::record(ts_time_scaler_stop(handle_.get(), &out)); }
     /// Progress after the last update (NaN and false if empty).
     Progress progress() const noexcept {
-        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false};
+        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false, false};
         detail::record(ts_time_scaler_progress(handle_.get(), &out));
         return out;
     }
@@ -390,7 +390,7 @@ public:
     Status stop(StopReport &out) noexcept { return detail::record(ts_tracking_stop(handle_.get(), &out)); }
     /// Progress after the last update (NaN and false if empty).
     Progress progress() const noexcept {
-        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false};
+        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false, false};
         detail::record(ts_tracking_progress(handle_.get(), &out));
         return out;
     }

@@ -150,6 +150,8 @@ fn count(obj: &Bound<'_, PyAny>, field: &'static str, min: usize, max: usize) ->
 /// `pending` and raised by the binding.
 struct CallbackMap {
     function: Py<PyAny>,
+    /// The argument it was given as (`map`, `tool_map`), named by its errors.
+    field: &'static str,
     dof: usize,
     dim: usize,
     pending: Arc<Pending>,
@@ -158,10 +160,10 @@ struct CallbackMap {
 impl CallbackMap {
     fn call(&self, py: Python<'_>, q: &[f64], out: &mut [f64]) -> PyResult<()> {
         let result = self.function.bind(py).call1((PyArray1::from_slice(py, q),));
-        let point = result.map_err(|err| callback_error(py, err, "map", format!("failed at q = {q:?}")))?;
-        read_into(&point, "map", out)?;
+        let point = result.map_err(|err| callback_error(py, err, self.field, format!("failed at q = {q:?}")))?;
+        read_into(&point, self.field, out)?;
         match out.iter().position(|v| !v.is_finite()) {
-            Some(index) => Err(to_py(Error::NonFinite { field: "map", index })),
+            Some(index) => Err(to_py(Error::NonFinite { field: self.field, index })),
             None => Ok(()),
         }
     }
@@ -223,7 +225,7 @@ fn to_metric(error: &Bound<'_, PyAny>, dof: usize, pending: &Arc<Pending>) -> Py
                 return Err(config_error("dim", "a callable task map needs `dim`"));
             };
             let function = task.map.clone_ref(error.py());
-            (Box::new(CallbackMap { function, dof, dim, pending: pending.clone() }), true)
+            (Box::new(CallbackMap { function, field: "map", dof, dim, pending: pending.clone() }), true)
         }
     };
     if dyn_map.dof() != dof {
@@ -363,7 +365,7 @@ impl TrackingScaler {
             return Err(config_error("tool_dim", "a callable tool map needs `tool_dim`"));
         };
         let function = map.clone().unbind();
-        Ok(Box::new(CallbackMap { function, dof: self.q.len(), dim, pending: pending.clone() }))
+        Ok(Box::new(CallbackMap { function, field: "tool_map", dof: self.q.len(), dim, pending: pending.clone() }))
     }
 }
 

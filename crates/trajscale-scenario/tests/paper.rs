@@ -36,7 +36,7 @@ fn paper_scenarios_match_the_core_description_of_the_experiment() {
         let (trace, metrics) = shipped(scenario).simulate(run, None, &cancel).unwrap();
         let mut reference = trajscale::Trace::default();
         PaperRun::new(timing).simulate_into(&mut reference, &|| false).unwrap();
-        assert_eq!(trace, reference, "{scenario}/{run}");
+        assert_same(&trace, &reference, &format!("{scenario}/{run}"));
         let summary = reference.summary(1e-3);
         assert_eq!(metrics.travel_time, summary.travel_time);
         assert_eq!(metrics, summary);
@@ -58,7 +58,7 @@ fn baselines_match_the_core_description() {
     let (h, _) = scenario.simulate("h", None, &cancel).unwrap();
     let paper = PaperRun::new(Timing::Nominal);
     let reference = PaperRun { timing: paper.hollerbach_timing().unwrap(), ..paper }.simulate().unwrap();
-    assert_eq!(h, reference);
+    assert_same(&h, &reference, "hollerbach");
     let (tl, _) = scenario.simulate("tl", None, &cancel).unwrap();
     let reference = PaperRun {
         payload: 0.5,
@@ -66,5 +66,11 @@ fn baselines_match_the_core_description() {
     }
     .simulate()
     .unwrap();
-    assert_eq!(tl, reference);
+    assert_same(&tl, &reference, "torque_limited");
+}
+
+/// Equal to the bit, NaN included: the speed-aware estimate columns are NaN for the other policies,
+/// and NaN != NaN under `PartialEq`. `{:?}` prints every f64 in its shortest round-trip form.
+fn assert_same(trace: &trajscale::Trace, reference: &trajscale::Trace, what: &str) {
+    assert!(format!("{trace:?}") == format!("{reference:?}"), "{what}: the traces differ");
 }
