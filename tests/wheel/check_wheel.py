@@ -91,7 +91,11 @@ def check_commands(tmp: Path) -> None:
     for extra, args in needs.items():
         done = cli(*args)
         lines = done.stderr.strip().splitlines()
-        ok = done.returncode == 2 and len(lines) == 1 and f"pip install 'trajscale[{extra}]'" in lines[0]
+        if args[0] == "run":  # runs fail alone: the failed run's line, then the count of failures
+            ok = done.returncode == 1 and len(lines) == 2 and "1 of" in lines[1]
+        else:
+            ok = done.returncode == 2 and len(lines) == 1
+        ok = ok and f"pip install 'trajscale[{extra}]'" in lines[0]
         check(f"trajscale {' '.join(args[:2])} without its extra names `trajscale[{extra}]` in one line", ok, done.stderr)
 
 
