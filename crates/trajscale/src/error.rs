@@ -97,8 +97,24 @@ impl Error {
     }
 
     pub(crate) fn invalid(field: &'static str, reason: impl Into<String>) -> Self {
-        Error::InvalidConfig { field, reason: reason.into() }
+        Error::InvalidConfig { field, reason: one_short_line(reason.into()) }
     }
+}
+
+/// Longest reason an error carries [characters]: a reason may quote user data (a URDF's link
+/// name, a parser's view of the document), which must not make the message unbounded.
+const MAX_REASON: usize = 600;
+
+/// `reason` on one line (control characters become spaces), cut to [`MAX_REASON`] characters.
+fn one_short_line(reason: String) -> String {
+    if reason.len() <= MAX_REASON && !reason.chars().any(char::is_control) {
+        return reason;
+    }
+    let mut line: String = reason.chars().take(MAX_REASON).map(|c| if c.is_control() { ' ' } else { c }).collect();
+    if reason.chars().count() > MAX_REASON {
+        line.push_str("...");
+    }
+    line
 }
 
 /// Shorthand for results carrying [`Error`].

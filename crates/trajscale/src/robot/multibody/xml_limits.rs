@@ -39,7 +39,9 @@ pub(super) fn check(xml: &str) -> Result<()> {
             Ok(Event::Eof) => return Ok(()),
             Ok(_) => {}
             Err(e) => {
-                let message: String = e.to_string().chars().take(200).collect();
+                // One line of at most 200 characters: the parser quotes the document's own text.
+                let message: String =
+                    e.to_string().chars().take(200).map(|c| if c.is_control() { ' ' } else { c }).collect();
                 return Err(Error::invalid(
                     "urdf",
                     format!("not a valid URDF: not XML at byte {}: {message}", reader.error_position()),
