@@ -177,6 +177,64 @@ struct Deleter {
     void operator()(H *h) const noexcept { Free(h); }
 };
 
+
+/// The C entry points of the governor's operations on handle type `H`, one specialization a handle.
+template <class H>
+struct GovernorAbi;
+
+template <>
+struct GovernorAbi<TsTimeScaler> {
+    static constexpr auto set_override = ts_time_scaler_set_override;
+    static constexpr auto pause = ts_time_scaler_pause;
+    static constexpr auto resume = ts_time_scaler_resume;
+    static constexpr auto stop = ts_time_scaler_stop;
+    static constexpr auto progress = ts_time_scaler_progress;
+    static constexpr auto speed_factor = ts_time_scaler_speed_factor;
+};
+
+template <>
+struct GovernorAbi<TsTrackingScaler> {
+    static constexpr auto set_override = ts_tracking_set_override;
+    static constexpr auto pause = ts_tracking_pause;
+    static constexpr auto resume = ts_tracking_resume;
+    static constexpr auto stop = ts_tracking_stop;
+    static constexpr auto progress = ts_tracking_progress;
+    static constexpr auto speed_factor = ts_tracking_speed_factor;
+};
+
+/// The governed rate's operations, written once for `TimeScaler` and `TrackingScaler` (`Derived::get()`
+/// is the C handle). They need `rate_accel` and `rate_jerk` in the config; otherwise they return
+/// `Status::InvalidConfig`.
+template <class Derived, class H>
+class Governed {
+public:
+    /// Operator override `factor` [1] in [0, 1], at any time.
+    Status set_override(double factor) noexcept { return record(Abi::set_override(handle(), factor)); }
+    /// Brings the rate to 0 along the jerk-limited profile and holds (the reference stays on the path).
+    Status pause() noexcept { return record(Abi::pause(handle())); }
+    /// Returns from a pause to the governed rate.
+    Status resume() noexcept { return record(Abi::resume(handle())); }
+    /// Brakes for good (until `reset`); `out` says when (after the last update) and where it rests.
+    Status stop(StopReport &out) noexcept { return record(Abi::stop(handle(), &out)); }
+    /// Progress after the last update (NaN and false if empty).
+    Progress progress() const noexcept {
+        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false, false};
+        record(Abi::progress(handle(), &out));
+        return out;
+    }
+    /// The rate as the speed-scaling factor in `unit` (NaN if empty), e.g. for the
+    /// joint_trajectory_controller's `~/speed_scaling_input`; with rate limits its change is bounded
+    /// (|df/dt| <= rate_accel, |d²f/dt²| <= rate_jerk, times 100 in percent).
+    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+        double out = NAN;
+        record(Abi::speed_factor(handle(), static_cast<TsFactorUnit>(unit), &out));
+        return out;
+    }
+
+private:
+    using Abi = GovernorAbi<H>;
+    H *handle() const noexcept { return static_cast<const Derived *>(this)->get(); }
+};
 }  // namespace detail
 
 /// The message of the last failed call of this wrapper on this thread, naming the function and the
@@ -186,7 +244,7 @@ inline const char *last_error_message() noexcept { return detail::message_buffer
 
 /// An on-line time scaler: clock time and a scalar tracking error [%] in, original time `s` [s] out.
 /// Move-only; an empty (default-constructed or moved-from) scaler answers `Status::Null` and NaN.
-class TimeScaler {
+class TimeScaler : public detail::Governed<TimeScaler, TsTimeScaler> {
 public:
     TimeScaler() noexcept = default;
 
@@ -225,33 +283,10 @@ public:
         return out;
     }
 
-    /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
-    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
-    Status set_override(double factor) noexcept {
-        return detail::record(ts_time_scaler_set_override(handle_.get(), factor));
-    }
-    /// Speed caps `ṡ ≤ caps[k]` [1] over `caps.size()` equal cells of `[0, T_orig]` (allocates).
+    /// Speed caps `ṡ ≤ caps[k]` [1] over `caps.size()` equal cells of `[0, T_orig]` (allocates; the
+    /// other governor operations are `detail::Governed`'s).
     Status set_caps(Span<const double> caps) noexcept {
         return detail::record(ts_time_scaler_set_caps(handle_.get(), caps.data(), caps.size()));
-    }
-    /// Brings the rate to 0 along the jerk-limited profile and holds.
-    Status pause() noexcept { return detail::record(ts_time_scaler_pause(handle_.get())); }
-    /// Returns from a pause to the governed rate.
-    Status resume() noexcept { return detail::record(ts_time_scaler_resume(handle_.get())); }
-    /// Brakes for good (until `reset`); `out` says when (after the last update) and where it rests.
-    Status stop(StopReport &out) noexcept { return detail::record(ts_time_scaler_stop(handle_.get(), &out)); }
-    /// Progress after the last update (NaN and false if empty).
-    Progress progress() const noexcept {
-        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false, false};
-        detail::record(ts_time_scaler_progress(handle_.get(), &out));
-        return out;
-    }
-    /// The rate as the speed-scaling factor in `unit` (NaN if empty); with rate limits its change is
-    /// bounded (|df/dt| <= rate_accel, |d²f/dt²| <= rate_jerk, times 100 in percent).
-    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
-        double out = NAN;
-        detail::record(ts_time_scaler_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
-        return out;
     }
     /// Whether this object holds a scaler.
     explicit operator bool() const noexcept { return handle_ != nullptr; }
@@ -272,7 +307,7 @@ private:
 /// A tracking scaler: a fixed path, its time scaler and the joint-space error
 /// `e = 100·‖q − q_ref‖ / error_scale` [%]; measured joints in, `q_ref, dq_ref, ddq_ref` out.
 /// Move-only; an empty (default-constructed or moved-from) scaler answers `Status::Null` and NaN.
-class TrackingScaler {
+class TrackingScaler : public detail::Governed<TrackingScaler, TsTrackingScaler> {
 public:
     TrackingScaler() noexcept = default;
 
@@ -373,33 +408,10 @@ public:
         return out;
     }
 
-    /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
-    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
-    Status set_override(double factor) noexcept {
-        return detail::record(ts_tracking_set_override(handle_.get(), factor));
-    }
-    /// Computes and installs the speed caps of `caps` over the path (allocates: before the motion).
+    /// Computes and installs the speed caps of `caps` over the path (allocates: before the motion; the
+    /// other governor operations are `detail::Governed`'s).
     Status set_caps(const CapsConfig &caps) noexcept {
         return detail::record(ts_tracking_set_caps(handle_.get(), &caps));
-    }
-    /// Brings the rate to 0 along the jerk-limited profile and holds the reference on the path.
-    Status pause() noexcept { return detail::record(ts_tracking_pause(handle_.get())); }
-    /// Returns from a pause to the governed rate.
-    Status resume() noexcept { return detail::record(ts_tracking_resume(handle_.get())); }
-    /// Brakes for good (until `reset`); `out` says when (after the last update) and where it rests.
-    Status stop(StopReport &out) noexcept { return detail::record(ts_tracking_stop(handle_.get(), &out)); }
-    /// Progress after the last update (NaN and false if empty).
-    Progress progress() const noexcept {
-        Progress out{NAN, NAN, NAN, NAN, NAN, false, false, false, false};
-        detail::record(ts_tracking_progress(handle_.get(), &out));
-        return out;
-    }
-    /// The rate as the speed-scaling factor in `unit` (NaN if empty), e.g. for the
-    /// joint_trajectory_controller's `~/speed_scaling_input`; with rate limits its change is bounded.
-    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
-        double out = NAN;
-        detail::record(ts_tracking_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
-        return out;
     }
     /// Whether this object holds a scaler.
     explicit operator bool() const noexcept { return handle_ != nullptr; }

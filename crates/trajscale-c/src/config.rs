@@ -241,20 +241,33 @@ pub extern "C" fn ts_policy_hyperbolic(e_ok: f64, min_factor: f64, max_factor: f
 /// limits (0, 0), no deadline (0). Not validated here.
 #[no_mangle]
 pub extern "C" fn ts_scaler_config_default(duration: f64, t_check: f64, policy: TsPolicy) -> TsScalerConfig {
-    let d = ScalerConfig::default();
-    let (rate_slew, rate_accel, rate_jerk) = d.rate.keys();
+    // Exhaustive: a field added to the core's `ScalerConfig` fails to compile here until the
+    // mirror has it too.
+    let ScalerConfig {
+        duration: _,        // an argument
+        t_check: _,         // an argument
+        policy: _,          // an argument
+        nearest: _,         // `TsNearestConfig`, an argument of the tracking constructors
+        mode,
+        initial_check,
+        min_rate,
+        max_rate,
+        rate,
+        max_duration,
+    } = ScalerConfig::default();
+    let (rate_slew, rate_accel, rate_jerk) = rate.keys();
     TsScalerConfig {
         duration,
         t_check,
         policy,
-        mode: mode_code(d.mode),
-        initial_check: d.initial_check,
-        min_rate: d.min_rate,
-        max_rate: d.max_rate,
+        mode: mode_code(mode),
+        initial_check,
+        min_rate,
+        max_rate,
         rate_slew: rate_slew.unwrap_or(0.0),
         rate_accel: rate_accel.unwrap_or(0.0),
         rate_jerk: rate_jerk.unwrap_or(0.0),
-        max_duration: d.max_duration.unwrap_or(0.0),
+        max_duration: max_duration.unwrap_or(0.0),
     }
 }
 

@@ -5,10 +5,10 @@
 
 use std::ffi::c_void;
 
-use trajscale::{FactorUnit, Governed, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler, TrackingScaler};
+use trajscale::{Error, FactorUnit, Governed, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler};
 
 use crate::scaler::TsTimeScaler;
-use crate::status::{deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
+use crate::status::{act, deref, deref_mut, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
 use crate::tracking::TsTrackingScaler;
 
 /// The unit of a speed-scaling factor: `TS_FACTOR_FRACTION` or `TS_FACTOR_PERCENT`.
@@ -49,17 +49,10 @@ pub struct TsProgress {
 
 impl From<Progress> for TsProgress {
     fn from(p: Progress) -> Self {
-        Self {
-            s: p.s,
-            fraction: p.fraction,
-            rate: p.rate,
-            remaining: p.remaining,
-            remaining_bound: p.remaining_bound,
-            paused: p.paused,
-            stopped: p.stopped,
-            finished: p.finished,
-            late: p.late,
-        }
+        // Exhaustive: a field added to the core's `Progress` fails to compile here until the
+        // mirror has it too.
+        let Progress { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late } = p;
+        Self { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late }
     }
 }
 
@@ -75,7 +68,8 @@ pub struct TsStopReport {
 
 impl From<StopReport> for TsStopReport {
     fn from(r: StopReport) -> Self {
-        Self { t_rest: r.t_rest, s_rest: r.s_rest }
+        let StopReport { t_rest, s_rest } = r; // exhaustive, as for `TsProgress`
+        Self { t_rest, s_rest }
     }
 }
 
@@ -142,6 +136,13 @@ struct CallbackMap {
     dim: usize,
 }
 
+impl CallbackMap {
+    /// The callback `map` (the argument `field`, not NULL) with its `user` pointer.
+    fn new(map: TsTaskMapFn, field: &'static str, user: *mut c_void, dof: usize, dim: usize) -> Result<Self, Fail> {
+        Ok(Self { map: map.ok_or(Fail::Null(field))?, user, dof, dim })
+    }
+}
+
 impl TaskMap for CallbackMap {
     fn dof(&self) -> usize {
         self.dof
@@ -156,81 +157,117 @@ impl TaskMap for CallbackMap {
     }
 }
 
-/// The core's caps from a C description, over `path`.
+/// The core's caps from a C description, over `path` (`SpeedCaps::for_path`).
 ///
 /// # Safety
-/// `joint_velocity` must be NULL or valid for `joint_velocity_len` values; `tool_map` valid.
+/// `joint_velocity` must be NULL or valid for `joint_velocity_len` values; the maps valid.
 unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fail> {
+    let given = |v: f64| v != 0.0; // 0: no such cap
     let joint = if cfg.joint_velocity.is_null() {
         None
     } else {
-        let v = slice(cfg.joint_velocity, cfg.joint_velocity_len, "joint_velocity")?;
-        Some(SpeedCaps::joint_velocity(path, v, cfg.cells)?)
+        Some(slice(cfg.joint_velocity, cfg.joint_velocity_len, "joint_velocity")?)
     };
-    let tool = if cfg.tool_speed == 0.0 {
-        None
-    } else {
-        let map = cfg.tool_map.ok_or(Fail::Null("tool_map"))?;
+    let tool = if given(cfg.tool_speed) {
+        let map = CallbackMap::new(cfg.tool_map, "tool_map", cfg.tool_map_user, path.dof(), cfg.tool_dim)?;
         if cfg.tool_dim == 0 {
-            return Err(
-                trajscale::Error::InvalidConfig { field: "tool_dim", reason: "must be at least 1".into() }.into()
-            );
+            return Err(Error::InvalidConfig { field: "tool_dim", reason: "must be at least 1".into() }.into());
         }
-        let map = CallbackMap { map, user: cfg.tool_map_user, dof: path.dof(), dim: cfg.tool_dim };
-        Some(SpeedCaps::tool_speed(path, &map, cfg.tool_speed, cfg.cells)?)
-    };
-    let angular = if cfg.tool_angular_speed == 0.0 {
-        None
+        Some((map, cfg.tool_speed))
     } else {
-        let map = cfg.rotation_map.ok_or(Fail::Null("rotation_map"))?;
-        let map = CallbackMap { map, user: cfg.rotation_map_user, dof: path.dof(), dim: 9 };
-        Some(SpeedCaps::tool_angular_speed(path, &map, cfg.tool_angular_speed, cfg.cells)?)
+        None
     };
-    let mut caps: Option<SpeedCaps> = None;
-    for c in [joint, tool, angular].into_iter().flatten() {
-        caps = Some(match caps {
-            Some(a) => a.min(&c)?,
-            None => c,
-        });
+    let angular = if given(cfg.tool_angular_speed) {
+        let map = CallbackMap::new(cfg.rotation_map, "rotation_map", cfg.rotation_map_user, path.dof(), 9)?;
+        Some((map, cfg.tool_angular_speed))
+    } else {
+        None
+    };
+    let (tool, angular) = (tool.as_ref().map(|(m, v)| (m, *v)), angular.as_ref().map(|(m, w)| (m, *w)));
+    Ok(SpeedCaps::for_path(path, joint, tool, angular, cfg.cells)?)
+}
+
+impl Governed for TsTimeScaler {
+    fn time_scaler(&self) -> &TimeScaler {
+        &self.inner
     }
-    caps.ok_or_else(|| {
-        trajscale::Error::InvalidConfig {
-            field: "caps",
-            reason: "set joint_velocity, tool_speed or tool_angular_speed".into(),
-        }
-        .into()
-    })
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        &mut self.inner
+    }
 }
 
-/// Runs `f` on the tracking scaler behind `h`.
-unsafe fn on_tracking(
-    name: &'static str,
-    h: *mut TsTrackingScaler,
-    f: impl FnOnce(&mut TrackingScaler<trajscale::PiecewisePath, crate::pose::ErrorMap>) -> Result<(), Fail>,
-) -> TsStatus {
-    guard(name, || {
-        f(&mut deref_mut(h, "h")?.inner)?;
-        Ok(TS_OK)
-    })
+impl Governed for TsTrackingScaler {
+    fn time_scaler(&self) -> &TimeScaler {
+        self.inner.time_scaler()
+    }
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        self.inner.time_scaler_mut()
+    }
 }
 
-/// Runs `f` on the time scaler behind `h`.
-unsafe fn on_scaler(
-    name: &'static str,
-    h: *mut TsTimeScaler,
-    f: impl FnOnce(&mut TimeScaler) -> Result<(), Fail>,
-) -> TsStatus {
-    guard(name, || {
-        f(&mut deref_mut(h, "h")?.inner)?;
-        Ok(TS_OK)
-    })
+/// The governor's operations, each written once for every handle that owns a governed time
+/// scaler (`TsTimeScaler`, `TsTrackingScaler`); the `extern "C"` entry points below only name
+/// the handle type (C has no generics, and cbindgen reads no macro output).
+mod op {
+    use super::*;
+
+    /// See `ts_tracking_set_override`.
+    pub(super) unsafe fn set_override<H: Governed>(name: &'static str, h: *mut H, factor: f64) -> TsStatus {
+        act(name, h, |g| Ok(g.set_override(factor)?))
+    }
+
+    /// Installs the caps `caps` computes for the handle (see `ts_tracking_set_caps`).
+    pub(super) unsafe fn set_caps<H: Governed>(
+        name: &'static str,
+        h: *mut H,
+        caps: impl FnOnce(&H) -> Result<SpeedCaps, Fail>,
+    ) -> TsStatus {
+        act(name, h, |g| {
+            let caps = caps(g)?;
+            Ok(g.set_caps(&caps)?)
+        })
+    }
+
+    /// See `ts_tracking_pause`.
+    pub(super) unsafe fn pause<H: Governed>(name: &'static str, h: *mut H) -> TsStatus {
+        act(name, h, |g| Ok(g.pause()?))
+    }
+
+    /// See `ts_tracking_resume`.
+    pub(super) unsafe fn resume<H: Governed>(name: &'static str, h: *mut H) -> TsStatus {
+        act(name, h, |g| Ok(g.resume()?))
+    }
+
+    /// See `ts_tracking_stop`.
+    pub(super) unsafe fn stop<H: Governed>(name: &'static str, h: *mut H, out: *mut TsStopReport) -> TsStatus {
+        guard(name, || {
+            let out = non_null(out, "out")?;
+            out.write(deref_mut(h, "h")?.stop()?.into());
+            Ok(TS_OK)
+        })
+    }
+
+    /// See `ts_tracking_progress`.
+    pub(super) unsafe fn progress<H: Governed>(name: &'static str, h: *const H, out: *mut TsProgress) -> TsStatus {
+        get(name, h, out, |g| Ok(g.progress().into()))
+    }
+
+    /// See `ts_tracking_speed_factor`.
+    pub(super) unsafe fn speed_factor<H: Governed>(
+        name: &'static str,
+        h: *const H,
+        unit: TsFactorUnit,
+        out: *mut f64,
+    ) -> TsStatus {
+        get(name, h, out, |g| Ok(g.speed_factor(to_unit(unit)?)))
+    }
 }
 
 fn to_unit(u: TsFactorUnit) -> Result<FactorUnit, Fail> {
     match u {
         TS_FACTOR_FRACTION => Ok(FactorUnit::Fraction),
         TS_FACTOR_PERCENT => Ok(FactorUnit::Percent),
-        u => Err(trajscale::Error::InvalidConfig {
+        u => Err(Error::InvalidConfig {
             field: "unit",
             reason: format!("must be TS_FACTOR_FRACTION (0) or TS_FACTOR_PERCENT (1), got {u}"),
         }
@@ -246,7 +283,7 @@ fn to_unit(u: TsFactorUnit) -> Result<FactorUnit, Fail> {
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, factor: f64) -> TsStatus {
-    on_tracking("ts_tracking_set_override", h, |t| Ok(t.set_override(factor)?))
+    op::set_override("ts_tracking_set_override", h, factor)
 }
 
 /// Computes the speed caps of `*caps` over the handle's path and installs them (replacing earlier
@@ -259,12 +296,7 @@ pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, fact
 /// `h` must be NULL or a live handle; `caps` NULL or valid, with its pointers valid as described.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_set_caps(h: *mut TsTrackingScaler, caps: *const TsCapsConfig) -> TsStatus {
-    guard("ts_tracking_set_caps", || {
-        let h = deref_mut(h, "h")?;
-        let caps = caps_of(deref(caps, "caps")?, h.inner.path())?;
-        h.inner.set_caps(&caps)?;
-        Ok(TS_OK)
-    })
+    op::set_caps("ts_tracking_set_caps", h, |t| caps_of(deref(caps, "caps")?, t.inner.path()))
 }
 
 /// Brings the rate to 0 along the jerk-limited profile and holds the reference at rest on the
@@ -275,7 +307,7 @@ pub unsafe extern "C" fn ts_tracking_set_caps(h: *mut TsTrackingScaler, caps: *c
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_pause(h: *mut TsTrackingScaler) -> TsStatus {
-    on_tracking("ts_tracking_pause", h, |t| Ok(t.pause()?))
+    op::pause("ts_tracking_pause", h)
 }
 
 /// Returns from a pause to the governed rate. Returns `TS_OK`, `TS_ERR_NULL` or
@@ -285,7 +317,7 @@ pub unsafe extern "C" fn ts_tracking_pause(h: *mut TsTrackingScaler) -> TsStatus
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_resume(h: *mut TsTrackingScaler) -> TsStatus {
-    on_tracking("ts_tracking_resume", h, |t| Ok(t.resume()?))
+    op::resume("ts_tracking_resume", h)
 }
 
 /// Brakes as fast as the rate limits allow, for good (until `ts_tracking_reset`), and writes when
@@ -296,12 +328,7 @@ pub unsafe extern "C" fn ts_tracking_resume(h: *mut TsTrackingScaler) -> TsStatu
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_stop(h: *mut TsTrackingScaler, out: *mut TsStopReport) -> TsStatus {
-    guard("ts_tracking_stop", || {
-        let out = non_null(out, "out")?;
-        let report = deref_mut(h, "h")?.inner.stop()?;
-        out.write(report.into());
-        Ok(TS_OK)
-    })
+    op::stop("ts_tracking_stop", h, out)
 }
 
 /// Writes the progress after the last update into `*out` (works without rate limits too: the
@@ -311,11 +338,7 @@ pub unsafe extern "C" fn ts_tracking_stop(h: *mut TsTrackingScaler, out: *mut Ts
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_progress(h: *const TsTrackingScaler, out: *mut TsProgress) -> TsStatus {
-    guard("ts_tracking_progress", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.progress().into());
-        Ok(TS_OK)
-    })
+    op::progress("ts_tracking_progress", h, out)
 }
 
 /// Writes the rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` into
@@ -331,11 +354,7 @@ pub unsafe extern "C" fn ts_tracking_speed_factor(
     unit: TsFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
-    guard("ts_tracking_speed_factor", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.speed_factor(to_unit(unit)?));
-        Ok(TS_OK)
-    })
+    op::speed_factor("ts_tracking_speed_factor", h, unit, out)
 }
 
 /// `ts_tracking_set_override` for a time scaler.
@@ -344,7 +363,7 @@ pub unsafe extern "C" fn ts_tracking_speed_factor(
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, factor: f64) -> TsStatus {
-    on_scaler("ts_time_scaler_set_override", h, |t| Ok(t.set_override(factor)?))
+    op::set_override("ts_time_scaler_set_override", h, factor)
 }
 
 /// Installs speed caps over `s` given per cell: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n`
@@ -355,11 +374,8 @@ pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, facto
 /// `h` must be NULL or a live handle; `caps` NULL or valid for `n` values.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_set_caps(h: *mut TsTimeScaler, caps: *const f64, n: usize) -> TsStatus {
-    guard("ts_time_scaler_set_caps", || {
-        let h = deref_mut(h, "h")?;
-        let cells = SpeedCaps::from_cells(h.inner.config().duration, slice(caps, n, "caps")?.to_vec())?;
-        h.inner.set_caps(&cells)?;
-        Ok(TS_OK)
+    op::set_caps("ts_time_scaler_set_caps", h, |s| {
+        Ok(SpeedCaps::from_cells(s.inner.config().duration, slice(caps, n, "caps")?.to_vec())?)
     })
 }
 
@@ -369,7 +385,7 @@ pub unsafe extern "C" fn ts_time_scaler_set_caps(h: *mut TsTimeScaler, caps: *co
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_pause(h: *mut TsTimeScaler) -> TsStatus {
-    on_scaler("ts_time_scaler_pause", h, |t| Ok(t.pause()?))
+    op::pause("ts_time_scaler_pause", h)
 }
 
 /// `ts_tracking_resume` for a time scaler.
@@ -378,7 +394,7 @@ pub unsafe extern "C" fn ts_time_scaler_pause(h: *mut TsTimeScaler) -> TsStatus 
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_resume(h: *mut TsTimeScaler) -> TsStatus {
-    on_scaler("ts_time_scaler_resume", h, |t| Ok(t.resume()?))
+    op::resume("ts_time_scaler_resume", h)
 }
 
 /// `ts_tracking_stop` for a time scaler.
@@ -387,12 +403,7 @@ pub unsafe extern "C" fn ts_time_scaler_resume(h: *mut TsTimeScaler) -> TsStatus
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_stop(h: *mut TsTimeScaler, out: *mut TsStopReport) -> TsStatus {
-    guard("ts_time_scaler_stop", || {
-        let out = non_null(out, "out")?;
-        let report = deref_mut(h, "h")?.inner.stop()?;
-        out.write(report.into());
-        Ok(TS_OK)
-    })
+    op::stop("ts_time_scaler_stop", h, out)
 }
 
 /// `ts_tracking_progress` for a time scaler.
@@ -401,11 +412,7 @@ pub unsafe extern "C" fn ts_time_scaler_stop(h: *mut TsTimeScaler, out: *mut TsS
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_progress(h: *const TsTimeScaler, out: *mut TsProgress) -> TsStatus {
-    guard("ts_time_scaler_progress", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.progress().into());
-        Ok(TS_OK)
-    })
+    op::progress("ts_time_scaler_progress", h, out)
 }
 
 /// `ts_tracking_speed_factor` for a time scaler.
@@ -418,9 +425,5 @@ pub unsafe extern "C" fn ts_time_scaler_speed_factor(
     unit: TsFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
-    guard("ts_time_scaler_speed_factor", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.speed_factor(to_unit(unit)?));
-        Ok(TS_OK)
-    })
+    op::speed_factor("ts_time_scaler_speed_factor", h, unit, out)
 }

@@ -6,11 +6,11 @@ use std::ffi::{c_char, c_void, CStr};
 use std::sync::Arc;
 
 use trajscale::robot::multibody::{length_per_radian, FramePoseMap, FrameRotation, PoseCombine};
-use trajscale::{Dynamics, Error, JointSpace, Multibody, PiecewisePath, TaskMap};
+use trajscale::{Dynamics, Error, JointSpace, Multibody, TaskMap};
 
-use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
-use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
-use crate::tracking::{build_with, rows, TsTrackingScaler};
+use crate::config::{TsBoundary, TsNearestConfig, TsScalerConfig};
+use crate::status::{check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
+use crate::tracking::{new_tracking, spline, TsTrackingScaler};
 
 /// Where a C tracking scaler measures its error: the joints, or a tool pose.
 #[derive(Debug, Clone)]
@@ -94,12 +94,8 @@ unsafe fn text<'a>(p: *const c_char, field: &'static str) -> Result<&'a str, Fai
 /// `xml` must be NULL or a NUL-terminated string; `out` NULL or valid.
 #[no_mangle]
 pub unsafe extern "C" fn ts_multibody_from_urdf(xml: *const c_char, out: *mut *mut TsMultibody) -> TsStatus {
-    guard("ts_multibody_from_urdf", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let inner = Multibody::from_urdf_str(text(xml, "xml")?)?;
-        *out = Box::into_raw(Box::new(TsMultibody { inner: Arc::new(inner) }));
-        Ok(TS_OK)
+    construct("ts_multibody_from_urdf", out, || {
+        Ok(TsMultibody { inner: Arc::new(Multibody::from_urdf_str(text(xml, "xml")?)?) })
     })
 }
 
@@ -109,9 +105,7 @@ pub unsafe extern "C" fn ts_multibody_from_urdf(xml: *const c_char, out: *mut *m
 /// `h` must be NULL or a handle not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn ts_multibody_free(h: *mut TsMultibody) {
-    if !h.is_null() {
-        drop(Box::from_raw(h));
-    }
+    free(h)
 }
 
 /// The number of moving joints into `*out`.
@@ -120,11 +114,7 @@ pub unsafe extern "C" fn ts_multibody_free(h: *mut TsMultibody) {
 /// The pointers must be NULL or valid.
 #[no_mangle]
 pub unsafe extern "C" fn ts_multibody_dof(h: *const TsMultibody, out: *mut usize) -> TsStatus {
-    guard("ts_multibody_dof", || {
-        let model = &deref(h, "h")?.inner;
-        *deref_mut(out, "out")? = model.dof();
-        Ok(TS_OK)
-    })
+    get("ts_multibody_dof", h, out, |h| Ok(h.inner.dof()))
 }
 
 /// The pose of the frame (URDF link) `frame` at joint positions `q` (`len = dof`): the world
@@ -218,9 +208,7 @@ pub unsafe extern "C" fn ts_pose_map_new(
     combine: TsPoseCombine,
     out: *mut *mut TsPoseMap,
 ) -> TsStatus {
-    guard("ts_pose_map_new", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
+    construct("ts_pose_map_new", out, || {
         let model = deref(h, "h")?.inner.clone();
         let offset = slice(offset, 3, "offset")?;
         let combine = match combine {
@@ -233,8 +221,7 @@ pub unsafe extern "C" fn ts_pose_map_new(
         let length = length_per_radian(angle_scale)?;
         let inner =
             FramePoseMap::new(model, text(frame, "frame")?, [offset[0], offset[1], offset[2]], length, combine)?;
-        *out = Box::into_raw(Box::new(TsPoseMap { inner }));
-        Ok(TS_OK)
+        Ok(TsPoseMap { inner })
     })
 }
 
@@ -244,9 +231,7 @@ pub unsafe extern "C" fn ts_pose_map_new(
 /// `map` must be NULL or a handle not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn ts_pose_map_free(map: *mut TsPoseMap) {
-    if !map.is_null() {
-        drop(Box::from_raw(map));
-    }
+    free(map)
 }
 
 /// A `TsTaskMapFn`: the pose map's point (`dim` = 12) for joints `q` (`len = dof`), with `user`
@@ -308,15 +293,10 @@ pub unsafe extern "C" fn ts_tracking_new_spline_pose(
     nearest: *const TsNearestConfig,
     out: *mut *mut TsTrackingScaler,
 ) -> TsStatus {
-    guard("ts_tracking_new_spline_pose", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let (cfg, nearest, map) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?, deref(map, "map")?);
-        check_len("dof", map.inner.dof(), dof)?;
-        let times = slice(times, n, "times")?;
-        let points = slice(points, rows(n, dof)?, "points")?;
-        let path = PiecewisePath::spline(times, points, dof, to_boundary(boundary)?)?;
-        build_with(path, cfg, ErrorMap::Pose(map.inner.clone()), error_scale, nearest, out)
+    new_tracking("ts_tracking_new_spline_pose", cfg, error_scale, nearest, out, || {
+        let map = &deref(map, "map")?.inner;
+        check_len("dof", map.dof(), dof)?;
+        Ok((spline(times, points, n, dof, boundary)?, ErrorMap::Pose(map.clone())))
     })
 }
 
@@ -331,12 +311,8 @@ pub unsafe extern "C" fn ts_frame_rotation_new(
     frame: *const c_char,
     out: *mut *mut TsFrameRotation,
 ) -> TsStatus {
-    guard("ts_frame_rotation_new", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let inner = FrameRotation::new(deref(h, "h")?.inner.clone(), text(frame, "frame")?)?;
-        *out = Box::into_raw(Box::new(TsFrameRotation { inner }));
-        Ok(TS_OK)
+    construct("ts_frame_rotation_new", out, || {
+        Ok(TsFrameRotation { inner: FrameRotation::new(deref(h, "h")?.inner.clone(), text(frame, "frame")?)? })
     })
 }
 
@@ -346,9 +322,7 @@ pub unsafe extern "C" fn ts_frame_rotation_new(
 /// `map` must be NULL or a handle not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn ts_frame_rotation_free(map: *mut TsFrameRotation) {
-    if !map.is_null() {
-        drop(Box::from_raw(map));
-    }
+    free(map)
 }
 
 /// A `TsTaskMapFn`: the rotation map's point (`dim` = 9) for joints `q` (`len = dof`), with

@@ -3,7 +3,7 @@
 use trajscale::{Tick, TimeScaler};
 
 use crate::config::TsScalerConfig;
-use crate::status::{deref, deref_mut, guard, non_null, status_code, TsStatus, TS_OK};
+use crate::status::{act, construct, deref, deref_mut, free, get, guard, non_null, status_code, TsStatus};
 
 /// An on-line time scaler (opaque): the map `s = a·t + b` and its periodic check. Build it with
 /// `ts_time_scaler_new`, release it with `ts_time_scaler_free`. Not thread-safe: one thread at a
@@ -30,7 +30,8 @@ pub struct TsTick {
 
 impl From<Tick> for TsTick {
     fn from(t: Tick) -> Self {
-        Self { s: t.s, rate: t.rate, rate_dot: t.rate_dot, checked: t.checked, status: status_code(t.status) }
+        let Tick { s, rate, rate_dot, checked, status } = t; // exhaustive: a new core field fails here
+        Self { s, rate, rate_dot, checked, status: status_code(status) }
     }
 }
 
@@ -41,13 +42,7 @@ impl From<Tick> for TsTick {
 /// `cfg` must be NULL or point to a valid config; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_new(cfg: *const TsScalerConfig, out: *mut *mut TsTimeScaler) -> TsStatus {
-    guard("ts_time_scaler_new", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let inner = deref(cfg, "cfg")?.time_scaler(None)?;
-        *out = Box::into_raw(Box::new(TsTimeScaler { inner }));
-        Ok(TS_OK)
-    })
+    construct("ts_time_scaler_new", out, || Ok(TsTimeScaler { inner: deref(cfg, "cfg")?.time_scaler(None)? }))
 }
 
 /// Releases a time scaler; NULL is ignored.
@@ -56,9 +51,7 @@ pub unsafe extern "C" fn ts_time_scaler_new(cfg: *const TsScalerConfig, out: *mu
 /// `h` must be NULL or a handle from `ts_time_scaler_new` not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_free(h: *mut TsTimeScaler) {
-    if !h.is_null() {
-        drop(Box::from_raw(h));
-    }
+    free(h)
 }
 
 /// Advances to clock time `t` [s] with tracking error `error` [%] (read only when a check fires;
@@ -86,24 +79,9 @@ pub unsafe extern "C" fn ts_time_scaler_update(h: *mut TsTimeScaler, t: f64, err
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_reset(h: *mut TsTimeScaler) -> TsStatus {
-    guard("ts_time_scaler_reset", || {
-        deref_mut(h, "h")?.inner.reset();
-        Ok(TS_OK)
-    })
-}
-
-/// Reads one value of a scaler into `*out`.
-unsafe fn get<T>(
-    name: &'static str,
-    h: *const TsTimeScaler,
-    out: *mut T,
-    f: impl FnOnce(&TimeScaler) -> T,
-) -> TsStatus {
-    guard(name, || {
-        let out = non_null(out, "out")?;
-        let h = deref(h, "h")?;
-        out.write(f(&h.inner));
-        Ok(TS_OK)
+    act("ts_time_scaler_reset", h, |h| {
+        h.inner.reset();
+        Ok(())
     })
 }
 
@@ -114,7 +92,7 @@ unsafe fn get<T>(
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_rate(h: *const TsTimeScaler, out: *mut f64) -> TsStatus {
-    get("ts_time_scaler_rate", h, out, TimeScaler::rate)
+    get("ts_time_scaler_rate", h, out, |h| Ok(h.inner.rate()))
 }
 
 /// Writes the offset `b` [s] of the map `s = a·t + b` into `*out`.
@@ -124,7 +102,7 @@ pub unsafe extern "C" fn ts_time_scaler_rate(h: *const TsTimeScaler, out: *mut f
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_offset(h: *const TsTimeScaler, out: *mut f64) -> TsStatus {
-    get("ts_time_scaler_offset", h, out, TimeScaler::offset)
+    get("ts_time_scaler_offset", h, out, |h| Ok(h.inner.offset()))
 }
 
 /// Writes the travel time `T` [s] (the clock time at which `s` reaches `T_orig` under the current
@@ -134,7 +112,7 @@ pub unsafe extern "C" fn ts_time_scaler_offset(h: *const TsTimeScaler, out: *mut
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_travel_time(h: *const TsTimeScaler, out: *mut f64) -> TsStatus {
-    get("ts_time_scaler_travel_time", h, out, TimeScaler::travel_time)
+    get("ts_time_scaler_travel_time", h, out, |h| Ok(h.inner.travel_time()))
 }
 
 /// Writes whether `s` has reached `T_orig` into `*out`. Returns `TS_OK` or `TS_ERR_NULL`.
@@ -143,7 +121,7 @@ pub unsafe extern "C" fn ts_time_scaler_travel_time(h: *const TsTimeScaler, out:
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_finished(h: *const TsTimeScaler, out: *mut bool) -> TsStatus {
-    get("ts_time_scaler_finished", h, out, TimeScaler::finished)
+    get("ts_time_scaler_finished", h, out, |h| Ok(h.inner.finished()))
 }
 
 /// Writes the original time `s` [s] of the last update into `*out`. Returns `TS_OK` or
@@ -153,5 +131,5 @@ pub unsafe extern "C" fn ts_time_scaler_finished(h: *const TsTimeScaler, out: *m
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_s(h: *const TsTimeScaler, out: *mut f64) -> TsStatus {
-    get("ts_time_scaler_s", h, out, TimeScaler::s)
+    get("ts_time_scaler_s", h, out, |h| Ok(h.inner.s()))
 }

@@ -1,11 +1,11 @@
 //! The speed-aware policy (docs/speed-aware.md) in C: its parameters, its constructor, and its
 //! estimate read from a time scaler or a tracking scaler.
 
-use trajscale::{SpeedAware, SpeedEstimate, TimeScaler};
+use trajscale::{Governed, SpeedAware, SpeedEstimate};
 
 use crate::config::{TsPolicy, TsPolicyParams, TS_POLICY_SPEED_AWARE};
 use crate::scaler::TsTimeScaler;
-use crate::status::{deref, guard, non_null, TsStatus, TS_OK};
+use crate::status::{get, TsStatus};
 use crate::tracking::TsTrackingScaler;
 
 /// Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
@@ -52,14 +52,10 @@ impl From<Option<SpeedEstimate>> for TsSpeedEstimate {
     fn from(e: Option<SpeedEstimate>) -> Self {
         match e {
             None => Self::default(),
-            Some(e) => Self {
-                valid: true,
-                static_error: e.static_error,
-                speed_gain: e.speed_gain,
-                accel_gain: e.accel_gain,
-                speed_error: e.speed_error,
-                budget: e.budget,
-            },
+            Some(e) => {
+                let SpeedEstimate { static_error, speed_gain, accel_gain, speed_error, budget } = e; // exhaustive
+                Self { valid: true, static_error, speed_gain, accel_gain, speed_error, budget }
+            }
         }
     }
 }
@@ -74,6 +70,14 @@ pub extern "C" fn ts_policy_speed_aware(target: f64, speed_error: f64, memory: f
     }
 }
 
+/// Writes the estimate of the time scaler behind `h` into `*out`.
+///
+/// # Safety
+/// `h` must be NULL or a live handle; `out` NULL or writable.
+unsafe fn estimate<H: Governed>(name: &'static str, h: *const H, out: *mut TsSpeedEstimate) -> TsStatus {
+    get(name, h, out, |h| Ok(h.time_scaler().estimate().into()))
+}
+
 /// Writes the speed-aware estimate of a time scaler into `*out` (`valid` false if none).
 /// Returns `TS_OK` or `TS_ERR_NULL`. Allocates nothing.
 ///
@@ -81,11 +85,7 @@ pub extern "C" fn ts_policy_speed_aware(target: f64, speed_error: f64, memory: f
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_estimate(h: *const TsTimeScaler, out: *mut TsSpeedEstimate) -> TsStatus {
-    guard("ts_time_scaler_estimate", || {
-        let out = non_null(out, "out")?;
-        out.write(TimeScaler::estimate(&deref(h, "h")?.inner).into());
-        Ok(TS_OK)
-    })
+    estimate("ts_time_scaler_estimate", h, out)
 }
 
 /// Writes the speed-aware estimate of a tracking scaler into `*out` (`valid` false if none).
@@ -95,11 +95,7 @@ pub unsafe extern "C" fn ts_time_scaler_estimate(h: *const TsTimeScaler, out: *m
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_estimate(h: *const TsTrackingScaler, out: *mut TsSpeedEstimate) -> TsStatus {
-    guard("ts_tracking_estimate", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.scaler().estimate().into());
-        Ok(TS_OK)
-    })
+    estimate("ts_tracking_estimate", h, out)
 }
 
 #[cfg(test)]
@@ -107,7 +103,7 @@ mod tests {
     use super::*;
     use crate::config::ts_scaler_config_default;
     use crate::scaler::{ts_time_scaler_free, ts_time_scaler_new, ts_time_scaler_update, TsTick};
-    use crate::status::{TS_ERR_INVALID_CONFIG, TS_ERR_NULL};
+    use crate::status::{TS_ERR_INVALID_CONFIG, TS_ERR_NULL, TS_OK};
 
     #[test]
     fn a_speed_aware_scaler_built_from_c_reports_its_estimate() {

@@ -154,6 +154,62 @@ pub(crate) fn check_len(field: &'static str, expected: usize, got: usize) -> Res
     }
 }
 
+/// Runs constructor `name`: `*out` is NULL until `build` succeeds, then the new handle (release it
+/// with [`free`]).
+///
+/// # Safety
+/// `out` must be NULL or writable.
+pub(crate) unsafe fn construct<T>(
+    name: &'static str,
+    out: *mut *mut T,
+    build: impl FnOnce() -> Result<T, Fail>,
+) -> TsStatus {
+    guard(name, || {
+        let out = deref_mut(out, "out")?;
+        *out = std::ptr::null_mut();
+        *out = Box::into_raw(Box::new(build()?));
+        Ok(TS_OK)
+    })
+}
+
+/// Releases a handle from [`construct`]; NULL is ignored.
+///
+/// # Safety
+/// `h` must be NULL or a handle from [`construct`] not yet freed.
+pub(crate) unsafe fn free<T>(h: *mut T) {
+    if !h.is_null() {
+        drop(Box::from_raw(h));
+    }
+}
+
+/// Runs getter `name`: writes `f(*h)` into `*out` (both checked first).
+///
+/// # Safety
+/// `h` must be NULL or a live handle; `out` NULL or writable.
+pub(crate) unsafe fn get<H, T>(
+    name: &'static str,
+    h: *const H,
+    out: *mut T,
+    f: impl FnOnce(&H) -> Result<T, Fail>,
+) -> TsStatus {
+    guard(name, || {
+        let out = non_null(out, "out")?;
+        out.write(f(deref(h, "h")?)?);
+        Ok(TS_OK)
+    })
+}
+
+/// Runs operation `name` on the handle `h`, mutably.
+///
+/// # Safety
+/// `h` must be NULL or a live handle.
+pub(crate) unsafe fn act<H>(name: &'static str, h: *mut H, f: impl FnOnce(&mut H) -> Result<(), Fail>) -> TsStatus {
+    guard(name, || {
+        f(deref_mut(h, "h")?)?;
+        Ok(TS_OK)
+    })
+}
+
 /// Capacity of the last error message [bytes, with the terminating NUL].
 const MESSAGE_CAPACITY: usize = 512;
 

@@ -1,13 +1,13 @@
 //! The tracking scaler: a path, the time scaler and a joint-space error in one handle; measured
 //! joints in, the reference `q_ref, dq_ref, ddq_ref` (eqs. 13-15) out.
 
-use trajscale::{ErrorMetric, JointSpace, Path, PiecewisePath, Reference, TimeScaler, TrackingScaler};
+use trajscale::{ErrorMetric, Governed, JointSpace, Path, PiecewisePath, Reference, TrackingScaler};
 
 use crate::pose::ErrorMap;
 
 use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::scaler::TsTick;
-use crate::status::{check_len, deref, deref_mut, guard, non_null, slice, status_code, Fail, TsStatus, TS_OK};
+use crate::status::{act, check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, status_code, Fail, TsStatus};
 
 /// A tracking scaler (opaque): a fixed path, its time scaler and the joint-space error
 /// `e = 100·‖q − q_ref‖ / error_scale` [%], with its own reference buffer. Build it with one of
@@ -18,45 +18,51 @@ pub struct TsTrackingScaler {
     reference: Reference,
 }
 
-impl TsTrackingScaler {
-    fn scaler(&self) -> &TimeScaler {
-        self.inner.scaler()
-    }
-}
-
-/// Builds the handle around `path` and stores it in `*out`; the config's duration is the path's.
+/// Runs tracking constructor `name`: the path and where its error is measured come from `parts`
+/// (after `cfg` and `nearest` are checked), the config's duration is the path's, and `*out` is the
+/// handle (NULL on failure).
 ///
 /// # Safety
 /// The pointers must be NULL or valid.
-unsafe fn build(
-    path: PiecewisePath,
-    cfg: &TsScalerConfig,
+pub(crate) unsafe fn new_tracking(
+    name: &'static str,
+    cfg: *const TsScalerConfig,
     error_scale: f64,
-    nearest: &TsNearestConfig,
-    out: &mut *mut TsTrackingScaler,
-) -> Result<TsStatus, Fail> {
+    nearest: *const TsNearestConfig,
+    out: *mut *mut TsTrackingScaler,
+    parts: impl FnOnce() -> Result<(PiecewisePath, ErrorMap), Fail>,
+) -> TsStatus {
+    construct(name, out, || {
+        let (cfg, nearest) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?);
+        let (path, map) = parts()?;
+        let scaler = cfg.time_scaler(Some(path.duration()))?;
+        let dof = path.dof();
+        let metric = ErrorMetric::new(map, error_scale)?;
+        let inner = TrackingScaler::new(path, scaler, metric, nearest.to_core()?)?;
+        Ok(TsTrackingScaler { inner, reference: Reference::new(dof) })
+    })
+}
+
+/// `path` with its error measured in joint space, `‖q − q_ref‖`.
+fn in_joints(path: PiecewisePath) -> Result<(PiecewisePath, ErrorMap), Fail> {
     let map = ErrorMap::Joint(JointSpace { dof: path.dof() });
-    build_with(path, cfg, map, error_scale, nearest, out)
+    Ok((path, map))
 }
 
-/// [`build`] with the error measured through `map` (`error_scale` in its unit).
+/// The spline of `ts_tracking_new_spline` from its arguments.
 ///
 /// # Safety
-/// The pointers must be NULL or valid.
-pub(crate) unsafe fn build_with(
-    path: PiecewisePath,
-    cfg: &TsScalerConfig,
-    map: ErrorMap,
-    error_scale: f64,
-    nearest: &TsNearestConfig,
-    out: &mut *mut TsTrackingScaler,
-) -> Result<TsStatus, Fail> {
-    let scaler = cfg.time_scaler(Some(path.duration()))?;
-    let dof = path.dof();
-    let metric = ErrorMetric::new(map, error_scale)?;
-    let inner = TrackingScaler::new(path, scaler, metric, nearest.to_core()?)?;
-    *out = Box::into_raw(Box::new(TsTrackingScaler { inner, reference: Reference::new(dof) }));
-    Ok(TS_OK)
+/// The pointers must be NULL or valid for the lengths given.
+pub(crate) unsafe fn spline(
+    times: *const f64,
+    points: *const f64,
+    n: usize,
+    dof: usize,
+    boundary: TsBoundary,
+) -> Result<PiecewisePath, Fail> {
+    let times = slice(times, n, "times")?;
+    let points = slice(points, rows(n, dof)?, "points")?;
+    Ok(PiecewisePath::spline(times, points, dof, to_boundary(boundary)?)?)
 }
 
 /// `n · dof`, or a size mismatch on `n` (against the largest `n` that fits) if that overflows.
@@ -81,12 +87,9 @@ pub unsafe extern "C" fn ts_tracking_new_quintic(
     nearest: *const TsNearestConfig,
     out: *mut *mut TsTrackingScaler,
 ) -> TsStatus {
-    guard("ts_tracking_new_quintic", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let (cfg, nearest) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?);
+    new_tracking("ts_tracking_new_quintic", cfg, error_scale, nearest, out, || {
         let (q0, q1) = (slice(q0, dof, "q0")?, slice(q1, dof, "q1")?);
-        build(PiecewisePath::quintic(q0, q1, duration)?, cfg, error_scale, nearest, out)
+        in_joints(PiecewisePath::quintic(q0, q1, duration)?)
     })
 }
 
@@ -114,14 +117,8 @@ pub unsafe extern "C" fn ts_tracking_new_spline(
     nearest: *const TsNearestConfig,
     out: *mut *mut TsTrackingScaler,
 ) -> TsStatus {
-    guard("ts_tracking_new_spline", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let (cfg, nearest) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?);
-        let times = slice(times, n, "times")?;
-        let points = slice(points, rows(n, dof)?, "points")?;
-        let path = PiecewisePath::spline(times, points, dof, to_boundary(boundary)?)?;
-        build(path, cfg, error_scale, nearest, out)
+    new_tracking("ts_tracking_new_spline", cfg, error_scale, nearest, out, || {
+        in_joints(spline(times, points, n, dof, boundary)?)
     })
 }
 
@@ -145,14 +142,11 @@ pub unsafe extern "C" fn ts_tracking_new_sampled(
     nearest: *const TsNearestConfig,
     out: *mut *mut TsTrackingScaler,
 ) -> TsStatus {
-    guard("ts_tracking_new_sampled", || {
-        let out = deref_mut(out, "out")?;
-        *out = std::ptr::null_mut();
-        let (cfg, nearest) = (deref(cfg, "cfg")?, deref(nearest, "nearest")?);
+    new_tracking("ts_tracking_new_sampled", cfg, error_scale, nearest, out, || {
         let s = slice(s, n, "s")?;
         let len = rows(n, dof)?;
         let (q, dq, ddq) = (slice(q, len, "q")?, slice(dq, len, "dq")?, slice(ddq, len, "ddq")?);
-        build(PiecewisePath::sampled(s, q, dq, ddq, dof)?, cfg, error_scale, nearest, out)
+        in_joints(PiecewisePath::sampled(s, q, dq, ddq, dof)?)
     })
 }
 
@@ -162,9 +156,7 @@ pub unsafe extern "C" fn ts_tracking_new_sampled(
 /// `h` must be NULL or a handle from a `ts_tracking_new_*` function not yet freed.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_free(h: *mut TsTrackingScaler) {
-    if !h.is_null() {
-        drop(Box::from_raw(h));
-    }
+    free(h)
 }
 
 /// Advances to clock time `t` [s] with the measured joint positions `q` (`len = q_len = dof`;
@@ -215,23 +207,9 @@ pub unsafe extern "C" fn ts_tracking_update(
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_reset(h: *mut TsTrackingScaler) -> TsStatus {
-    guard("ts_tracking_reset", || {
-        deref_mut(h, "h")?.inner.reset();
-        Ok(TS_OK)
-    })
-}
-
-/// Reads one value of a tracking scaler into `*out`.
-unsafe fn get<T>(
-    name: &'static str,
-    h: *const TsTrackingScaler,
-    out: *mut T,
-    f: impl FnOnce(&TsTrackingScaler) -> T,
-) -> TsStatus {
-    guard(name, || {
-        let out = non_null(out, "out")?;
-        out.write(f(deref(h, "h")?));
-        Ok(TS_OK)
+    act("ts_tracking_reset", h, |h| {
+        h.inner.reset();
+        Ok(())
     })
 }
 
@@ -241,7 +219,7 @@ unsafe fn get<T>(
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_dof(h: *const TsTrackingScaler, out: *mut usize) -> TsStatus {
-    get("ts_tracking_dof", h, out, |h| h.inner.path().dof())
+    get("ts_tracking_dof", h, out, |h| Ok(h.inner.path().dof()))
 }
 
 /// Writes the path's original travel time `T_orig` [s] into `*out`. Returns `TS_OK` or
@@ -251,7 +229,7 @@ pub unsafe extern "C" fn ts_tracking_dof(h: *const TsTrackingScaler, out: *mut u
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_duration(h: *const TsTrackingScaler, out: *mut f64) -> TsStatus {
-    get("ts_tracking_duration", h, out, |h| h.inner.path().duration())
+    get("ts_tracking_duration", h, out, |h| Ok(h.inner.path().duration()))
 }
 
 /// Writes the travel time `T` [s] under the current map into `*out`. Returns `TS_OK` or
@@ -261,7 +239,7 @@ pub unsafe extern "C" fn ts_tracking_duration(h: *const TsTrackingScaler, out: *
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_travel_time(h: *const TsTrackingScaler, out: *mut f64) -> TsStatus {
-    get("ts_tracking_travel_time", h, out, |h| h.scaler().travel_time())
+    get("ts_tracking_travel_time", h, out, |h| Ok(h.time_scaler().travel_time()))
 }
 
 /// Writes the current rate `ds/dt` [1] (0 once finished) into `*out`. Returns `TS_OK` or
@@ -271,7 +249,7 @@ pub unsafe extern "C" fn ts_tracking_travel_time(h: *const TsTrackingScaler, out
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_rate(h: *const TsTrackingScaler, out: *mut f64) -> TsStatus {
-    get("ts_tracking_rate", h, out, |h| h.scaler().rate())
+    get("ts_tracking_rate", h, out, |h| Ok(h.time_scaler().rate()))
 }
 
 /// Writes whether the motion has finished into `*out`. Returns `TS_OK` or `TS_ERR_NULL`.
@@ -280,7 +258,7 @@ pub unsafe extern "C" fn ts_tracking_rate(h: *const TsTrackingScaler, out: *mut 
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_finished(h: *const TsTrackingScaler, out: *mut bool) -> TsStatus {
-    get("ts_tracking_finished", h, out, |h| h.scaler().finished())
+    get("ts_tracking_finished", h, out, |h| Ok(h.time_scaler().finished()))
 }
 
 /// Writes the tracking error [%] measured at the last check (NaN before the first check) into
@@ -290,5 +268,5 @@ pub unsafe extern "C" fn ts_tracking_finished(h: *const TsTrackingScaler, out: *
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_error(h: *const TsTrackingScaler, out: *mut f64) -> TsStatus {
-    get("ts_tracking_error", h, out, |h| h.inner.last_error())
+    get("ts_tracking_error", h, out, |h| Ok(h.inner.last_error()))
 }

@@ -11,15 +11,12 @@
 
 #include "check.h"
 
-#define A 2.0
-#define J 20.0
+#define A TEST_RATE_ACCEL /* 2 /s */
+#define J TEST_RATE_JERK  /* 20 /s^2 */
 
 /* A policy that never changes the rate for errors below 1e6 %: every decision stays 1. */
 static TsScalerConfig governed_config(double duration) {
-    TsScalerConfig cfg = ts_scaler_config_default(duration, 0.05, ts_policy_semi_constant(0.0, 1e6, 1.05, 0.77));
-    cfg.rate_accel = A;
-    cfg.rate_jerk = J;
-    return cfg;
+    return governed_config_with(duration, ts_policy_semi_constant(0.0, 1e6, 1.05, 0.77));
 }
 
 static TsTimeScaler *new_governed(double duration) {
@@ -191,8 +188,8 @@ static void planar_arm(const double *q, size_t dof, double *p, size_t dim, void 
  * at every tick (the tool speed from the arm's Jacobian, written out here). */
 static void test_tracking_caps(void) {
     const double q0[2] = {0.0, 0.3}, q1[2] = {1.5, -1.0};
-    TsScalerConfig cfg = governed_config(1.0);
-    cfg.policy = ts_policy_semi_constant(0.5, 10.0, 2.0, 0.77); /* speeds up: the caps must hold it */
+    /* A policy that speeds up: the caps must hold it. */
+    TsScalerConfig cfg = governed_config_with(1.0, ts_policy_semi_constant(0.5, 10.0, 2.0, 0.77));
     cfg.mode = TS_MODE_REMAINING;
     TsNearestConfig near = ts_nearest_config_default();
     TsTrackingScaler *h = NULL;
@@ -258,11 +255,6 @@ static void test_tracking_caps(void) {
     CHECK(h == NULL);
 }
 
-typedef struct {
-    const char *name;
-    void (*run)(void);
-} Test;
-
 int main(void) {
     const Test tests[] = {
         {"start follows the textbook profile", test_start_follows_the_textbook_profile},
@@ -273,13 +265,5 @@ int main(void) {
         {"ungoverned calls fail, config names the field", test_ungoverned_calls_fail_and_config_names_the_field},
         {"tracking joint and tool caps", test_tracking_caps},
     };
-    int passed = 0, failed = 0;
-    for (size_t i = 0; i < sizeof tests / sizeof tests[0]; ++i) {
-        g_failures = 0;
-        tests[i].run();
-        printf("%s %s\n", g_failures ? "FAIL" : "ok  ", tests[i].name);
-        if (g_failures) ++failed; else ++passed;
-    }
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return RUN_TESTS(tests);
 }

@@ -143,9 +143,7 @@ static void test_angular_speed_cap_holds(void) {
     const double times[3] = {0.0, 1.0, 2.0};
     const double points[18] = {0.3, -1.2, 1.5, -1.9, -1.6, 0.0, 0.3, -1.2, 1.5, -1.9, -1.6, 1.0,
                                0.3, -1.2, 1.5, -1.9, -1.6, 2.0};
-    TsScalerConfig cfg = ts_scaler_config_default(2.0, 0.05, ts_policy_semi_constant(0.5, 10.0, 2.0, 0.77));
-    cfg.rate_accel = 2.0;
-    cfg.rate_jerk = 20.0;
+    TsScalerConfig cfg = governed_config_with(2.0, ts_policy_semi_constant(0.5, 10.0, 2.0, 0.77));
     TsNearestConfig near = ts_nearest_config_default();
     TsTrackingScaler *t = NULL;
     CHECK_CODE(ts_tracking_new_spline(times, points, 3, 6, TS_BOUNDARY_CLAMPED, &cfg, 0.1, &near, &t), TS_OK);
@@ -179,11 +177,6 @@ static void test_angular_speed_cap_holds(void) {
     ts_multibody_free(h);
 }
 
-typedef struct {
-    const char *name;
-    void (*run)(void);
-} Test;
-
 int main(void) {
     const Test tests[] = {
         {"frame Jacobian is the pose's derivative", test_jacobian_is_the_derivative_of_the_pose},
@@ -191,13 +184,5 @@ int main(void) {
         {"tracking with the pose error", test_tracking_with_the_pose_error},
         {"angular speed cap holds", test_angular_speed_cap_holds},
     };
-    int passed = 0, failed = 0;
-    for (size_t i = 0; i < sizeof tests / sizeof tests[0]; ++i) {
-        g_failures = 0;
-        tests[i].run();
-        printf("%s %s\n", g_failures ? "FAIL" : "ok  ", tests[i].name);
-        if (g_failures) ++failed; else ++passed;
-    }
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed ? 1 : 0;
+    return RUN_TESTS(tests);
 }

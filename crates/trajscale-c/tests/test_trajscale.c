@@ -638,10 +638,7 @@ static void test_status_codes(void) {
 }
 
 int main(void) {
-    struct {
-        const char *name;
-        void (*run)(void);
-    } tests[] = {
+    const Test tests[] = {
         {"total mode: constant large error, eqs. 24 and 28-29", test_total_mode_constant_large_error},
         {"checks fire exactly at k*T_check", test_check_instants},
         {"policies and modes at the first check", test_policies_and_modes},
@@ -661,19 +658,5 @@ int main(void) {
         {"nearest-point modification", test_nearest_point},
         {"status codes and strings", test_status_codes},
     };
-    const int count = (int)(sizeof tests / sizeof tests[0]);
-    int passed = 0, failed = 0;
-    for (int i = 0; i < count; ++i) {
-        g_failures = 0;
-        tests[i].run();
-        if (g_failures == 0) {
-            ++passed;
-            printf("ok   %s\n", tests[i].name);
-        } else {
-            ++failed;
-            printf("FAIL %s (%d failed checks)\n", tests[i].name, g_failures);
-        }
-    }
-    printf("%d passed, %d failed\n", passed, failed);
-    return failed == 0 ? 0 : 1;
+    return RUN_TESTS(tests);
 }
