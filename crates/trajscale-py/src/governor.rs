@@ -57,17 +57,10 @@ fn py_bool(b: bool) -> &'static str {
 
 impl From<trajscale::Progress> for Progress {
     fn from(p: trajscale::Progress) -> Self {
-        Self {
-            s: p.s,
-            fraction: p.fraction,
-            rate: p.rate,
-            remaining: p.remaining,
-            remaining_bound: p.remaining_bound,
-            paused: p.paused,
-            stopped: p.stopped,
-            finished: p.finished,
-            late: p.late,
-        }
+        // Exhaustive: a field added to the core's `Progress` fails to compile here until this
+        // class has it too (`tests/python/test_config_mirrors.py` then checks the stub and repr).
+        let trajscale::Progress { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late } = p;
+        Self { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late }
     }
 }
 
@@ -89,7 +82,8 @@ impl StopReport {
 
 impl From<trajscale::StopReport> for StopReport {
     fn from(r: trajscale::StopReport) -> Self {
-        Self { t_rest: r.t_rest, s_rest: r.s_rest }
+        let trajscale::StopReport { t_rest, s_rest } = r; // exhaustive, as for `Progress`
+        Self { t_rest, s_rest }
     }
 }
 
@@ -102,13 +96,65 @@ pub fn unit(percent: bool) -> FactorUnit {
     }
 }
 
-/// The `#[pymethods]` block of a class whose `inner` implements the core's `Governed`: the
-/// class's own methods (given) and the governor's, written once here for every such class.
+/// The `#[pymethods]` block of a class whose `inner` implements the core's `Governed` (and has a
+/// `reset()`) and whose `last` is the last `Tick`: the class's own methods (given), the governor's
+/// and the time scaler's readings, written once here for every such class.
 macro_rules! governor_methods {
     ($class:ty, $($own:tt)*) => {
         #[pymethods]
         impl $class {
             $($own)*
+
+            /// Back to the start of the motion.
+            fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
+                let mut this = exclusive(slf)?;
+                this.inner.reset();
+                this.last = None;
+                Ok(())
+            }
+
+            /// Original time `s` [s] at the last update.
+            #[getter]
+            fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
+                Ok(trajscale::Governed::time_scaler(&shared(slf)?.inner).s())
+            }
+
+            /// Current rate `ds/dt` [1] (0 once finished).
+            #[getter]
+            fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
+                Ok(trajscale::Governed::time_scaler(&shared(slf)?.inner).rate())
+            }
+
+            /// Offset `b` [s] of the time map `s = a·t + b`.
+            #[getter]
+            fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
+                Ok(trajscale::Governed::time_scaler(&shared(slf)?.inner).offset())
+            }
+
+            /// Clock time [s] at which the motion ends under the current map.
+            #[getter]
+            fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
+                Ok(trajscale::Governed::time_scaler(&shared(slf)?.inner).travel_time())
+            }
+
+            /// Whether `s` has reached the path's end.
+            #[getter]
+            fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
+                Ok(trajscale::Governed::time_scaler(&shared(slf)?.inner).finished())
+            }
+
+            /// Whether the last update fired a check.
+            #[getter]
+            fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
+                Ok(shared(slf)?.last.is_some_and(|t| t.checked))
+            }
+
+            /// Warning flag: the last update's clock went backwards or was not finite, so it was
+            /// ignored.
+            #[getter]
+            fn clock_ignored(slf: &Bound<'_, Self>) -> PyResult<bool> {
+                Ok(shared(slf)?.last.is_some_and(|t| t.status == trajscale::Status::ClockIgnored))
+            }
 
             /// The rate limits `(rate_accel [1/s], rate_jerk [1/s²])`, or None (the paper's map).
             #[getter]

@@ -131,6 +131,32 @@ impl Multibody {
     fn state(&self, q: &Bound<'_, PyAny>, dq: &Bound<'_, PyAny>) -> PyResult<(Vec<f64>, Vec<f64>)> {
         Ok((checked("q", q, self.inner.dof())?, checked("dq", dq, self.inner.dof())?))
     }
+
+    /// The arguments of a frame query, checked: the frame (default the tool's), the joints `q`
+    /// (finite, `len = dof`) and the offset [m] (finite, within `MAX_LENGTH`).
+    fn frame_args(&self, q: &Bound<'_, PyAny>, frame: Option<&str>, offset: &[f64; 3]) -> PyResult<(FrameId, Vec<f64>)> {
+        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
+        finite3("offset", offset)?;
+        Ok((id, q))
+    }
+
+    /// `solve(q, q̇, x, out)` of the dynamics, with the state checked and `x` (`x_field`, e.g.
+    /// accelerations or forces: the core checks them) of length dof; `out` is `out_field`.
+    fn solve<'py>(
+        &self,
+        py: Python<'py>,
+        (q, dq): (&Bound<'py, PyAny>, &Bound<'py, PyAny>),
+        (x_field, x): (&'static str, &Bound<'py, PyAny>),
+        out_field: &'static str,
+        solve: impl FnOnce(&CoreMultibody, &[f64], &[f64], &[f64], &mut [f64]) -> trajscale::Result<()>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.inner.dof();
+        let mut out = zeros(n, out_field)?;
+        let (q, dq) = self.state(q, dq)?;
+        let x = checked_vec(x_field, x, n)?;
+        solve(&self.inner, &q, &dq, &x, &mut out).py()?;
+        Ok(out.into_pyarray(py))
+    }
 }
 
 #[pymethods]
@@ -245,12 +271,7 @@ impl Multibody {
         dq: &Bound<'py, PyAny>,
         ddq: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.inner.dof();
-        let mut tau = zeros(n, "tau")?;
-        let (q, dq) = self.state(q, dq)?;
-        let ddq = checked_vec("ddq", ddq, n)?;
-        self.inner.inverse_dynamics(&q, &dq, &ddq, &mut tau).py()?;
-        Ok(tau.into_pyarray(py))
+        self.solve(py, (q, dq), ("ddq", ddq), "tau", |m, q, dq, ddq, tau| m.inverse_dynamics(q, dq, ddq, tau))
     }
 
     /// Joint accelerations `q̈ = M⁻¹(τ − C·q̇ − g)`.
@@ -261,12 +282,7 @@ impl Multibody {
         dq: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.inner.dof();
-        let mut ddq = zeros(n, "ddq")?;
-        let (q, dq) = self.state(q, dq)?;
-        let tau = checked_vec("tau", tau, n)?;
-        self.inner.forward_dynamics(&q, &dq, &tau, &mut ddq).py()?;
-        Ok(ddq.into_pyarray(py))
+        self.solve(py, (q, dq), ("tau", tau), "ddq", |m, q, dq, tau, ddq| m.forward_dynamics(q, dq, tau, ddq))
     }
 
     /// The joint-space mass matrix `M(q)` (dof × dof).
@@ -306,8 +322,7 @@ impl Multibody {
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
-        finite3("offset", &offset)?;
+        let (id, q) = self.frame_args(q, frame, &offset)?;
         let mut p = [0.0; 3];
         self.inner.frame_position(&q, id, offset, &mut p);
         Ok(finite_out("offset", p.to_vec())?.into_pyarray(py))
@@ -326,8 +341,7 @@ impl Multibody {
         kind: &str,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.inner.dof();
-        let (id, q) = (self.frame_id(frame)?, checked("q", q, n)?);
-        finite3("offset", &offset)?;
+        let (id, q) = self.frame_args(q, frame, &offset)?;
         let rows = match kind {
             "point" => 3,
             "pose" => 6,
@@ -352,8 +366,7 @@ impl Multibody {
         frame: Option<&str>,
         offset: [f64; 3],
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>)> {
-        let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
-        finite3("offset", &offset)?;
+        let (id, q) = self.frame_args(q, frame, &offset)?;
         let pose = self.inner.frame_pose(&q, id, offset);
         let rotation = pose.rotation.as_flattened().to_vec().into_pyarray(py).reshape([3, 3])?;
         Ok((PyArray1::from_slice(py, &pose.position), rotation))

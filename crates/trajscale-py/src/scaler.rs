@@ -234,44 +234,6 @@ governor_methods! {
         this.inner.set_caps(&caps).py()
     }
 
-    /// Back to the start of the motion.
-    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
-        let mut this = exclusive(slf)?;
-        this.inner.reset();
-        this.last = None;
-        Ok(())
-    }
-
-    /// Current rate `ds/dt` [1] (0 once finished).
-    #[getter]
-    fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.rate())
-    }
-
-    /// Offset `b` [s] of the time map `s = a·t + b`.
-    #[getter]
-    fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.offset())
-    }
-
-    /// Clock time [s] at which the motion ends under the current map.
-    #[getter]
-    fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.travel_time())
-    }
-
-    /// Whether `s` has reached the path's end.
-    #[getter]
-    fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.inner.finished())
-    }
-
-    /// Original time `s` [s] at the last update.
-    #[getter]
-    fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.s())
-    }
-
     /// Original travel time `T_orig` [s].
     #[getter]
     fn duration(slf: &Bound<'_, Self>) -> PyResult<f64> {
@@ -289,18 +251,6 @@ governor_methods! {
     #[getter]
     fn config<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
         config_dict(slf.py(), shared(slf)?.inner.config())
-    }
-
-    /// Whether the last update fired a check.
-    #[getter]
-    fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.last.is_some_and(|t| t.checked))
-    }
-
-    /// Warning flag: the last update's clock went backwards or was not finite, so it was ignored.
-    #[getter]
-    fn clock_ignored(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.last.is_some_and(|t| t.status == Status::ClockIgnored))
     }
 
     /// Status code of the last update (0 working, 1 finished, 2 clock ignored).

@@ -6,7 +6,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use trajscale::{
-    Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, Status, TaskMap, Tick,
+    Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick,
 };
 
 use crate::convert::{output, read_into, vector, write, MAX_DOF};
@@ -494,59 +494,16 @@ governor_methods! {
         this.inner.set_caps(&caps.py()?).py()
     }
 
-    /// Back to the start of the motion.
-    fn reset(slf: &Bound<'_, Self>) -> PyResult<()> {
-        let mut this = exclusive(slf)?;
-        this.inner.reset();
-        this.last = None;
-        Ok(())
-    }
-
     /// A snapshot of the tracker's time scaler (a new `TimeScaler` in its state: changing it
     /// does not change the tracker).
     #[getter]
     fn time_scaler(slf: &Bound<'_, Self>) -> PyResult<TimeScaler> {
         Ok(shared(slf)?.snapshot())
     }
-    /// Original time `s` [s] at the last update.
-    #[getter]
-    fn s(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.scaler().s())
-    }
-    /// Current rate `ds/dt` [1] (0 once finished).
-    #[getter]
-    fn rate(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.scaler().rate())
-    }
-    /// Offset `b` [s] of the time map.
-    #[getter]
-    fn offset(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.scaler().offset())
-    }
-    /// Clock time [s] at which the motion ends under the current map.
-    #[getter]
-    fn travel_time(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(shared(slf)?.inner.scaler().travel_time())
-    }
-    /// Whether the motion has reached the path's end.
-    #[getter]
-    fn finished(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.inner.scaler().finished())
-    }
     /// Error [%] measured at the last check (NaN before the first).
     #[getter]
     fn last_error(slf: &Bound<'_, Self>) -> PyResult<f64> {
         Ok(shared(slf)?.inner.last_error())
-    }
-    /// Whether the last update fired a check.
-    #[getter]
-    fn checked(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.last.is_some_and(|t| t.checked))
-    }
-    /// Warning flag: the last update's clock was ignored (went backwards or not finite).
-    #[getter]
-    fn clock_ignored(slf: &Bound<'_, Self>) -> PyResult<bool> {
-        Ok(shared(slf)?.last.is_some_and(|t| t.status == Status::ClockIgnored))
     }
     /// Number of joints.
     #[getter]
