@@ -14,66 +14,12 @@ import trajscale as ts
 from trajscale import robots
 
 pin = pytest.importorskip("pinocchio")
+from pinocchio_reference import Pin, close, random_states  # noqa: E402
 
 TREE = Path(__file__).parents[1] / "data" / "urdf" / "tree.urdf"
 ROBOTS = [*robots.available(), str(TREE)]
 STATES = 300
 RTOL, RTOL_FD = 1e-9, 1e-7
-
-
-def close(ours, theirs, rtol):
-    """Agreement to `rtol` relative to the reference's largest entry (at least 1)."""
-    ours, theirs = np.asarray(ours), np.asarray(theirs)
-    scale = max(1.0, float(np.max(np.abs(theirs))))
-    assert ours.shape == theirs.shape
-    assert np.max(np.abs(ours - theirs)) <= rtol * scale, np.max(np.abs(ours - theirs)) / scale
-
-
-class Pin:
-    """Pinocchio's model of the same URDF, with our joint positions mapped to its
-    configuration (a continuous joint is `(cos q, sin q)` there)."""
-
-    def __init__(self, model):
-        self.model = model
-        self.data = model.createData()
-
-    def config(self, q):
-        out = pin.neutral(self.model)
-        for joint, value in zip(self.model.joints[1:], q):
-            if joint.nq == 2:
-                out[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
-            else:
-                out[joint.idx_q] = value
-        return out
-
-    def rnea(self, q, dq, ddq):
-        return pin.rnea(self.model, self.data, self.config(q), dq, ddq)
-
-    def crba(self, q):
-        m = pin.crba(self.model, self.data, self.config(q))
-        return np.triu(m) + np.triu(m, 1).T
-
-    def point(self, q, frame, offset):
-        """Position and LOCAL_WORLD_ALIGNED linear Jacobian of a point fixed in `frame`."""
-        f = self.model.frames[self.model.getFrameId(frame)]
-        name = f"{frame}+{tuple(offset)}"
-        if not self.model.existFrame(name):
-            placement = f.placement * pin.SE3(np.eye(3), np.asarray(offset, float))
-            self.model.addFrame(pin.Frame(name, f.parentJoint, placement, pin.FrameType.OP_FRAME))
-            self.data = self.model.createData()
-        fid = self.model.getFrameId(name)
-        qp = self.config(q)
-        pin.framesForwardKinematics(self.model, self.data, qp)
-        p = self.data.oMf[fid].translation.copy()
-        jac = pin.computeFrameJacobian(self.model, self.data, qp, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-        return p, jac
-
-
-def random_states(model, rng, count):
-    lower, upper = model.position_limits
-    lo, hi = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
-    for _ in range(count):
-        yield rng.uniform(lo, hi), rng.uniform(-2, 2, model.dof), rng.uniform(-5, 5, model.dof)
 
 
 @pytest.fixture(params=ROBOTS, ids=lambda r: Path(r).stem)

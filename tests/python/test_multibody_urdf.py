@@ -16,64 +16,15 @@ import trajscale as ts
 from trajscale import robots
 
 pin = pytest.importorskip("pinocchio")
+from pinocchio_reference import Pin, close, random_states  # noqa: E402
 
 DUAL_ARM = Path(__file__).parents[1] / "data" / "urdf" / "dual_arm.urdf"
-RTOL = 1e-9
 STATES = 100
-
-
-def close(ours, theirs, rtol=RTOL):
-    """Agreement to `rtol` relative to the reference's largest entry (at least 1)."""
-    ours, theirs = np.asarray(ours), np.asarray(theirs)
-    assert ours.shape == theirs.shape
-    scale = max(1.0, float(np.max(np.abs(theirs))))
-    assert np.max(np.abs(ours - theirs)) <= rtol * scale, np.max(np.abs(ours - theirs)) / scale
-
-
-class Pin:
-    """Pinocchio's model, with our coordinates mapped to its configuration (a continuous joint is
-    `(cos q, sin q)`; a mimic joint has no coordinate of its own)."""
-
-    def __init__(self, model):
-        self.model, self.data = model, model.createData()
-        self.joints = [j for j in model.joints[1:] if j.nv == 1]
-
-    def config(self, q):
-        out = pin.neutral(self.model)
-        for joint, value in zip(self.joints, q, strict=True):
-            if joint.nq == 2:
-                out[joint.idx_q : joint.idx_q + 2] = np.cos(value), np.sin(value)
-            else:
-                out[joint.idx_q] = value
-        return out
-
-    def rnea(self, q, dq, ddq):
-        return pin.rnea(self.model, self.data, self.config(q), dq, ddq)
-
-    def crba(self, q):
-        m = pin.crba(self.model, self.data, self.config(q))
-        return np.triu(m) + np.triu(m, 1).T
-
-    def point(self, q, frame):
-        """Position and LOCAL_WORLD_ALIGNED linear Jacobian of a frame's origin."""
-        fid = self.model.getFrameId(frame)
-        qp = self.config(q)
-        pin.framesForwardKinematics(self.model, self.data, qp)
-        p = self.data.oMf[fid].translation.copy()
-        return p, pin.computeFrameJacobian(self.model, self.data, qp, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
-
-
-def states(model, seed, count=STATES):
-    rng = np.random.default_rng(seed)
-    lower, upper = model.position_limits
-    lo, hi = np.maximum(lower, -np.pi), np.minimum(upper, np.pi)
-    for _ in range(count):
-        yield rng.uniform(lo, hi), rng.uniform(-2, 2, model.dof), rng.uniform(-5, 5, model.dof)
 
 
 def agree(ours, theirs, frames, seed):
     """Dynamics, kinematics and Jacobians of `ours` equal Pinocchio's `theirs`."""
-    for i, (q, dq, ddq) in enumerate(states(ours, seed)):
+    for i, (q, dq, ddq) in enumerate(random_states(ours, np.random.default_rng(seed), STATES)):
         tau = theirs.rnea(q, dq, ddq)
         close(ours.inverse_dynamics(q, dq, ddq), tau)
         mass = theirs.crba(q)

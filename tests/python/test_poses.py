@@ -225,33 +225,15 @@ def test_an_angular_speed_cap_holds_on_the_reference():
         tracker.set_caps(tool_angular_speed=w_max)
 
 
-POSE_SCENARIO = """
-name = "ur5_poses"
-[robot]
-name = "ur5"
-[path.cartesian]
-duration = 2.0
-seed = [0.0, -1.2, 1.5, -1.9, -1.6, 0.0]
-file = "poses.csv"
-[error]
-space = "pose"
-unit = "mm"
-angle_scale = 1.0
-[scaler]
-t_check = 0.05
-[scaler.policy]
-kind = "semi_constant"
-e1 = 0.5
-e2 = 2.0
-[plant.friction]
-viscous = [0.5, 0.5, 0.5, 0.2, 0.2, 0.2]
-[[runs]]
-name = "none"
-timing = "none"
-[[runs]]
-name = "error"
-timing = "error"
-"""
+# The shared UR5 pose scenario (also read by crates/trajscale-scenario/tests/poses.rs), its
+# polyline swapped for a CSV of poses.
+UR5_POSES = (Path(__file__).resolve().parents[1] / "data" / "ur5_poses.toml").read_text()
+POLYLINE = (
+    "points = [[0.45, 0.11, 0.45], [0.45, 0.0, 0.4], [0.4, 0.0, 0.45]]\n"
+    "quaternions = [[1.0, 0.0, 0.0, 0.0], [0.9659258, 0.258819, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]\n"
+)
+assert POLYLINE in UR5_POSES
+POSE_SCENARIO = UR5_POSES.replace(POLYLINE, 'file = "poses.csv"\n')
 
 
 def test_trajscale_run_on_a_pose_path_with_the_pose_error(tmp_path):

@@ -12,36 +12,9 @@ use trajscale_scenario::Scenario;
 const PANDA_CIRCLE: &str = include_str!("../../../python/trajscale/scenarios/panda_circle.toml");
 const PANDA_URDF: &str = include_str!("../../../python/trajscale/data/robots/panda.urdf");
 
-/// A UR5 polyline of poses: the tool turns by 30° about z between the points.
-const UR5_POSES: &str = r#"
-name = "ur5_poses"
-[robot]
-name = "ur5"
-[path.cartesian]
-duration = 2.0
-seed = [0.0, -1.2, 1.5, -1.9, -1.6, 0.0]
-samples = 60
-points = [[0.45, 0.11, 0.45], [0.45, 0.0, 0.4], [0.4, 0.0, 0.45]]
-quaternions = [[1.0, 0.0, 0.0, 0.0], [0.9659258, 0.258819, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]
-[error]
-space = "pose"
-unit = "mm"
-angle_scale = 1.0
-[scaler]
-t_check = 0.05
-[scaler.policy]
-kind = "semi_constant"
-e1 = 0.5
-e2 = 2.0
-[plant.friction]
-viscous = [0.5, 0.5, 0.5, 0.2, 0.2, 0.2]
-[[runs]]
-name = "none"
-timing = "none"
-[[runs]]
-name = "error"
-timing = "error"
-"#;
+/// A UR5 polyline of poses: the tool turns by 30° between the points (shared with the
+/// Python pose test).
+const UR5_POSES: &str = include_str!("../../../tests/data/ur5_poses.toml");
 
 fn folder(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("trajscale-scenario-poses-{}-{tag}", std::process::id()));
