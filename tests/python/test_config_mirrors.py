@@ -1,11 +1,13 @@
 """One scaler configuration, written once: the scenario's ``[scaler]`` keys, defaults and ranges and
 the Python constructors' keywords and defaults are derived here from the core's ``ScalerConfig``
 (exported by Rust) and compared; any difference fails. (The C struct's defaults are compared with
-the same Rust type in ``crates/trajscale-c/src/config.rs``.)"""
+the same Rust type in ``crates/trajscale-c/src/config.rs``.) ``Progress`` and ``StopReport``: the
+Python classes, their stubs and reprs have the C header's fields, which are the core's."""
 
 import ast
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -133,3 +135,40 @@ def test_the_scenario_and_python_accept_the_same_values_of_each_key(path):
     probes = [int(p) for p in PROBES if math.isfinite(p) and p == int(p)] if path.endswith("samples") else PROBES
     for value in probes:
         assert scenario_accepts(loaded, f"scaler.{path}", value) == python_accepts(path, value), (path, value)
+
+
+HEADER = Path(__file__).resolve().parents[2] / "crates" / "trajscale-c" / "include" / "trajscale.h"
+
+
+def header_fields(struct: str) -> list[str]:
+    """The field names of ``typedef struct struct { ... } struct;`` in the C header, in order."""
+    text = HEADER.read_text()
+    body = text[text.index(f"typedef struct {struct} {{") : text.index(f"}} {struct};")]
+    lines = (line.strip() for line in body.splitlines())
+    return [line.rstrip(";").split()[-1] for line in lines if line.endswith(";")]
+
+
+def stub_properties(cls: str) -> list[str]:
+    """The stub's properties of ``cls``, in order."""
+    tree = ast.parse(STUB.read_text())
+    node = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == cls)
+    methods = (n for n in node.body if isinstance(n, ast.FunctionDef))
+    return [m.name for m in methods if any(isinstance(d, ast.Name) and d.id == "property" for d in m.decorator_list)]
+
+
+@pytest.mark.parametrize(("cls", "struct"), [("Progress", "TsProgress"), ("StopReport", "TsStopReport")])
+def test_progress_and_stop_report_have_the_c_structs_fields(cls, struct):
+    # The C struct has the core's fields in the core's order (checked in crates/trajscale-c), and
+    # the Python class converts from the core exhaustively: here its attributes, its stub and its
+    # repr must have the same fields.
+    defaults = _core.policy_defaults()
+    scaler = ts.TimeScaler(2.0, 0.1, ts.SemiConstant(**defaults["semi_constant"]), rate_accel=2.0, rate_jerk=20.0)
+    scaler.update(0.0, 0.0)
+    value = scaler.progress() if cls == "Progress" else scaler.stop()
+    fields = header_fields(struct)
+    assert fields, struct
+    assert stub_properties(cls) == fields
+    assert sorted(n for n in dir(value) if not n.startswith("_")) == sorted(fields)
+    assert repr(value).startswith(f"{cls}(")
+    assert re.findall(r"(\w+)=", repr(value)) == fields
+

@@ -244,10 +244,10 @@ pub extern "C" fn ts_scaler_config_default(duration: f64, t_check: f64, policy: 
     // Exhaustive: a field added to the core's `ScalerConfig` fails to compile here until the
     // mirror has it too.
     let ScalerConfig {
-        duration: _,        // an argument
-        t_check: _,         // an argument
-        policy: _,          // an argument
-        nearest: _,         // `TsNearestConfig`, an argument of the tracking constructors
+        duration: _, // an argument
+        t_check: _,  // an argument
+        policy: _,   // an argument
+        nearest: _,  // `TsNearestConfig`, an argument of the tracking constructors
         mode,
         initial_check,
         min_rate,

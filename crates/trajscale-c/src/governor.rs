@@ -427,3 +427,37 @@ pub unsafe extern "C" fn ts_time_scaler_speed_factor(
 ) -> TsStatus {
     op::speed_factor("ts_time_scaler_speed_factor", h, unit, out)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trajscale::{Policy, ScalerConfig};
+
+    /// The field names of `Name { a: 1, b: 2 }` (a derived `Debug` of plain values).
+    fn debug_fields(debug: &str) -> Vec<String> {
+        let body = debug.split_once('{').expect("a struct").1.trim_end_matches(['}', ' ']);
+        body.split(", ").map(|f| f.split_once(':').expect("name: value").0.trim().to_owned()).collect()
+    }
+
+    /// The field names of `typedef struct name { ... } name;` in the committed header.
+    fn header_fields(name: &str) -> Vec<String> {
+        let header = include_str!("../include/trajscale.h");
+        let start = header.find(&format!("typedef struct {name} {{")).expect("the struct is in the header");
+        let body = &header[start..start + header[start..].find(&format!("}} {name};")).unwrap()];
+        let code = body.lines().map(str::trim).filter(|l| l.ends_with(';'));
+        code.map(|l| l.trim_end_matches(';').rsplit(' ').next().unwrap().to_owned()).collect()
+    }
+
+    /// The C structs of the header have the core's fields, by name and in order (the conversions
+    /// are exhaustive, so a field the core adds fails to compile; this checks the header too).
+    #[test]
+    fn the_header_mirrors_the_cores_progress_and_stop_report() {
+        let cfg = ScalerConfig {
+            rate: trajscale::RateMode::from_keys(None, Some(2.0), Some(20.0)).unwrap(),
+            ..ScalerConfig::new(2.0, 0.1, Policy::default())
+        };
+        let mut scaler = TimeScaler::new(cfg).unwrap();
+        assert_eq!(debug_fields(&format!("{:?}", scaler.progress())), header_fields("TsProgress"));
+        assert_eq!(debug_fields(&format!("{:?}", scaler.stop().unwrap())), header_fields("TsStopReport"));
+    }
+}

@@ -7,7 +7,9 @@ use crate::pose::ErrorMap;
 
 use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::scaler::TsTick;
-use crate::status::{act, check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, status_code, Fail, TsStatus};
+use crate::status::{
+    act, check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, status_code, Fail, TsStatus,
+};
 
 /// A tracking scaler (opaque): a fixed path, its time scaler and the joint-space error
 /// `e = 100·‖q − q_ref‖ / error_scale` [%], with its own reference buffer. Build it with one of

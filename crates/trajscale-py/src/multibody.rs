@@ -134,7 +134,12 @@ impl Multibody {
 
     /// The arguments of a frame query, checked: the frame (default the tool's), the joints `q`
     /// (finite, `len = dof`) and the offset [m] (finite, within `MAX_LENGTH`).
-    fn frame_args(&self, q: &Bound<'_, PyAny>, frame: Option<&str>, offset: &[f64; 3]) -> PyResult<(FrameId, Vec<f64>)> {
+    fn frame_args(
+        &self,
+        q: &Bound<'_, PyAny>,
+        frame: Option<&str>,
+        offset: &[f64; 3],
+    ) -> PyResult<(FrameId, Vec<f64>)> {
         let (id, q) = (self.frame_id(frame)?, checked("q", q, self.inner.dof())?);
         finite3("offset", offset)?;
         Ok((id, q))

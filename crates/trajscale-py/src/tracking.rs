@@ -5,9 +5,7 @@ use std::sync::Arc;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use trajscale::{
-    Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick,
-};
+use trajscale::{Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick};
 
 use crate::convert::{output, read_into, vector, write, MAX_DOF};
 use crate::errors::{callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
