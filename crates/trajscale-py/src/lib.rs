@@ -3,6 +3,7 @@
 mod baselines;
 mod convert;
 mod errors;
+mod frozen;
 mod governor;
 mod multibody;
 mod paths;

@@ -6,11 +6,12 @@ use std::sync::Arc;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods};
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 use trajscale::{Boundary, Error, Path, PiecewisePath};
 
 use crate::convert::{matrix, read_into, vector, zeros, Vector, MAX_DOF, SIGNAL_STRIDE};
 use crate::errors::{callback_error, config_error, to_py, IntoPyResult, Pending};
+use crate::frozen::frozen_methods;
 
 /// Three arrays `(q, dq, ddq)` handed back to Python.
 pub type Triple<'py, A> = (Bound<'py, A>, Bound<'py, A>, Bound<'py, A>);
@@ -36,8 +37,9 @@ pub struct NativePath {
     pub inner: PiecewisePath,
 }
 
-#[pymethods]
-impl NativePath {
+frozen_methods! {
+    NativePath,
+
     /// Original travel time `T_orig` [s].
     #[getter]
     fn duration(&self) -> f64 {
@@ -94,16 +96,6 @@ impl NativePath {
         let kind = slf.get_type().name()?.to_string();
         let args = (kind, path.dof(), PyArray1::from_slice(py, path.knots()), flat.into_pyarray(py));
         Ok((core_function(py, "_restore_path")?, args.into_pyobject(py)?))
-    }
-
-    /// Immutable: a copy is the object itself.
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-
-    /// Immutable: a deep copy is the object itself.
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 
     fn __repr__(&self) -> String {

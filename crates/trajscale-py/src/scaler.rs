@@ -7,6 +7,7 @@ use trajscale::{Policy, ScalerConfig, SpeedCaps, Status, Tick};
 
 use crate::convert::{reserve, vector, Vector, SIGNAL_STRIDE};
 use crate::errors::{config_error, shape_error, IntoPyResult};
+use crate::frozen::frozen_methods;
 use crate::governor::governor_methods;
 use crate::paths::core_function;
 use crate::state::{
@@ -23,8 +24,9 @@ pub struct SemiConstant {
     pub policy: Policy,
 }
 
-#[pymethods]
-impl SemiConstant {
+frozen_methods! {
+    SemiConstant,
+
     #[new]
     fn new(e1: f64, e2: f64, speedup: f64, slowdown: f64) -> PyResult<Self> {
         let policy = Policy::SemiConstant { e1, e2, speedup, slowdown };
@@ -42,14 +44,6 @@ impl SemiConstant {
         Ok((slf.get_type().into_any(), (e1, e2, speedup, slowdown).into_pyobject(slf.py())?))
     }
 
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
-    }
-
     fn __repr__(&self) -> String {
         policy_repr(&self.policy)
     }
@@ -64,8 +58,9 @@ pub struct Hyperbolic {
     pub policy: Policy,
 }
 
-#[pymethods]
-impl Hyperbolic {
+frozen_methods! {
+    Hyperbolic,
+
     #[new]
     fn new(e_ok: f64, min_factor: f64, max_factor: f64) -> PyResult<Self> {
         let policy = Policy::Hyperbolic { e_ok, min_factor, max_factor };
@@ -81,14 +76,6 @@ impl Hyperbolic {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let Policy::Hyperbolic { e_ok, min_factor, max_factor } = slf.get().policy else { unreachable!() };
         Ok((slf.get_type().into_any(), (e_ok, min_factor, max_factor).into_pyobject(slf.py())?))
-    }
-
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 
     fn __repr__(&self) -> String {

@@ -5,6 +5,7 @@ use pyo3::types::{PyDict, PyTuple};
 use trajscale::{Policy, SpeedAware as Params, SpeedEstimate};
 
 use crate::errors::IntoPyResult;
+use crate::frozen::frozen_methods;
 
 /// Speed-aware policy (docs/speed-aware.md): a recursive least-squares fit, over the checks, of
 /// the error's changes against those of the reference's speed `‖θ'(s)‖·ṡ` and acceleration
@@ -20,8 +21,9 @@ pub struct SpeedAware {
     pub policy: Policy,
 }
 
-#[pymethods]
-impl SpeedAware {
+frozen_methods! {
+    SpeedAware,
+
     #[new]
     #[pyo3(signature = (target, speed_error, memory = None))]
     fn new(target: f64, speed_error: f64, memory: Option<f64>) -> PyResult<Self> {
@@ -53,14 +55,6 @@ impl SpeedAware {
         let p = slf.get().params();
         let args = PyTuple::new(slf.py(), [p.target, p.speed_error, p.memory])?;
         Ok((slf.get_type().into_any(), args))
-    }
-
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 
     fn __repr__(&self) -> String {

@@ -4,11 +4,12 @@ use std::sync::Arc;
 
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyTuple};
+use pyo3::types::PyTuple;
 use trajscale::{Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick};
 
 use crate::convert::{output, read_into, vector, write, MAX_DOF};
 use crate::errors::{callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
+use crate::frozen::frozen_methods;
 use crate::governor::governor_methods;
 use crate::paths::{core_function, TrackPath, Triple};
 use crate::scaler::TimeScaler;
@@ -26,8 +27,9 @@ pub struct NativeTaskMap {
     pub factory: Option<&'static str>,
 }
 
-#[pymethods]
-impl NativeTaskMap {
+frozen_methods! {
+    NativeTaskMap,
+
     /// Number of joints read.
     #[getter]
     fn dof(&self) -> usize {
@@ -52,12 +54,6 @@ impl NativeTaskMap {
         };
         Ok((core_function(py, factory)?, PyTuple::empty(py)))
     }
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
-    }
 }
 
 /// Error in joint space: `100·‖q − q_ref‖ / scale` [%], `scale` > 0 [joint units]. Immutable:
@@ -67,8 +63,9 @@ pub struct JointError {
     scale: f64,
 }
 
-#[pymethods]
-impl JointError {
+frozen_methods! {
+    JointError,
+
     #[new]
     fn new(scale: f64) -> PyResult<Self> {
         ErrorMetric::new(JointSpace { dof: 1 }, scale).py()?;
@@ -81,12 +78,6 @@ impl JointError {
     }
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         Ok((slf.get_type().into_any(), (slf.get().scale,).into_pyobject(slf.py())?))
-    }
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 }
 
@@ -102,8 +93,9 @@ pub struct TaskError {
     dim: Option<usize>,
 }
 
-#[pymethods]
-impl TaskError {
+frozen_methods! {
+    TaskError,
+
     #[new]
     #[pyo3(signature = (map, scale, dim = None))]
     fn new(map: &Bound<'_, PyAny>, scale: f64, dim: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
@@ -127,12 +119,6 @@ impl TaskError {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let this = slf.get();
         Ok((slf.get_type().into_any(), (this.map.clone_ref(slf.py()), this.scale, this.dim).into_pyobject(slf.py())?))
-    }
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 }
 
@@ -242,8 +228,9 @@ pub struct Nearest {
     pub inner: NearestConfig,
 }
 
-#[pymethods]
-impl Nearest {
+frozen_methods! {
+    Nearest,
+
     #[new]
     #[pyo3(signature = (back = 0.0, ahead = f64::INFINITY, samples = None))]
     fn new(back: f64, ahead: f64, samples: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
@@ -258,12 +245,6 @@ impl Nearest {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let c = slf.get().inner;
         Ok((slf.get_type().into_any(), (c.back, c.ahead, c.samples).into_pyobject(slf.py())?))
-    }
-    fn __copy__(slf: Py<Self>) -> Py<Self> {
-        slf
-    }
-    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyDict>) -> Py<Self> {
-        slf
     }
 }
 
