@@ -5,7 +5,7 @@
 
 use std::ffi::c_void;
 
-use trajscale::{Error, FactorUnit, Governed, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler};
+use trajscale::{Error, FactorUnit, FnMap, Governed, Path, Progress, SpeedCaps, StopReport, TimeScaler};
 
 use crate::scaler::TsTimeScaler;
 use crate::status::{act, deref, deref_mut, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
@@ -128,33 +128,20 @@ pub extern "C" fn ts_caps_config_default() -> TsCapsConfig {
     }
 }
 
-/// A C task map callback as a core `TaskMap`.
-struct CallbackMap {
-    map: unsafe extern "C" fn(*const f64, usize, *mut f64, usize, *mut c_void),
+/// The C callback `map` (the argument `field`, not NULL) with its `user` pointer as a task map of
+/// `dof` joints and `dim` coordinates.
+fn callback(
+    map: TsTaskMapFn,
+    field: &'static str,
     user: *mut c_void,
-    dof: usize,
-    dim: usize,
-}
-
-impl CallbackMap {
-    /// The callback `map` (the argument `field`, not NULL) with its `user` pointer.
-    fn new(map: TsTaskMapFn, field: &'static str, user: *mut c_void, dof: usize, dim: usize) -> Result<Self, Fail> {
-        Ok(Self { map: map.ok_or(Fail::Null(field))?, user, dof, dim })
-    }
-}
-
-impl TaskMap for CallbackMap {
-    fn dof(&self) -> usize {
-        self.dof
-    }
-    fn dim(&self) -> usize {
-        self.dim
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        // SAFETY: the caller of ts_tracking_set_caps promised a valid callback; the buffers are
-        // ours and have the lengths passed.
-        unsafe { (self.map)(q.as_ptr(), q.len(), out.as_mut_ptr(), out.len(), self.user) }
-    }
+    (dof, dim): (usize, usize),
+) -> Result<FnMap<impl Fn(&[f64], &mut [f64])>, Fail> {
+    let map = map.ok_or(Fail::Null(field))?;
+    // SAFETY: the caller of ts_tracking_set_caps promised a valid callback; the buffers are ours
+    // and have the lengths passed.
+    let point =
+        move |q: &[f64], out: &mut [f64]| unsafe { map(q.as_ptr(), q.len(), out.as_mut_ptr(), out.len(), user) };
+    Ok(FnMap { dof, dim, point })
 }
 
 /// The core's caps from a C description, over `path` (`SpeedCaps::for_path`).
@@ -169,7 +156,7 @@ unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fai
         Some(slice(cfg.joint_velocity, cfg.joint_velocity_len, "joint_velocity")?)
     };
     let tool = if given(cfg.tool_speed) {
-        let map = CallbackMap::new(cfg.tool_map, "tool_map", cfg.tool_map_user, path.dof(), cfg.tool_dim)?;
+        let map = callback(cfg.tool_map, "tool_map", cfg.tool_map_user, (path.dof(), cfg.tool_dim))?;
         if cfg.tool_dim == 0 {
             return Err(Error::InvalidConfig { field: "tool_dim", reason: "must be at least 1".into() }.into());
         }
@@ -178,7 +165,7 @@ unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fai
         None
     };
     let angular = if given(cfg.tool_angular_speed) {
-        let map = CallbackMap::new(cfg.rotation_map, "rotation_map", cfg.rotation_map_user, path.dof(), 9)?;
+        let map = callback(cfg.rotation_map, "rotation_map", cfg.rotation_map_user, (path.dof(), 9))?;
         Some((map, cfg.tool_angular_speed))
     } else {
         None

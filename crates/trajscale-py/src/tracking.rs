@@ -5,7 +5,9 @@ use std::sync::Arc;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use trajscale::{Error, ErrorMetric, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick};
+use trajscale::{
+    Error, ErrorMetric, FnMap, Governed, JointSpace, NearestConfig, Path, Reference, SpeedCaps, TaskMap, Tick,
+};
 
 use crate::convert::{output, read_into, vector, write, MAX_DOF};
 use crate::errors::{callback_error, config_error, shape_error, to_py, IntoPyResult, Pending};
@@ -130,67 +132,40 @@ fn count(obj: &Bound<'_, PyAny>, field: &'static str, min: usize, max: usize) ->
     }
 }
 
-/// A Python callable used as a task map (slow; for research). Its failures are kept in
-/// `pending` and raised by the binding.
-struct CallbackMap {
+type DynMap = Box<dyn TaskMap + Send + Sync>;
+
+/// A Python callable `q -> point` (the argument `field`) as a task map (slow; for research): a
+/// failure is kept in `pending` and raised by the binding once the core returns; NaN counts as a
+/// large error until then.
+fn callback_map(
     function: Py<PyAny>,
-    /// The argument it was given as (`map`, `tool_map`), named by its errors.
     field: &'static str,
-    dof: usize,
-    dim: usize,
-    pending: Arc<Pending>,
-}
-
-impl CallbackMap {
-    fn call(&self, py: Python<'_>, q: &[f64], out: &mut [f64]) -> PyResult<()> {
-        let result = self.function.bind(py).call1((PyArray1::from_slice(py, q),));
-        let point = result.map_err(|err| callback_error(py, err, self.field, format!("failed at q = {q:?}")))?;
-        read_into(&point, self.field, out)?;
-        match out.iter().position(|v| !v.is_finite()) {
-            Some(index) => Err(to_py(Error::NonFinite { field: self.field, index })),
-            None => Ok(()),
-        }
-    }
-}
-
-impl TaskMap for CallbackMap {
-    fn dof(&self) -> usize {
-        self.dof
-    }
-    fn dim(&self) -> usize {
-        self.dim
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        if !self.pending.is_set() {
-            match Python::attach(|py| self.call(py, q, out)) {
+    (dof, dim): (usize, usize),
+    pending: &Arc<Pending>,
+) -> DynMap {
+    let pending = pending.clone();
+    let point = move |q: &[f64], out: &mut [f64]| {
+        if !pending.is_set() {
+            match Python::attach(|py| call_map(py, &function, field, q, out)) {
                 Ok(()) => return,
-                Err(err) => self.pending.store(err),
+                Err(err) => pending.store(err),
             }
         }
-        // A failed call is raised once the core returns; NaN counts as a large error until then.
         out.fill(f64::NAN);
-    }
+    };
+    Box::new(FnMap { dof, dim, point })
 }
 
-/// Shares a native map with the core's generic scaler.
-struct SharedTaskMap(SharedMap);
-
-impl TaskMap for SharedTaskMap {
-    fn dof(&self) -> usize {
-        self.0.dof()
-    }
-    fn dim(&self) -> usize {
-        self.0.dim()
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        self.0.point(q, out)
-    }
-    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        self.0.distance(a, b)
+/// `function(q)` into `out`: `dim` finite values, or an error naming `field`.
+fn call_map(py: Python<'_>, function: &Py<PyAny>, field: &'static str, q: &[f64], out: &mut [f64]) -> PyResult<()> {
+    let result = function.bind(py).call1((PyArray1::from_slice(py, q),));
+    let point = result.map_err(|err| callback_error(py, err, field, format!("failed at q = {q:?}")))?;
+    read_into(&point, field, out)?;
+    match out.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(to_py(Error::NonFinite { field, index })),
+        None => Ok(()),
     }
 }
-
-type DynMap = Box<dyn TaskMap + Send + Sync>;
 
 /// The metric of `error` for `dof` joints, and whether its map calls Python.
 fn to_metric(error: &Bound<'_, PyAny>, dof: usize, pending: &Arc<Pending>) -> PyResult<(ErrorMetric<DynMap>, bool)> {
@@ -203,13 +178,13 @@ fn to_metric(error: &Bound<'_, PyAny>, dof: usize, pending: &Arc<Pending>) -> Py
     let task = task.get();
     let map = task.map.bind(error.py());
     let (dyn_map, calls_python): (DynMap, bool) = match map.cast::<NativeTaskMap>() {
-        Ok(native) => (Box::new(SharedTaskMap(native.get().inner.clone())), false),
+        Ok(native) => (Box::new(native.get().inner.clone()), false),
         Err(_) => {
             let Some(dim) = task.dim else {
                 return Err(config_error("dim", "a callable task map needs `dim`"));
             };
             let function = task.map.clone_ref(error.py());
-            (Box::new(CallbackMap { function, field: "map", dof, dim, pending: pending.clone() }), true)
+            (callback_map(function, "map", (dof, dim), pending), true)
         }
     };
     if dyn_map.dof() != dof {
@@ -338,13 +313,13 @@ impl TrackingScaler {
     /// dimension `dim` (its failures kept in `pending`).
     fn tool_map(&self, map: &Bound<'_, PyAny>, dim: Option<usize>, pending: &Arc<Pending>) -> PyResult<DynMap> {
         if let Ok(native) = map.cast::<NativeTaskMap>() {
-            return Ok(Box::new(SharedTaskMap(native.get().inner.clone())));
+            return Ok(Box::new(native.get().inner.clone()));
         }
         let Some(dim) = dim else {
             return Err(config_error("tool_dim", "a callable tool map needs `tool_dim`"));
         };
         let function = map.clone().unbind();
-        Ok(Box::new(CallbackMap { function, field: "tool_map", dof: self.q.len(), dim, pending: pending.clone() }))
+        Ok(callback_map(function, "tool_map", (self.q.len(), dim), pending))
     }
 }
 
@@ -456,7 +431,7 @@ governor_methods! {
         };
         let angular = match (tool_angular_speed, rotation_map) {
             (Some(w), Some(map)) => match map.cast::<NativeTaskMap>() {
-                Ok(native) => Some((Box::new(SharedTaskMap(native.get().inner.clone())) as DynMap, w)),
+                Ok(native) => Some((Box::new(native.get().inner.clone()) as DynMap, w)),
                 Err(_) => {
                     return Err(config_error("rotation_map", "must be a native rotation map (Multibody.frame_rotation)"))
                 }

@@ -35,7 +35,7 @@ pub mod presets;
 
 pub use error::{Error, Result, Status};
 pub use governor::{FactorUnit, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
-pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
+pub use metric::{distance, ErrorMetric, FnMap, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use rate_profile::{RateProfile, RateState};

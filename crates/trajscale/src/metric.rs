@@ -1,5 +1,7 @@
 //! Error metrics: where the tracking error is measured (joint or task space) and its scale.
 
+use std::sync::Arc;
+
 use crate::error::{check_positive, Result};
 
 /// A map from joint positions to the point the error is measured at (e.g. a forward
@@ -18,18 +20,49 @@ pub trait TaskMap {
     }
 }
 
-impl<K: TaskMap + ?Sized> TaskMap for Box<K> {
+/// A boxed or shared map is the map.
+macro_rules! forward_task_map {
+    ($($pointer:ident),*) => {$(
+        impl<K: TaskMap + ?Sized> TaskMap for $pointer<K> {
+            fn dof(&self) -> usize {
+                (**self).dof()
+            }
+            fn dim(&self) -> usize {
+                (**self).dim()
+            }
+            fn point(&self, q: &[f64], out: &mut [f64]) {
+                (**self).point(q, out)
+            }
+            fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+                (**self).distance(a, b)
+            }
+        }
+    )*};
+}
+
+forward_task_map!(Box, Arc);
+
+/// A task map from a closure `point(q, out)` writing the point (`len = dim`) for joint positions
+/// `q` (`len = dof`), e.g. a foreign callback in the bindings; it must allocate nothing.
+#[derive(Debug, Clone, Copy)]
+pub struct FnMap<F> {
+    /// Number of joints read.
+    pub dof: usize,
+    /// Dimension of the point.
+    pub dim: usize,
+    /// Writes the point.
+    pub point: F,
+}
+
+impl<F: Fn(&[f64], &mut [f64])> TaskMap for FnMap<F> {
     fn dof(&self) -> usize {
-        (**self).dof()
+        self.dof
     }
     fn dim(&self) -> usize {
-        (**self).dim()
+        self.dim
     }
     fn point(&self, q: &[f64], out: &mut [f64]) {
-        (**self).point(q, out)
-    }
-    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        (**self).distance(a, b)
+        (self.point)(q, out)
     }
 }
 
