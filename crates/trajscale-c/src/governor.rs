@@ -21,7 +21,7 @@ pub const TS_FACTOR_PERCENT: TsFactorUnit = 1;
 
 /// Progress of the motion for an execution monitor (mirrors `trajscale::Progress`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct TsProgress {
     /// Original time `s` [s].
     pub s: f64,

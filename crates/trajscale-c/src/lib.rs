@@ -84,40 +84,34 @@ mod tests {
         h
     }
 
+    /// Ticks `h` at 1 kHz for 5 s, the measurement lagging the reference (NaN now and then), and
+    /// calls `each(k)` after tick `k`; the number of allocations meanwhile.
+    fn allocations_while_driving(h: *mut TsTrackingScaler, mut each: impl FnMut(usize)) -> usize {
+        let (mut q_ref, mut dq_ref, mut ddq_ref) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        let mut tick = TsTick::default();
+        let mut q = [0.3, -0.2];
+        let before = allocations();
+        for k in 0..5000 {
+            q[0] = if k % 700 == 0 { f64::NAN } else { 0.9 * q_ref[0] };
+            q[1] = 0.9 * q_ref[1];
+            let (qp, rp, dp, ap) = (q.as_ptr(), q_ref.as_mut_ptr(), dq_ref.as_mut_ptr(), ddq_ref.as_mut_ptr());
+            assert!(unsafe { ts_tracking_update(h, k as f64 * 1e-3, qp, 2, rp, dp, ap, 2, &mut tick) } >= 0);
+            each(k);
+        }
+        allocations() - before
+    }
+
     #[test]
     fn updates_allocate_nothing() {
         for nearest in [false, true] {
             let h = spline(nearest);
-            let (mut q_ref, mut dq_ref, mut ddq_ref) = ([0.0; 2], [0.0; 2], [0.0; 2]);
-            let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
-            let mut q = [0.3, -0.2];
-            let before = allocations();
-            for k in 0..5000 {
-                let t = k as f64 * 1e-3;
-                q[0] = if k % 700 == 0 { f64::NAN } else { 0.9 * q_ref[0] };
-                q[1] = 0.9 * q_ref[1];
-                let code = unsafe {
-                    ts_tracking_update(
-                        h,
-                        t,
-                        q.as_ptr(),
-                        2,
-                        q_ref.as_mut_ptr(),
-                        dq_ref.as_mut_ptr(),
-                        ddq_ref.as_mut_ptr(),
-                        2,
-                        &mut tick,
-                    )
-                };
-                assert!(code >= 0);
-            }
-            assert_eq!(allocations(), before, "nearest = {nearest}");
+            assert_eq!(allocations_while_driving(h, |_| {}), 0, "nearest = {nearest}");
             unsafe { ts_tracking_free(h) };
         }
 
         let mut s = null_mut();
         assert_eq!(unsafe { ts_time_scaler_new(&config(), &mut s) }, TS_OK);
-        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
+        let mut tick = TsTick::default();
         let before = allocations();
         for k in 0..5000 {
             unsafe { ts_time_scaler_update(s, k as f64 * 1e-3, (k % 30) as f64, &mut tick) };
@@ -133,41 +127,19 @@ mod tests {
         let v_max = [0.8, 0.8];
         let caps = TsCapsConfig { joint_velocity: v_max.as_ptr(), joint_velocity_len: 2, ..ts_caps_config_default() };
         assert_eq!(unsafe { ts_tracking_set_caps(h, &caps) }, TS_OK);
-        let (mut q_ref, mut dq_ref, mut ddq_ref) = ([0.0; 2], [0.0; 2], [0.0; 2]);
-        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
-        let mut progress = TsProgress {
-            s: 0.0,
-            fraction: 0.0,
-            rate: 0.0,
-            remaining: 0.0,
-            remaining_bound: 0.0,
-            paused: false,
-            stopped: false,
-            finished: false,
-            late: false,
-        };
-        let mut factor = 0.0;
-        let mut q = [0.3, -0.2];
-        let before = allocations();
-        for k in 0..5000 {
-            let t = k as f64 * 1e-3;
-            q[0] = if k % 700 == 0 { f64::NAN } else { 0.9 * q_ref[0] };
-            q[1] = 0.9 * q_ref[1];
-            let (qp, rp, dp, ap) = (q.as_ptr(), q_ref.as_mut_ptr(), dq_ref.as_mut_ptr(), ddq_ref.as_mut_ptr());
-            unsafe {
-                assert!(ts_tracking_update(h, t, qp, 2, rp, dp, ap, 2, &mut tick) >= 0);
-                assert_eq!(ts_tracking_progress(h, &mut progress), TS_OK);
-                assert_eq!(ts_tracking_speed_factor(h, TS_FACTOR_PERCENT, &mut factor), TS_OK);
-                match k % 1000 {
-                    100 => assert_eq!(ts_tracking_set_override(h, 0.4), TS_OK),
-                    300 => assert_eq!(ts_tracking_pause(h), TS_OK),
-                    600 => assert_eq!(ts_tracking_resume(h), TS_OK),
-                    900 => assert_eq!(ts_tracking_set_override(h, 1.0), TS_OK),
-                    _ => {}
-                }
+        let (mut progress, mut factor) = (TsProgress::default(), 0.0);
+        let allocated = allocations_while_driving(h, |k| unsafe {
+            assert_eq!(ts_tracking_progress(h, &mut progress), TS_OK);
+            assert_eq!(ts_tracking_speed_factor(h, TS_FACTOR_PERCENT, &mut factor), TS_OK);
+            match k % 1000 {
+                100 => assert_eq!(ts_tracking_set_override(h, 0.4), TS_OK),
+                300 => assert_eq!(ts_tracking_pause(h), TS_OK),
+                600 => assert_eq!(ts_tracking_resume(h), TS_OK),
+                900 => assert_eq!(ts_tracking_set_override(h, 1.0), TS_OK),
+                _ => {}
             }
-        }
-        assert_eq!(allocations(), before);
+        });
+        assert_eq!(allocated, 0);
         unsafe { ts_tracking_free(h) };
     }
 
@@ -175,7 +147,7 @@ mod tests {
     fn null_pointers_are_reported_not_dereferenced() {
         let mut out = 0.0;
         let mut flag = false;
-        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
+        let mut tick = TsTick::default();
         let mut h = std::ptr::dangling_mut::<TsTimeScaler>(); // must be overwritten with NULL
         unsafe {
             assert_eq!(ts_time_scaler_new(null(), &mut h), TS_ERR_NULL);

@@ -14,7 +14,7 @@ pub struct TsTimeScaler {
 
 /// The outcome of one update.
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct TsTick {
     /// Original time `s` [s] for this clock time (in [0, T_orig]).
     pub s: f64,

@@ -109,7 +109,7 @@ mod tests {
     fn a_speed_aware_scaler_built_from_c_reports_its_estimate() {
         let cfg = ts_scaler_config_default(10.0, 0.05, ts_policy_speed_aware(2.0, 0.5, 1.0));
         let mut h = std::ptr::null_mut();
-        let mut tick = TsTick { s: 0.0, rate: 0.0, rate_dot: 0.0, checked: false, status: 0 };
+        let mut tick = TsTick::default();
         let mut est = TsSpeedEstimate::default();
         unsafe {
             assert_eq!(ts_time_scaler_new(&cfg, &mut h), TS_OK);
