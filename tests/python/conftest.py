@@ -1,6 +1,7 @@
 """Test configuration: hypothesis profiles (example counts from HYPOTHESIS_MAX_EXAMPLES)."""
 
 import os
+import signal
 
 from hypothesis import HealthCheck, settings
 
@@ -15,6 +16,11 @@ settings.register_profile("dev", max_examples=50, deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "dev"))
 
 import pytest  # noqa: E402
+
+# A suite started in the background (`nohup make test &`) inherits SIGINT ignored, and an ignored
+# signal stays ignored across exec: the Ctrl-C tests' subprocesses would never see it. With a
+# handler here, every child starts with SIGINT at its default, as under a terminal.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: The paper's task with one run per timing (simulation 2's scaler), for tests that vary settings.
 PAPER = """

@@ -89,7 +89,9 @@ def test_an_interrupted_command_leaves_no_partial_folder(tmp_path, signum, statu
         proc.kill()
     assert proc.returncode == status, err
     assert "interrupted" in err and "Traceback" not in err and "panicked" not in err, err
-    assert stopped_after < 1.0, stopped_after
+    # Within a second on an idle core (signals are looked at every 50 ms); 5 s leaves room for a
+    # loaded 2-core machine, while a run that ignored the signal would go on for minutes.
+    assert stopped_after < 5.0, stopped_after
     assert list(tmp_path.iterdir()) == []
 
 

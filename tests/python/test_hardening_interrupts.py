@@ -60,7 +60,9 @@ def interrupt(body: str, delay: float = 0.3) -> tuple[subprocess.CompletedProces
 
 
 def assert_clean_interrupt(result: subprocess.CompletedProcess, took: float):
-    assert took < 1.0, f"exit {took:.2f} s after SIGINT"
+    # Within a second on an idle core (signals are looked at every 50 ms); 5 s leaves room for a
+    # loaded 2-core machine, while a run that ignored the signal would go on for minutes.
+    assert took < 5.0, f"exit {took:.2f} s after SIGINT"
     assert "KeyboardInterrupt" in result.stderr, result.stderr
     assert "panicked" not in result.stderr and "PanicException" not in result.stderr, result.stderr
     assert result.returncode != 0

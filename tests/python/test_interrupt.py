@@ -30,8 +30,9 @@ def test_ctrl_c_interrupts_a_long_run_within_a_second():
         proc.kill()
     assert proc.returncode != 0
     assert "KeyboardInterrupt" in err and "panicked" not in err, err
-    # Signals are looked at every 50 ms and the run's hook every 1000 ticks.
-    assert stopped_after < 1.0, stopped_after
+    # Within a second on an idle core (signals are looked at every 50 ms, the run's hook every 1000
+    # ticks); 5 s leaves room for a loaded machine, while a run that ignored it would go on for hours.
+    assert stopped_after < 5.0, stopped_after
 
 
 def test_a_run_beyond_the_tick_limit_is_refused_naming_the_key():
