@@ -63,7 +63,7 @@ class Loop:
         omega = self.settings["controller"]["omega"]
         self.kp, self.kd, self.ki = 3 * omega**2, 3 * omega, omega**3
         self.limit = self.settings["controller"]["integral_limit"]
-        self.tau_max = np.asarray(model.effort_limits)
+        self.torque_limits = np.asarray(model.torque_limits)
         self.tool = self.settings["robot"].get("tool_frame") or model.tool_frame
         self.model, self.n = model, n
         friction = self.settings["plant"]["friction"]
@@ -81,7 +81,7 @@ class Loop:
         e, de = q_ref - q, dq_ref - dq
         integral = np.clip(integral + e * self.dt, -self.limit, self.limit)
         tau = mass @ (ddq_ref + self.kd * de + self.kp * e + self.ki * integral) + bias
-        return np.clip(tau, -self.tau_max, self.tau_max), integral
+        return np.clip(tau, -self.torque_limits, self.torque_limits), integral
 
 
 def best_of(repeat: int, once) -> float:

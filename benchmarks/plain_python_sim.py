@@ -42,7 +42,7 @@ J2, J3, J4 = 0.12, 0.0008, 0.0002
 L3, L4 = 0.08, 0.06
 F0, K_GS, L0, C_GS = 80.0, 150.0, 0.30, 4.0
 L_P = 0.55
-TAU_MAX = np.array([250.0, 12.0])
+TORQUE_LIMITS = np.array([250.0, 12.0])
 
 # --- the task -------------------------------------------------------------------------------------
 CENTRE = np.array([0.18, 0.75])
@@ -202,13 +202,13 @@ class Controller:
         before = self.integral
         self.integral = np.clip(before + e * DT, -INTEGRAL_LIMIT, INTEGRAL_LIMIT)
         tau = m @ (ddq_ref + KD * de + KP * e + KI * self.integral) + h
-        if np.any(np.abs(tau) > TAU_MAX):
+        if np.any(np.abs(tau) > TORQUE_LIMITS):
             grew = np.abs(self.integral) > np.abs(before)
             if grew.any():
                 self.integral = np.where(grew, before, self.integral)
                 tau = m @ (ddq_ref + KD * de + KP * e + KI * self.integral) + h
-        saturated = bool(np.any(np.abs(tau) > TAU_MAX))
-        return np.clip(tau, -TAU_MAX, TAU_MAX), saturated
+        saturated = bool(np.any(np.abs(tau) > TORQUE_LIMITS))
+        return np.clip(tau, -TORQUE_LIMITS, TORQUE_LIMITS), saturated
 
 
 def simulate(

@@ -15,7 +15,7 @@ fn main() -> Result<(), trajscale::Error> {
     let path = PiecewisePath::spline(&times, &points, 2, Boundary::Clamped)?;
     let caps = SpeedCaps::joint_velocity(&path, &[CAP, CAP], 1000)?; // before the motion: it allocates
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.77 };
-    let rate = RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }); // |s̈| ≤ 2 /s, |s⃛| ≤ 20 /s²
+    let rate = RateMode::Governed(RateLimits { rate_accel: 2.0, rate_jerk: 20.0 }); // |s̈| ≤ 2 /s, |s⃛| ≤ 20 /s²
     let scaler = TimeScaler::new(ScalerConfig { rate, ..ScalerConfig::new(2.0, 0.05, policy) })?;
     let mut tracking = TrackingScaler::new(path, scaler, ErrorMetric::new(JointSpace { dof: 2 }, 0.1)?, None)?;
     tracking.set_caps(&caps)?; // the governor's calls are the trait `Governed`

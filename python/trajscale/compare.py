@@ -1,7 +1,7 @@
-"""``trajscale compare``: every run (method) of a scenario over a grid of what the user does not
+"""``trajscale compare``: every run of a scenario over a grid of what the user does not
 know (the scenario's ``[unknowns]``: payload [kg], viscous friction of the revolute joints, the real
-torque limits), each error-based method beside its stretched twin (the plan retimed uniformly to
-the same travel time at the same grid point). A method or point that fails is a row with its
+torque limits), each error-based run beside its stretched twin (the plan retimed uniformly to
+the same travel time at the same grid point). A run or point that fails is a row with its
 error; the others still run."""
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from trajscale.output import AtomicDir, check_target, dumps
 
 UNKNOWNS = unknowns.NAMES
 FIGURES = ("travel_time", "max_error_2nd_half", "max_error", "rms_error", "unit", "saturation_time", "path_length", "finished")
-ROW_KEYS = ("method", "status", *UNKNOWNS, *FIGURES, "error")
+ROW_KEYS = ("run", "status", *UNKNOWNS, *FIGURES, "error")
 
 
 def run(
@@ -45,22 +45,22 @@ def run(
     every grid point on ``backend`` (default: local, ``threads`` threads); writes compare.csv,
     compare.json and compare.png into ``out``; returns the rows (``status`` ``ok``, ``failed``
     with its ``error``, or ``skipped`` for the twin of a failed run). With ``fail_fast`` the
-    methods after the first failure are not run."""
+    runs after the first failure are not run."""
     check_target(out, force=force)
     loaded = scenario if isinstance(scenario, scenarios.Scenario) else scenarios.load(scenario)
     points = unknowns.grid(unknowns.of_scenario(loaded, payloads, frictions, limit_scales))
-    for method in loaded.runs:  # a bad setting or unknown is the user's mistake: refused before any run
-        loaded.check(method, points)
+    for run in loaded.runs:  # a bad setting or unknown is the user's mistake: refused before any run
+        loaded.check(run, points)
     backend = backend or Backend(threads=threads)
     twins = sum(stretched.error_based(loaded, m) for m in loaded.runs)
     rows: list[dict[str, Any]] = []
     with tqdm(total=len(points) * (len(loaded.runs) + twins), desc="compare", unit="run", disable=not progress, leave=False) as bar:
-        for method in loaded.runs:
-            results = _method(loaded, method, points, backend)
-            rows += [_row(loaded, method, p, r) for p, r in zip(points, results)]
+        for run in loaded.runs:
+            results = _results(loaded, run, points, backend)
+            rows += [_row(loaded, run, p, r) for p, r in zip(points, results)]
             bar.update(len(points))
-            if stretched.error_based(loaded, method):
-                rows += [_row(loaded, stretched.name(method), p, r) for p, r in zip(points, stretched.twins(loaded, method, points, results, backend=backend))]
+            if stretched.error_based(loaded, run):
+                rows += [_row(loaded, stretched.name(run), p, r) for p, r in zip(points, stretched.twins(loaded, run, points, results, backend=backend))]
                 bar.update(len(points))
             if fail_fast and any(r["status"] == "failed" for r in rows):
                 break
@@ -78,22 +78,22 @@ def run(
     return rows
 
 
-def _method(loaded: scenarios.Scenario, method: str, points: list[dict[str, float]], backend: Backend) -> list[dict[str, Any]]:
-    """The results of one method at every point; a method that cannot start (toppra finding no
+def _results(loaded: scenarios.Scenario, run: str, points: list[dict[str, float]], backend: Backend) -> list[dict[str, Any]]:
+    """The results of one run at every point; a run that cannot start (toppra finding no
     solution) fails at every point."""
     try:
-        return [r for part in backends.evaluate_chunks(loaded, method, [{}], points, backend=backend, count=len(points)) for r in part]
+        return [r for part in backends.evaluate_chunks(loaded, run, [{}], points, backend=backend, count=len(points)) for r in part]
     except scenarios.ScenarioError:
-        raise  # a bad grid value: the user's mistake, not the method's
+        raise  # a bad grid value: the user's mistake, not the run's
     except ValueError as err:
         return [{"error": str(err)} for _ in points]
 
 
-def _row(loaded: scenarios.Scenario, method: str, point: dict[str, float], result: dict[str, Any]) -> dict[str, Any]:
+def _row(loaded: scenarios.Scenario, run: str, point: dict[str, float], result: dict[str, Any]) -> dict[str, Any]:
     status = result.get("status") or ("failed" if "error" in result else "ok")
-    run = method.removesuffix(stretched.SUFFIX)
+    base = run.removesuffix(stretched.SUFFIX)
     figures = {k: result.get(k) for k in FIGURES if k != "unit"}
-    return {"method": method, "status": status, **point, **figures, "unit": loaded.unit(run), "error": result.get("error")}
+    return {"run": run, "status": status, **point, **figures, "unit": loaded.unit(base), "error": result.get("error")}
 
 
 def _own_values(loaded: scenarios.Scenario) -> dict[str, float]:
@@ -116,26 +116,26 @@ def figure(rows: list[dict[str, Any]], own: dict[str, float], path: Path, title:
     import matplotlib.ticker
 
     ok = [r for r in rows if r["status"] == "ok"]
-    methods = list(dict.fromkeys(r["method"] for r in ok))
+    runs = list(dict.fromkeys(r["run"] for r in ok))
     varied = [k for k in UNKNOWNS if k in rows[0]] or [None]
     values = {k: sorted({r[k] for r in rows}) for k in varied if k}
     baseline = {k: own[k] if own[k] in values[k] else rows[0][k] for k in values}
     unit = rows[0]["unit"]
     fig, axes = plt.subplots(1, len(varied), figsize=(5 * len(varied), 4.8), sharey=True, squeeze=False)
-    bases = list(dict.fromkeys(m.removesuffix(stretched.SUFFIX) for m in methods))
+    bases = list(dict.fromkeys(m.removesuffix(stretched.SUFFIX) for m in runs))
     colors = dict(zip(bases, plt.cm.tab10(np.arange(len(bases)) % 10)))
     for ax, unknown in zip(axes[0], varied):
-        for method in methods:
-            picked = [r for r in ok if r["method"] == method and all(r[k] == v for k, v in baseline.items() if k != unknown)]
+        for run in runs:
+            picked = [r for r in ok if r["run"] == run and all(r[k] == v for k, v in baseline.items() if k != unknown)]
             picked = [r for r in picked if r.get(metric) is not None and r.get("travel_time") is not None]
             if not picked:
                 continue
             picked.sort(key=lambda r: r[unknown] if unknown else 0)
             x = [r[metric] for r in picked]
             y = [r["travel_time"] for r in picked]
-            twin = method.endswith(stretched.SUFFIX)
-            color = colors[method.removesuffix(stretched.SUFFIX)]
-            ax.plot(x, y, ":" if twin else "-", marker="x" if twin else "o", color=color, alpha=0.7 if twin else 1.0, label=method, ms=4)
+            twin = run.endswith(stretched.SUFFIX)
+            color = colors[run.removesuffix(stretched.SUFFIX)]
+            ax.plot(x, y, ":" if twin else "-", marker="x" if twin else "o", color=color, alpha=0.7 if twin else 1.0, label=run, ms=4)
             if unknown:
                 ax.annotate(f"{picked[-1][unknown]:g}", (x[-1], y[-1]), fontsize=7, color=color)
         ax.set_xscale("log")
@@ -153,20 +153,20 @@ def figure(rows: list[dict[str, Any]], own: dict[str, float], path: Path, title:
 
 
 def format_table(rows: list[dict[str, Any]], metric: str = options.DEFAULT_METRIC) -> str:
-    """Per method: mean and worst travel time and ``metric`` over the points that ran, mean
+    """Per run: mean and worst travel time and ``metric`` over the points that ran, mean
     saturation, and how many finished and failed."""
     unit = rows[0]["unit"] if rows else "%"
     short = {"max_error_2nd_half": "err2", "max_error": "err", "rms_error": "rms", "saturation_time": "sat", "path_length": "path"}[metric]
-    width = max([15, *(len(r["method"]) for r in rows)])
-    lines = [f"{'method':{width}} {'travel mean':>11} {'travel max':>10} {short + ' mean':>10} {short + ' max':>9} {'sat mean [s]':>12} {'finished':>8} {'failed':>6}   (errors in {unit})"]
-    for method in dict.fromkeys(r["method"] for r in rows):
-        mine = [r for r in rows if r["method"] == method]
+    width = max([15, *(len(r["run"]) for r in rows)])
+    lines = [f"{'run':{width}} {'travel mean':>11} {'travel max':>10} {short + ' mean':>10} {short + ' max':>9} {'sat mean [s]':>12} {'finished':>8} {'failed':>6}   (errors in {unit})"]
+    for run in dict.fromkeys(r["run"] for r in rows):
+        mine = [r for r in rows if r["run"] == run]
         ok = [r for r in mine if r["status"] == "ok"]
         failed = sum(r["status"] == "failed" for r in mine)
         stats = [_mean_max(ok, "travel_time"), _mean_max(ok, metric), _mean_max(ok, "saturation_time")]
         (tm, tx), (em, ex), (sm, _) = stats
         done = sum(bool(r["finished"]) for r in ok)
-        lines.append(f"{method:{width}} {tm:11.3f} {tx:10.3f} {em:10.2f} {ex:9.2f} {sm:12.3f} {done:5d}/{len(mine)} {failed:6d}")
+        lines.append(f"{run:{width}} {tm:11.3f} {tx:10.3f} {em:10.2f} {ex:9.2f} {sm:12.3f} {done:5d}/{len(mine)} {failed:6d}")
     return "\n".join(lines)
 
 
@@ -179,12 +179,12 @@ def _mean_max(rows: list[dict[str, Any]], key: str) -> tuple[float, float]:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Registers ``trajscale compare``."""
-    parser = sub.add_parser("compare", help="every run (method) of a scenario, and the stretched twin of each error-based one, over the scenario's [unknowns]")
+    parser = sub.add_parser("compare", help="every run of a scenario, and the stretched twin of each error-based one, over the scenario's [unknowns]")
     parser.add_argument("scenario", nargs="?", default="paper_compare", help="a scenario TOML file or a shipped one [default: paper_compare]")
     options.add_out(parser, default="out/compare")
     options.add_unknowns(parser, "the grid")
     options.add_metric(parser, "the error the table and figure show")
-    options.add_fail_fast(parser, "method")
+    options.add_fail_fast(parser)
     options.add_threads(parser)
     options.add_backend(parser)
     parser.set_defaults(func=_command)
@@ -195,7 +195,7 @@ def _command(args: argparse.Namespace) -> int:
     failed = [r for r in rows if r["status"] == "failed"]
     for r in failed[:20]:
         where = ", ".join(f"{k}={r[k]:g}" for k in UNKNOWNS if k in r)
-        print(f"trajscale compare: failed: {r['method']} at {where or 'the scenario as it is'}: {r['error']}", file=sys.stderr)
+        print(f"trajscale compare: failed: {r['run']} at {where or 'the scenario as it is'}: {r['error']}", file=sys.stderr)
     if failed:
         print(f"trajscale compare: {options.failures_line(len(failed), len(rows))}", file=sys.stderr)
     return 1 if failed else 0

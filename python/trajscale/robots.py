@@ -180,7 +180,7 @@ def describe(model: Multibody, xml: str) -> str:
         f" {'damping':>8} {'friction':>8}",
     ]
     columns = zip(
-        model.joint_names, model.joint_kinds, lower, upper, model.velocity_limits, model.effort_limits, damping, friction
+        model.joint_names, model.joint_kinds, lower, upper, model.velocity_limits, model.torque_limits, damping, friction
     )
     for k, (name, kind, lo, hi, vel, eff, d, f) in enumerate(columns):
         lines.append(f"  {k:>2}  {name:28} {kind:9} {lo:8.4g} {hi:8.4g} {vel:8.4g} {eff:8.4g} {d:8.4g} {f:8.4g}")
@@ -238,7 +238,7 @@ def polyline_poses(
 
 
 def shipped() -> list[dict]:
-    """Each shipped robot: ``name``, ``dof``, ``tool_frame``, nominal torque ``limits`` [N·m or N]
+    """Each shipped robot: ``name``, ``dof``, ``tool_frame``, nominal ``torque_limits`` [N·m or N]
     and which joints are ``revolute``."""
     from trajscale import _core
 
@@ -250,7 +250,7 @@ def format_table(rows: list[dict]) -> str:
     lines = [f"{'robot':18} {'dof':>3}  {'tool frame':16} {'joints':10} torque limits [N·m or N]"]
     for r in rows:
         joints = "".join("R" if revolute else "P" for revolute in r["revolute"])
-        limits = ", ".join(f"{v:g}" for v in r["limits"])
+        limits = ", ".join(f"{v:g}" for v in r["torque_limits"])
         lines.append(f"{r['name']:18} {r['dof']:>3}  {r['tool_frame']:16} {joints:10} {limits}")
     return "\n".join(lines)
 

@@ -9,7 +9,7 @@ import pytest
 from trajscale import compare, sweep
 from trajscale.scenario import ScenarioError
 
-ROW_KEYS = {"method", "status", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit", "error"}
+ROW_KEYS = {"run", "status", "payload", "friction", "limit_scale", "travel_time", "max_error_2nd_half", "rms_error", "saturation_time", "finished", "unit", "error"}
 # each error-based method is followed by its stretched twin (the plan retimed to the same time)
 METHODS = ("none", "hollerbach", "toppra", "torque_limited", "semi_constant", "semi_constant/stretched", "hyperbolic", "hyperbolic/stretched", "smooth", "smooth/stretched", "nearest", "nearest/stretched", "speed_aware", "speed_aware/stretched")
 
@@ -22,7 +22,7 @@ def compared(tmp_path_factory):
 
 
 def pick(rows, method, payload=0.0, friction=1.5, limit_scale=1.0):
-    (row,) = [r for r in rows if (r["method"], r["payload"], r["friction"], r["limit_scale"]) == (method, payload, friction, limit_scale)]
+    (row,) = [r for r in rows if (r["run"], r["payload"], r["friction"], r["limit_scale"]) == (method, payload, friction, limit_scale)]
     return row
 
 
@@ -32,7 +32,7 @@ def test_compare_writes_every_method_at_every_grid_point(compared):
     data = json.loads((out / "compare.json").read_text())
     assert data == rows and len(rows) == len(METHODS) * 27
     assert ROW_KEYS <= set(rows[0])
-    assert [r["method"] for r in rows[::27]] == list(METHODS)
+    assert [r["run"] for r in rows[::27]] == list(METHODS)
     with open(out / "compare.csv") as f:
         assert len(list(csv.DictReader(f))) == len(rows)
     assert all(r["finished"] and r["status"] == "ok" for r in rows)
@@ -61,7 +61,7 @@ def test_pareto_front_matches_brute_force():
 def test_compare_takes_its_unknowns_as_options(tmp_path):
     rows = compare.run("paper_sim2", tmp_path / "c", payloads=[0.0, 2.0], frictions=[0.0], limit_scales=[1.0], progress=False, figures=False, echo=False)
     methods = ("none", "scaled", "scaled/stretched", "nearest", "nearest/stretched", "speed_aware", "speed_aware/stretched")
-    assert [(r["method"], r["payload"]) for r in rows] == [(m, p) for m in methods for p in (0.0, 2.0)]
+    assert [(r["run"], r["payload"]) for r in rows] == [(m, p) for m in methods for p in (0.0, 2.0)]
     heavy, light = pick(rows, "none", 2.0, 0.0), pick(rows, "none", 0.0, 0.0)
     assert heavy["max_error_2nd_half"] > light["max_error_2nd_half"]
 

@@ -65,7 +65,7 @@ def test_compare_records_a_failed_method_at_every_point_and_runs_the_rest(tmp_pa
         rows = list(csv.DictReader(f))
     by = {}
     for r in rows:
-        by.setdefault(r["method"], []).append(r)
+        by.setdefault(r["run"], []).append(r)
     assert list(by) == ["none", "toppra", "semi_constant", "semi_constant/stretched"]
     assert all(r["status"] == "failed" and "toppra found no solution" in r["error"] and r["travel_time"] == "" for r in by["toppra"])
     assert all(r["status"] == "ok" and float(r["travel_time"]) > 0 for m in ("none", "semi_constant", "semi_constant/stretched") for r in by[m])

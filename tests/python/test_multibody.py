@@ -95,7 +95,7 @@ def test_joint_order_and_limits_match_pinocchio(pair):
         else:
             assert lower[k] == -np.inf and upper[k] == np.inf
     np.testing.assert_array_equal(ours.velocity_limits, model.velocityLimit)
-    np.testing.assert_array_equal(ours.effort_limits, model.effortLimit)
+    np.testing.assert_array_equal(ours.torque_limits, model.effortLimit)
     assert set(ours.frame_names) == {f.name for f in model.frames if f.type == pin.FrameType.BODY}
 
 

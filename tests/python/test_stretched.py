@@ -71,8 +71,8 @@ def test_run_pairs_every_error_based_run_with_its_twin(tmp_path):
 def test_compare_has_the_twin_as_a_method_at_every_grid_point(tmp_path):
     rows = compare.run("paper_sim2", tmp_path / "c", payloads=[0.0, 1.0], frictions=[1.5], limit_scales=[0.8], progress=False, figures=False, echo=False)
     for point in ({"payload": 0.0, "friction": 1.5, "limit_scale": 0.8}, {"payload": 1.0, "friction": 1.5, "limit_scale": 0.8}):
-        (run,) = [r for r in rows if r["method"] == "scaled" and all(r[k] == v for k, v in point.items())]
-        (twin,) = [r for r in rows if r["method"] == "scaled/stretched" and all(r[k] == v for k, v in point.items())]
+        (run,) = [r for r in rows if r["run"] == "scaled" and all(r[k] == v for k, v in point.items())]
+        (twin,) = [r for r in rows if r["run"] == "scaled/stretched" and all(r[k] == v for k, v in point.items())]
         same(twin, circle_of_duration(run["travel_time"], **point))
 
 

@@ -373,9 +373,9 @@ typedef struct TsProgress {
 } TsProgress;
 
 /**
- * The unit of a speed-scaling factor: `TS_FACTOR_FRACTION` or `TS_FACTOR_PERCENT`.
+ * The unit of a speed-scaling factor: `TS_SPEED_FACTOR_FRACTION` or `TS_SPEED_FACTOR_PERCENT`.
  */
-typedef int32_t TsFactorUnit;
+typedef int32_t TsSpeedFactorUnit;
 
 /**
  * How a pose error combines its position part `Δp` [m] and its angle `θ` [rad]:
@@ -490,12 +490,12 @@ typedef struct TsSpeedEstimate {
  * `ṡ` itself: 1 is nominal speed, 0 a full pause (joint_trajectory_controller's
  * `~/speed_scaling_input`, `control_msgs/msg/SpeedScalingFactor`).
  */
-#define TS_FACTOR_FRACTION 0
+#define TS_SPEED_FACTOR_FRACTION 0
 
 /**
  * `100·ṡ` (Universal Robots' speed-scaling broadcaster).
  */
-#define TS_FACTOR_PERCENT 1
+#define TS_SPEED_FACTOR_PERCENT 1
 
 /**
  * `√(Δp² + (L·θ)²)`: one distance.
@@ -618,7 +618,7 @@ struct TsCapsConfig ts_caps_config_default(void);
  * `h` must be NULL or a live handle.
  */
 TsStatus ts_tracking_set_override(struct TsTrackingScaler *h,
-                                  double factor);
+                                  double fraction);
 
 /**
  * Computes the speed caps of `*caps` over the handle's path and installs them (replacing earlier
@@ -675,7 +675,7 @@ TsStatus ts_tracking_progress(const struct TsTrackingScaler *h,
 
 /**
  * Writes the rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` into
- * `*out`, in `unit` (`TS_FACTOR_FRACTION`: `ṡ`; `TS_FACTOR_PERCENT`: `100·ṡ`). With rate limits
+ * `*out`, in `unit` (`TS_SPEED_FACTOR_FRACTION`: `ṡ`; `TS_SPEED_FACTOR_PERCENT`: `100·ṡ`). With rate limits
  * its change is bounded (`|df/dt| ≤ rate_accel`, `|d²f/dt²| ≤ rate_jerk`). Returns `TS_OK`,
  * `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (unknown unit).
  *
@@ -683,7 +683,7 @@ TsStatus ts_tracking_progress(const struct TsTrackingScaler *h,
  * `h` must be NULL or a live handle; `out` NULL or writable.
  */
 TsStatus ts_tracking_speed_factor(const struct TsTrackingScaler *h,
-                                  TsFactorUnit unit,
+                                  TsSpeedFactorUnit unit,
                                   double *out);
 
 /**
@@ -693,7 +693,7 @@ TsStatus ts_tracking_speed_factor(const struct TsTrackingScaler *h,
  * `h` must be NULL or a live handle.
  */
 TsStatus ts_time_scaler_set_override(struct TsTimeScaler *h,
-                                     double factor);
+                                     double fraction);
 
 /**
  * Installs speed caps over `s` given per cell: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n`
@@ -748,7 +748,7 @@ TsStatus ts_time_scaler_progress(const struct TsTimeScaler *h,
  * `h` must be NULL or a live handle; `out` NULL or writable.
  */
 TsStatus ts_time_scaler_speed_factor(const struct TsTimeScaler *h,
-                                     TsFactorUnit unit,
+                                     TsSpeedFactorUnit unit,
                                      double *out);
 
 /**

@@ -59,9 +59,9 @@ enum class Boundary : TsBoundary {
 };
 
 /// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
-enum class FactorUnit : TsFactorUnit {
-    Fraction = TS_FACTOR_FRACTION,  ///< `ṡ` itself: 1 nominal, 0 a full pause (joint_trajectory_controller).
-    Percent = TS_FACTOR_PERCENT,    ///< `100·ṡ` (Universal Robots' speed-scaling broadcaster).
+enum class SpeedFactorUnit : TsSpeedFactorUnit {
+    Fraction = TS_SPEED_FACTOR_FRACTION,  ///< `ṡ` itself: 1 nominal, 0 a full pause (joint_trajectory_controller).
+    Percent = TS_SPEED_FACTOR_PERCENT,    ///< `100·ṡ` (Universal Robots' speed-scaling broadcaster).
 };
 
 /// The C configuration and outcome types, used as they are (plain data, fields documented in trajscale.h).
@@ -226,9 +226,9 @@ public:
     }
 
     /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
-    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
-    Status set_override(double factor) noexcept {
-        return detail::record(ts_time_scaler_set_override(handle_.get(), factor));
+    /// `Status::InvalidConfig`). Operator override `fraction` [1] in [0, 1], at any time.
+    Status set_override(double fraction) noexcept {
+        return detail::record(ts_time_scaler_set_override(handle_.get(), fraction));
     }
     /// Speed caps `ṡ ≤ caps[k]` [1] over `caps.size()` equal cells of `[0, T_orig]` (allocates).
     Status set_caps(Span<const double> caps) noexcept {
@@ -248,9 +248,9 @@ public:
     }
     /// The rate as the speed-scaling factor in `unit` (NaN if empty); with rate limits its change is
     /// bounded (|df/dt| <= rate_accel, |d²f/dt²| <= rate_jerk, times 100 in percent).
-    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+    double speed_factor(SpeedFactorUnit unit = SpeedFactorUnit::Fraction) const noexcept {
         double out = NAN;
-        detail::record(ts_time_scaler_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
+        detail::record(ts_time_scaler_speed_factor(handle_.get(), static_cast<TsSpeedFactorUnit>(unit), &out));
         return out;
     }
     /// Whether this object holds a scaler.
@@ -374,9 +374,9 @@ public:
     }
 
     /// The governed rate (needs `rate_accel` and `rate_jerk` in the config; otherwise these return
-    /// `Status::InvalidConfig`). Operator override `factor` [1] in [0, 1], at any time.
-    Status set_override(double factor) noexcept {
-        return detail::record(ts_tracking_set_override(handle_.get(), factor));
+    /// `Status::InvalidConfig`). Operator override `fraction` [1] in [0, 1], at any time.
+    Status set_override(double fraction) noexcept {
+        return detail::record(ts_tracking_set_override(handle_.get(), fraction));
     }
     /// Computes and installs the speed caps of `caps` over the path (allocates: before the motion).
     Status set_caps(const CapsConfig &caps) noexcept {
@@ -396,9 +396,9 @@ public:
     }
     /// The rate as the speed-scaling factor in `unit` (NaN if empty), e.g. for the
     /// joint_trajectory_controller's `~/speed_scaling_input`; with rate limits its change is bounded.
-    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+    double speed_factor(SpeedFactorUnit unit = SpeedFactorUnit::Fraction) const noexcept {
         double out = NAN;
-        detail::record(ts_tracking_speed_factor(handle_.get(), static_cast<TsFactorUnit>(unit), &out));
+        detail::record(ts_tracking_speed_factor(handle_.get(), static_cast<TsSpeedFactorUnit>(unit), &out));
         return out;
     }
     /// Whether this object holds a scaler.

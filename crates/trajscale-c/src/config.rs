@@ -340,7 +340,10 @@ mod tests {
         c.rate_accel = 2.0;
         assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_jerk");
         c.rate_jerk = 20.0;
-        assert_eq!(c.time_scaler(None).unwrap().rate_limits(), Some(trajscale::RateLimits { accel: 2.0, jerk: 20.0 }));
+        assert_eq!(
+            c.time_scaler(None).unwrap().rate_limits(),
+            Some(trajscale::RateLimits { rate_accel: 2.0, rate_jerk: 20.0 })
+        );
         c.rate_slew = 1.0;
         assert_eq!(c.time_scaler(None).unwrap_err().field(), "rate_slew");
     }

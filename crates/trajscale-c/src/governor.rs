@@ -5,19 +5,21 @@
 
 use std::ffi::c_void;
 
-use trajscale::{FactorUnit, Governed, Path, Progress, SpeedCaps, StopReport, TaskMap, TimeScaler, TrackingScaler};
+use trajscale::{
+    Governed, Path, Progress, SpeedCaps, SpeedFactorUnit, StopReport, TaskMap, TimeScaler, TrackingScaler,
+};
 
 use crate::scaler::TsTimeScaler;
 use crate::status::{deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
 use crate::tracking::TsTrackingScaler;
 
-/// The unit of a speed-scaling factor: `TS_FACTOR_FRACTION` or `TS_FACTOR_PERCENT`.
-pub type TsFactorUnit = i32;
+/// The unit of a speed-scaling factor: `TS_SPEED_FACTOR_FRACTION` or `TS_SPEED_FACTOR_PERCENT`.
+pub type TsSpeedFactorUnit = i32;
 /// `ṡ` itself: 1 is nominal speed, 0 a full pause (joint_trajectory_controller's
 /// `~/speed_scaling_input`, `control_msgs/msg/SpeedScalingFactor`).
-pub const TS_FACTOR_FRACTION: TsFactorUnit = 0;
+pub const TS_SPEED_FACTOR_FRACTION: TsSpeedFactorUnit = 0;
 /// `100·ṡ` (Universal Robots' speed-scaling broadcaster).
-pub const TS_FACTOR_PERCENT: TsFactorUnit = 1;
+pub const TS_SPEED_FACTOR_PERCENT: TsSpeedFactorUnit = 1;
 
 /// Progress of the motion for an execution monitor (mirrors `trajscale::Progress`).
 #[repr(C)]
@@ -226,13 +228,13 @@ unsafe fn on_scaler(
     })
 }
 
-fn to_unit(u: TsFactorUnit) -> Result<FactorUnit, Fail> {
+fn to_unit(u: TsSpeedFactorUnit) -> Result<SpeedFactorUnit, Fail> {
     match u {
-        TS_FACTOR_FRACTION => Ok(FactorUnit::Fraction),
-        TS_FACTOR_PERCENT => Ok(FactorUnit::Percent),
+        TS_SPEED_FACTOR_FRACTION => Ok(SpeedFactorUnit::Fraction),
+        TS_SPEED_FACTOR_PERCENT => Ok(SpeedFactorUnit::Percent),
         u => Err(trajscale::Error::InvalidConfig {
             field: "unit",
-            reason: format!("must be TS_FACTOR_FRACTION (0) or TS_FACTOR_PERCENT (1), got {u}"),
+            reason: format!("must be TS_SPEED_FACTOR_FRACTION (0) or TS_SPEED_FACTOR_PERCENT (1), got {u}"),
         }
         .into()),
     }
@@ -245,8 +247,8 @@ fn to_unit(u: TsFactorUnit) -> Result<FactorUnit, Fail> {
 /// # Safety
 /// `h` must be NULL or a live handle.
 #[no_mangle]
-pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, factor: f64) -> TsStatus {
-    on_tracking("ts_tracking_set_override", h, |t| Ok(t.set_override(factor)?))
+pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, fraction: f64) -> TsStatus {
+    on_tracking("ts_tracking_set_override", h, |t| Ok(t.set_override(fraction)?))
 }
 
 /// Computes the speed caps of `*caps` over the handle's path and installs them (replacing earlier
@@ -319,7 +321,7 @@ pub unsafe extern "C" fn ts_tracking_progress(h: *const TsTrackingScaler, out: *
 }
 
 /// Writes the rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` into
-/// `*out`, in `unit` (`TS_FACTOR_FRACTION`: `ṡ`; `TS_FACTOR_PERCENT`: `100·ṡ`). With rate limits
+/// `*out`, in `unit` (`TS_SPEED_FACTOR_FRACTION`: `ṡ`; `TS_SPEED_FACTOR_PERCENT`: `100·ṡ`). With rate limits
 /// its change is bounded (`|df/dt| ≤ rate_accel`, `|d²f/dt²| ≤ rate_jerk`). Returns `TS_OK`,
 /// `TS_ERR_NULL` or `TS_ERR_INVALID_CONFIG` (unknown unit).
 ///
@@ -328,7 +330,7 @@ pub unsafe extern "C" fn ts_tracking_progress(h: *const TsTrackingScaler, out: *
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_speed_factor(
     h: *const TsTrackingScaler,
-    unit: TsFactorUnit,
+    unit: TsSpeedFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
     guard("ts_tracking_speed_factor", || {
@@ -343,8 +345,8 @@ pub unsafe extern "C" fn ts_tracking_speed_factor(
 /// # Safety
 /// `h` must be NULL or a live handle.
 #[no_mangle]
-pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, factor: f64) -> TsStatus {
-    on_scaler("ts_time_scaler_set_override", h, |t| Ok(t.set_override(factor)?))
+pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, fraction: f64) -> TsStatus {
+    on_scaler("ts_time_scaler_set_override", h, |t| Ok(t.set_override(fraction)?))
 }
 
 /// Installs speed caps over `s` given per cell: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n`
@@ -415,7 +417,7 @@ pub unsafe extern "C" fn ts_time_scaler_progress(h: *const TsTimeScaler, out: *m
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_speed_factor(
     h: *const TsTimeScaler,
-    unit: TsFactorUnit,
+    unit: TsSpeedFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
     guard("ts_time_scaler_speed_factor", || {

@@ -157,7 +157,7 @@ mod tests {
             unsafe {
                 assert!(ts_tracking_update(h, t, qp, 2, rp, dp, ap, 2, &mut tick) >= 0);
                 assert_eq!(ts_tracking_progress(h, &mut progress), TS_OK);
-                assert_eq!(ts_tracking_speed_factor(h, TS_FACTOR_PERCENT, &mut factor), TS_OK);
+                assert_eq!(ts_tracking_speed_factor(h, TS_SPEED_FACTOR_PERCENT, &mut factor), TS_OK);
                 match k % 1000 {
                     100 => assert_eq!(ts_tracking_set_override(h, 0.4), TS_OK),
                     300 => assert_eq!(ts_tracking_pause(h), TS_OK),

@@ -58,9 +58,9 @@ static void test_start_follows_the_textbook_profile(void) {
     tick = run_until(h, &t, 1.0);
     CHECK_NEAR(tick.s, 0.7, 1e-9);
     double f = NAN;
-    CHECK_CODE(ts_time_scaler_speed_factor(h, TS_FACTOR_PERCENT, &f), TS_OK);
+    CHECK_CODE(ts_time_scaler_speed_factor(h, TS_SPEED_FACTOR_PERCENT, &f), TS_OK);
     CHECK_NEAR(f, 100.0, 1e-7);
-    CHECK_CODE(ts_time_scaler_speed_factor(h, TS_FACTOR_FRACTION, &f), TS_OK);
+    CHECK_CODE(ts_time_scaler_speed_factor(h, TS_SPEED_FACTOR_FRACTION, &f), TS_OK);
     CHECK_NEAR(f, 1.0, 1e-9);
     CHECK_CODE(ts_time_scaler_speed_factor(h, 7, &f), TS_ERR_INVALID_CONFIG);
     TsProgress p;
@@ -241,7 +241,7 @@ static void test_tracking_caps(void) {
     CHECK_CODE(ts_tracking_progress(h, &p), TS_OK);
     CHECK(p.finished && p.remaining == 0.0 && p.fraction == 1.0);
     double f = NAN;
-    CHECK_CODE(ts_tracking_speed_factor(h, TS_FACTOR_FRACTION, &f), TS_OK);
+    CHECK_CODE(ts_tracking_speed_factor(h, TS_SPEED_FACTOR_FRACTION, &f), TS_OK);
     CHECK(f == 0.0);
     CHECK_CODE(ts_tracking_set_override(h, 0.5), TS_OK);
     CHECK_CODE(ts_tracking_pause(h), TS_OK);

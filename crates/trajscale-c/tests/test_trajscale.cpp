@@ -396,7 +396,7 @@ static void test_governed_factor_override_and_progress() {
     double t = 0.0;
     run_until(scaler, t, 0.05);  // phase 1 (jerk +J): rate = J t²/2
     CHECK_NEAR(scaler.speed_factor(), kJ * 0.05 * 0.05 / 2.0, 1e-12);
-    CHECK_NEAR(scaler.speed_factor(ts::FactorUnit::Percent), 100.0 * kJ * 0.05 * 0.05 / 2.0, 1e-10);
+    CHECK_NEAR(scaler.speed_factor(ts::SpeedFactorUnit::Percent), 100.0 * kJ * 0.05 * 0.05 / 2.0, 1e-10);
     run_until(scaler, t, 0.6);  // 1/A + A/J = 0.6 s to rate 1, over 0.3 s of the path
     CHECK_NEAR(scaler.speed_factor(), 1.0, 1e-12);
     CHECK_NEAR(scaler.s(), 0.3, 1e-12);
@@ -447,7 +447,7 @@ static void test_rate_limits_are_needed() {
     CHECK(std::isnan(empty.speed_factor()) && std::isnan(empty.progress().s) && !empty.progress().finished);
     ts::StopReport report{};
     CHECK_STATUS(empty.stop(report), ts::Status::Null);
-    CHECK(static_cast<TsFactorUnit>(ts::FactorUnit::Percent) == TS_FACTOR_PERCENT);
+    CHECK(static_cast<TsSpeedFactorUnit>(ts::SpeedFactorUnit::Percent) == TS_SPEED_FACTOR_PERCENT);
 }
 
 // Caps hold at every tick: with joint velocity caps |dq_ref| = |θ'(s)|·ṡ <= v_max, and with a tool

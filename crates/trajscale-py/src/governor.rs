@@ -3,7 +3,7 @@
 //! written once for both through the core's `Governed`, with `Progress` and `StopReport`.
 
 use pyo3::prelude::*;
-use trajscale::FactorUnit;
+use trajscale::SpeedFactorUnit;
 
 /// Progress of the motion for an execution monitor (after the last update).
 #[pyclass(module = "trajscale._core", frozen, get_all)]
@@ -94,11 +94,11 @@ impl From<trajscale::StopReport> for StopReport {
 }
 
 /// The unit of `speed_factor(percent)`.
-pub fn unit(percent: bool) -> FactorUnit {
+pub fn unit(percent: bool) -> SpeedFactorUnit {
     if percent {
-        FactorUnit::Percent
+        SpeedFactorUnit::Percent
     } else {
-        FactorUnit::Fraction
+        SpeedFactorUnit::Fraction
     }
 }
 
@@ -113,7 +113,7 @@ macro_rules! governor_methods {
             /// The rate limits `(rate_accel [1/s], rate_jerk [1/s²])`, or None (the paper's map).
             #[getter]
             fn rate_limits(slf: &Bound<'_, Self>) -> PyResult<Option<(f64, f64)>> {
-                Ok(trajscale::Governed::rate_limits(&shared(slf)?.inner).map(|l| (l.accel, l.jerk)))
+                Ok(trajscale::Governed::rate_limits(&shared(slf)?.inner).map(|l| (l.rate_accel, l.rate_jerk)))
             }
 
             /// The operator override [1] in [0, 1] (1 without rate limits).
@@ -123,8 +123,8 @@ macro_rules! governor_methods {
             }
 
             /// Sets the operator override [1] in [0, 1], at any time (needs rate limits).
-            fn set_override(slf: &Bound<'_, Self>, factor: f64) -> PyResult<()> {
-                trajscale::Governed::set_override(&mut exclusive(slf)?.inner, factor).py()
+            fn set_override(slf: &Bound<'_, Self>, fraction: f64) -> PyResult<()> {
+                trajscale::Governed::set_override(&mut exclusive(slf)?.inner, fraction).py()
             }
 
             /// Brings the rate to 0 along the jerk-limited profile and holds `s` (needs rate

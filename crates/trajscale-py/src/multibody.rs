@@ -233,8 +233,8 @@ impl Multibody {
 
     /// Joint effort limits [N·m or N].
     #[getter]
-    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.inner.effort_limits())
+    fn torque_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.torque_limits())
     }
 
     /// Joint forces `τ = M(q)·q̈ + C(q, q̇)·q̇ + g(q)` (recursive Newton–Euler).

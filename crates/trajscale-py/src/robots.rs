@@ -118,8 +118,8 @@ impl PositioningTool {
 
     /// Actuator limits `[250 N, 12 N·m]` of the real machine.
     #[getter]
-    fn limits(&self) -> (f64, f64) {
-        let l = self.inner.limits();
+    fn torque_limits(&self) -> (f64, f64) {
+        let l = self.inner.torque_limits();
         (l[0], l[1])
     }
 

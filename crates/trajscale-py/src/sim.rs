@@ -159,7 +159,7 @@ impl Scenario {
     fn robot(&self, run: &str) -> PyResult<(String, usize, Vec<f64>, Vec<bool>)> {
         let prepared = self.prepared(run, None)?;
         let r = &prepared.robot;
-        let limits = prepared.settings.controller.torque_limits.clone().unwrap_or_else(|| r.limits.clone());
+        let limits = prepared.settings.controller.torque_limits.clone().unwrap_or_else(|| r.torque_limits.clone());
         Ok((r.name.clone(), r.dof, limits, r.revolute.clone()))
     }
 
@@ -334,7 +334,7 @@ fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict
     Ok(out)
 }
 
-/// The shipped robots: `name, dof, tool_frame, limits, revolute` of each.
+/// The shipped robots: `name, dof, tool_frame, torque_limits, revolute` of each.
 #[pyfunction]
 pub fn robots<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
     let out = PyList::empty(py);
@@ -343,7 +343,7 @@ pub fn robots<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         d.set_item("name", &r.name)?;
         d.set_item("dof", r.dof)?;
         d.set_item("tool_frame", &r.tool_frame)?;
-        d.set_item("limits", r.limits.clone())?;
+        d.set_item("torque_limits", r.torque_limits.clone())?;
         d.set_item("revolute", r.revolute.clone())?;
         out.append(d)?;
     }

@@ -106,7 +106,7 @@ pub fn state_from((plain, governor, fit): StateTuple, duration: f64) -> PyResult
     Ok(ScalerState { rate, target, offset, s, travel_time, t_last, t_next, started, finished, governor, speed_fit })
 }
 
-/// The governed rate's state as `(rate_accel, rate_jerk, caps, rate, accel, override, hold,
+/// The governed rate's state as `(rate_accel, rate_jerk, caps, rate, rate_dot, override, hold,
 /// fallback)` with `hold` 0 running, 1 paused, 2 stopped.
 pub type GovernorTuple = (f64, f64, Option<Vec<f64>>, f64, f64, f64, u8, Option<f64>);
 
@@ -117,11 +117,11 @@ fn governor_tuple(g: &GovernorState) -> GovernorTuple {
         Hold::Stop => 2,
     };
     let caps = g.caps.as_ref().map(|c| c.caps().to_vec());
-    (g.limits.accel, g.limits.jerk, caps, g.rate, g.accel, g.speed_override, hold, g.fallback)
+    (g.limits.rate_accel, g.limits.rate_jerk, caps, g.rate, g.rate_dot, g.speed_override, hold, g.fallback)
 }
 
 fn governor_from(
-    (accel_limit, jerk, caps, rate, accel, speed_override, hold, fallback): GovernorTuple,
+    (rate_accel, rate_jerk, caps, rate, rate_dot, speed_override, hold, fallback): GovernorTuple,
     duration: f64,
 ) -> PyResult<GovernorState> {
     let hold = match hold {
@@ -131,6 +131,6 @@ fn governor_from(
         _ => return Err(config_error("hold", format!("must be 0, 1 or 2, got {hold}"))),
     };
     let caps = caps.map(|c| SpeedCaps::from_cells(duration, c)).transpose().py()?;
-    let limits = trajscale::RateLimits { accel: accel_limit, jerk };
-    Ok(GovernorState { limits, caps, rate, accel, speed_override, hold, fallback })
+    let limits = trajscale::RateLimits { rate_accel, rate_jerk };
+    Ok(GovernorState { limits, caps, rate, rate_dot, speed_override, hold, fallback })
 }

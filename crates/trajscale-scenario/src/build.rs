@@ -16,7 +16,7 @@ use trajscale::{
 
 use crate::error::{core, KeyError, KeyResult};
 use crate::files::{read_text, MAX_URDF_BYTES};
-use crate::limits::JointLimits;
+use crate::limits::PositionLimits;
 use crate::schema::{CartesianSpec, OrientationLaw, PathSpec, PlantSpec, RobotSpec, Settings};
 
 /// The shipped robots' table (name → URDF file and tool frame), shared with Python.
@@ -37,7 +37,7 @@ pub struct Robot {
     /// Number of joints.
     pub dof: usize,
     /// Nominal actuator limits [N·m or N] (len = dof).
-    pub limits: Vec<f64>,
+    pub torque_limits: Vec<f64>,
     /// Which joints are revolute (the others prismatic).
     pub revolute: Vec<bool>,
     /// The frame its tool point is in.
@@ -67,7 +67,7 @@ fn positioning_tool() -> Robot {
     Robot {
         name: "positioning_tool".into(),
         dof: 2,
-        limits: trajscale::robot::constants::TAU_MAX.to_vec(),
+        torque_limits: trajscale::robot::constants::TORQUE_LIMITS.to_vec(),
         revolute: vec![false, true],
         tool_frame: "arm_com".into(),
         model: Model::Paper,
@@ -119,12 +119,12 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
     let frame = model.tool_frame();
     let frame_name = model.tool_frame_name().to_string();
     let dof = model.dof();
-    let limits: Vec<f64> = model.effort_limits().to_vec();
+    let torque_limits: Vec<f64> = model.torque_limits().to_vec();
     let revolute = model.joint_kinds().iter().map(|k| *k == JointKind::Revolute).collect();
     Ok(Robot {
         name: spec.name.clone().unwrap_or_else(|| model.name().to_string()),
         dof,
-        limits,
+        torque_limits,
         revolute,
         tool_frame: frame_name,
         model: Model::Urdf { model: Arc::new(model), frame, offset: spec.tool_offset.unwrap_or_default() },
@@ -157,12 +157,12 @@ fn paper_robot(spec: &RobotSpec) -> KeyResult<Robot> {
 impl Robot {
     /// The URDF's joint position limits [rad or m] (±∞ for continuous joints) and joint names;
     /// None for the positioning tool.
-    pub(crate) fn joint_limits(&self) -> Option<JointLimits<'_>> {
+    pub(crate) fn position_limits(&self) -> Option<PositionLimits<'_>> {
         match &self.model {
             Model::Paper => None,
             Model::Urdf { model, .. } => {
                 let (lower, upper) = model.position_limits();
-                Some(JointLimits { lower, upper, names: model.joint_names() })
+                Some(PositionLimits { lower, upper, names: model.joint_names() })
             }
         }
     }
@@ -337,7 +337,7 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     } else {
         return Err(KeyError::new("path", "needs exactly one of paper_circle, waypoints, csv, cartesian"));
     };
-    crate::limits::check_path(spec, robot.joint_limits(), &path)?;
+    crate::limits::check_path(spec, robot.position_limits(), &path)?;
     let n = robot.dof;
     let (mut q, mut dq, mut ddq) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     path.eval(0.0, &mut q, &mut dq, &mut ddq);

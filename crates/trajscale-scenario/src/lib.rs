@@ -27,7 +27,7 @@ pub use counts::MAX_SUBSTEPS;
 pub use csv::{parse_csv_path, read_csv_path};
 pub use error::{Error, Result};
 pub use files::{read_text, MAX_CSV_BYTES, MAX_SCENARIO_BYTES, MAX_URDF_BYTES};
-pub use load::{Run, Scenario, TimingKind, TIMINGS};
+pub use load::{Run, Scenario, Timing, TIMINGS};
 pub use run::{simulate_many, Metrics, Prepared, MAX_TICKS};
 pub use schema::*;
 pub use toml::Value;

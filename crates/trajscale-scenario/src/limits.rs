@@ -11,7 +11,7 @@ use crate::schema::{shown, PathSpec};
 const SLACK: f64 = 1e-9;
 
 /// A URDF robot's joint position limits [rad or m] and joint names.
-pub(crate) struct JointLimits<'a> {
+pub(crate) struct PositionLimits<'a> {
     pub lower: &'a [f64],
     pub upper: &'a [f64],
     pub names: &'a [String],
@@ -24,14 +24,14 @@ fn outside(q: &[f64], lower: &[f64], upper: &[f64]) -> Option<(usize, f64, f64, 
         .map(|j| (j, q[j], lower[j], upper[j]))
 }
 
-fn describe(limits: &JointLimits, (j, v, lo, hi): (usize, f64, f64, f64)) -> String {
+fn describe(limits: &PositionLimits, (j, v, lo, hi): (usize, f64, f64, f64)) -> String {
     let name = limits.names.get(j).map_or(String::new(), |n| format!(" ({n})"));
     let (v, lo, hi) = (shown(v), shown(lo), shown(hi));
     format!("joint {j}{name} at {v} is beyond its limits [{lo}, {hi}]; set path.allow_beyond_limits = true to run it anyway")
 }
 
 /// Checks every knot of the built `path` (its waypoints, rows or samples) against the limits.
-pub(crate) fn check_path(spec: &PathSpec, limits: Option<JointLimits>, path: &PiecewisePath) -> KeyResult<()> {
+pub(crate) fn check_path(spec: &PathSpec, limits: Option<PositionLimits>, path: &PiecewisePath) -> KeyResult<()> {
     let Some(limits) = limits.filter(|_| !spec.allow_beyond_limits) else {
         return Ok(());
     };
@@ -57,7 +57,7 @@ pub(crate) fn check_path(spec: &PathSpec, limits: Option<JointLimits>, path: &Pi
 }
 
 /// Checks the start `q0` (`sim.start`) against the limits.
-pub(crate) fn check_start(spec: &PathSpec, limits: Option<JointLimits>, q0: &[f64]) -> KeyResult<()> {
+pub(crate) fn check_start(spec: &PathSpec, limits: Option<PositionLimits>, q0: &[f64]) -> KeyResult<()> {
     let Some(limits) = limits.filter(|_| !spec.allow_beyond_limits) else {
         return Ok(());
     };

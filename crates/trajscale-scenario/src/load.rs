@@ -13,7 +13,7 @@ use crate::unknowns::Unknowns;
 
 /// How a run is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum TimingKind {
+pub enum Timing {
     /// The path's own timing.
     None,
     /// The error-based scaler.
@@ -29,16 +29,16 @@ pub enum TimingKind {
 }
 
 /// Every timing's name, as a scenario writes it.
-pub const TIMINGS: [(&str, TimingKind); 6] = [
-    ("none", TimingKind::None),
-    ("error", TimingKind::Error),
-    ("nearest", TimingKind::Nearest),
-    ("hollerbach", TimingKind::Hollerbach),
-    ("torque_limited", TimingKind::TorqueLimited),
-    ("toppra", TimingKind::Toppra),
+pub const TIMINGS: [(&str, Timing); 6] = [
+    ("none", Timing::None),
+    ("error", Timing::Error),
+    ("nearest", Timing::Nearest),
+    ("hollerbach", Timing::Hollerbach),
+    ("torque_limited", Timing::TorqueLimited),
+    ("toppra", Timing::Toppra),
 ];
 
-impl TimingKind {
+impl Timing {
     /// The timing's name in a scenario.
     pub fn name(&self) -> &'static str {
         TIMINGS.iter().find(|(_, k)| k == self).map_or("none", |(n, _)| n)
@@ -46,7 +46,7 @@ impl TimingKind {
 
     /// Whether the error-based scaler sets the timing.
     pub fn error_based(&self) -> bool {
-        matches!(self, TimingKind::Error | TimingKind::Nearest)
+        matches!(self, Timing::Error | Timing::Nearest)
     }
 }
 
@@ -56,7 +56,7 @@ pub struct Run {
     /// Its name (also its output file's name).
     pub name: String,
     /// How it is timed.
-    pub timing: TimingKind,
+    pub timing: Timing,
     /// Its legend in figures (`label`; default: its name).
     pub label: String,
     /// Its settings: the scenario's tables with the run's own over them.
@@ -279,10 +279,10 @@ fn timing_names() -> String {
     TIMINGS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ")
 }
 
-fn parse_timing(name: &str) -> KeyResult<TimingKind> {
+fn parse_timing(name: &str) -> KeyResult<Timing> {
     let names: Vec<&str> = TIMINGS.iter().map(|(n, _)| *n).collect();
     choice("timing", name, &names)?;
-    Ok(TIMINGS.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).unwrap_or(TimingKind::None))
+    Ok(TIMINGS.iter().find(|(n, _)| *n == name).map(|(_, k)| *k).unwrap_or(Timing::None))
 }
 
 /// Deep merge: tables merge key by key, any other value replaces; a policy of another `kind`

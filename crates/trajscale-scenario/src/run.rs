@@ -16,7 +16,7 @@ use trajscale::{
 
 use crate::build::{self, BuiltPath, Robot};
 use crate::error::{core, Error, KeyError, KeyResult, Result};
-use crate::load::{Run, Scenario, TimingKind};
+use crate::load::{Run, Scenario, Timing};
 use crate::schema::Settings;
 
 /// Most control ticks a run may have (memory of its trace grows with them): longer runs are
@@ -32,7 +32,7 @@ pub struct Prepared {
     /// The run's name.
     pub name: String,
     /// Its timing.
-    pub timing: TimingKind,
+    pub timing: Timing,
     /// Its resolved settings.
     pub settings: Settings,
     /// The robot.
@@ -227,7 +227,7 @@ impl Prepared {
             let message = format!("the travel time to stretch run {:?} to must be > 0 s, got {duration}", self.name);
             return Err(Error::new(&self.source, "stretched", message));
         }
-        self.timing = TimingKind::None;
+        self.timing = Timing::None;
         self.offline = None;
         self.stretch = Some(duration);
         self.check().map_err(|e| e.in_file(&self.source))?;
@@ -267,7 +267,7 @@ impl Prepared {
                     format!("has {} values for a robot of {n} joints", start.len()),
                 ));
             }
-            crate::limits::check_start(&s.path, self.robot.joint_limits(), start)?;
+            crate::limits::check_start(&s.path, self.robot.position_limits(), start)?;
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
         build::metric(s, &self.robot, &self.path)?;
@@ -275,12 +275,12 @@ impl Prepared {
         // The scaler's checks that need the path's duration (the deadline against it).
         crate::schema::validate_scaler(&ScalerConfig { duration, ..s.scaler }).map_err(|e| e.under("scaler"))?;
         let slowest = match self.timing {
-            TimingKind::None => self.stretch.unwrap_or(duration),
-            TimingKind::Toppra | TimingKind::Hollerbach => self.offline.as_ref().map_or(duration, |p| p.duration()),
-            TimingKind::Error | TimingKind::Nearest => {
+            Timing::None => self.stretch.unwrap_or(duration),
+            Timing::Toppra | Timing::Hollerbach => self.offline.as_ref().map_or(duration, |p| p.duration()),
+            Timing::Error | Timing::Nearest => {
                 (duration / s.scaler.min_rate).min(s.scaler.max_duration.unwrap_or(f64::INFINITY))
             }
-            TimingKind::TorqueLimited => duration / DEFAULT_MIN_RATE,
+            Timing::TorqueLimited => duration / DEFAULT_MIN_RATE,
         };
         let natural = slowest + s.sim.extra_time + s.sim.dt;
         self.max_time = s.sim.max_time.unwrap_or(natural);
@@ -319,8 +319,8 @@ impl Prepared {
         Ok(())
     }
 
-    fn limits(&self) -> Vec<f64> {
-        self.settings.controller.torque_limits.clone().unwrap_or_else(|| self.robot.limits.clone())
+    fn torque_limits(&self) -> Vec<f64> {
+        self.settings.controller.torque_limits.clone().unwrap_or_else(|| self.robot.torque_limits.clone())
     }
 
     /// Runs the closed loop into `trace` (reusing its allocations).
@@ -336,7 +336,7 @@ impl Prepared {
     }
 
     fn run(&self, trace: &mut Trace, interrupt: &dyn Fn() -> bool) -> std::result::Result<(), KeyError> {
-        if self.timing == TimingKind::Toppra && self.offline.is_none() {
+        if self.timing == Timing::Toppra && self.offline.is_none() {
             return Err(KeyError::new(
                 "timing",
                 "toppra needs its time-optimal path, computed by Python's toppra (trajscale.scenario)",
@@ -350,7 +350,7 @@ impl Prepared {
             None => None,
         };
         let plant = Plant { model: plant_model, after };
-        let limits = self.limits();
+        let limits = self.torque_limits();
         let q0 = s.sim.start.clone().unwrap_or_else(|| self.path.start.clone());
         let mut config = PidConfig::triple_pole(s.controller.omega, &limits).map_err(|e| core("controller", e))?;
         config.integral_limit = vec![s.controller.integral_limit; n];
@@ -359,13 +359,13 @@ impl Prepared {
             ..TorqueLimitedConfig::from_controller(&config, s.torque_limited.margin, s.sim.dt)
         };
         let mut controller = self.controller(config, &q0)?;
-        let plant_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
+        let torque_limits: Vec<f64> = limits.iter().map(|l| l * s.plant.limit_scale).collect();
         let cfg = SimConfig {
             dt: s.sim.dt,
             integrator: s.sim.integrator(),
             substeps: s.sim.substeps(),
             extra_time: s.sim.extra_time,
-            ..SimConfig::new(&plant_limits, self.max_time)
+            ..SimConfig::new(&torque_limits, self.max_time)
         };
         let dq0 = vec![0.0; n];
         let faults =
@@ -379,23 +379,23 @@ impl Prepared {
                 .map_err(|e| core("", e))
         };
         match self.timing {
-            TimingKind::None => go(&mut FixedTiming::new(self.fixed_path()?, metric)),
-            TimingKind::Toppra => go(&mut FixedTiming::new(self.offline.clone().unwrap_or(path), metric)),
-            TimingKind::Hollerbach => {
+            Timing::None => go(&mut FixedTiming::new(self.fixed_path()?, metric)),
+            Timing::Toppra => go(&mut FixedTiming::new(self.offline.clone().unwrap_or(path), metric)),
+            Timing::Hollerbach => {
                 let samples = path.knots().len().saturating_sub(1).saturating_mul(10).saturating_add(1);
                 let rate =
                     hollerbach_rate(&self.robot.nominal(), &path, &limits, samples).map_err(|e| core("timing", e))?;
                 go(&mut FixedTiming::new(path.time_scaled(rate).map_err(|e| core("timing", e))?, metric))
             }
-            TimingKind::Error | TimingKind::Nearest => {
+            Timing::Error | Timing::Nearest => {
                 let scaler = ScalerConfig { duration: path.duration(), ..s.scaler };
-                let nearest = (self.timing == TimingKind::Nearest).then_some(s.scaler.nearest);
+                let nearest = (self.timing == Timing::Nearest).then_some(s.scaler.nearest);
                 let tracking =
                     TrackingScaler::new(path, TimeScaler::new(scaler).map_err(|e| core("scaler", e))?, metric, nearest)
                         .map_err(|e| core("scaler", e))?;
                 go(&mut ErrorScaling::new(tracking))
             }
-            TimingKind::TorqueLimited => {
+            Timing::TorqueLimited => {
                 let mut source = TorqueLimited::new(path, self.robot.nominal(), metric, tl_config)
                     .map_err(|e| core("torque_limited", e))?;
                 go(&mut source)
@@ -421,7 +421,7 @@ impl Prepared {
                 let config = PdConfig {
                     kp: inertia.iter().map(|j| w * w * j).collect(),
                     kd: inertia.iter().map(|j| 2.0 * w * j).collect(),
-                    tau_max: pid.tau_max.clone(),
+                    torque_limits: pid.torque_limits.clone(),
                 };
                 Box::new(PdGravity::new(model, config).map_err(err)?)
             }

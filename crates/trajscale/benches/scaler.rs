@@ -59,9 +59,11 @@ fn tracker_with(
 fn governed_tracker(dof: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
     let cfg = ScalerConfig::new(path.duration(), 0.05, policy());
-    let scaler =
-        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
-            .unwrap();
+    let scaler = TimeScaler::new(ScalerConfig {
+        rate: RateMode::Governed(RateLimits { rate_accel: 2.0, rate_jerk: 20.0 }),
+        ..cfg
+    })
+    .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut limits = vec![1e-6f64; dof];
     for k in 0..=2000 {

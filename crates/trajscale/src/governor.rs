@@ -22,25 +22,25 @@ const END_SNAP: f64 = 1e-9;
 /// Halvings of a tick when it searches the last certified instant (the tick / 2³⁰).
 const BISECTIONS: usize = 30;
 
-/// Bounds of the jerk-limited rate: `|s̈| ≤ accel`, `|s⃛| ≤ jerk`.
+/// Bounds of the jerk-limited rate: `|s̈| ≤ rate_accel`, `|s⃛| ≤ rate_jerk`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RateLimits {
-    /// Largest rate acceleration `|s̈|` [1/s] (finite, > 0; field name `rate_accel`).
-    pub accel: f64,
-    /// Largest rate jerk `|s⃛|` [1/s²] (finite, > 0; field name `rate_jerk`).
-    pub jerk: f64,
+    /// Largest rate acceleration `|s̈|` [1/s] (finite, > 0).
+    pub rate_accel: f64,
+    /// Largest rate jerk `|s⃛|` [1/s²] (finite, > 0).
+    pub rate_jerk: f64,
 }
 
 impl RateLimits {
     /// Checks both bounds; the error names `rate_accel` or `rate_jerk`.
     pub fn validate(&self) -> Result<()> {
-        check_positive("rate_accel", self.accel)?;
-        check_positive("rate_jerk", self.jerk)
+        check_positive("rate_accel", self.rate_accel)?;
+        check_positive("rate_jerk", self.rate_jerk)
     }
 
-    /// The time-optimal profile from `(rate, accel)` to `target` within these bounds.
-    pub fn profile(&self, rate: f64, accel: f64, target: f64) -> RateProfile {
-        RateProfile::new(rate, accel, target, self.accel, self.jerk)
+    /// The time-optimal profile from `(rate, rate_dot)` to `target` within these bounds.
+    pub fn profile(&self, rate: f64, rate_dot: f64, target: f64) -> RateProfile {
+        RateProfile::new(rate, rate_dot, target, self.rate_accel, self.rate_jerk)
     }
 }
 
@@ -241,25 +241,25 @@ struct CapTable {
     duration: f64,
     inv_cell: f64,
     caps: Vec<f64>,
-    /// `rest_by[k]` = min over cells `j ≥ k` of `s_j + caps[j]² / (2·accel)` [s]: a brake at full
-    /// `accel` that comes to rest before it stays below every cap from cell k on (`+inf` at `n`).
+    /// `rest_by[k]` = min over cells `j ≥ k` of `s_j + caps[j]² / (2·rate_accel)` [s]: a brake at full
+    /// `rate_accel` that comes to rest before it stays below every cap from cell k on (`+inf` at `n`).
     rest_by: Vec<f64>,
     /// `lowest[k]` = the lowest cap from cell k on (`+inf` at `n`).
     lowest: Vec<f64>,
     /// Sparse table: row `l` holds the lowest cap over cells `k .. k + 2^l` (row-major, `n` wide).
     spans: Vec<f64>,
-    /// `1 / (2·accel)` [s].
-    half_inv_accel: f64,
+    /// `1 / (2·rate_accel)` [s].
+    half_inv_rate_accel: f64,
 }
 
 impl CapTable {
-    fn new(caps: &SpeedCaps, accel: f64) -> Self {
+    fn new(caps: &SpeedCaps, rate_accel: f64) -> Self {
         let n = caps.caps.len();
         let cell = caps.duration / n as f64;
-        let half_inv_accel = 0.5 / accel;
+        let half_inv_rate_accel = 0.5 / rate_accel;
         let (mut rest_by, mut lowest) = (vec![f64::INFINITY; n + 1], vec![f64::INFINITY; n + 1]);
         for (k, &c) in caps.caps.iter().enumerate().rev() {
-            rest_by[k] = rest_by[k + 1].min(k as f64 * cell + c * c * half_inv_accel);
+            rest_by[k] = rest_by[k + 1].min(k as f64 * cell + c * c * half_inv_rate_accel);
             lowest[k] = lowest[k + 1].min(c);
         }
         let levels = (usize::BITS - n.leading_zeros()) as usize;
@@ -278,7 +278,7 @@ impl CapTable {
             rest_by,
             lowest,
             spans,
-            half_inv_accel,
+            half_inv_rate_accel,
         }
     }
 
@@ -299,13 +299,13 @@ impl CapTable {
         self.spans[l * n + i].min(self.spans[l * n + j + 1 - (1 << l)])
     }
 
-    /// The latest rest point [s] of a full-`accel` brake that stays below every cap from `x` on.
+    /// The latest rest point [s] of a full-`rate_accel` brake that stays below every cap from `x` on.
     fn rest_by(&self, x: f64) -> f64 {
         if x >= self.duration {
             return f64::INFINITY;
         }
         let k = self.cell(x);
-        (x + self.caps[k] * self.caps[k] * self.half_inv_accel).min(self.rest_by[k + 1])
+        (x + self.caps[k] * self.caps[k] * self.half_inv_rate_accel).min(self.rest_by[k + 1])
     }
 }
 
@@ -357,7 +357,7 @@ pub struct Progress {
 
 /// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FactorUnit {
+pub enum SpeedFactorUnit {
     /// `ṡ` itself: 1 is nominal speed, 0 a full pause (joint_trajectory_controller).
     #[default]
     Fraction,
@@ -375,7 +375,7 @@ pub struct GovernorState {
     /// Rate `ṡ` [1] (≥ 0).
     pub rate: f64,
     /// Rate acceleration `s̈` [1/s].
-    pub accel: f64,
+    pub rate_dot: f64,
     /// Operator override [1] in [0, 1].
     pub speed_override: f64,
     /// Running, paused or stopped.
@@ -393,7 +393,7 @@ pub(crate) struct Governor {
     /// Rate `ṡ` [1].
     rate: f64,
     /// Rate acceleration `s̈` [1/s].
-    accel: f64,
+    rate_dot: f64,
     /// Operator override [1] in [0, 1].
     speed_override: f64,
     hold: Hold,
@@ -409,7 +409,7 @@ impl Governor {
             duration,
             caps: None,
             rate: 0.0,
-            accel: 0.0,
+            rate_dot: 0.0,
             speed_override: 1.0,
             hold: Hold::Run,
             fallback: None,
@@ -419,12 +419,12 @@ impl Governor {
     /// The saved state (allocates a copy of the caps).
     pub(crate) fn state(&self) -> GovernorState {
         // Destructured in full so that a new field cannot be forgotten here.
-        let Self { limits, duration: _, caps, rate, accel, speed_override, hold, fallback } = self;
+        let Self { limits, duration: _, caps, rate, rate_dot, speed_override, hold, fallback } = self;
         GovernorState {
             limits: *limits,
             caps: caps.as_ref().map(|c| SpeedCaps { duration: c.duration, caps: c.caps.clone() }),
             rate: *rate,
-            accel: *accel,
+            rate_dot: *rate_dot,
             speed_override: *speed_override,
             hold: *hold,
             fallback: *fallback,
@@ -434,21 +434,21 @@ impl Governor {
     /// The governor of a motion lasting `duration` [s] continuing from `state`; fails with the
     /// name of the first invalid field.
     pub(crate) fn from_state(state: GovernorState, duration: f64) -> Result<Self> {
-        let GovernorState { limits, caps, rate, accel, speed_override, hold, fallback } = state;
+        let GovernorState { limits, caps, rate, rate_dot, speed_override, hold, fallback } = state;
         limits.validate()?;
         if !(rate.is_finite() && rate >= 0.0) {
             return Err(Error::invalid("rate", format!("the governed rate must be finite and >= 0, got {rate}")));
         }
-        if !(accel.abs() <= limits.accel * (1.0 + 1e-9)) {
+        if !(rate_dot.abs() <= limits.rate_accel * (1.0 + 1e-9)) {
             return Err(Error::invalid(
-                "accel",
-                format!("the rate acceleration must be within ±rate_accel, got {accel}"),
+                "rate_dot",
+                format!("the rate acceleration must be within ±rate_accel, got {rate_dot}"),
             ));
         }
         if let Some(level) = fallback.filter(|l| !(l.is_finite() && *l >= 0.0)) {
             return Err(Error::invalid("fallback", format!("must be finite and >= 0, got {level}")));
         }
-        let mut governor = Self { rate, accel, hold, fallback, ..Self::new(limits, duration) };
+        let mut governor = Self { rate, rate_dot, hold, fallback, ..Self::new(limits, duration) };
         governor.set_override(speed_override)?;
         if let Some(caps) = caps {
             governor.set_caps(&caps)?;
@@ -468,15 +468,15 @@ impl Governor {
                 format!("they cover {} s, the motion {} s", caps.duration, self.duration),
             ));
         }
-        self.caps = Some(CapTable::new(caps, self.limits.accel));
+        self.caps = Some(CapTable::new(caps, self.limits.rate_accel));
         Ok(())
     }
 
-    pub(crate) fn set_override(&mut self, factor: f64) -> Result<()> {
-        if !(0.0..=1.0).contains(&factor) {
-            return Err(Error::invalid("override", format!("must be in [0, 1], got {factor}")));
+    pub(crate) fn set_override(&mut self, fraction: f64) -> Result<()> {
+        if !(0.0..=1.0).contains(&fraction) {
+            return Err(Error::invalid("override", format!("must be in [0, 1], got {fraction}")));
         }
-        self.speed_override = factor;
+        self.speed_override = fraction;
         Ok(())
     }
 
@@ -502,18 +502,18 @@ impl Governor {
     }
 
     /// Rate acceleration `s̈` [1/s].
-    pub(crate) fn accel(&self) -> f64 {
-        self.accel
+    pub(crate) fn rate_dot(&self) -> f64 {
+        self.rate_dot
     }
 
     /// Whether the rate is at rest (`ṡ = s̈ = 0`).
     pub(crate) fn at_rest(&self) -> bool {
-        self.rate == 0.0 && self.accel == 0.0
+        self.rate == 0.0 && self.rate_dot == 0.0
     }
 
     /// The profile of a stop from the current state: its duration [s] and distance [s].
     pub(crate) fn braking(&self) -> (f64, f64) {
-        let p = self.limits.profile(self.rate, self.accel, 0.0);
+        let p = self.limits.profile(self.rate, self.rate_dot, 0.0);
         (p.duration(), p.distance())
     }
 
@@ -524,7 +524,7 @@ impl Governor {
         if !(v > 0.0) {
             return f64::INFINITY;
         }
-        let (reach, brake) = (self.limits.profile(self.rate, self.accel, v), self.limits.profile(v, 0.0, 0.0));
+        let (reach, brake) = (self.limits.profile(self.rate, self.rate_dot, v), self.limits.profile(v, 0.0, 0.0));
         let cruise = remaining - reach.distance() - brake.distance();
         // Too short to reach `v`: the two profiles' durations bound the time from above.
         reach.duration() + brake.duration() + cruise.max(0.0) / v
@@ -561,20 +561,22 @@ impl Governor {
         if self.hold != Hold::Run {
             // The stop profile brakes at least as hard as any certified fallback (its rate is
             // never above theirs at the same s), so it is safe from a certified state.
-            let stop = self.limits.profile(self.rate, self.accel, 0.0).at(dt);
+            let stop = self.limits.profile(self.rate, self.rate_dot, 0.0).at(dt);
             self.fallback = Some(0.0);
             return self.settle(s, s + stop.ds, stop);
         }
         let command = decision * self.speed_override;
         let goal = match &self.caps {
-            // The lowest cap the rate passes before it could brake (about ṡ·accel/jerk ahead):
+            // The lowest cap the rate passes before it could brake (about ṡ·rate_accel/rate_jerk ahead):
             // heading for it keeps the candidate certified along decreasing caps.
-            Some(caps) => command.min(caps.lowest_between(s, s + self.rate * self.limits.accel / self.limits.jerk)),
+            Some(caps) => {
+                command.min(caps.lowest_between(s, s + self.rate * self.limits.rate_accel / self.limits.rate_jerk))
+            }
             None => command,
         };
-        let candidate = self.limits.profile(self.rate, self.accel, goal);
+        let candidate = self.limits.profile(self.rate, self.rate_dot, goal);
         let next = candidate.at(dt);
-        if self.certify(s + next.ds, next.rate, next.accel).is_some() {
+        if self.certify(s + next.ds, next.rate, next.rate_dot).is_some() {
             self.fallback = None;
             return self.settle(s, s + next.ds, next);
         }
@@ -585,29 +587,29 @@ impl Governor {
         } else {
             last_inside(dt, |t| {
                 let x = candidate.at(t);
-                self.certify(s + x.ds, x.rate, x.accel).is_some()
+                self.certify(s + x.ds, x.rate, x.rate_dot).is_some()
             })
         };
         let x = candidate.at(switch);
         let s_x = s + x.ds;
         if switch > 0.0 || self.fallback.is_none() {
-            self.fallback = Some(self.certify(s_x, x.rate, x.accel).unwrap_or(0.0));
+            self.fallback = Some(self.certify(s_x, x.rate, x.rate_dot).unwrap_or(0.0));
         }
         let level = self.fallback.unwrap_or(0.0);
         let rest = dt - switch;
-        let brake = self.limits.profile(x.rate, x.accel, level);
+        let brake = self.limits.profile(x.rate, x.rate_dot, level);
         let y = brake.at(rest);
-        if level == 0.0 || self.ends_in_time(s_x + y.ds, y.rate, y.accel) {
+        if level == 0.0 || self.ends_in_time(s_x + y.ds, y.rate, y.rate_dot) {
             return self.settle(s, s_x + y.ds, y);
         }
         // The fallback to a cap level would pass the end: come to rest there instead.
         let switch = last_inside(rest, |t| {
             let z = brake.at(t);
-            self.ends_in_time(s_x + z.ds, z.rate, z.accel)
+            self.ends_in_time(s_x + z.ds, z.rate, z.rate_dot)
         });
         let z = brake.at(switch);
         self.fallback = Some(0.0);
-        let w = self.limits.profile(z.rate, z.accel, 0.0).at(rest - switch);
+        let w = self.limits.profile(z.rate, z.rate_dot, 0.0).at(rest - switch);
         self.settle(s, s_x + z.ds + w.ds, w)
     }
 
@@ -615,7 +617,7 @@ impl Governor {
     /// puts a rest next to `T_orig` at `T_orig` (the motion has finished once at rest there).
     fn settle(&mut self, s_old: f64, s_new: f64, state: RateState) -> f64 {
         self.rate = state.rate.max(0.0);
-        self.accel = state.accel;
+        self.rate_dot = state.rate_dot;
         let s = s_new.max(s_old).min(self.duration);
         if self.at_rest() && self.duration - s <= END_SNAP * self.duration.max(1.0) {
             self.duration
@@ -624,63 +626,63 @@ impl Governor {
         }
     }
 
-    /// The rate level [1] a certified fallback from `(s, rate, accel)` heads to, or `None` if the
+    /// The rate level [1] a certified fallback from `(s, rate, rate_dot)` heads to, or `None` if the
     /// state is not certified.
-    fn certify(&self, s: f64, rate: f64, accel: f64) -> Option<f64> {
-        if !self.ends_in_time(s, rate, accel) {
+    fn certify(&self, s: f64, rate: f64, rate_dot: f64) -> Option<f64> {
+        if !self.ends_in_time(s, rate, rate_dot) {
             return None;
         }
         let Some(caps) = &self.caps else {
             return Some(0.0);
         };
         let level = caps.lowest_ahead(s);
-        if level.is_finite() && self.below_caps(caps, s, rate, accel, level) {
+        if level.is_finite() && self.below_caps(caps, s, rate, rate_dot, level) {
             Some(level)
-        } else if self.below_caps(caps, s, rate, accel, 0.0) {
+        } else if self.below_caps(caps, s, rate, rate_dot, 0.0) {
             Some(0.0)
         } else {
             None
         }
     }
 
-    /// Whether the profile from `(s, rate, accel)` to the rest comes to rest by `T_orig`.
-    fn ends_in_time(&self, s: f64, rate: f64, accel: f64) -> bool {
+    /// Whether the profile from `(s, rate, rate_dot)` to the rest comes to rest by `T_orig`.
+    fn ends_in_time(&self, s: f64, rate: f64, rate_dot: f64) -> bool {
         let end = self.duration + SLACK * self.duration.max(1.0);
         // Far from the end, a bound does: the rate stays below its peak v̂, and the stop takes at
-        // most |s̈|/jerk (s̈ to 0) plus v̂/accel + accel/jerk (from v̂ at rest acceleration).
-        let RateLimits { accel: a_max, jerk } = self.limits;
-        let peak = self.peak(rate, accel);
-        if s + peak * (accel.abs() / jerk + peak / a_max + a_max / jerk) <= end {
+        // most |s̈|/rate_jerk (s̈ to 0) plus v̂/rate_accel + rate_accel/rate_jerk (from v̂ at rest acceleration).
+        let RateLimits { rate_accel: a_max, rate_jerk: jerk } = self.limits;
+        let peak = self.peak(rate, rate_dot);
+        if s + peak * (rate_dot.abs() / jerk + peak / a_max + a_max / jerk) <= end {
             return true;
         }
-        s + self.limits.profile(rate, accel, 0.0).distance() <= end
+        s + self.limits.profile(rate, rate_dot, 0.0).distance() <= end
     }
 
     /// The largest rate [1] ahead if the acceleration goes to 0 as fast as allowed.
-    fn peak(&self, rate: f64, accel: f64) -> f64 {
-        let a = accel.max(0.0);
-        rate + a * a / (2.0 * self.limits.jerk)
+    fn peak(&self, rate: f64, rate_dot: f64) -> f64 {
+        let a = rate_dot.max(0.0);
+        rate + a * a / (2.0 * self.limits.rate_jerk)
     }
 
-    /// Whether the profile from `(s, rate, accel)` to `level` (≤ every cap ahead), then holding
+    /// Whether the profile from `(s, rate, rate_dot)` to `level` (≤ every cap ahead), then holding
     /// `level`, stays below the caps. Its rate is at most its peak `v̂` up to `x*`, and from `x*`
-    /// on it falls with `|s̈| ≤ accel` to `level` at `s_end`, so `ṡ(x)² ≤ level² + 2·accel·(s_end
+    /// on it falls with `|s̈| ≤ rate_accel` to `level` at `s_end`, so `ṡ(x)² ≤ level² + 2·rate_accel·(s_end
     /// − x)`; both parts are checked against the caps (the second through `rest_by`).
-    fn below_caps(&self, caps: &CapTable, s: f64, rate: f64, accel: f64, level: f64) -> bool {
-        if self.peak(rate, accel) <= level {
+    fn below_caps(&self, caps: &CapTable, s: f64, rate: f64, rate_dot: f64, level: f64) -> bool {
+        if self.peak(rate, rate_dot) <= level {
             // The profile rises to `level` and never exceeds it: below every cap ahead.
             return true;
         }
-        let p = self.limits.profile(rate, accel, level);
+        let p = self.limits.profile(rate, rate_dot, level);
         let end = s + p.distance();
         let peak = p.peak_rate();
         let tol = 1.0 + SLACK;
         if p.rising() {
             return peak <= tol * caps.lowest_between(s, end);
         }
-        let x = (end - (peak * peak - level * level) * caps.half_inv_accel).max(s);
+        let x = (end - (peak * peak - level * level) * caps.half_inv_rate_accel).max(s);
         peak <= tol * caps.lowest_between(s, x)
-            && end + level * level * caps.half_inv_accel <= caps.rest_by(x) + SLACK * self.duration.max(1.0)
+            && end + level * level * caps.half_inv_rate_accel <= caps.rest_by(x) + SLACK * self.duration.max(1.0)
     }
 
     /// A bound on the time [s] from `s` to the end if every future decision is at least
@@ -698,10 +700,10 @@ impl Governor {
         if !(floor > 0.0) {
             return f64::INFINITY;
         }
-        let (rate, accel, l) = (self.rate, self.accel, self.limits);
-        let settled = rate + accel * accel.abs() / (2.0 * l.jerk);
-        let reach = if rate < floor || settled < floor { l.profile(rate, accel, floor).duration() } else { 0.0 };
-        let stop = l.profile(floor, 0.0, 0.0).duration() + l.accel / l.jerk;
+        let (rate, rate_dot, l) = (self.rate, self.rate_dot, self.limits);
+        let settled = rate + rate_dot * rate_dot.abs() / (2.0 * l.rate_jerk);
+        let reach = if rate < floor || settled < floor { l.profile(rate, rate_dot, floor).duration() } else { 0.0 };
+        let stop = l.profile(floor, 0.0, 0.0).duration() + l.rate_accel / l.rate_jerk;
         reach + (self.duration - s) / floor + stop
     }
 }

@@ -34,7 +34,7 @@ pub mod sim;
 pub mod presets;
 
 pub use error::{Error, Result, Status};
-pub use governor::{FactorUnit, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
+pub use governor::{GovernorState, Hold, Progress, RateLimits, SpeedCaps, SpeedFactorUnit, StopReport};
 pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};

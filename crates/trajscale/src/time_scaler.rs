@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::{check_positive, Error, Result, Status};
-use crate::governor::{FactorUnit, Governor, GovernorState, Hold, Progress, RateLimits, SpeedCaps, StopReport};
+use crate::governor::{Governor, GovernorState, Hold, Progress, RateLimits, SpeedCaps, SpeedFactorUnit, StopReport};
 use crate::nearest::NearestConfig;
 use crate::speed_aware::{PathSpeed, SpeedAware, SpeedAwareState, SpeedEstimate, SpeedFit};
 
@@ -260,7 +260,9 @@ impl RateMode {
         match (slew, accel, jerk) {
             (None, None, None) => Ok(RateMode::Jump),
             (Some(rate), None, None) => Ok(RateMode::Slew { rate }),
-            (None, Some(accel), Some(jerk)) => Ok(RateMode::Governed(RateLimits { accel, jerk })),
+            (None, Some(accel), Some(jerk)) => {
+                Ok(RateMode::Governed(RateLimits { rate_accel: accel, rate_jerk: jerk }))
+            }
             (Some(_), _, _) => {
                 Err(Error::invalid("rate_slew", "cannot be combined with rate limits (rate_accel, rate_jerk)"))
             }
@@ -274,7 +276,7 @@ impl RateMode {
         match *self {
             RateMode::Jump => (None, None, None),
             RateMode::Slew { rate } => (Some(rate), None, None),
-            RateMode::Governed(l) => (None, Some(l.accel), Some(l.jerk)),
+            RateMode::Governed(l) => (None, Some(l.rate_accel), Some(l.rate_jerk)),
         }
     }
 
@@ -736,7 +738,7 @@ impl TimeScaler {
 
     fn tick(&self, checked: bool, status: Status) -> Tick {
         if let Some(g) = &self.governor {
-            let rate_dot = if self.finished { 0.0 } else { g.accel() };
+            let rate_dot = if self.finished { 0.0 } else { g.rate_dot() };
             return Tick { s: self.s, rate: self.rate(), rate_dot, checked, status };
         }
         let ramping = !self.finished && self.target != self.rate;
@@ -938,8 +940,8 @@ impl TimeScaler {
 
     /// Sets the operator override [1] in [0, 1] (any time; the governed rate follows it along
     /// the profile). Needs rate limits.
-    pub fn set_override(&mut self, factor: f64) -> Result<()> {
-        self.governor_mut("the override")?.set_override(factor)
+    pub fn set_override(&mut self, fraction: f64) -> Result<()> {
+        self.governor_mut("the override")?.set_override(fraction)
     }
 
     /// The operator override [1] (1 without rate limits).
@@ -1042,11 +1044,11 @@ impl TimeScaler {
     /// The rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` (`ṡ`, or
     /// `100·ṡ` in percent; 0 once finished). Under rate limits its change is bounded:
     /// `|df/dt| ≤ rate_accel`, `|d²f/dt²| ≤ rate_jerk` (times 100 in percent).
-    pub fn speed_factor(&self, unit: FactorUnit) -> f64 {
+    pub fn speed_factor(&self, unit: SpeedFactorUnit) -> f64 {
         let rate = self.rate().max(0.0);
         match unit {
-            FactorUnit::Fraction => rate,
-            FactorUnit::Percent => 100.0 * rate,
+            SpeedFactorUnit::Fraction => rate,
+            SpeedFactorUnit::Percent => 100.0 * rate,
         }
     }
 }
@@ -1061,8 +1063,8 @@ pub trait Governed {
     fn time_scaler_mut(&mut self) -> &mut TimeScaler;
 
     /// Sets the operator override [1] in [0, 1]; needs rate limits.
-    fn set_override(&mut self, factor: f64) -> Result<()> {
-        self.time_scaler_mut().set_override(factor)
+    fn set_override(&mut self, fraction: f64) -> Result<()> {
+        self.time_scaler_mut().set_override(fraction)
     }
     /// The operator override [1] (1 without rate limits).
     fn speed_override(&self) -> f64 {
@@ -1089,7 +1091,7 @@ pub trait Governed {
         self.time_scaler().progress()
     }
     /// The rate as a speed-scaling factor.
-    fn speed_factor(&self, unit: FactorUnit) -> f64 {
+    fn speed_factor(&self, unit: SpeedFactorUnit) -> f64 {
         self.time_scaler().speed_factor(unit)
     }
     /// The rate limits, if the rate is governed.

@@ -8,8 +8,8 @@ use alloc_counter::allocations_in;
 
 use trajscale::Governed;
 use trajscale::{
-    Boundary, ErrorMetric, FactorUnit, JointSpace, Mode, NearestConfig, Path, PiecewisePath, Policy, RateLimits,
-    RateMode, Reference, ScalerConfig, SpeedCaps, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Mode, NearestConfig, Path, PiecewisePath, Policy, RateLimits, RateMode,
+    Reference, ScalerConfig, SpeedCaps, SpeedFactorUnit, TimeScaler, TrackingScaler,
 };
 
 fn spline(dof: usize, n: usize) -> PiecewisePath {
@@ -76,9 +76,11 @@ fn governed_tracker(dof: usize, mode: Mode) -> TrackingScaler<PiecewisePath, Joi
     let path = spline(dof, 20);
     let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.5, slowdown: 0.77 };
     let cfg = ScalerConfig { mode, initial_check: true, ..ScalerConfig::new(path.duration(), 0.01, policy) };
-    let scaler =
-        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
-            .unwrap();
+    let scaler = TimeScaler::new(ScalerConfig {
+        rate: RateMode::Governed(RateLimits { rate_accel: 2.0, rate_jerk: 20.0 }),
+        ..cfg
+    })
+    .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut peak = vec![1e-6f64; dof];
     for k in 0..=1000 {
@@ -106,7 +108,7 @@ fn drive_governed(tr: &mut TrackingScaler<PiecewisePath, JointSpace>, dof: usize
                 *qj = rj + if (i / 500) % 2 == 0 { 0.001 } else { 0.2 };
             }
             std::hint::black_box(tr.update(t, &q, &mut out).unwrap());
-            std::hint::black_box((tr.progress(), tr.speed_factor(FactorUnit::Percent)));
+            std::hint::black_box((tr.progress(), tr.speed_factor(SpeedFactorUnit::Percent)));
             match i % 3000 {
                 300 => tr.set_override(0.3).unwrap(),
                 900 => tr.pause().unwrap(),

@@ -51,7 +51,7 @@ fn paper_controller() -> ComputedTorque<PositioningTool> {
 fn paper_gains_from_triple_pole() {
     let c = paper_controller_config();
     assert_eq!((c.kd.clone(), c.kp.clone(), c.ki.clone()), (vec![30.0; 2], vec![300.0; 2], vec![1000.0; 2]));
-    assert_eq!(c.tau_max, vec![250.0, 12.0]);
+    assert_eq!(c.torque_limits, vec![250.0, 12.0]);
     assert!(c.conditional_integration);
     let c = PidConfig::triple_pole(4.0, &[1.0]).unwrap();
     assert_eq!((c.kd[0], c.kp[0], c.ki[0]), (12.0, 48.0, 64.0));
@@ -304,7 +304,7 @@ fn independent_pid_integral_holds_the_plants_gravity() {
 /// the equilibrium of the law, checked at the final state to 1e-6 relative.
 #[test]
 fn pd_gravity_settles_at_its_equilibrium() {
-    let config = PdConfig { kp: vec![3000.0, 150.0], kd: vec![600.0, 12.0], tau_max: vec![250.0, 12.0] };
+    let config = PdConfig { kp: vec![3000.0, 150.0], kd: vec![600.0, 12.0], torque_limits: vec![250.0, 12.0] };
     let q_ref = [0.2, 0.6];
     for payload in [0.0, 1.0] {
         let plant = PositioningTool::nominal().with_payload(payload).unwrap();
@@ -344,12 +344,12 @@ fn every_controller_saturates_at_its_configured_limits() {
         .unwrap();
     let pd = PdGravity::new(
         Masses(vec![1.0, 1.0]),
-        PdConfig { kp: vec![100.0; 2], kd: vec![20.0; 2], tau_max: limits.to_vec() },
+        PdConfig { kp: vec![100.0; 2], kd: vec![20.0; 2], torque_limits: limits.to_vec() },
     )
     .unwrap();
     let controllers: Vec<Box<dyn Controller>> = vec![Box::new(ct), Box::new(pid), Box::new(pd)];
     for (k, mut ctl) in controllers.into_iter().enumerate() {
-        assert_eq!((ctl.dof(), ctl.limits()), (2, &limits[..]));
+        assert_eq!((ctl.dof(), ctl.torque_limits()), (2, &limits[..]));
         let (q, zero, mut tau) = ([0.1, 0.5], [0.0; 2], [0.0; 2]);
         assert!(ctl.step(DT, &q, &zero, &[0.6, 1.5], &zero, &zero, &mut tau).unwrap(), "law {k}");
         assert_eq!(tau, limits, "law {k}");
@@ -359,7 +359,8 @@ fn every_controller_saturates_at_its_configured_limits() {
     }
     // Near the reference the PD law on massless-gravity joints gives exactly K_p·e + K_d·ė.
     let mut pd =
-        PdGravity::new(Masses(vec![1.0]), PdConfig { kp: vec![100.0], kd: vec![20.0], tau_max: vec![7.0] }).unwrap();
+        PdGravity::new(Masses(vec![1.0]), PdConfig { kp: vec![100.0], kd: vec![20.0], torque_limits: vec![7.0] })
+            .unwrap();
     let mut tau = [0.0];
     assert!(!pd.step(DT, &[0.1], &[0.05], &[0.11], &[0.0], &[3.0], &mut tau).unwrap());
     assert!((tau[0] - (100.0 * 0.01 - 20.0 * 0.05)).abs() < 1e-12, "{tau:?}");
@@ -379,14 +380,14 @@ fn independent_pid_and_pd_gravity_reject_bad_input_naming_the_field() {
     assert_eq!(pid.step(DT, &z, &z, &z, &z, &[f64::INFINITY, 0.0], &mut tau).unwrap_err().field(), "ddq_ref");
     assert_eq!(pid.step(f64::NAN, &z, &z, &z, &z, &z, &mut tau).unwrap_err().field(), "dt");
 
-    let good = PdConfig { kp: vec![1.0; 2], kd: vec![1.0; 2], tau_max: vec![1.0; 2] };
+    let good = PdConfig { kp: vec![1.0; 2], kd: vec![1.0; 2], torque_limits: vec![1.0; 2] };
     let cases = [
         ("kp", PdConfig { kp: vec![-1.0, 1.0], ..good.clone() }),
         ("kd", PdConfig { kd: vec![1.0, f64::NAN], ..good.clone() }),
         ("kd", PdConfig { kd: vec![1.0], ..good.clone() }),
-        ("tau_max", PdConfig { tau_max: vec![1.0, 0.0], ..good.clone() }),
-        ("tau_max", PdConfig { kp: vec![], kd: vec![], tau_max: vec![] }),
-        ("config", PdConfig { kp: vec![1.0; 3], kd: vec![1.0; 3], tau_max: vec![1.0; 3] }),
+        ("torque_limits", PdConfig { torque_limits: vec![1.0, 0.0], ..good.clone() }),
+        ("torque_limits", PdConfig { kp: vec![], kd: vec![], torque_limits: vec![] }),
+        ("config", PdConfig { kp: vec![1.0; 3], kd: vec![1.0; 3], torque_limits: vec![1.0; 3] }),
     ];
     for (field, config) in cases {
         assert_eq!(PdGravity::new(PositioningTool::nominal(), config).unwrap_err().field(), field);
@@ -407,7 +408,7 @@ fn every_controller_step_allocates_nothing() {
         Box::new(
             PdGravity::new(
                 PositioningTool::nominal(),
-                PdConfig { kp: vec![1e3; 2], kd: vec![50.0; 2], tau_max: limits.to_vec() },
+                PdConfig { kp: vec![1e3; 2], kd: vec![50.0; 2], torque_limits: limits.to_vec() },
             )
             .unwrap(),
         ),

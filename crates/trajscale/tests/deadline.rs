@@ -87,10 +87,10 @@ proptest! {
         errors in prop::collection::vec(prop_oneof![Just(0.0), Just(50.0)], 1..20),
         cap in 1.2f64..3.0,
     ) {
-        let limits = RateLimits { accel: 4.0, jerk: 40.0 };
+        let limits = RateLimits { rate_accel: 4.0, rate_jerk: 40.0 };
         let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.5 };
         // Ramping from rest to the cap and braking at the end cost about cap / accel + accel / jerk each.
-        let slack = 2.0 * (cap / limits.accel + limits.accel / limits.jerk);
+        let slack = 2.0 * (cap / limits.rate_accel + limits.rate_accel / limits.rate_jerk);
         let deadline = margin * duration / cap + slack;
         let cfg = ScalerConfig {
             max_rate: 4.0,
@@ -124,7 +124,7 @@ fn a_deadline_shorter_than_the_fastest_motion_is_refused() {
 #[test]
 #[ignore = "the governed deadline is not yet validated (docs/algorithm.md, A deadline)"]
 fn a_deadline_the_override_or_caps_make_impossible_is_reported_late() {
-    let limits = RateLimits { accel: 4.0, jerk: 40.0 };
+    let limits = RateLimits { rate_accel: 4.0, rate_jerk: 40.0 };
     let cfg = ScalerConfig {
         rate: RateMode::Governed(limits),
         max_duration: Some(2.5),

@@ -9,15 +9,15 @@
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use trajscale::{
-    Boundary, ErrorMetric, FactorUnit, Governed, JointSpace, Mode, Path, PiecewisePath, Policy, RateLimits, RateMode,
-    RateProfile, Reference, ScalerConfig, SpeedCaps, Status, TaskMap, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, Governed, JointSpace, Mode, Path, PiecewisePath, Policy, RateLimits, RateMode, RateProfile,
+    Reference, ScalerConfig, SpeedCaps, SpeedFactorUnit, Status, TaskMap, TimeScaler, TrackingScaler,
 };
 
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)
 }
 
-const LIMITS: RateLimits = RateLimits { accel: 2.0, jerk: 20.0 };
+const LIMITS: RateLimits = RateLimits { rate_accel: 2.0, rate_jerk: 20.0 };
 
 fn semi(e1: f64, e2: f64, speedup: f64, slowdown: f64) -> Policy {
     Policy::SemiConstant { e1, e2, speedup, slowdown }
@@ -53,7 +53,7 @@ fn absolute_mode_runs_at_the_factor_times_the_override() {
     let tick = run(&mut sc, &mut t, 10.0, 0.1); // e < e1: speedup
     assert!((tick.rate - 1.3 * 0.5).abs() < 1e-9, "{}", tick.rate);
     assert_eq!(sc.speed_override(), 0.5);
-    assert!((sc.speed_factor(FactorUnit::Percent) - 65.0).abs() < 1e-7);
+    assert!((sc.speed_factor(SpeedFactorUnit::Percent) - 65.0).abs() < 1e-7);
 }
 
 #[test]
@@ -130,10 +130,10 @@ fn without_rate_limits_the_governor_calls_fail_naming_the_field() {
 fn bad_configuration_names_the_field() {
     let cfg = ScalerConfig::new(10.0, 0.05, semi(0.5, 10.0, 1.05, 0.77));
     let bad = |l: RateLimits| TimeScaler::new(ScalerConfig { rate: RateMode::Governed(l), ..cfg }).unwrap_err().field();
-    assert_eq!(bad(RateLimits { accel: 0.0, jerk: 1.0 }), "rate_accel");
-    assert_eq!(bad(RateLimits { accel: f64::NAN, jerk: 1.0 }), "rate_accel");
-    assert_eq!(bad(RateLimits { accel: 1.0, jerk: -1.0 }), "rate_jerk");
-    assert_eq!(bad(RateLimits { accel: 1.0, jerk: f64::INFINITY }), "rate_jerk");
+    assert_eq!(bad(RateLimits { rate_accel: 0.0, rate_jerk: 1.0 }), "rate_accel");
+    assert_eq!(bad(RateLimits { rate_accel: f64::NAN, rate_jerk: 1.0 }), "rate_accel");
+    assert_eq!(bad(RateLimits { rate_accel: 1.0, rate_jerk: -1.0 }), "rate_jerk");
+    assert_eq!(bad(RateLimits { rate_accel: 1.0, rate_jerk: f64::INFINITY }), "rate_jerk");
     // The file keys of a slew and of rate limits together name the slew; one limit alone the other.
     assert_eq!(RateMode::from_keys(Some(1.0), Some(2.0), Some(20.0)).unwrap_err().field(), "rate_slew");
     assert_eq!(RateMode::from_keys(None, Some(2.0), None).unwrap_err().field(), "rate_jerk");
@@ -273,7 +273,8 @@ fn setup() -> impl Strategy<Value = Setup> {
         0.2f64..0.6,
         1.0f64..3.0,
     );
-    let limits = (0.3f64..5.0, 2.0f64..100.0).prop_map(|(accel, jerk)| RateLimits { accel, jerk });
+    let limits =
+        (0.3f64..5.0, 2.0f64..100.0).prop_map(|(accel, jerk)| RateLimits { rate_accel: accel, rate_jerk: jerk });
     let caps = (prop::option::of(prop::collection::vec(0.15f64..1.5, 3)), prop::option::of(0.15f64..1.5), 20usize..600);
     let errors = prop::collection::vec(prop_oneof![8 => 0.0f64..30.0, 1 => Just(f64::NAN)], 1..30);
     let events = prop::collection::vec((0.0f64..8.0, event()), 0..6);
@@ -344,7 +345,7 @@ fn run_setup(su: &Setup) -> Result<(), TestCaseError> {
         tr.set_caps(c).unwrap();
     }
 
-    let (a_max, j_max) = (su.limits.accel, su.limits.jerk);
+    let (a_max, j_max) = (su.limits.rate_accel, su.limits.rate_jerk);
     let dt = su.dt;
     let mut out = Reference::new(dof);
     let mut q = vec![0.0; dof];
@@ -529,7 +530,7 @@ fn the_reference_is_continuous_its_jumps_shrink_with_the_tick() {
 #[test]
 fn the_stop_profile_is_the_time_optimal_one() {
     // A stop from a cruise at 1.5: Δv = 1.5 ≥ A²/J, so 1.5/A + A/J = 0.85 s and 0.75·0.85 s of path.
-    let p = RateProfile::new(1.5, 0.0, 0.0, LIMITS.accel, LIMITS.jerk);
+    let p = RateProfile::new(1.5, 0.0, 0.0, LIMITS.rate_accel, LIMITS.rate_jerk);
     assert!((p.duration() - 0.85).abs() < 1e-12 && (p.distance() - 0.6375).abs() < 1e-12);
     let mut sc =
         governed(ScalerConfig { mode: Mode::Absolute, ..ScalerConfig::new(100.0, 0.05, semi(0.5, 10.0, 1.5, 0.77)) });

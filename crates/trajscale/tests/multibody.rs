@@ -305,7 +305,7 @@ fn joints_are_numbered_depth_first_by_name_and_limits_read() {
     assert_eq!(lower, [-0.2, -2.5, -1.5, f64::NEG_INFINITY, -0.05]);
     assert_eq!(upper, [0.5, 2.5, 1.5, f64::INFINITY, 0.05]);
     assert_eq!(model.velocity_limits(), [0.5, 2.0, 3.0, f64::INFINITY, 0.3]);
-    assert_eq!(model.effort_limits(), [200.0, 50.0, 30.0, f64::INFINITY, 20.0]);
+    assert_eq!(model.torque_limits(), [200.0, 50.0, 30.0, f64::INFINITY, 20.0]);
     // Every link is a frame; fixed ones follow their body.
     assert_eq!(
         model.frame_names(),
@@ -318,7 +318,7 @@ fn joints_are_numbered_depth_first_by_name_and_limits_read() {
     assert_close(&tool, &finger, 1e-15, "tool");
     let ur5 = Multibody::from_urdf_str(UR5).unwrap();
     assert_eq!(ur5.dof(), 6);
-    assert_eq!(ur5.effort_limits(), [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]);
+    assert_eq!(ur5.torque_limits(), [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]);
 }
 
 const LINK: &str =

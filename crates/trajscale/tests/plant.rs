@@ -25,7 +25,7 @@ impl Controller for Zero {
         1
     }
     fn reset(&mut self) {}
-    fn limits(&self) -> &[f64] {
+    fn torque_limits(&self) -> &[f64] {
         &[1.0]
     }
     fn step(
@@ -168,7 +168,7 @@ fn a_plant_too_stiff_for_a_thousand_rk4_steps_is_refused_before_it_runs() {
 fn light_wrist(viscous: f64, integrator: Integrator, substeps: Substeps) -> trajscale::Result<Trace> {
     let model = Multibody::from_urdf_str(LIGHT_WRIST).unwrap();
     let n = model.dof();
-    let limits = model.effort_limits().to_vec();
+    let limits = model.torque_limits().to_vec();
     let effects = PlantEffectsConfig { viscous: vec![viscous; n], ..Default::default() };
     let plant = Plant::new(PlantEffects::new(model.clone(), &effects).unwrap());
     let start = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];

@@ -283,7 +283,7 @@ fn angular_speed_caps_are_never_exceeded() {
         // Tracked exactly: the scaler speeds up to its largest rate, and the cap must hold it back.
         let policy = Policy::SemiConstant { e1: 1.0, e2: 2.0, speedup: 1.2, slowdown: 0.8 };
         let config = ScalerConfig {
-            rate: RateMode::Governed(RateLimits { accel: 5.0, jerk: 50.0 }),
+            rate: RateMode::Governed(RateLimits { rate_accel: 5.0, rate_jerk: 50.0 }),
             ..ScalerConfig::new(path.duration(), 0.05, policy)
         };
         let scaler = TimeScaler::new(config).unwrap();

@@ -35,7 +35,7 @@ fn from_zero_acceleration_matches_the_textbook() {
         assert!((p.duration() - t).abs() <= 1e-12 * t.max(1.0), "{v0} → {v1}: {} vs {t}", p.duration());
         assert!((p.distance() - d).abs() <= 1e-12 * d.max(1.0), "{v0} → {v1}: {} vs {d}", p.distance());
         let end = p.at(p.duration());
-        assert_eq!((end.rate, end.accel), (v1, 0.0));
+        assert_eq!((end.rate, end.rate_dot), (v1, 0.0));
     }
     // Hand-worked: 0 → 1 at A = 2, J = 20 takes 0.6 s over 0.3 s of path.
     let p = RateProfile::new(0.0, 0.0, 1.0, 2.0, 20.0);
@@ -110,10 +110,10 @@ proptest! {
         let mut peak = last.rate;
         for k in 1..=n + 10 {
             let x = p.at(k as f64 * dt);
-            prop_assert!(x.accel.abs() <= a_max * (1.0 + 1e-12));
+            prop_assert!(x.rate_dot.abs() <= a_max * (1.0 + 1e-12));
             prop_assert!(p.jerk_at(k as f64 * dt).abs() <= j);
             if dt > 0.0 {
-                prop_assert!((x.accel - last.accel).abs() <= j * dt * (1.0 + 1e-9) + 1e-12);
+                prop_assert!((x.rate_dot - last.rate_dot).abs() <= j * dt * (1.0 + 1e-9) + 1e-12);
                 prop_assert!((x.rate - last.rate).abs() <= a_max * dt * (1.0 + 1e-9) + 1e-12);
             }
             peak = peak.max(x.rate);
@@ -121,7 +121,7 @@ proptest! {
         }
         let end = p.at(p.duration());
         prop_assert_eq!(end.rate, vt);
-        prop_assert_eq!(end.accel, 0.0);
+        prop_assert_eq!(end.rate_dot, 0.0);
         prop_assert!(p.peak_rate() >= peak - 1e-9 * (1.0 + peak), "peak {} below sampled {peak}", p.peak_rate());
         // Between samples the rate moves by at most a_max·dt.
         prop_assert!(p.peak_rate() <= peak + a_max * dt + 1e-12, "peak {} above sampled {peak}", p.peak_rate());
@@ -152,7 +152,7 @@ proptest! {
         let p = RateProfile::new(v0, a_frac * a_max, vt, a_max, j);
         let tau = frac * p.duration();
         let x = p.at(tau);
-        let q = RateProfile::new(x.rate, x.accel, vt, a_max, j);
+        let q = RateProfile::new(x.rate, x.rate_dot, vt, a_max, j);
         prop_assert!((q.duration() - (p.duration() - tau)).abs() <= 1e-7 * (1.0 + p.duration()));
         prop_assert!((x.ds + q.distance() - p.distance()).abs() <= 1e-7 * (1.0 + p.distance().abs()));
         let later = p.at(tau + 0.5 * (p.duration() - tau));

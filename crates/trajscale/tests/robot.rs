@@ -273,8 +273,8 @@ fn checked_calls_reject_bad_input() {
     assert!(matches!(err, Error::NonFinite { field: "dq", index: 0 }));
     assert_eq!(PositioningTool::nominal().with_payload(-1.0).unwrap_err().field(), "payload");
     assert_eq!(PositioningTool::nominal().with_friction([0.0, f64::NAN]).unwrap_err().field(), "friction");
-    assert_eq!(PositioningTool::nominal().with_limits([0.0, 1.0]).unwrap_err().field(), "limits");
-    assert_eq!(PositioningTool::nominal().limits(), [250.0, 12.0]);
+    assert_eq!(PositioningTool::nominal().with_torque_limits([0.0, 1.0]).unwrap_err().field(), "torque_limits");
+    assert_eq!(PositioningTool::nominal().torque_limits(), [250.0, 12.0]);
     assert_eq!(PositioningTool::plant().friction(), [0.0, 1.5]);
     assert_eq!(PositioningTool::nominal().working_range(), [[-0.05, 0.55], [-FRAC_PI_2, FRAC_PI_2]]);
 }

@@ -103,7 +103,7 @@ fn every_controller_runs_in_the_loop_and_reaches_the_goal() {
     let pd = PdConfig {
         kp: MASSES.iter().map(|m| 400.0 * m).collect(),
         kd: MASSES.iter().map(|m| 40.0 * m).collect(),
-        tau_max: limits.to_vec(),
+        torque_limits: limits.to_vec(),
     };
     let laws: Vec<(&str, Box<dyn Controller>)> = vec![
         (

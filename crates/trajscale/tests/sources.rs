@@ -8,7 +8,7 @@
 mod alloc_counter;
 use alloc_counter::allocations_in;
 
-use trajscale::robot::constants::TAU_MAX;
+use trajscale::robot::constants::TORQUE_LIMITS;
 use trajscale::{
     hollerbach_rate, inverse_dynamics, paper_controller_config, retime_uniform, simulate, ArmCom, ComputedTorque,
     Dynamics, Error, ErrorMetric, ErrorScaling, Faults, FixedTiming, JointSpace, NearestConfig, PaperTask, Path,
@@ -134,19 +134,19 @@ fn hollerbach_positioning_tool_touches_and_keeps_the_limits() {
     let task = PaperTask::paper();
     let path = task.joint_path(401).unwrap();
     let model = PositioningTool::nominal();
-    let c = hollerbach_rate(&model, &path, &TAU_MAX, 4001).unwrap();
+    let c = hollerbach_rate(&model, &path, &TORQUE_LIMITS, 4001).unwrap();
     // The path's own timing uses about 58 % of a limit, so the uniform scaling speeds it up.
     assert!(c > 1.0 && c < 2.0, "c = {c}");
     // Ten times finer sampling moves the rate by < 1e-8 relative: the torque between the 4001
     // samples exceeds them by less than that, which bounds the violation checked below.
-    let c_fine = hollerbach_rate(&model, &path, &TAU_MAX, 40_001).unwrap();
+    let c_fine = hollerbach_rate(&model, &path, &TORQUE_LIMITS, 40_001).unwrap();
     assert!(rel(c_fine, c) < 1e-8, "{c} vs {c_fine}");
     // Retimed through the path's own 401 knots: exactly θ(c·t).
     let fast = retime_uniform(&path, c, 401).unwrap();
     assert!(rel(fast.duration(), task.duration / c) < 1e-14);
-    let touch = max_torque_ratio(&model, &fast, &TAU_MAX, 4001);
+    let touch = max_torque_ratio(&model, &fast, &TORQUE_LIMITS, 4001);
     assert!((touch - 1.0).abs() < 1e-6, "max |τ|/L on the rate's samples = {touch}");
-    let fine = max_torque_ratio(&model, &fast, &TAU_MAX, 40_001);
+    let fine = max_torque_ratio(&model, &fast, &TORQUE_LIMITS, 40_001);
     assert!(fine <= 1.0 + 1e-6, "max |τ|/L on a 10× finer grid = {fine}");
     // The retimed path matches θ(c·t) between the knots too.
     let (mut a, mut da, mut dda, mut b, mut db, mut ddb) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
@@ -275,16 +275,16 @@ fn run_nominal(task: &PaperTask, limits: [f64; 2]) -> Trace {
 fn torque_limited_with_exact_knowledge_never_saturates() {
     // The paper's task needs about 58 % of the limits: the source keeps the nominal timing.
     let task = PaperTask::paper();
-    let trace = run_torque_limited(&task, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default());
+    let trace = run_torque_limited(&task, PositioningTool::nominal(), TORQUE_LIMITS, 0.05, true, &Faults::default());
     let summary = trace.summary(1e-3);
     assert!(summary.finished && !trace.saturated.iter().any(|s| *s), "{summary:?}");
     assert!((summary.travel_time - task.duration).abs() < 1.5e-3, "{summary:?}");
     // Twice as fast a task exceeds the limits at its own timing; the source slows down where
     // needed and no torque reaches a limit.
     let fast = PaperTask { duration: 1.0, ..task };
-    let nominal = run_nominal(&fast, TAU_MAX);
+    let nominal = run_nominal(&fast, TORQUE_LIMITS);
     assert!(nominal.saturated.iter().any(|s| *s), "the fast task must need more than the limits");
-    let trace = run_torque_limited(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default());
+    let trace = run_torque_limited(&fast, PositioningTool::nominal(), TORQUE_LIMITS, 0.05, true, &Faults::default());
     let summary = trace.summary(1e-3);
     assert!(summary.finished, "{summary:?}");
     assert!(
@@ -294,16 +294,27 @@ fn torque_limited_with_exact_knowledge_never_saturates() {
     );
     assert!(summary.travel_time > fast.duration + 0.02, "{summary:?}");
     let hollerbach = fast.duration
-        / hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &TAU_MAX, 4001).unwrap();
-    let worst = trace.tau.chunks(2).map(|t| (t[0].abs() / TAU_MAX[0]).max(t[1].abs() / TAU_MAX[1])).fold(0.0, f64::max);
+        / hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &TORQUE_LIMITS, 4001).unwrap();
+    let worst = trace
+        .tau
+        .chunks(2)
+        .map(|t| (t[0].abs() / TORQUE_LIMITS[0]).max(t[1].abs() / TORQUE_LIMITS[1]))
+        .fold(0.0, f64::max);
     println!(
         "fast task (T = 1 s): torque-limited travel time {:.3} s (Hollerbach {hollerbach:.3} s), max |τ|/L {worst:.3}, {summary:?}",
         summary.travel_time
     );
     // Without the speed-limit curve the myopic choice of s̈ is trapped where joint 2's α passes
     // through 0 while it must brake: it saturates (the reason for the curve), but still finishes.
-    let myopic =
-        run_torque_limited_with(&fast, PositioningTool::nominal(), TAU_MAX, 0.05, true, &Faults::default(), false);
+    let myopic = run_torque_limited_with(
+        &fast,
+        PositioningTool::nominal(),
+        TORQUE_LIMITS,
+        0.05,
+        true,
+        &Faults::default(),
+        false,
+    );
     let myopic_summary = myopic.summary(1e-3);
     assert!(myopic_summary.finished && myopic.saturated.iter().any(|s| *s), "{myopic_summary:?}");
     println!("fast task, myopic (no speed-limit curve): {myopic_summary:?}");
@@ -327,21 +338,21 @@ fn torque_limited_speed_limit_curve_is_one_for_the_paper_task_and_lower_for_a_fa
     // Below the path's own timing somewhere, but never below Hollerbach's uniform rate for the
     // curve's limits, (1 − profile_slack)·(1 − margin)·τ_max (running uniformly at that rate is
     // one admissible way, checked here on a superset of the curve's points).
-    let allowed = TAU_MAX.map(|l| 0.95 * 0.95 * l);
+    let allowed = TORQUE_LIMITS.map(|l| 0.95 * 0.95 * l);
     let uniform = hollerbach_rate(&PositioningTool::nominal(), &fast.joint_path(401).unwrap(), &allowed, 4001).unwrap();
     assert!(lowest < 1.0 && lowest >= uniform * (1.0 - 1e-3), "lowest {lowest}, uniform {uniform}");
     assert!(curve.iter().all(|v| *v > 0.0 && *v <= 1.0));
     println!("fast task: speed-limit curve min {lowest:.4}, Hollerbach rate (0.9025 L) {uniform:.4}");
     // A static torque beyond the reduced limits: the path cannot be tracked.
-    let low = TorqueLimitedConfig { tau_max: vec![100.0, 12.0], kp: config.kp.clone(), ..config };
+    let low = TorqueLimitedConfig { torque_limits: vec![100.0, 12.0], kp: config.kp.clone(), ..config };
     let err = TorqueLimited::new(task.joint_path(401).unwrap(), PositioningTool::nominal(), metric(), low).unwrap_err();
-    assert_eq!(err.field(), "tau_max");
+    assert_eq!(err.field(), "torque_limits");
 }
 
 #[test]
 fn torque_limited_with_ample_limits_keeps_the_nominal_timing() {
     let task = PaperTask { duration: 1.0, ..PaperTask::paper() };
-    let limits = TAU_MAX.map(|l| 100.0 * l);
+    let limits = TORQUE_LIMITS.map(|l| 100.0 * l);
     let trace = run_torque_limited(&task, PositioningTool::nominal(), limits, 0.05, true, &Faults::default());
     for (k, (t, s)) in trace.t.iter().zip(&trace.s).enumerate() {
         assert!((s - t.min(task.duration)).abs() < 1e-9, "tick {k}: s = {s} at t = {t}");
@@ -353,7 +364,7 @@ fn torque_limited_with_ample_limits_keeps_the_nominal_timing() {
 #[test]
 fn torque_limited_with_low_limits_is_slower_but_finishes() {
     let task = PaperTask::paper();
-    let limits = [0.6 * TAU_MAX[0], 0.6 * TAU_MAX[1]];
+    let limits = [0.6 * TORQUE_LIMITS[0], 0.6 * TORQUE_LIMITS[1]];
     let plant = PositioningTool::plant(); // friction b2 = 1.5, unknown to the source
     let trace = run_torque_limited(&task, plant, limits, 0.1, false, &Faults::default());
     let summary = trace.summary(1e-3);
@@ -371,7 +382,7 @@ fn torque_limited_with_low_limits_is_slower_but_finishes() {
 fn torque_limited_outputs_stay_finite_through_a_sensor_dropout() {
     let task = PaperTask::paper();
     let faults = Faults { dropout: Some([0.4, 0.7]), ..Faults::default() };
-    let trace = run_torque_limited(&task, PositioningTool::plant(), TAU_MAX, 0.05, false, &faults);
+    let trace = run_torque_limited(&task, PositioningTool::plant(), TORQUE_LIMITS, 0.05, false, &faults);
     for column in [&trace.s, &trace.rate, &trace.travel_time, &trace.error, &trace.q_ref, &trace.tau] {
         assert!(column.iter().all(|v| v.is_finite()));
     }
@@ -445,11 +456,14 @@ fn torque_limited_rejects_bad_config_naming_the_field() {
         ("max_rate", TorqueLimitedConfig { max_rate: f64::INFINITY, ..base.clone() }),
         ("period", TorqueLimitedConfig { period: 0.0, ..base.clone() }),
         ("profile_samples", TorqueLimitedConfig { profile_samples: 1, ..base.clone() }),
-        ("tau_max", TorqueLimitedConfig { tau_max: vec![250.0, -1.0], ..base.clone() }),
-        ("tau_max", TorqueLimitedConfig { tau_max: vec![], kp: vec![], kd: vec![], ..base.clone() }),
+        ("torque_limits", TorqueLimitedConfig { torque_limits: vec![250.0, -1.0], ..base.clone() }),
+        ("torque_limits", TorqueLimitedConfig { torque_limits: vec![], kp: vec![], kd: vec![], ..base.clone() }),
         ("kp", TorqueLimitedConfig { kp: vec![1.0], ..base.clone() }),
         ("kd", TorqueLimitedConfig { kd: vec![1.0, f64::NAN], ..base.clone() }),
-        ("config", TorqueLimitedConfig { tau_max: vec![1.0; 3], kp: vec![1.0; 3], kd: vec![1.0; 3], ..base.clone() }),
+        (
+            "config",
+            TorqueLimitedConfig { torque_limits: vec![1.0; 3], kp: vec![1.0; 3], kd: vec![1.0; 3], ..base.clone() },
+        ),
     ];
     for (field, config) in cases {
         assert_eq!(make(config).unwrap_err().field(), field);

@@ -68,8 +68,8 @@ impl<D: Dynamics> Controller for ComputedTorque<D> {
         self.state.integral.fill(0.0);
     }
 
-    fn limits(&self) -> &[f64] {
-        &self.config.tau_max
+    fn torque_limits(&self) -> &[f64] {
+        &self.config.torque_limits
     }
 
     fn step(

@@ -48,8 +48,8 @@ impl Controller for IndependentPid {
         self.state.integral.fill(0.0);
     }
 
-    fn limits(&self) -> &[f64] {
-        &self.config.tau_max
+    fn torque_limits(&self) -> &[f64] {
+        &self.config.torque_limits
     }
 
     /// `ddq_ref` is checked but not used (no model to turn it into a torque).

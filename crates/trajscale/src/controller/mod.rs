@@ -2,7 +2,7 @@
 //! control sample) and three laws for any number of joints: the paper's computed-torque PID on a
 //! nominal model ([`ComputedTorque`]), PD with the nominal model's gravity ([`PdGravity`]) and
 //! independent-joint PID without a model ([`IndependentPid`], what most industrial drives do).
-//! Each clamps its torque to its configured limits `tau_max`.
+//! Each clamps its torque to its configured limits `torque_limits`.
 //!
 //! The PID laws share their anti-windup, two parts:
 //! - every `∫e_i` is clamped to `±integral_limit_i`. The default, [`DEFAULT_INTEGRAL_LIMIT`]
@@ -38,8 +38,8 @@ pub trait Controller {
     /// Forgets the past (integrals), as at the start of a motion.
     fn reset(&mut self);
 
-    /// The actuator limits `|τ_i| ≤ tau_max_i` it saturates at [N or N·m] (`len = dof`).
-    fn limits(&self) -> &[f64];
+    /// The actuator limits `|τ_i| ≤ torque_limits_i` it saturates at [N or N·m] (`len = dof`).
+    fn torque_limits(&self) -> &[f64];
 
     /// One control sample of period `dt` [s] (finite, ≥ 0): from the measured state `q`, `dq`
     /// and the reference `q_ref`, `dq_ref`, `ddq_ref` (every slice `len = dof`, finite), writes
@@ -77,8 +77,8 @@ impl<C: Controller + ?Sized> Controller for Box<C> {
     fn reset(&mut self) {
         (**self).reset()
     }
-    fn limits(&self) -> &[f64] {
-        (**self).limits()
+    fn torque_limits(&self) -> &[f64] {
+        (**self).torque_limits()
     }
     fn step(
         &mut self,
@@ -108,8 +108,8 @@ pub struct PidConfig {
     pub ki: Vec<f64>,
     /// Bounds on `|∫e_i|` [m·s or rad·s] (≥ 0, `f64::INFINITY` for none).
     pub integral_limit: Vec<f64>,
-    /// Actuator limits `|τ_i| ≤ tau_max_i` [N or N·m] (> 0, `f64::INFINITY` for none).
-    pub tau_max: Vec<f64>,
+    /// Actuator limits `|τ_i| ≤ torque_limits_i` [N or N·m] (> 0, `f64::INFINITY` for none).
+    pub torque_limits: Vec<f64>,
     /// Freeze the growth of the integral in samples whose torque saturates.
     pub conditional_integration: bool,
 }
@@ -117,17 +117,17 @@ pub struct PidConfig {
 impl PidConfig {
     /// Computed-torque gains from a triple pole at `−omega` [rad/s] for every joint: `K_d = 3ω`,
     /// `K_p = 3ω²`, `K_i = ω³`; integral limit [`DEFAULT_INTEGRAL_LIMIT`], conditional integration
-    /// on, actuator limits `tau_max` [N or N·m] (`len = dof`). With a model error-free, the error
+    /// on, actuator limits `torque_limits` [N or N·m] (`len = dof`). With a model error-free, the error
     /// of each joint obeys `e⃛ + K_d·ë + K_p·ė + K_i·e = 0`.
-    pub fn triple_pole(omega: f64, tau_max: &[f64]) -> Result<Self> {
+    pub fn triple_pole(omega: f64, torque_limits: &[f64]) -> Result<Self> {
         check_positive("omega", omega)?;
-        let n = tau_max.len();
+        let n = torque_limits.len();
         let config = Self {
             kp: vec![3.0 * omega * omega; n],
             kd: vec![3.0 * omega; n],
             ki: vec![omega * omega * omega; n],
             integral_limit: vec![DEFAULT_INTEGRAL_LIMIT; n],
-            tau_max: tau_max.to_vec(),
+            torque_limits: torque_limits.to_vec(),
             conditional_integration: true,
         };
         config.validate()?;
@@ -153,12 +153,12 @@ impl PidConfig {
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.tau_max.len()
+        self.torque_limits.len()
     }
 
     /// Checks lengths (all equal, ≥ 1) and ranges.
     pub fn validate(&self) -> Result<()> {
-        let n = check_limits(&self.tau_max)?;
+        let n = check_limits(&self.torque_limits)?;
         for (field, v) in
             [("kp", &self.kp), ("kd", &self.kd), ("ki", &self.ki), ("integral_limit", &self.integral_limit)]
         {
@@ -175,14 +175,14 @@ impl PidConfig {
 }
 
 /// Checks actuator limits (≥ 1 joint, each > 0); returns the number of joints.
-fn check_limits(tau_max: &[f64]) -> Result<usize> {
-    if tau_max.is_empty() {
-        return Err(Error::invalid("tau_max", "needs at least one joint"));
+fn check_limits(torque_limits: &[f64]) -> Result<usize> {
+    if torque_limits.is_empty() {
+        return Err(Error::invalid("torque_limits", "needs at least one joint"));
     }
-    if tau_max.iter().any(|x| x.is_nan() || *x <= 0.0) {
-        return Err(Error::invalid("tau_max", format!("must be > 0, got {tau_max:?}")));
+    if torque_limits.iter().any(|x| x.is_nan() || *x <= 0.0) {
+        return Err(Error::invalid("torque_limits", format!("must be > 0, got {torque_limits:?}")));
     }
-    Ok(tau_max.len())
+    Ok(torque_limits.len())
 }
 
 /// Checks a sample's period, the lengths and finiteness of its inputs and the output's length:
@@ -260,24 +260,24 @@ impl PidState {
 
     /// The PID law's torque from `torque(state, tau)`, the sample's integral growth dropped and
     /// the torque recomputed if it saturates (conditional integration); then clamped to
-    /// `tau_max`. True if any component was clamped.
+    /// `torque_limits`. True if any component was clamped.
     fn saturated_torque(&mut self, config: &PidConfig, tau: &mut [f64], torque: impl Fn(&Self, &mut [f64])) -> bool {
         torque(self, tau);
-        if config.conditional_integration && exceeds(tau, &config.tau_max) && self.drop_growth() {
+        if config.conditional_integration && exceeds(tau, &config.torque_limits) && self.drop_growth() {
             torque(self, tau);
         }
-        saturate(tau, &config.tau_max)
+        saturate(tau, &config.torque_limits)
     }
 }
 
-fn exceeds(tau: &[f64], tau_max: &[f64]) -> bool {
-    tau.iter().zip(tau_max).any(|(t, m)| t.abs() > *m)
+fn exceeds(tau: &[f64], torque_limits: &[f64]) -> bool {
+    tau.iter().zip(torque_limits).any(|(t, m)| t.abs() > *m)
 }
 
-/// Clamps `tau` to `±tau_max`; true if any component was clamped.
-fn saturate(tau: &mut [f64], tau_max: &[f64]) -> bool {
+/// Clamps `tau` to `±torque_limits`; true if any component was clamped.
+fn saturate(tau: &mut [f64], torque_limits: &[f64]) -> bool {
     let mut clamped = false;
-    for (t, m) in tau.iter_mut().zip(tau_max) {
+    for (t, m) in tau.iter_mut().zip(torque_limits) {
         if t.abs() > *m {
             *t = t.clamp(-m, *m);
             clamped = true;

@@ -15,19 +15,19 @@ pub struct PdConfig {
     pub kp: Vec<f64>,
     /// Derivative gains `K_d` [N·s/m or N·m·s/rad] (finite, ≥ 0).
     pub kd: Vec<f64>,
-    /// Actuator limits `|τ_i| ≤ tau_max_i` [N or N·m] (> 0, `f64::INFINITY` for none).
-    pub tau_max: Vec<f64>,
+    /// Actuator limits `|τ_i| ≤ torque_limits_i` [N or N·m] (> 0, `f64::INFINITY` for none).
+    pub torque_limits: Vec<f64>,
 }
 
 impl PdConfig {
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.tau_max.len()
+        self.torque_limits.len()
     }
 
     /// Checks lengths (all equal, ≥ 1) and ranges.
     pub fn validate(&self) -> Result<()> {
-        let n = check_limits(&self.tau_max)?;
+        let n = check_limits(&self.torque_limits)?;
         for (field, v) in [("kp", &self.kp), ("kd", &self.kd)] {
             check_len(field, n, v.len())?;
             check_non_negative(field, v)?;
@@ -72,8 +72,8 @@ impl<D: Dynamics> Controller for PdGravity<D> {
     /// Nothing to forget: the law has no memory.
     fn reset(&mut self) {}
 
-    fn limits(&self) -> &[f64] {
-        &self.config.tau_max
+    fn torque_limits(&self) -> &[f64] {
+        &self.config.torque_limits
     }
 
     /// `ddq_ref` is checked but not used (the law has no feedforward).
@@ -94,6 +94,6 @@ impl<D: Dynamics> Controller for PdGravity<D> {
         for (i, t) in tau.iter_mut().enumerate() {
             *t += c.kp[i] * (q_ref[i] - q[i]) + c.kd[i] * (dq_ref[i] - dq[i]);
         }
-        Ok(saturate(tau, &c.tau_max))
+        Ok(saturate(tau, &c.torque_limits))
     }
 }

@@ -11,7 +11,7 @@ use crate::error::{check_positive, Error, Result};
 use crate::metric::ErrorMetric;
 use crate::nearest::NearestConfig;
 use crate::path::{Path, PiecewisePath};
-use crate::robot::{constants::TAU_MAX, ArmCom, PositioningTool};
+use crate::robot::{constants::TORQUE_LIMITS, ArmCom, PositioningTool};
 use crate::sim::{simulate, Faults, PayloadChange, Plant, SimConfig, Trace};
 use crate::source::{hollerbach_rate, ErrorScaling, FixedTiming, TorqueLimited, TorqueLimitedConfig, DEFAULT_MIN_RATE};
 use crate::time_scaler::{ScalerConfig, TimeScaler};
@@ -20,7 +20,7 @@ use crate::tracking::TrackingScaler;
 /// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
 /// `K_i = 1000`), limits `[250 N, 12 N·m]`.
 pub fn paper_controller_config() -> PidConfig {
-    PidConfig::triple_pole(10.0, &TAU_MAX).expect("the paper's gains are valid")
+    PidConfig::triple_pole(10.0, &TORQUE_LIMITS).expect("the paper's gains are valid")
 }
 
 /// How the reference is timed in a run.
@@ -122,7 +122,7 @@ impl PaperRun {
     pub fn hollerbach_timing(&self) -> Result<Timing> {
         let path = self.path()?;
         let samples = self.path_samples.saturating_sub(1).saturating_mul(10).saturating_add(1);
-        let rate = hollerbach_rate(&PositioningTool::nominal(), &path, &TAU_MAX, samples)?;
+        let rate = hollerbach_rate(&PositioningTool::nominal(), &path, &TORQUE_LIMITS, samples)?;
         Ok(Timing::Offline(path.time_scaled(rate)?))
     }
 
@@ -145,8 +145,8 @@ impl PaperRun {
         };
         let plant = Plant { model: plant_model, after };
         let mut controller =
-            ComputedTorque::new(PositioningTool::nominal(), PidConfig::triple_pole(self.omega, &TAU_MAX)?)?;
-        let limits = TAU_MAX.map(|l| l * self.limit_scale);
+            ComputedTorque::new(PositioningTool::nominal(), PidConfig::triple_pole(self.omega, &TORQUE_LIMITS)?)?;
+        let limits = TORQUE_LIMITS.map(|l| l * self.limit_scale);
         let cfg = SimConfig {
             dt: self.dt,
             substeps: crate::sim::Substeps::Fixed(self.substeps),

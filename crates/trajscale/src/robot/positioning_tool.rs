@@ -57,7 +57,7 @@ pub mod constants {
     /// Payload distance from the pivot along the arm [m].
     pub const L_P: f64 = 0.55;
     /// Actuator limits `[|τ1| (N), |τ2| (N·m)]`.
-    pub const TAU_MAX: [f64; 2] = [250.0, 12.0];
+    pub const TORQUE_LIMITS: [f64; 2] = [250.0, 12.0];
     /// Working range of `q1` [m].
     pub const Q1_RANGE: [f64; 2] = [-0.05, 0.55];
     /// Working range of `q2` [rad].
@@ -85,7 +85,7 @@ pub struct PositioningTool {
     friction: [f64; 2],
     spring: bool,
     spring_damping: f64,
-    limits: [f64; 2],
+    torque_limits: [f64; 2],
 }
 
 /// `q2`-dependent terms of the dynamics.
@@ -113,7 +113,7 @@ impl Terms {
 impl PositioningTool {
     /// The controller's model: no friction, no payload, gas spring on, spec limits.
     pub fn nominal() -> Self {
-        Self { payload: 0.0, friction: [0.0; 2], spring: true, spring_damping: C_GS, limits: TAU_MAX }
+        Self { payload: 0.0, friction: [0.0; 2], spring: true, spring_damping: C_GS, torque_limits: TORQUE_LIMITS }
     }
 
     /// The spec's plant: the nominal model plus viscous friction `[B1, B2]`, no payload.
@@ -152,11 +152,11 @@ impl PositioningTool {
     }
 
     /// With actuator limits `[|τ1| (N), |τ2| (N·m)]` (each > 0, `f64::INFINITY` allowed).
-    pub fn with_limits(self, limits: [f64; 2]) -> Result<Self> {
-        if limits.iter().any(|l| l.is_nan() || *l <= 0.0) {
-            return Err(Error::invalid("limits", format!("must be > 0, got {limits:?}")));
+    pub fn with_torque_limits(self, torque_limits: [f64; 2]) -> Result<Self> {
+        if torque_limits.iter().any(|l| l.is_nan() || *l <= 0.0) {
+            return Err(Error::invalid("torque_limits", format!("must be > 0, got {torque_limits:?}")));
         }
-        Ok(Self { limits, ..self })
+        Ok(Self { torque_limits, ..self })
     }
 
     /// Payload mass [kg].
@@ -180,8 +180,8 @@ impl PositioningTool {
     }
 
     /// Actuator limits `[|τ1| (N), |τ2| (N·m)]`.
-    pub fn limits(&self) -> [f64; 2] {
-        self.limits
+    pub fn torque_limits(&self) -> [f64; 2] {
+        self.torque_limits
     }
 
     /// Working range `[[q1_min, q1_max] (m), [q2_min, q2_max] (rad)]`.

@@ -41,20 +41,20 @@ pub struct SimConfig {
     pub max_time: f64,
     /// The real actuator limits of the plant [N or N·m] (`len = dof`; may be below the
     /// controller's nominal ones).
-    pub plant_limits: Vec<f64>,
+    pub torque_limits: Vec<f64>,
 }
 
 impl SimConfig {
     /// 1 kHz control, RK4 with its substeps picked from the plant's stiffness (one for a plant
     /// without stiff friction), 1 s after the end, at most `max_time` [s].
-    pub fn new(plant_limits: &[f64], max_time: f64) -> Self {
+    pub fn new(torque_limits: &[f64], max_time: f64) -> Self {
         Self {
             dt: 1e-3,
             integrator: Integrator::Rk4,
             substeps: Substeps::Auto,
             extra_time: 1.0,
             max_time,
-            plant_limits: plant_limits.to_vec(),
+            torque_limits: torque_limits.to_vec(),
         }
     }
 
@@ -68,8 +68,8 @@ impl SimConfig {
         if !(self.extra_time >= 0.0 && self.extra_time.is_finite()) {
             return Err(Error::invalid("extra_time", format!("must be finite and >= 0, got {}", self.extra_time)));
         }
-        if let Some(bad) = self.plant_limits.iter().find(|l| !(**l > 0.0)) {
-            return Err(Error::invalid("plant_limits", format!("must be > 0, got {bad}")));
+        if let Some(bad) = self.torque_limits.iter().find(|l| !(**l > 0.0)) {
+            return Err(Error::invalid("torque_limits", format!("must be > 0, got {bad}")));
         }
         let ticks = self.max_time / self.dt;
         if !(ticks < MAX_TICKS as f64) {
@@ -135,7 +135,7 @@ pub fn simulate<Pl: Dynamics, C: Controller, R: ReferenceSource, K: TaskMap>(
 ) -> Result<()> {
     cfg.validate()?;
     let n = plant.model.dof();
-    for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("plant_limits", cfg.plant_limits.len())] {
+    for (field, len) in [("q0", q0.len()), ("dq0", dq0.len()), ("torque_limits", cfg.torque_limits.len())] {
         check_len(field, n, len)?;
     }
     check_len("controller dof", n, controller.dof())?;
@@ -239,7 +239,7 @@ impl Loop {
                 false
             }
         };
-        for (tau, limit) in self.tau.iter_mut().zip(&cfg.plant_limits) {
+        for (tau, limit) in self.tau.iter_mut().zip(&cfg.torque_limits) {
             if tau.abs() >= *limit {
                 *tau = tau.clamp(-limit, *limit);
                 self.saturated = true;

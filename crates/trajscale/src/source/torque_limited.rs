@@ -34,7 +34,7 @@
 //!
 //! each a quadratic in `ṡ` solved exactly by its first positive exit, as in
 //! [`super::hollerbach_rate`]. A static torque beyond its allowed limit at a point makes the
-//! path untrackable and [`TorqueLimited::new`] fails (naming `tau_max`). The curve ignores the
+//! path untrackable and [`TorqueLimited::new`] fails (naming `torque_limits`). The curve ignores the
 //! torque between its points and the feedback. A motion that follows it exactly brakes at the
 //! very edge of what the limits allow, so the smallest deviation leaves it just above the curve,
 //! from where braking no longer suffices: hence `profile_slack` (default 5 %), which leaves the
@@ -94,7 +94,7 @@ pub const DEFAULT_PROFILE_SLACK: f64 = 0.05;
 #[derive(Debug, Clone, PartialEq)]
 pub struct TorqueLimitedConfig {
     /// Actuator limits `τ_max` [N or N·m] (> 0, `f64::INFINITY` for none).
-    pub tau_max: Vec<f64>,
+    pub torque_limits: Vec<f64>,
     /// Fraction of each limit kept free for the feedback, in `[0, 1)`:
     /// `τ_allowed = (1 − margin)·τ_max` [1].
     pub margin: f64,
@@ -127,7 +127,7 @@ impl TorqueLimitedConfig {
     /// [`DEFAULT_MAX_RATE`]. Not validated here: [`TorqueLimited::new`] does.
     pub fn from_controller(controller: &PidConfig, margin: f64, period: f64) -> Self {
         Self {
-            tau_max: controller.tau_max.clone(),
+            torque_limits: controller.torque_limits.clone(),
             margin,
             kp: controller.kp.clone(),
             kd: controller.kd.clone(),
@@ -143,17 +143,17 @@ impl TorqueLimitedConfig {
 
     /// Number of joints.
     pub fn dof(&self) -> usize {
-        self.tau_max.len()
+        self.torque_limits.len()
     }
 
     /// Checks lengths (all equal, ≥ 1) and ranges; the error names the first bad field.
     pub fn validate(&self) -> Result<()> {
         let n = self.dof();
         if n == 0 {
-            return Err(Error::invalid("tau_max", "needs at least one joint"));
+            return Err(Error::invalid("torque_limits", "needs at least one joint"));
         }
-        if let Some(bad) = self.tau_max.iter().find(|l| l.is_nan() || **l <= 0.0) {
-            return Err(Error::invalid("tau_max", format!("must be > 0, got {bad}")));
+        if let Some(bad) = self.torque_limits.iter().find(|l| l.is_nan() || **l <= 0.0) {
+            return Err(Error::invalid("torque_limits", format!("must be > 0, got {bad}")));
         }
         for (field, v) in [("kp", &self.kp), ("kd", &self.kd)] {
             check_len(field, n, v.len())?;
@@ -216,7 +216,7 @@ pub struct TorqueLimited<P, D, K> {
     /// Rate `ṡ` [1].
     rate: f64,
     /// Path acceleration `s̈` chosen at the last tick [1/s].
-    accel: f64,
+    rate_dot: f64,
     /// Clock time of the last tick [s].
     t_last: Option<f64>,
     /// Clock time at which `s` reached `T_orig` [s].
@@ -230,7 +230,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     /// A source on `path` for a controller with the nominal `model`, reporting `metric`'s error;
     /// `config` of the same dof (checked, as are `path`'s duration and the metric's dof).
     /// Computes the speed-limit curve (if on); fails with [`Error::InvalidConfig`] naming
-    /// `tau_max` if a static torque of the path exceeds the curve's limits
+    /// `torque_limits` if a static torque of the path exceeds the curve's limits
     /// `(1 − profile_slack)·(1 − margin)·τ_max`.
     pub fn new(path: P, model: D, metric: ErrorMetric<K>, config: TorqueLimitedConfig) -> Result<Self> {
         config.validate()?;
@@ -241,7 +241,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
         check_positive("duration", path.duration())?;
         let dim = metric.map().dim();
         let zeros = |len: usize| vec![0.0; len];
-        let allowed: Vec<f64> = config.tau_max.iter().map(|l| (1.0 - config.margin) * l).collect();
+        let allowed: Vec<f64> = config.torque_limits.iter().map(|l| (1.0 - config.margin) * l).collect();
         let limit_curve = if config.speed_limit {
             let reduced: Vec<f64> = allowed.iter().map(|l| (1.0 - config.profile_slack) * l).collect();
             speed_limit_curve(&path, &model, &reduced, config.max_rate, config.profile_samples)?
@@ -270,7 +270,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
             config,
             s: 0.0,
             rate: 1.0,
-            accel: 0.0,
+            rate_dot: 0.0,
             t_last: None,
             finished_at: None,
             limit_curve,
@@ -306,8 +306,8 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     }
 
     /// Path acceleration `s̈` chosen at the last tick [1/s] (0 once finished).
-    pub fn acceleration(&self) -> f64 {
-        self.accel
+    pub fn rate_dot(&self) -> f64 {
+        self.rate_dot
     }
 
     /// Whether `s` has reached `T_orig`.
@@ -329,7 +329,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     /// Advances `(s, ṡ)` by `h` [s] with the held `s̈`, the rate stopping at a window bound.
     fn advance(&mut self, h: f64) {
         let (lo, hi) = (self.config.min_rate, self.config.max_rate);
-        let (v, a) = (self.rate, self.accel);
+        let (v, a) = (self.rate, self.rate_dot);
         let end = v + a * h;
         let (ds, rate) = if a > 0.0 && end > hi {
             let tau = ((hi - v) / a).max(0.0);
@@ -345,7 +345,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> TorqueLimited<P, D, K> {
     }
 
     /// Chooses `s̈` [1/s] from the held measurement and the path at `s` (in the buffers).
-    fn choose_acceleration(&mut self) -> f64 {
+    fn choose_rate_dot(&mut self) -> f64 {
         let n = self.buf.theta.len();
         let c = &self.config;
         let b = &mut self.buf;
@@ -419,7 +419,7 @@ fn speed_limit_curve<P: Path, D: Dynamics>(
             let alpha: f64 = mass[i * n..(i + 1) * n].iter().zip(&dq).map(|(m, d)| m * d).sum();
             if t0[i].abs() > allowed[i] {
                 return Err(Error::invalid(
-                    "tau_max",
+                    "torque_limits",
                     format!(
                         "joint {i}: the static torque {} at s = {s} s exceeds the allowed {} (τ_max reduced by the margin)",
                         t0[i], allowed[i]
@@ -503,7 +503,7 @@ impl<P: Path, D: Dynamics, K: TaskMap> ReferenceSource for TorqueLimited<P, D, K
     fn reset(&mut self) {
         self.s = 0.0;
         self.rate = 1.0;
-        self.accel = 0.0;
+        self.rate_dot = 0.0;
         self.t_last = None;
         self.finished_at = None;
         let b = &mut self.buf;
@@ -540,11 +540,11 @@ impl<P: Path, D: Dynamics, K: TaskMap> ReferenceSource for TorqueLimited<P, D, K
         self.path.eval(self.s, &mut b.theta, &mut b.dtheta, &mut b.ddtheta);
         let finished = self.finished_at.is_some();
         if finished {
-            self.accel = 0.0;
+            self.rate_dot = 0.0;
         } else {
-            self.accel = self.choose_acceleration();
+            self.rate_dot = self.choose_rate_dot();
         }
-        let (v, a, b) = (self.rate, self.accel, &mut self.buf);
+        let (v, a, b) = (self.rate, self.rate_dot, &mut self.buf);
         out.q.copy_from_slice(&b.theta);
         if finished {
             out.dq.fill(0.0);

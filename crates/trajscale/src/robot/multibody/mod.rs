@@ -268,7 +268,7 @@ impl Multibody {
     }
 
     /// Joint effort limits [N·m or N] (`len = dof`; ∞ where the URDF gives none).
-    pub fn effort_limits(&self) -> &[f64] {
+    pub fn torque_limits(&self) -> &[f64] {
         &self.effort
     }
 
