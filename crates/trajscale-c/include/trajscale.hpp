@@ -59,9 +59,9 @@ enum class Boundary : TsBoundary {
 };
 
 /// The unit of the speed-scaling factor (`control_msgs/msg/SpeedScalingFactor`).
-enum class FactorUnit : TsFactorUnit {
-    Fraction = TS_FACTOR_FRACTION,  ///< `ṡ` itself: 1 nominal, 0 a full pause (joint_trajectory_controller).
-    Percent = TS_FACTOR_PERCENT,    ///< `100·ṡ` (Universal Robots' speed-scaling broadcaster).
+enum class SpeedFactorUnit : TsSpeedFactorUnit {
+    Fraction = TS_SPEED_FACTOR_FRACTION,  ///< `ṡ` itself: 1 nominal, 0 a full pause (joint_trajectory_controller).
+    Percent = TS_SPEED_FACTOR_PERCENT,    ///< `100·ṡ` (Universal Robots' speed-scaling broadcaster).
 };
 
 /// The C configuration and outcome types, used as they are (plain data, fields documented in trajscale.h).
@@ -208,8 +208,8 @@ struct GovernorAbi<TsTrackingScaler> {
 template <class Derived, class H>
 class Governed {
 public:
-    /// Operator override `factor` [1] in [0, 1], at any time.
-    Status set_override(double factor) noexcept { return record(Abi::set_override(handle(), factor)); }
+    /// Operator override `fraction` [1] in [0, 1], at any time.
+    Status set_override(double fraction) noexcept { return record(Abi::set_override(handle(), fraction)); }
     /// Brings the rate to 0 along the jerk-limited profile and holds (the reference stays on the path).
     Status pause() noexcept { return record(Abi::pause(handle())); }
     /// Returns from a pause to the governed rate.
@@ -225,9 +225,9 @@ public:
     /// The rate as the speed-scaling factor in `unit` (NaN if empty), e.g. for the
     /// joint_trajectory_controller's `~/speed_scaling_input`; with rate limits its change is bounded
     /// (|df/dt| <= rate_accel, |d²f/dt²| <= rate_jerk, times 100 in percent).
-    double speed_factor(FactorUnit unit = FactorUnit::Fraction) const noexcept {
+    double speed_factor(SpeedFactorUnit unit = SpeedFactorUnit::Fraction) const noexcept {
         double out = NAN;
-        record(Abi::speed_factor(handle(), static_cast<TsFactorUnit>(unit), &out));
+        record(Abi::speed_factor(handle(), static_cast<TsSpeedFactorUnit>(unit), &out));
         return out;
     }
 

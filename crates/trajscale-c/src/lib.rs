@@ -130,7 +130,7 @@ mod tests {
         let (mut progress, mut factor) = (TsProgress::default(), 0.0);
         let allocated = allocations_while_driving(h, |k| unsafe {
             assert_eq!(ts_tracking_progress(h, &mut progress), TS_OK);
-            assert_eq!(ts_tracking_speed_factor(h, TS_FACTOR_PERCENT, &mut factor), TS_OK);
+            assert_eq!(ts_tracking_speed_factor(h, TS_SPEED_FACTOR_PERCENT, &mut factor), TS_OK);
             match k % 1000 {
                 100 => assert_eq!(ts_tracking_set_override(h, 0.4), TS_OK),
                 300 => assert_eq!(ts_tracking_pause(h), TS_OK),
