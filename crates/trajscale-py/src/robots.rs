@@ -28,31 +28,6 @@ fn joints(py: Python<'_>, values: [f64; 2]) -> Bound<'_, PyArray1<f64>> {
     PyArray1::from_slice(py, &values)
 }
 
-/// The 2 values `f(q, q̇, out)` writes for a checked state, as a numpy array.
-fn of_state<'py>(
-    py: Python<'py>,
-    q: &PyReadonlyArray1<'py, f64>,
-    dq: &PyReadonlyArray1<'py, f64>,
-    f: impl FnOnce(&[f64; 2], &[f64; 2], &mut [f64; 2]),
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (q, dq, mut out) = (pair("q", q)?, pair("dq", dq)?, [0.0; 2]);
-    f(&q, &dq, &mut out);
-    Ok(joints(py, out))
-}
-
-/// The 2 values the core's `solve(tool, q, q̇, x, out)` writes (it checks every length), as a
-/// numpy array.
-fn solve<'py>(
-    py: Python<'py>,
-    tool: &CoreTool,
-    [q, dq, x]: [&PyReadonlyArray1<'py, f64>; 3],
-    solve: fn(&CoreTool, &[f64], &[f64], &[f64], &mut [f64]) -> trajscale::Result<()>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let mut out = [0.0; 2];
-    solve(tool, q.as_slice()?, dq.as_slice()?, x.as_slice()?, &mut out).py()?;
-    Ok(joints(py, out))
-}
-
 /// The paper's 2-DOF positioning tool with its gas spring (docs/positioning-tool.md):
 /// `q = [q1 (m), q2 (rad)]`, `τ = [τ1 (N), τ2 (N·m)]`. `payload` [kg] and viscous `friction`
 /// `(b1 [N·s/m], b2 [N·m·s/rad])` are the plant's unknowns (0 in the controller's model).
@@ -79,7 +54,9 @@ impl PositioningTool {
         dq: PyReadonlyArray1<'py, f64>,
         ddq: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        solve(py, &self.inner, [&q, &dq, &ddq], trajscale::inverse_dynamics)
+        let mut tau = [0.0; 2];
+        trajscale::inverse_dynamics(&self.inner, q.as_slice()?, dq.as_slice()?, ddq.as_slice()?, &mut tau).py()?;
+        Ok(joints(py, tau))
     }
 
     /// Accelerations `q̈ = M⁻¹(τ − h)` [m/s², rad/s²].
@@ -90,7 +67,9 @@ impl PositioningTool {
         dq: PyReadonlyArray1<'py, f64>,
         tau: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        solve(py, &self.inner, [&q, &dq, &tau], trajscale::forward_dynamics)
+        let mut ddq = [0.0; 2];
+        trajscale::forward_dynamics(&self.inner, q.as_slice()?, dq.as_slice()?, tau.as_slice()?, &mut ddq).py()?;
+        Ok(joints(py, ddq))
     }
 
     /// Mass matrix `M(q)` (2×2) [kg, kg·m, kg·m²].
@@ -108,7 +87,9 @@ impl PositioningTool {
         q: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        of_state(py, &q, &dq, |q, dq, h| self.inner.bias(q, dq, h))
+        let (q, dq, mut h) = (pair("q", &q)?, pair("dq", &dq)?, [0.0; 2]);
+        self.inner.bias(&q, &dq, &mut h);
+        Ok(joints(py, h))
     }
 
     /// Static torque `h(q, 0)`: gravity and the spring's static force [N, N·m].
@@ -125,7 +106,9 @@ impl PositioningTool {
         q: PyReadonlyArray1<'py, f64>,
         dq: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        of_state(py, &q, &dq, |q, dq, v| self.inner.velocity_linear(q, dq, v))
+        let (q, dq, mut v) = (pair("q", &q)?, pair("dq", &dq)?, [0.0; 2]);
+        self.inner.velocity_linear(&q, &dq, &mut v);
+        Ok(joints(py, v))
     }
 
     /// The arm's centre of mass `[x, y]` [m].
