@@ -4,9 +4,7 @@
 //! joints and the plant's gravity when holding; PD with gravity compensation against its
 //! equilibrium `K_p·e = g(q) − ĝ(q)`; every law saturating at its configured limits, allocation-free.
 
-#[path = "common/alloc_counter.rs"]
-mod alloc_counter;
-use alloc_counter::allocations_in;
+use crate::alloc_counter::allocations_in;
 
 use trajscale::{
     forward_dynamics, inverse_dynamics, paper_controller_config, ArmCom, ComputedTorque, Controller, Dynamics, Error,

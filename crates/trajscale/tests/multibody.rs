@@ -5,9 +5,7 @@
 //! plant effects; inverse kinematics and Cartesian paths; no allocation on the hot path.
 //! (Agreement with Pinocchio is tested from Python, tests/python/test_multibody.py.)
 
-#[path = "common/alloc_counter.rs"]
-mod alloc_counter;
-use alloc_counter::allocations_in;
+use crate::alloc_counter::allocations_in;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -3,9 +3,7 @@
 //! branch kept along a path, typed errors naming the waypoint, the pose error's two parts, and
 //! angular speed caps never exceeded. (Agreement with Pinocchio: tests/python/test_poses.py.)
 
-#[path = "common/alloc_counter.rs"]
-mod alloc_counter;
-use alloc_counter::allocations_in;
+use crate::alloc_counter::allocations_in;
 
 use std::sync::Arc;
 

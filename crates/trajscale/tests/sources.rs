@@ -4,9 +4,7 @@
 //! finite through a sensor dropout) and allocation-free per tick; the error-based source's
 //! reported error against a brute-force nearest point at checks and the reference between them.
 
-#[path = "common/alloc_counter.rs"]
-mod alloc_counter;
-use alloc_counter::allocations_in;
+use crate::alloc_counter::allocations_in;
 
 use trajscale::robot::constants::TAU_MAX;
 use trajscale::{

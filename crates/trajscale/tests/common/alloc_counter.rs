@@ -2,20 +2,19 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
 thread_local! {
     // Const-initialized, no destructor: reading it never allocates.
     static ARMED: Cell<bool> = const { Cell::new(false) };
+    // Per thread, so tests running in parallel in one binary do not add to each other's count.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
 }
 
 fn count() {
     if ARMED.with(|a| a.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
     }
 }
 
@@ -43,9 +42,9 @@ static GLOBAL: Counting = Counting;
 
 /// Allocations (and frees) made by `f` on this thread.
 pub fn allocations_in(f: impl FnOnce()) -> usize {
-    let start = ALLOCATIONS.load(Ordering::SeqCst);
+    let start = ALLOCATIONS.with(Cell::get);
     ARMED.with(|a| a.set(true));
     f();
     ARMED.with(|a| a.set(false));
-    ALLOCATIONS.load(Ordering::SeqCst) - start
+    ALLOCATIONS.with(Cell::get) - start
 }
