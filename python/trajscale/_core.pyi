@@ -19,6 +19,7 @@ __all__ = [
     "ConfigError",
     "Hyperbolic",
     "JointError",
+    "METRICS",
     "Multibody",
     "NativePath",
     "NativeTaskMap",
@@ -464,6 +465,7 @@ class Scenario:
 def robots() -> list[dict[str, Any]]: ...
 
 SCALER_KEYS: dict[str, str]
+METRICS: tuple[str, ...]
 
 def scaler_defaults() -> dict[str, Any]: ...
 def policy_defaults() -> dict[str, dict[str, float]]: ...

@@ -16,9 +16,11 @@ from typing import Any
 
 import numpy as np
 
+from trajscale import _core
+
 #: The error objectives ``--metric`` offers in every command (all minimized; units: the run's
-#: error unit, ``saturation_time`` in s, ``path_length`` in m).
-METRICS = ("max_error_2nd_half", "max_error", "rms_error", "saturation_time", "path_length")
+#: error unit, ``saturation_time`` in s, ``path_length`` in m): the scenario crate's table.
+METRICS: tuple[str, ...] = _core.METRICS
 #: The figures of merit of one simulation that objectives and constraints may name.
 FIGURES = ("travel_time", *METRICS)
 #: The default error objective: the first half of the motion, where a robot that starts off the

@@ -9,7 +9,7 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::create_exception;
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use trajscale::sim::Trace;
 use trajscale::{Dynamics, PiecewisePath};
 use trajscale_scenario::{self as scenario, Metrics, Prepared, Value};
@@ -360,5 +360,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
         keys.set_item(short, path)?;
     }
     m.add("SCALER_KEYS", keys)?;
+    m.add("METRICS", PyTuple::new(m.py(), scenario::METRICS.map(|(name, _)| name))?)?;
     Ok(())
 }

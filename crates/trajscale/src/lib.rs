@@ -59,4 +59,4 @@ pub use source::{
 
 pub use sim::{simulate, Faults, Integrator, PayloadChange, Plant, SimConfig, Substeps, Summary, Trace};
 
-pub use presets::{paper_controller_config, PaperRun, PaperTask, Timing};
+pub use presets::{paper_controller_config, PaperTask};

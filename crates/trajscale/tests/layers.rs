@@ -123,7 +123,7 @@ fn no_module_imports_a_layer_above_it() {
 #[test]
 fn the_check_sees_upward_imports_and_root_paths() {
     let bad =
-        "use crate::sim::Trace;\nuse crate::{error::Result, presets::PaperRun};\nlet x = crate::Trace::default();";
+        "use crate::sim::Trace;\nuse crate::{error::Result, presets::PaperTask};\nlet x = crate::Trace::default();";
     let found = violations("source/x.rs", "source", bad);
     assert_eq!(found.len(), 3, "{found:?}");
     assert!(
@@ -185,16 +185,26 @@ fn cycle(graph: &std::collections::BTreeMap<String, std::collections::BTreeSet<S
     graph.keys().find_map(|node| visit(node, graph, &mut Vec::new(), &mut done))
 }
 
-#[test]
-#[ignore = "open: trajscale-scenario has the cycle build → limits → build (run with --ignored)"]
-fn the_scenario_crate_and_the_bindings_have_no_module_import_cycles() {
-    for name in ["trajscale", "trajscale-scenario", "trajscale-py", "trajscale-c"] {
-        let graph = module_graph(name);
-        assert!(graph.len() >= 4, "{name}: only {} modules found", graph.len());
-        if let Some(found) = cycle(&graph) {
-            panic!("{name}: the modules import each other in a cycle: {}", found.join(" → "));
-        }
+/// Fails naming the first cycle among the top-level modules of crate `name`.
+fn assert_no_module_cycle(name: &str) {
+    let graph = module_graph(name);
+    assert!(graph.len() >= 4, "{name}: only {} modules found", graph.len());
+    if let Some(found) = cycle(&graph) {
+        panic!("{name}: the modules import each other in a cycle: {}", found.join(" → "));
     }
+}
+
+#[test]
+fn the_core_the_scenario_crate_and_the_python_bindings_have_no_module_import_cycles() {
+    for name in ["trajscale", "trajscale-scenario", "trajscale-py"] {
+        assert_no_module_cycle(name);
+    }
+}
+
+#[test]
+#[ignore = "open: trajscale-c has config → speed_aware → config and pose → tracking → pose (run with --ignored)"]
+fn the_c_bindings_have_no_module_import_cycles() {
+    assert_no_module_cycle("trajscale-c");
 }
 
 #[test]

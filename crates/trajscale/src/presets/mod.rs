@@ -1,9 +1,7 @@
-//! Presets: ready-made experiments, the only layer that may use every other one. Today the
-//! paper's (Szádeczky-Kardoss & Kiss, INES 2006): its circle task on the positioning tool, its
-//! controller settings and its runs.
+//! Presets: ready-made pieces of experiments, the only layer that may use every other one. Today
+//! the paper's (Szádeczky-Kardoss & Kiss, INES 2006): its circle task on the positioning tool and
+//! its controller settings. Its runs are data: the scenario files `paper_sim1` and `paper_sim2`.
 
-mod paper;
 mod paper_task;
 
-pub use paper::{paper_controller_config, PaperRun, Timing};
-pub use paper_task::{ComState, JointSamples, PaperTask, MAX_PATH_SAMPLES};
+pub use paper_task::{paper_controller_config, ComState, JointSamples, PaperTask, MAX_PATH_SAMPLES};

@@ -1,10 +1,18 @@
-//! The paper's task: the arm CoM runs once around a circle, its angle a rest-to-rest quintic.
+//! The paper's task: the arm CoM runs once around a circle, its angle a rest-to-rest quintic; and
+//! the spec's controller settings.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, TAU};
 
+use crate::controller::PidConfig;
 use crate::error::{check_positive, Error, Result};
 use crate::path::PiecewisePath;
-use crate::robot::{JointState, PositioningTool};
+use crate::robot::{constants::TORQUE_LIMITS, JointState, PositioningTool};
+
+/// The spec's controller for the positioning tool: `ω = 10` rad/s (`K_d = 30`, `K_p = 300`,
+/// `K_i = 1000`), limits `[250 N, 12 N·m]`.
+pub fn paper_controller_config() -> PidConfig {
+    PidConfig::triple_pole(10.0, &TORQUE_LIMITS).expect("the paper's gains are valid")
+}
 
 /// A task-space point `[x, y]` [m] with its velocity [m/s] and acceleration [m/s²].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
