@@ -17,7 +17,6 @@ mod multibody;
 mod paths;
 mod plant;
 mod poses;
-mod presets;
 mod properties;
 mod rate_profile;
 mod robot;
