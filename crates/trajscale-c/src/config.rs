@@ -1,6 +1,6 @@
 //! Plain-data configurations: policy, scaler and nearest-point settings, with their defaults.
 
-use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateMode, ScalerConfig, TimeScaler};
+use trajscale::{Boundary, Error, Mode, NearestConfig, Policy, RateMode, ScalerConfig, SpeedAware, TimeScaler};
 
 /// Which policy a `TsPolicy` holds: `TS_POLICY_SEMI_CONSTANT`, `TS_POLICY_HYPERBOLIC` or
 /// `TS_POLICY_SPEED_AWARE`.
@@ -58,6 +58,27 @@ pub struct TsHyperbolic {
     pub max_factor: f64,
 }
 
+/// Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
+/// the largest rate whose predicted speed-dependent error is within
+/// `max(target − static part, speed_error)`. The policy gives the rate itself (the mode does not
+/// apply), within `[min_rate, max_rate]`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct TsSpeedAware {
+    /// Total error to aim at [%, or the error's unit] (finite, > 0).
+    pub target: f64,
+    /// Speed-dependent error always allowed [error unit] (finite, > 0).
+    pub speed_error: f64,
+    /// Time constant of the fit's forgetting [s] (finite, > 0; the core's default 1).
+    pub memory: f64,
+}
+
+impl From<TsSpeedAware> for SpeedAware {
+    fn from(p: TsSpeedAware) -> Self {
+        SpeedAware { target: p.target, speed_error: p.speed_error, memory: p.memory }
+    }
+}
+
 /// The parameters of a `TsPolicy`; the member read is the one its `kind` names.
 #[repr(C)]
 #[derive(Clone, Copy)]
@@ -67,7 +88,7 @@ pub union TsPolicyParams {
     /// Read when `kind == TS_POLICY_HYPERBOLIC`.
     pub hyperbolic: TsHyperbolic,
     /// Read when `kind == TS_POLICY_SPEED_AWARE`.
-    pub speed_aware: crate::speed_aware::TsSpeedAware,
+    pub speed_aware: TsSpeedAware,
 }
 
 /// Maps a tracking error to a rate factor `c` (`c > 1`: faster). A tagged union: `kind` says

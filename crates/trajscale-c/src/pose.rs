@@ -6,47 +6,11 @@ use std::ffi::{c_char, c_void, CStr};
 use std::sync::Arc;
 
 use trajscale::robot::multibody::{length_per_radian, FramePoseMap, FrameRotation, PoseCombine};
-use trajscale::{Dynamics, Error, JointSpace, Multibody, TaskMap};
+use trajscale::{Dynamics, Error, Multibody, TaskMap};
 
 use crate::config::{TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::status::{check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
-use crate::tracking::{new_tracking, spline, TsTrackingScaler};
-
-/// Where a C tracking scaler measures its error: the joints, or a tool pose.
-#[derive(Debug, Clone)]
-pub(crate) enum ErrorMap {
-    /// `‖q − q_ref‖`.
-    Joint(JointSpace),
-    /// The pose error of a `TsPoseMap`.
-    Pose(FramePoseMap),
-}
-
-impl TaskMap for ErrorMap {
-    fn dof(&self) -> usize {
-        match self {
-            ErrorMap::Joint(m) => m.dof(),
-            ErrorMap::Pose(m) => m.dof(),
-        }
-    }
-    fn dim(&self) -> usize {
-        match self {
-            ErrorMap::Joint(m) => m.dim(),
-            ErrorMap::Pose(m) => m.dim(),
-        }
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        match self {
-            ErrorMap::Joint(m) => m.point(q, out),
-            ErrorMap::Pose(m) => m.point(q, out),
-        }
-    }
-    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        match self {
-            ErrorMap::Joint(m) => m.distance(a, b),
-            ErrorMap::Pose(m) => m.distance(a, b),
-        }
-    }
-}
+use crate::tracking::{new_tracking, spline, ErrorMap, TsTrackingScaler};
 
 /// A URDF robot's rigid-body model (opaque, immutable: may be shared between threads). Build it
 /// with `ts_multibody_from_urdf`, release it with `ts_multibody_free`.

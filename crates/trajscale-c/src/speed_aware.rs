@@ -1,33 +1,12 @@
 //! The speed-aware policy (docs/speed-aware.md) in C: its parameters, its constructor, and its
 //! estimate read from a time scaler or a tracking scaler.
 
-use trajscale::{Governed, SpeedAware, SpeedEstimate};
+use trajscale::{Governed, SpeedEstimate};
 
-use crate::config::{TsPolicy, TsPolicyParams, TS_POLICY_SPEED_AWARE};
+use crate::config::{TsPolicy, TsPolicyParams, TsSpeedAware, TS_POLICY_SPEED_AWARE};
 use crate::scaler::TsTimeScaler;
 use crate::status::{get, TsStatus};
 use crate::tracking::TsTrackingScaler;
-
-/// Parameters of the speed-aware policy: a fit of the error against the reference's speed sets
-/// the largest rate whose predicted speed-dependent error is within
-/// `max(target − static part, speed_error)`. The policy gives the rate itself (the mode does not
-/// apply), within `[min_rate, max_rate]`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy)]
-pub struct TsSpeedAware {
-    /// Total error to aim at [%, or the error's unit] (finite, > 0).
-    pub target: f64,
-    /// Speed-dependent error always allowed [error unit] (finite, > 0).
-    pub speed_error: f64,
-    /// Time constant of the fit's forgetting [s] (finite, > 0; the core's default 1).
-    pub memory: f64,
-}
-
-impl From<TsSpeedAware> for SpeedAware {
-    fn from(p: TsSpeedAware) -> Self {
-        SpeedAware { target: p.target, speed_error: p.speed_error, memory: p.memory }
-    }
-}
 
 /// The speed-aware policy's estimate after the last check.
 #[repr(C)]

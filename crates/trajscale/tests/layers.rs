@@ -202,7 +202,6 @@ fn the_core_the_scenario_crate_and_the_python_bindings_have_no_module_import_cyc
 }
 
 #[test]
-#[ignore = "open: trajscale-c has config → speed_aware → config and pose → tracking → pose (run with --ignored)"]
 fn the_c_bindings_have_no_module_import_cycles() {
     assert_no_module_cycle("trajscale-c");
 }
