@@ -505,6 +505,41 @@ fn plant_config(n: usize) -> PlantEffectsConfig {
 }
 
 #[test]
+fn articulated_body_forward_dynamics_equals_a_solve_of_the_shifted_mass_matrix() {
+    // ABA against CRBA + RNEA + Cholesky (each checked against Pinocchio in
+    // tests/python/test_multibody.py), with friction, armature and an implicit step's shift.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for (name, model) in models() {
+        let n = model.dof();
+        let plant = PlantEffects::new(&model, &plant_config(n)).unwrap();
+        for _ in 0..100 {
+            let (q, dq, tau) = state(&model, &mut rng);
+            let shift: Vec<f64> = (0..n).map(|_| rng.random_range(0.0..2.0)).collect();
+            let (mut m, mut h, mut expected) = (vec![0.0; n * n], vec![0.0; n], vec![0.0; n]);
+            plant.mass_and_bias(&q, &dq, &mut m, &mut h);
+            // The reference: Gaussian elimination on (M + diag(shift))·x = τ − h, by columns.
+            let mut a: Vec<Vec<f64>> = (0..n)
+                .map(|i| (0..n).map(|j| m[i * n + j] + if i == j { shift[i] } else { 0.0 }).chain([tau[i] - h[i]]).collect())
+                .collect();
+            for c in 0..n {
+                for r in c + 1..n {
+                    let f = a[r][c] / a[c][c];
+                    for k in c..=n {
+                        a[r][k] -= f * a[c][k];
+                    }
+                }
+            }
+            for r in (0..n).rev() {
+                expected[r] = (a[r][n] - (r + 1..n).map(|k| a[r][k] * expected[k]).sum::<f64>()) / a[r][r];
+            }
+            let (mut t, mut s, mut scratch, mut ddq) = (tau.clone(), shift.clone(), vec![0.0; n * n], vec![0.0; n]);
+            assert!(plant.shifted_accelerations(&q, &dq, &mut t, &mut s, &mut scratch, &mut ddq), "{name}");
+            assert_close(&ddq, &expected, 1e-9, name);
+        }
+    }
+}
+
+#[test]
 fn plant_effects_dissipate_and_add_rotor_inertia() {
     let mut rng = ChaCha8Rng::seed_from_u64(8);
     let model = Multibody::from_urdf_str(PANDA).unwrap();
@@ -688,6 +723,8 @@ fn the_hot_path_allocates_nothing() {
             plant.mass_and_bias(&q, &dq, &mut m, &mut tau);
             plant.velocity_linear(&q, &dq, &mut tau);
             assert!(trajscale::robot::accelerations(&plant, &q, &dq, &ddq, &mut m, &mut tau));
+            let (mut t, mut s, mut a) = ([0.3; 7], [0.01; 7], [0.0; 7]);
+            assert!(plant.shifted_accelerations(&q, &dq, &mut t, &mut s, &mut m, &mut a));
         }
     });
     assert_eq!(count, 0);

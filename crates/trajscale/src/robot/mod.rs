@@ -60,6 +60,30 @@ pub trait Dynamics {
         }
     }
 
+    /// Forward dynamics with a diagonal added to the mass matrix: solves `(M(q) + diag(shift))·q̈
+    /// = τ − h(q, q̇)` for `q̈` [rad/s² or m/s²] into `ddq`; `shift` [kg·m² or kg] (≥ 0) is an
+    /// implicit step's `h·γ·D` (zeros: plain forward dynamics). `tau` and `shift` are scratch the
+    /// model may overwrite; `mass` is scratch (`len = dof²`), the others `len = dof`. False if the
+    /// matrix is not positive definite. The default solves `M + diag(shift)` by Cholesky; a
+    /// multibody runs the articulated-body algorithm (no matrix).
+    fn shifted_accelerations(
+        &self,
+        q: &[f64],
+        dq: &[f64],
+        tau: &mut [f64],
+        shift: &mut [f64],
+        mass: &mut [f64],
+        ddq: &mut [f64],
+    ) -> bool {
+        self.mass_and_bias(q, dq, mass, ddq);
+        let n = ddq.len();
+        for (i, (a, t)) in ddq.iter_mut().zip(tau.iter()).enumerate() {
+            *a = t - *a;
+            mass[i * n + i] += shift[i];
+        }
+        cholesky_solve(mass, ddq)
+    }
+
     /// Writes the joint-local damping `d_i = ∂h_i/∂q̇_i` at `dq` [N·m·s/rad or N·s/m] into `out`
     /// (`len = dof`): viscous friction and the smoothed Coulomb term's slope, what the simulated
     /// plant integrates implicitly or bounds its step by (`crate::sim`). Default: none (zeros).
@@ -94,6 +118,17 @@ macro_rules! forward_dynamics {
             }
             fn joint_damping(&self, dq: &[f64], out: &mut [f64]) {
                 (**self).joint_damping(dq, out)
+            }
+            fn shifted_accelerations(
+                &self,
+                q: &[f64],
+                dq: &[f64],
+                tau: &mut [f64],
+                shift: &mut [f64],
+                mass: &mut [f64],
+                ddq: &mut [f64],
+            ) -> bool {
+                (**self).shifted_accelerations(q, dq, tau, shift, mass, ddq)
             }
         }
     )*};

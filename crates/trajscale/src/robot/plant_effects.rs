@@ -100,6 +100,23 @@ impl<D: Dynamics> Dynamics for PlantEffects<D> {
         self.add_friction(dq, bias);
     }
 
+    /// The model's, with the friction moved to the torque and the armature to the shift.
+    fn shifted_accelerations(
+        &self,
+        q: &[f64],
+        dq: &[f64],
+        tau: &mut [f64],
+        shift: &mut [f64],
+        mass: &mut [f64],
+        ddq: &mut [f64],
+    ) -> bool {
+        for (k, (t, s)) in tau.iter_mut().zip(shift.iter_mut()).enumerate() {
+            *t -= self.viscous[k] * dq[k] + self.coulomb[k] * (dq[k] / self.smoothing).tanh();
+            *s += self.armature[k];
+        }
+        self.model.shifted_accelerations(q, dq, tau, shift, mass, ddq)
+    }
+
     /// Friction vanishes at rest: the model's static torque.
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
         self.model.gravity(q, out);

@@ -1,12 +1,13 @@
 //! The algorithms on a [`Multibody`] in body-local frames (Featherstone, *Rigid Body Dynamics
 //! Algorithms*, 2008): RNEA (inverse dynamics), CRBA (mass matrix), both sharing one pass of
-//! joint transforms, forward dynamics by a Cholesky solve of both, and point kinematics with its
-//! Jacobian. Unchecked; they work in a [`Workspace`] and allocate nothing.
+//! joint transforms, forward dynamics by the articulated-body algorithm (ABA, O(n), as
+//! Pinocchio's `aba`; a Cholesky solve of CRBA and RNEA with mimic joints), and point kinematics
+//! with its Jacobian. Unchecked; they work in a [`Workspace`] and allocate nothing.
 //!
 //! A mimic joint's body moves with `multiplier·q[coord] + offset`: its velocity and acceleration
 //! scale by the multiplier, and so does its share of the generalized force (`M = Gᵀ·M_bodies·G`).
 
-use super::spatial::{add, cross, mul, scale, tmul, Force, Inertia, Motion, Pose, Vec3};
+use super::spatial::{add, cross, mul, scale, tmul, Articulated, Force, Inertia, Motion, Pose, Vec3};
 use super::{Body, FrameId, JointKind, Multibody, GRAVITY};
 use crate::robot::cholesky_solve;
 
@@ -21,8 +22,15 @@ pub(super) struct Workspace {
     f: Vec<Force>,
     /// Composite inertia of each body's subtree.
     composite: Vec<Inertia>,
-    /// Mass matrix for forward dynamics (`dof²`).
+    /// Mass matrix for forward dynamics with mimic joints (`dof²`).
     mass: Vec<f64>,
+    /// ABA: each body's articulated inertia, velocity-product acceleration `c`, `U = Iᴬ·S`, and
+    /// the joint's `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
+    articulated: Vec<Articulated>,
+    c: Vec<Motion>,
+    u_force: Vec<Force>,
+    d: Vec<f64>,
+    u: Vec<f64>,
 }
 
 impl Workspace {
@@ -35,6 +43,11 @@ impl Workspace {
             f: vec![Force::ZERO; bodies + 1],
             composite: vec![Inertia::ZERO; bodies],
             mass: vec![0.0; dof * dof],
+            articulated: vec![Articulated::rigid(&Inertia::ZERO); bodies],
+            c: vec![Motion::ZERO; bodies],
+            u_force: vec![Force::ZERO; bodies],
+            d: vec![0.0; bodies],
+            u: vec![0.0; bodies],
         }
     }
 }
@@ -181,24 +194,73 @@ impl Multibody {
         self.crba_at(ws, mass);
     }
 
-    /// Forward dynamics `q̈ = M⁻¹(τ − h)` by Cholesky; false if `M` is not positive definite.
+    /// Forward dynamics: `q̈` solving `(M(q) + diag(shift))·q̈ = τ − h(q, q̇)` into `ddq`
+    /// (`shift` [kg·m² or kg] a rotor inertia or an implicit step's `h·γ·D`, ≥ 0; `None`: 0); false if the
+    /// matrix is not positive definite. ABA without mimic joints, else CRBA, RNEA and Cholesky.
     pub(super) fn accelerations(
         &self,
         ws: &mut Workspace,
         q: &[f64],
         dq: &[f64],
         tau: &[f64],
+        shift: Option<&[f64]>,
         ddq: &mut [f64],
     ) -> bool {
+        if !self.mimic {
+            return self.aba(ws, q, dq, tau, shift, ddq);
+        }
         // The mass buffer leaves the workspace for the call (a move, no allocation).
         let mut mass = std::mem::take(&mut ws.mass);
         self.crba_and_bias(ws, q, dq, &mut mass, ddq);
-        for (a, t) in ddq.iter_mut().zip(tau) {
+        let n = ddq.len();
+        for (i, (a, t)) in ddq.iter_mut().zip(tau).enumerate() {
             *a = t - *a;
+            mass[i * n + i] += shift.map_or(0.0, |s| s[i]);
         }
         let ok = cholesky_solve(&mut mass, ddq);
         ws.mass = mass;
         ok
+    }
+
+    /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate:
+    /// velocities and bias forces outwards, articulated inertias inwards, accelerations outwards.
+    fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
+        self.poses(ws, q);
+        let Workspace { poses, v, a, f, articulated, c, u_force, d, u, .. } = ws;
+        v[0] = Motion::ZERO;
+        for (k, body) in self.bodies.iter().enumerate() {
+            let vj = body.subspace().scaled(dq[k]);
+            let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
+            c[k] = vk.cross_motion(&vj);
+            f[k + 1] = vk.cross_force(&body.inertia.apply(&vk));
+            articulated[k] = Articulated::rigid(&body.inertia);
+            v[k + 1] = vk;
+        }
+        for (k, body) in self.bodies.iter().enumerate().rev() {
+            let s = body.subspace();
+            let uk = articulated[k].apply(&s);
+            d[k] = uk.dot(&s) + shift.map_or(0.0, |s| s[k]);
+            u[k] = tau[k] - f[k + 1].dot(&s);
+            if !(d[k] > 0.0) {
+                return false;
+            }
+            u_force[k] = uk;
+            if body.parent > 0 {
+                let reduced = articulated[k].minus_outer(&uk, d[k]);
+                let bias = f[k + 1].add(&reduced.apply(&c[k])).add(&uk.scaled(u[k] / d[k]));
+                let p = body.parent - 1;
+                articulated[p] = articulated[p].add(&reduced.expressed_out(&poses[k]));
+                f[body.parent] = f[body.parent].add(&poses[k].force_out(&bias));
+            }
+        }
+        // Slot 0 is the world, accelerating upwards so that every body feels gravity.
+        a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
+        for (k, body) in self.bodies.iter().enumerate() {
+            let ak = poses[k].motion_in(&a[body.parent]).add(&c[k]);
+            ddq[k] = (u[k] - u_force[k].dot(&ak)) / d[k];
+            a[k + 1] = ak.add(&body.subspace().scaled(ddq[k]));
+        }
+        true
     }
 
     /// World position of the point at `offset` in `frame` into `out`, and its linear Jacobian

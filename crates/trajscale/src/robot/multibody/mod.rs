@@ -290,7 +290,7 @@ impl Multibody {
         check_len("tau", self.dof(), tau.len())?;
         check_len("ddq", self.dof(), ddq.len())?;
         check_magnitude("tau", tau, MAX_EFFORT)?;
-        if self.with_workspace(|ws| self.accelerations(ws, q, dq, tau, ddq)) {
+        if self.with_workspace(|ws| self.accelerations(ws, q, dq, tau, None, ddq)) {
             check_result("ddq", ddq)
         } else {
             Err(Error::invalid("mass_matrix", "not positive definite"))
@@ -378,6 +378,19 @@ impl Dynamics for Multibody {
 
     fn gravity(&self, q: &[f64], out: &mut [f64]) {
         self.with_workspace(|ws| self.rnea(ws, q, None, None, out));
+    }
+
+    /// The articulated-body algorithm (CRBA and Cholesky with mimic joints); `mass` unused.
+    fn shifted_accelerations(
+        &self,
+        q: &[f64],
+        dq: &[f64],
+        tau: &mut [f64],
+        shift: &mut [f64],
+        _mass: &mut [f64],
+        ddq: &mut [f64],
+    ) -> bool {
+        self.with_workspace(|ws| self.accelerations(ws, q, dq, tau, Some(shift), ddq))
     }
 
     /// A rigid body's bias is quadratic in `q̇`: no linear part.

@@ -56,7 +56,7 @@ pub(crate) fn mat_mul(a: &Mat3, b: &Mat3) -> Mat3 {
     out
 }
 
-/// `r·m·rᵀ`: a tensor given in a frame whose axes are `r`'s columns, in the outer coordinates.
+/// `r·m·rᵀ` (any `m`): a tensor given in a frame whose axes are `r`'s columns, in the outer coordinates.
 pub(crate) fn rotate_tensor(r: &Mat3, m: &Mat3) -> Mat3 {
     let rm = mat_mul(r, m);
     let mut out = [[0.0; 3]; 3];
@@ -186,6 +186,10 @@ impl Force {
         Force { n: add(self.n, o.n), f: add(self.f, o.f) }
     }
 
+    pub fn scaled(&self, s: f64) -> Force {
+        Force { n: scale(s, self.n), f: scale(s, self.f) }
+    }
+
     /// The power-like pairing `m·f`.
     pub fn dot(&self, m: &Motion) -> f64 {
         dot(self.n, m.w) + dot(self.f, m.v)
@@ -254,6 +258,98 @@ impl Inertia {
     }
 }
 
+/// An articulated-body inertia (Featherstone ch. 7): the symmetric 6×6 map from a motion
+/// `(ω, v)` to a force `(n, f) = (A·ω + B·v, Bᵀ·ω + C·v)`, `A`, `C` symmetric 3×3.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Articulated {
+    pub a: Mat3,
+    pub b: Mat3,
+    pub c: Mat3,
+}
+
+/// `m·[p]×`: row `i` is `m_i × p` (`m_iᵀ·[p]× = (m_i × p)ᵀ`).
+fn mul_cross(m: &Mat3, p: Vec3) -> Mat3 {
+    [cross(m[0], p), cross(m[1], p), cross(m[2], p)]
+}
+
+/// `[p]×·m`: each column of `m` crossed by `p` from the left.
+fn cross_mul(p: Vec3, m: &Mat3) -> Mat3 {
+    let cols = [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]];
+    let [c0, c1, c2] = cols.map(|c| cross(p, c));
+    [[c0[0], c1[0], c2[0]], [c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]]
+}
+
+fn mat_add(a: &Mat3, b: &Mat3) -> Mat3 {
+    let mut out = *a;
+    for (row, b_row) in out.iter_mut().zip(b) {
+        for (x, y) in row.iter_mut().zip(b_row) {
+            *x += y;
+        }
+    }
+    out
+}
+
+fn transpose(m: &Mat3) -> Mat3 {
+    [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
+}
+
+impl Articulated {
+    /// A rigid body's inertia as a 6×6 map: `A = I_o`, `B = [h]×`, `C = m·1`.
+    pub fn rigid(i: &Inertia) -> Articulated {
+        let [x, y, z] = i.h;
+        let m = i.mass;
+        Articulated {
+            a: i.io,
+            b: [[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]],
+            c: [[m, 0.0, 0.0], [0.0, m, 0.0], [0.0, 0.0, m]],
+        }
+    }
+
+    /// The force `I·m`.
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force { n: add(mul(&self.a, m.w), mul(&self.b, m.v)), f: add(tmul(&self.b, m.w), mul(&self.c, m.v)) }
+    }
+
+    /// `self − u·uᵀ / d` for a force-like `u` (the joint's share removed, ABA's `Iᵃ`).
+    pub fn minus_outer(&self, u: &Force, d: f64) -> Articulated {
+        let mut out = *self;
+        let (n, f) = (u.n, u.f);
+        for i in 0..3 {
+            for j in 0..3 {
+                out.a[i][j] -= n[i] * n[j] / d;
+                out.b[i][j] -= n[i] * f[j] / d;
+                out.c[i][j] -= f[i] * f[j] / d;
+            }
+        }
+        out
+    }
+
+    /// `self + o`.
+    pub fn add(&self, o: &Articulated) -> Articulated {
+        Articulated { a: mat_add(&self.a, &o.a), b: mat_add(&self.b, &o.b), c: mat_add(&self.c, &o.c) }
+    }
+
+    /// This inertia (given in a frame placed at `pose`) in the outer frame, `X*·I·X`: rotated,
+    /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' − B'·P + P·B'ᵀ − P·C'·P`,
+    /// `B = B' + P·C'`, `C = C'`.
+    pub fn expressed_out(&self, pose: &Pose) -> Articulated {
+        let r = &pose.rot;
+        let (a, b, c) = (rotate_tensor(r, &self.a), rotate_tensor(r, &self.b), rotate_tensor(r, &self.c));
+        let p = pose.pos;
+        let pc = cross_mul(p, &c);
+        let bp = mul_cross(&b, p);
+        let pbt = cross_mul(p, &transpose(&b));
+        let pcp = mul_cross(&pc, p);
+        let mut out_a = a;
+        for i in 0..3 {
+            for j in 0..3 {
+                out_a[i][j] += pbt[i][j] - bp[i][j] - pcp[i][j];
+            }
+        }
+        Articulated { a: out_a, b: mat_add(&b, &pc), c }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -267,6 +363,22 @@ mod tests {
             for k in 0..3 {
                 assert!((e[k] - d[k]).abs() < 1e-9 * d[2], "{e:?} {d:?}");
             }
+        }
+    }
+
+    #[test]
+    fn an_articulated_rigid_body_moves_as_the_rigid_body() {
+        let ic = [[0.3, 0.01, 0.02], [0.01, 0.2, -0.03], [0.02, -0.03, 0.1]];
+        let body = Inertia::new(2.0, [0.1, -0.2, 0.3], &ic);
+        let pose = Pose { rot: rpy_rotation([0.3, -0.7, 1.1]), pos: [0.5, 0.4, -0.6] };
+        let moved = Articulated::rigid(&body).expressed_out(&pose);
+        let expected = Articulated::rigid(&body.expressed_out(&pose));
+        let m = Motion { w: [0.3, -1.2, 0.7], v: [-0.4, 0.9, 2.0] };
+        let (a, b) = (moved.apply(&m), expected.apply(&m));
+        let direct = body.expressed_out(&pose).apply(&m);
+        for k in 0..3 {
+            assert!((a.n[k] - b.n[k]).abs() < 1e-14 && (a.f[k] - b.f[k]).abs() < 1e-14, "{a:?} {b:?}");
+            assert!((a.n[k] - direct.n[k]).abs() < 1e-14 && (a.f[k] - direct.f[k]).abs() < 1e-14);
         }
     }
 
