@@ -428,12 +428,15 @@ impl Default for TorqueLimitedSpec {
 pub struct SimSpec {
     /// Control period [s].
     pub dt: f64,
-    /// How the plant is integrated between two control samples: `"rk4"` (classical RK4, the
-    /// default) or `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one
+    /// How the plant is integrated between two control samples: `"auto"` (the default:
+    /// `"rosenbrock"` for a plant with joint friction, else `"rk4"`), `"rk4"` (classical RK4),
+    /// `"rosenbrock"` (ROS34PW2 with the joint damping implicit, its steps chosen by its error
+    /// estimate) or `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one
     /// dynamics pass per step, stable at any friction, first order).
     pub integrator: String,
     /// Integration steps per control period: `"auto"` (RK4: as many as the stiffest joint's
-    /// damping over its inertia needs, 1 without stiff friction; implicit Euler: 1) or a number ≥ 1.
+    /// damping over its inertia needs, 1 without stiff friction; Rosenbrock: per step, from its
+    /// error estimate; implicit Euler: 1) or a number ≥ 1.
     pub substeps: SubstepsSpec,
     /// Time simulated after the motion's end [s].
     pub extra_time: f64,
@@ -459,8 +462,12 @@ impl Default for SimSpec {
 }
 
 /// Every `[sim] integrator`, as a scenario writes it.
-pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 2] =
-    [("rk4", trajscale::sim::Integrator::Rk4), ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler)];
+pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 4] = [
+    ("auto", trajscale::sim::Integrator::Auto),
+    ("rk4", trajscale::sim::Integrator::Rk4),
+    ("rosenbrock", trajscale::sim::Integrator::Rosenbrock),
+    ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler),
+];
 
 /// `[sim] substeps`: `"auto"` or a number of steps (an integer, or an integer-valued float as
 /// grids give).

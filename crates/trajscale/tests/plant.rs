@@ -1,7 +1,7 @@
 //! The simulated plant's integration: a light link (1e-4 kg·m²) with stiff viscous or Coulomb
-//! friction at 1 kHz against an independent fine-step reference of its analytic equation, the
-//! one-line diagnosis of a run too stiff for its steps, and a 7-joint arm with a light last link
-//! under the controller with friction up to 3 N·m·s/rad.
+//! friction at 1 kHz against an independent fine-step reference of its analytic equation (the
+//! default within 1e-6 rad), the one-line diagnosis of a run too stiff for its steps, and a
+//! 7-joint arm with a light last link under the controller with friction up to 3 N·m·s/rad.
 
 use trajscale::{
     simulate, ComputedTorque, Controller, Dynamics, ErrorMetric, Faults, FixedTiming, Integrator, JointSpace,
@@ -115,6 +115,17 @@ fn gap(case: (f64, f64, f64), integrator: Integrator, substeps: Substeps) -> f64
 }
 
 #[test]
+fn the_default_integration_follows_the_light_link_within_1e_6_rad_at_1_khz() {
+    // The criterion at the default settings (`integrator` and `substeps` "auto", which
+    // pick Rosenbrock with its error control for a plant with friction).
+    let defaults = SimConfig::new(&[1.0], HORIZON);
+    for case in VISCOUS.into_iter().chain(COULOMB) {
+        let gap = gap(case, defaults.integrator, defaults.substeps);
+        assert!(gap < 1e-6, "{case:?}: {gap:.3e} rad off the reference");
+    }
+}
+
+#[test]
 fn a_light_link_with_stiff_viscous_friction_follows_a_fine_step_reference_at_1_khz() {
     for case in VISCOUS {
         let gap = gap(case, Integrator::Rk4, Substeps::Auto);
@@ -140,6 +151,26 @@ fn implicit_damping_keeps_the_light_link_finite_and_near_the_reference_in_one_st
         // First order at 1 ms: bounded by h·|q̇|max of the swing, never a blow-up.
         let gap = gap(case, Integrator::ImplicitEuler, Substeps::Auto);
         assert!(gap < 1e-2, "{case:?}: {gap:.3e} rad off the reference");
+    }
+}
+
+#[test]
+fn without_friction_the_default_is_rk4_bit_for_bit() {
+    // A rigid plant (the paper's robot, a heavy arm) keeps RK4's traces exactly.
+    let default = light_wrist(0.0, Integrator::Auto, Substeps::Auto).unwrap();
+    let rk4 = light_wrist(0.0, Integrator::Rk4, Substeps::Fixed(1)).unwrap();
+    assert_eq!(default.q, rk4.q);
+}
+
+#[test]
+fn one_rosenbrock_step_per_period_is_stable_at_any_damping() {
+    // h·λ up to 1e4 (f_c / ε = 1000 N·m·s/rad on 1e-4 kg·m², where RK4 would need 5000 steps)
+    // at one step per period: L-stable, so finite and near (the error control does the rest).
+    for case in VISCOUS.into_iter().chain([(0.0, 1.0, 1e-3)]) {
+        let trace = link(case.0, case.1, case.2, Integrator::Rosenbrock, Substeps::Fixed(1)).unwrap();
+        assert!(trace.q.iter().all(|q| q.is_finite()), "{case:?}");
+        let gap = largest_difference(&trace.q, &reference(case.0, case.1, case.2));
+        assert!(gap < 1e-3, "{case:?}: {gap:.3e} rad off the reference");
     }
 }
 
@@ -200,12 +231,15 @@ fn a_light_last_link_with_friction_up_to_3_runs_and_matches_a_finer_step() {
         // Today's one RK4 step per period fails from 1 N·m·s/rad on (step × ratio = 7) ...
         let one = light_wrist(viscous, Integrator::Rk4, Substeps::Fixed(1));
         assert_eq!(one.is_err(), viscous > 0.0, "b = {viscous}: {:?}", one.err());
-        // ... the default runs, within 1e-6 rad of 64 steps per period.
-        let auto = light_wrist(viscous, Integrator::Rk4, Substeps::Auto).unwrap();
+        // ... RK4's automatic steps and the default (Rosenbrock with its error control, RK4
+        // without friction) run, within 1e-6 rad of 64 RK4 steps per period.
         let fine = light_wrist(viscous, Integrator::Rk4, Substeps::Fixed(64)).unwrap();
-        let gap = largest_difference(&auto.q, &fine.q);
-        assert!(gap < 1e-6, "b = {viscous}: {gap:.3e} rad off the finer step");
-        assert!(auto.summary(1e-3).finished);
+        for integrator in [Integrator::Rk4, Integrator::Auto] {
+            let auto = light_wrist(viscous, integrator, Substeps::Auto).unwrap();
+            let gap = largest_difference(&auto.q, &fine.q);
+            assert!(gap < 1e-6, "b = {viscous}, {integrator:?}: {gap:.3e} rad off the finer step");
+            assert!(auto.summary(1e-3).finished);
+        }
         // The implicit integrator runs too, at one step per period.
         let implicit = light_wrist(viscous, Integrator::ImplicitEuler, Substeps::Auto).unwrap();
         assert!(implicit.summary(1e-3).finished);

@@ -10,7 +10,7 @@
 //! steepest). Implicit damping is stable at any `h·λ`.
 
 use crate::error::{Error, Result};
-use crate::robot::{accelerations, cholesky_solve, Dynamics};
+use crate::robot::{cholesky_solve, Dynamics};
 
 /// Largest `step × damping / inertia` [1] that [`Substeps::Auto`] lets an RK4 step take: 2, 28 %
 /// below RK4's stability limit of 2.79 (room for the configuration to raise the ratio over the
@@ -25,22 +25,66 @@ pub const MAX_AUTO_SUBSTEPS: usize = 1000;
 /// How the plant is integrated between two control samples (`[sim] integrator`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
-    /// Classical fourth-order Runge–Kutta (4 dynamics passes per step): accurate, explicit.
+    /// Picked per run: [`Integrator::Rosenbrock`] for a plant with joint damping at rest
+    /// (friction, whose stiffness RK4 must resolve with small steps), else [`Integrator::Rk4`]
+    /// (a rigid plant, e.g. the paper's robot: RK4's traces as before).
     #[default]
+    Auto,
+    /// Classical fourth-order Runge–Kutta (4 dynamics passes per step): accurate, explicit.
     Rk4,
     /// Semi-implicit Euler (1 pass per step), the joint damping `D` implicit: `(M + h·D)·Δq̇ =
     /// h·(τ − h(q, q̇))`, `q̇ += Δq̇`, `q += h·q̇`. Stable at any damping, first order.
     ImplicitEuler,
+    /// The Rosenbrock–W method ROS34PW2 (Rang & Angermann, BIT 45, 2005: 4 stages, third order
+    /// for any Jacobian, L-stable, an embedded second-order solution), the Jacobian being the
+    /// joint damping's, `−M⁻¹·D`: each stage is one forward-dynamics pass of `M + h·γ·D` (the
+    /// damping implicit, stable at any damping). With `substeps = "auto"` the step is chosen by
+    /// the embedded error estimate ([`ROSENBROCK_TOLERANCE`]), subdividing a period only where the
+    /// motion needs it (a velocity reversal through the Coulomb term's band).
+    Rosenbrock,
+}
+
+/// Local error per Rosenbrock step that `substeps = "auto"` accepts: `(position [rad or m],
+/// velocity [rad/s or m/s])`, the embedded estimate's largest joint component against each.
+/// Measured (docs/performance.md): a light link's Coulomb reversals within 4e-7 rad of a fine
+/// reference over 2 s, the Panda circle within 2e-8 rad of converged RK4 at 1.03 steps per
+/// period; the velocity bound is the one that acts (10 times tighter takes the Panda to 1.4).
+pub const ROSENBROCK_TOLERANCE: (f64, f64) = (3e-8, 3e-6);
+
+/// Fewest steps a period is cut into by the error control: below `dt / MAX_ADAPTIVE_SUBSTEPS` a
+/// step is accepted whatever its estimate (bounded work per period).
+pub const MAX_ADAPTIVE_SUBSTEPS: usize = 1000;
+
+/// ROS34PW2's coefficients in Hairer & Wanner's form: stage `i` solves `(I − h·γ·J)·k_i =
+/// h·f(x + Σ a_ij·k_j) + h·J·Σ γ_ij·k_j`, `x⁺ = x + Σ b_i·k_i`, the embedded `x + Σ b̂_i·k_i`.
+mod ros34pw2 {
+    pub const STAGES: usize = 4;
+    pub const GAMMA: f64 = 4.3586652150845900e-1;
+    pub const A: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [8.7173304301691801e-1, 0.0, 0.0],
+        [8.4457060015369423e-1, -1.1299064236484185e-1, 0.0],
+        [0.0, 0.0, 1.0],
+    ];
+    pub const G: [[f64; 3]; 4] = [
+        [0.0, 0.0, 0.0],
+        [-8.7173304301691801e-1, 0.0, 0.0],
+        [-9.0338057013044082e-1, 5.4180672388095326e-2, 0.0],
+        [2.4212380706095346e-1, -1.2232505839045147, 5.4526025533510214e-1],
+    ];
+    pub const B: [f64; 4] = [2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1];
+    pub const B_HAT: [f64; 4] =
+        [3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793326075422950e-1];
 }
 
 /// Integration steps per control period (`[sim] substeps`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Substeps {
     /// Picked per run: RK4 as many as keep `h·λ ≤ RK4_STEP_RATIO` (1 for an undamped or heavy
-    /// plant); the implicit integrator 1.
+    /// plant); Rosenbrock by its error estimate, per step; implicit Euler 1.
     #[default]
     Auto,
-    /// This many (≥ 1).
+    /// This many (≥ 1), equal.
     Fixed(usize),
 }
 
@@ -87,6 +131,13 @@ fn stiffest<D: Dynamics + ?Sized>(plant: &D, q: &[f64], dq: &[f64], h: f64) -> O
     Some((joint, h * lambda))
 }
 
+/// Whether a plant has joint damping at rest (viscous friction or a smoothed Coulomb term).
+fn damped_at_rest<D: Dynamics>(model: &D, n: usize) -> bool {
+    let mut damping = vec![0.0; n];
+    model.joint_damping(&vec![0.0; n], &mut damping);
+    damping.iter().any(|d| *d > 0.0)
+}
+
 /// RK4 steps per period of `dt` [s] that keep `h·λ ≤ RK4_STEP_RATIO` for each of `models` at
 /// `q0` and at rest (where the smoothed Coulomb term is steepest).
 fn rk4_substeps<D: Dynamics>(models: &[&D], q0: &[f64], dt: f64) -> Result<usize> {
@@ -117,7 +168,10 @@ fn rk4_substeps<D: Dynamics>(models: &[&D], q0: &[f64], dt: f64) -> Result<usize
 #[derive(Debug)]
 pub(crate) struct Stepper {
     method: Integrator,
+    /// Steps per period; 0 for Rosenbrock's error control.
     substeps: usize,
+    /// The error control's next step [s] (carried from one period to the next).
+    h_next: f64,
     /// The state at the start of the period (for the diagnosis of a divergence).
     q_start: Vec<f64>,
     dq_start: Vec<f64>,
@@ -127,7 +181,14 @@ pub(crate) struct Stepper {
     dq_sum: Vec<f64>,
     ddq_sum: Vec<f64>,
     damping: Vec<f64>,
+    torque: Vec<f64>,
+    shift: Vec<f64>,
     mass: Vec<f64>,
+    /// Rosenbrock's stage increments (`STAGES × dof`, in `q` and `q̇`) and its trial state.
+    kq: Vec<f64>,
+    kv: Vec<f64>,
+    q_try: Vec<f64>,
+    dq_try: Vec<f64>,
 }
 
 impl Stepper {
@@ -142,15 +203,23 @@ impl Stepper {
         dt: f64,
     ) -> Result<Self> {
         let n = q0.len();
+        let method = match method {
+            Integrator::Auto if models.iter().any(|m| damped_at_rest(*m, n)) => Integrator::Rosenbrock,
+            Integrator::Auto => Integrator::Rk4,
+            other => other,
+        };
         let substeps = match (substeps, method) {
             (Substeps::Fixed(k), _) => k,
-            (Substeps::Auto, Integrator::ImplicitEuler) => 1,
             (Substeps::Auto, Integrator::Rk4) => rk4_substeps(models, q0, dt)?,
+            (Substeps::Auto, Integrator::Rosenbrock) => 0,
+            (Substeps::Auto, _) => 1,
         };
         let zeros = vec![0.0; n];
+        let stages = vec![0.0; ros34pw2::STAGES * n];
         Ok(Self {
             method,
             substeps,
+            h_next: dt,
             q_start: zeros.clone(),
             dq_start: zeros.clone(),
             qk: zeros.clone(),
@@ -158,8 +227,14 @@ impl Stepper {
             acc: zeros.clone(),
             dq_sum: zeros.clone(),
             ddq_sum: zeros.clone(),
-            damping: zeros,
+            damping: zeros.clone(),
+            torque: zeros.clone(),
+            shift: zeros.clone(),
             mass: vec![0.0; n * n],
+            kq: stages.clone(),
+            kv: stages,
+            q_try: zeros.clone(),
+            dq_try: zeros,
         })
     }
 
@@ -177,12 +252,19 @@ impl Stepper {
     ) -> Result<()> {
         self.q_start.copy_from_slice(q);
         self.dq_start.copy_from_slice(dq);
+        if self.substeps == 0 {
+            return match self.adaptive(plant, dt, q, dq, tau) {
+                Some(_) if q.iter().chain(dq.iter()).all(|v| v.is_finite()) => Ok(()),
+                h => Err(self.diagnosis(plant, t, h.unwrap_or(dt))),
+            };
+        }
         let h = dt / self.substeps as f64;
         let mut fine = true;
         for _ in 0..self.substeps {
             fine = match self.method {
-                Integrator::Rk4 => self.rk4(plant, h, q, dq, tau),
+                Integrator::Rk4 | Integrator::Auto => self.rk4(plant, h, q, dq, tau),
                 Integrator::ImplicitEuler => self.implicit_euler(plant, h, q, dq, tau),
+                Integrator::Rosenbrock => self.rosenbrock(plant, h, q, dq, tau).is_some() && self.accept(q, dq),
             };
             if !fine {
                 break;
@@ -192,6 +274,95 @@ impl Stepper {
             return Ok(());
         }
         Err(self.diagnosis(plant, t, h))
+    }
+
+    /// Rosenbrock steps over the period `dt` [s], each chosen by the error estimate; the
+    /// smallest step taken [s], or `None` if a mass matrix was not positive definite.
+    fn adaptive<D: Dynamics>(&mut self, plant: &D, dt: f64, q: &mut [f64], dq: &mut [f64], tau: &[f64]) -> Option<f64> {
+        let h_min = dt / MAX_ADAPTIVE_SUBSTEPS as f64;
+        let (mut done, mut h, mut smallest) = (0.0, self.h_next.min(dt), dt);
+        loop {
+            // The last step ends the period exactly (one slightly longer rather than a sliver).
+            let last = done + h * 1.01 >= dt;
+            let step = if last { dt - done } else { h };
+            let err = self.rosenbrock(plant, step, q, dq, tau)?;
+            // The usual controller for an embedded order of 2: h·0.9·err^(-1/3), within [0.2, 4].
+            let factor = (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0);
+            if err <= 1.0 || step <= h_min || err.is_nan() {
+                self.accept(q, dq);
+                smallest = smallest.min(step);
+                done += step;
+                h = (step * factor).clamp(h_min, dt);
+                if last {
+                    self.h_next = h;
+                    return Some(smallest);
+                }
+            } else {
+                h = (step * factor).max(h_min);
+            }
+        }
+    }
+
+    /// Takes the Rosenbrock trial state.
+    fn accept(&mut self, q: &mut [f64], dq: &mut [f64]) -> bool {
+        q.copy_from_slice(&self.q_try);
+        dq.copy_from_slice(&self.dq_try);
+        true
+    }
+
+    /// One ROS34PW2 step of length `h` [s] from `(q, dq)` into the trial state; its error
+    /// estimate against [`ROSENBROCK_TOLERANCE`] (≤ 1: within), `None` if a mass matrix was not
+    /// positive definite. The Jacobian is `J = [[0, 1], [0, −M⁻¹·D]]` in `(q, q̇)` (exact in its
+    /// position rows, the damping's in its velocity rows; `M` at each stage's `q`, which keeps each
+    /// stage one pass): the velocity stages solve `(M + h·γ·D)·k_i = h·(τ − D·Σ γ_ij·k_j −
+    /// h(q_i, q̇_i))`, one shifted forward-dynamics pass each, and the position stages are
+    /// `k_i = h·(q̇_i + γ·k_i' + Σ γ_ij·k_j')` (`k'` the velocity stages). Leaving the position rows
+    /// out is 24 times less accurate on the Panda circle at one step per period (1.2e-6 rad).
+    fn rosenbrock<D: Dynamics>(&mut self, plant: &D, h: f64, q: &[f64], dq: &[f64], tau: &[f64]) -> Option<f64> {
+        use ros34pw2::{A, B, B_HAT, G, GAMMA, STAGES};
+        let n = q.len();
+        plant.joint_damping(dq, &mut self.damping);
+        for i in 0..STAGES {
+            for j in 0..n {
+                let (mut qi, mut vi, mut g) = (q[j], dq[j], 0.0);
+                for l in 0..i {
+                    qi += A[i][l] * self.kq[l * n + j];
+                    vi += A[i][l] * self.kv[l * n + j];
+                    g += G[i][l] * self.kv[l * n + j];
+                }
+                self.qk[j] = qi;
+                self.vk[j] = vi;
+                self.torque[j] = tau[j] - self.damping[j] * g;
+                self.shift[j] = h * GAMMA * self.damping[j];
+            }
+            let (qk, vk) = (&self.qk, &self.vk);
+            if !plant.shifted_accelerations(qk, vk, &mut self.torque, &mut self.shift, &mut self.mass, &mut self.acc) {
+                return None;
+            }
+            for j in 0..n {
+                self.kv[i * n + j] = h * self.acc[j];
+                let g: f64 = (0..i).map(|l| G[i][l] * self.kv[l * n + j]).sum();
+                self.kq[i * n + j] = h * (self.vk[j] + GAMMA * self.kv[i * n + j] + g);
+            }
+        }
+        let (tol_q, tol_v) = ROSENBROCK_TOLERANCE;
+        let mut err = 0.0f64;
+        for j in 0..n {
+            let (mut step_q, mut step_v, mut err_q, mut err_v) = (0.0, 0.0, 0.0, 0.0);
+            for i in 0..STAGES {
+                let (kq, kv) = (self.kq[i * n + j], self.kv[i * n + j]);
+                step_q += B[i] * kq;
+                step_v += B[i] * kv;
+                err_q += (B[i] - B_HAT[i]) * kq;
+                err_v += (B[i] - B_HAT[i]) * kv;
+            }
+            self.q_try[j] = q[j] + step_q;
+            self.dq_try[j] = dq[j] + step_v;
+            // NaN propagates (f64::max would drop it): a non-finite stage is never "within".
+            let e = (err_q.abs() / tol_q).max(err_v.abs() / tol_v);
+            err = if e.is_nan() { f64::NAN } else { err.max(e) };
+        }
+        Some(err)
     }
 
     /// Classical RK4 step of length `h` [s].
@@ -206,7 +377,10 @@ impl Stepper {
                 self.qk[i] = q[i] + advance * h * dq_prev;
                 self.vk[i] = dq[i] + advance * h * ddq_prev;
             }
-            if !accelerations(plant, &self.qk, &self.vk, tau, &mut self.mass, &mut self.acc) {
+            self.torque.copy_from_slice(tau);
+            self.shift.fill(0.0);
+            let (qk, vk) = (&self.qk, &self.vk);
+            if !plant.shifted_accelerations(qk, vk, &mut self.torque, &mut self.shift, &mut self.mass, &mut self.acc) {
                 return false;
             }
             for i in 0..n {
@@ -224,14 +398,13 @@ impl Stepper {
     /// Semi-implicit Euler step of length `h` [s], the joint damping linearised at `dq`.
     fn implicit_euler<D: Dynamics>(&mut self, plant: &D, h: f64, q: &mut [f64], dq: &mut [f64], tau: &[f64]) -> bool {
         let n = q.len();
-        plant.mass_and_bias(q, dq, &mut self.mass, &mut self.acc);
         plant.joint_damping(dq, &mut self.damping);
-        for (i, (a, t)) in self.acc.iter_mut().zip(tau).enumerate() {
-            *a = t - *a;
-            self.mass[i * n + i] += h * self.damping[i];
+        self.torque.copy_from_slice(tau);
+        for (s, d) in self.shift.iter_mut().zip(&self.damping) {
+            *s = h * d;
         }
         // acc = (M + h·D)⁻¹·(τ − h): the acceleration over the step.
-        if !cholesky_solve(&mut self.mass, &mut self.acc) {
+        if !plant.shifted_accelerations(q, dq, &mut self.torque, &mut self.shift, &mut self.mass, &mut self.acc) {
             return false;
         }
         for i in 0..n {

@@ -1,12 +1,15 @@
 //! Closed-loop simulation: plant, controller and reference source at a fixed control period,
-//! the plant integrated between samples with the torque held (zero-order hold), by RK4 or
-//! semi-implicit Euler with implicit joint damping ([`Integrator`]).
+//! the plant integrated between samples with the torque held (zero-order hold), by RK4, a
+//! Rosenbrock method or semi-implicit Euler, the last two with implicit joint damping
+//! ([`Integrator`]).
 
 mod integrator;
 mod sensor;
 mod trace;
 
-pub use integrator::{Integrator, Substeps, MAX_AUTO_SUBSTEPS, RK4_STEP_RATIO};
+pub use integrator::{
+    Integrator, Substeps, MAX_ADAPTIVE_SUBSTEPS, MAX_AUTO_SUBSTEPS, RK4_STEP_RATIO, ROSENBROCK_TOLERANCE,
+};
 pub use sensor::{Faults, PayloadChange};
 pub use trace::{Summary, Trace};
 
@@ -45,12 +48,13 @@ pub struct SimConfig {
 }
 
 impl SimConfig {
-    /// 1 kHz control, RK4 with its substeps picked from the plant's stiffness (one for a plant
-    /// without stiff friction), 1 s after the end, at most `max_time` [s].
+    /// 1 kHz control, the integrator picked per run ([`Integrator::Auto`]: RK4 for a plant
+    /// without joint damping, else Rosenbrock with its steps chosen by its error estimate), 1 s
+    /// after the end, at most `max_time` [s].
     pub fn new(plant_limits: &[f64], max_time: f64) -> Self {
         Self {
             dt: 1e-3,
-            integrator: Integrator::Rk4,
+            integrator: Integrator::Auto,
             substeps: Substeps::Auto,
             extra_time: 1.0,
             max_time,
