@@ -505,7 +505,7 @@ fn plant_config(n: usize) -> PlantEffectsConfig {
 }
 
 #[test]
-fn articulated_body_forward_dynamics_equals_a_solve_of_the_shifted_mass_matrix() {
+fn articulated_body_forward_dynamics_and_rnea_torque_equal_the_mass_matrix_route() {
     // ABA against CRBA + RNEA + Cholesky (each checked against Pinocchio in
     // tests/python/test_multibody.py), with friction, armature and an implicit step's shift.
     let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -535,6 +535,11 @@ fn articulated_body_forward_dynamics_equals_a_solve_of_the_shifted_mass_matrix()
             let (mut t, mut s, mut scratch, mut ddq) = (tau.clone(), shift.clone(), vec![0.0; n * n], vec![0.0; n]);
             assert!(plant.shifted_accelerations(&q, &dq, &mut t, &mut s, &mut scratch, &mut ddq), "{name}");
             assert_close(&ddq, &expected, 1e-9, name);
+            // The torque by RNEA with friction and armature: M'·q̈ + h' from the matrix.
+            let mut torque = vec![0.0; n];
+            plant.torque(&q, &dq, &tau, &mut scratch, &mut torque);
+            let from_matrix: Vec<f64> = (0..n).map(|i| h[i] + (0..n).map(|j| m[i * n + j] * tau[j]).sum::<f64>()).collect();
+            assert_close(&torque, &from_matrix, 1e-10, name);
         }
     }
 }
@@ -725,6 +730,7 @@ fn the_hot_path_allocates_nothing() {
             assert!(trajscale::robot::accelerations(&plant, &q, &dq, &ddq, &mut m, &mut tau));
             let (mut t, mut s, mut a) = ([0.3; 7], [0.01; 7], [0.0; 7]);
             assert!(plant.shifted_accelerations(&q, &dq, &mut t, &mut s, &mut m, &mut a));
+            plant.torque(&q, &dq, &ddq, &mut m, &mut tau);
         }
     });
     assert_eq!(count, 0);

@@ -16,8 +16,9 @@ pub struct ComputedTorque<D> {
     model: D,
     config: PidConfig,
     state: PidState,
+    /// Scratch for the model's `M` (`dof²`) and the commanded acceleration.
     mass: Vec<f64>,
-    bias: Vec<f64>,
+    acc: Vec<f64>,
 }
 
 impl<D: Dynamics> ComputedTorque<D> {
@@ -27,7 +28,7 @@ impl<D: Dynamics> ComputedTorque<D> {
         config.validate()?;
         let n = model.dof();
         check_len("config", n, config.dof())?;
-        Ok(Self { model, config, state: PidState::new(n), mass: vec![0.0; n * n], bias: vec![0.0; n] })
+        Ok(Self { model, config, state: PidState::new(n), mass: vec![0.0; n * n], acc: vec![0.0; n] })
     }
 
     /// The nominal model.
@@ -46,22 +47,16 @@ impl<D: Dynamics> ComputedTorque<D> {
     }
 }
 
-/// Unsaturated `τ = M̂·(q̈_ref + K_d·ė + K_p·e + K_i·∫e) + ĥ`.
-fn torque(c: &PidConfig, mass: &[f64], bias: &[f64], ddq_ref: &[f64], s: &PidState, tau: &mut [f64]) {
-    let n = tau.len();
-    for (i, t) in tau.iter_mut().enumerate() {
-        let row = &mass[i * n..(i + 1) * n];
-        *t = bias[i];
-        for (j, m) in row.iter().enumerate() {
-            let a = ddq_ref[j] + c.kd[j] * s.error_rate[j] + c.kp[j] * s.error[j] + c.ki[j] * s.integral[j];
-            *t += m * a;
-        }
+/// The commanded acceleration `q̈_ref + K_d·ė + K_p·e + K_i·∫e` into `acc`.
+fn command(c: &PidConfig, ddq_ref: &[f64], s: &PidState, acc: &mut [f64]) {
+    for (j, a) in acc.iter_mut().enumerate() {
+        *a = ddq_ref[j] + c.kd[j] * s.error_rate[j] + c.kp[j] * s.error[j] + c.ki[j] * s.integral[j];
     }
 }
 
 impl<D: Dynamics> Controller for ComputedTorque<D> {
     fn dof(&self) -> usize {
-        self.bias.len()
+        self.acc.len()
     }
 
     fn reset(&mut self) {
@@ -84,9 +79,13 @@ impl<D: Dynamics> Controller for ComputedTorque<D> {
     ) -> Result<bool> {
         let inputs = [("q", q), ("dq", dq), ("q_ref", q_ref), ("dq_ref", dq_ref), ("ddq_ref", ddq_ref)];
         check_sample(self.dof(), dt, inputs, tau)?;
-        self.model.mass_and_bias(q, dq, &mut self.mass, &mut self.bias);
         self.state.advance(dt, q, dq, q_ref, dq_ref, &self.config.integral_limit);
-        let (config, mass, bias) = (&self.config, &self.mass, &self.bias);
-        Ok(self.state.saturated_torque(config, tau, |s, tau| torque(config, mass, bias, ddq_ref, s, tau)))
+        let (config, model, mass, acc) = (&self.config, &self.model, &mut self.mass, &mut self.acc);
+        // `τ = M̂·q̈_cmd + ĥ`: one inverse-dynamics pass (RNEA on a multibody), twice if the
+        // torque saturates and the integral's growth is dropped.
+        Ok(self.state.saturated_torque(config, tau, |s, tau| {
+            command(config, ddq_ref, s, acc);
+            model.torque(q, dq, acc, mass, tau);
+        }))
     }
 }

@@ -60,6 +60,19 @@ pub trait Dynamics {
         }
     }
 
+    /// Inverse dynamics: writes `τ = M(q)·q̈ + h(q, q̇)` [N or N·m] into `tau`; `mass` is scratch
+    /// (`len = dof²`), the others `len = dof`. The default forms `M` and `h` (`τ_i = h_i + Σ_j
+    /// M_ij·q̈_j`, in that order); a multibody runs RNEA (no matrix).
+    fn torque(&self, q: &[f64], dq: &[f64], ddq: &[f64], mass: &mut [f64], tau: &mut [f64]) {
+        self.mass_and_bias(q, dq, mass, tau);
+        let n = tau.len();
+        for (i, t) in tau.iter_mut().enumerate() {
+            for (m, a) in mass[i * n..(i + 1) * n].iter().zip(ddq) {
+                *t += m * a;
+            }
+        }
+    }
+
     /// Forward dynamics with a diagonal added to the mass matrix: solves `(M(q) + diag(shift))·q̈
     /// = τ − h(q, q̇)` for `q̈` [rad/s² or m/s²] into `ddq`; `shift` [kg·m² or kg] (≥ 0) is an
     /// implicit step's `h·γ·D` (zeros: plain forward dynamics). `tau` and `shift` are scratch the
@@ -118,6 +131,9 @@ macro_rules! forward_dynamics {
             }
             fn joint_damping(&self, dq: &[f64], out: &mut [f64]) {
                 (**self).joint_damping(dq, out)
+            }
+            fn torque(&self, q: &[f64], dq: &[f64], ddq: &[f64], mass: &mut [f64], tau: &mut [f64]) {
+                (**self).torque(q, dq, ddq, mass, tau)
             }
             fn shifted_accelerations(
                 &self,

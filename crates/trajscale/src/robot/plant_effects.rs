@@ -100,6 +100,15 @@ impl<D: Dynamics> Dynamics for PlantEffects<D> {
         self.add_friction(dq, bias);
     }
 
+    /// The model's, plus the friction and the armature's `a·q̈`.
+    fn torque(&self, q: &[f64], dq: &[f64], ddq: &[f64], mass: &mut [f64], tau: &mut [f64]) {
+        self.model.torque(q, dq, ddq, mass, tau);
+        self.add_friction(dq, tau);
+        for ((t, a), dd) in tau.iter_mut().zip(&self.armature).zip(ddq) {
+            *t += a * dd;
+        }
+    }
+
     /// The model's, with the friction moved to the torque and the armature to the shift.
     fn shifted_accelerations(
         &self,

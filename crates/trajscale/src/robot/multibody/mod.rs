@@ -380,6 +380,11 @@ impl Dynamics for Multibody {
         self.with_workspace(|ws| self.rnea(ws, q, None, None, out));
     }
 
+    /// RNEA; `mass` unused.
+    fn torque(&self, q: &[f64], dq: &[f64], ddq: &[f64], _mass: &mut [f64], tau: &mut [f64]) {
+        self.with_workspace(|ws| self.rnea(ws, q, Some(dq), Some(ddq), tau));
+    }
+
     /// The articulated-body algorithm (CRBA and Cholesky with mimic joints); `mass` unused.
     fn shifted_accelerations(
         &self,
