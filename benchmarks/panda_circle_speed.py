@@ -5,10 +5,11 @@ measured at the tool in mm.
 
 Engines, each on the same URDF, controller law and scaler:
 
-(a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by RK4
-    (``[sim] integrator = "rk4"``, substeps ``"auto"``) and, as a second row, by semi-implicit
-    Euler with implicit joint damping (``"implicit_euler"``); viscous and smoothed Coulomb
-    friction in the plant;
+(a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by the
+    default (``[sim] integrator = "auto"``: the Rosenbrock method with implicit joint damping
+    and error-controlled steps, the plant having friction), by RK4 (``"rk4"``, substeps
+    ``"auto"``: 2 steps per period here) and by semi-implicit Euler with implicit joint damping
+    (``"implicit_euler"``); viscous and smoothed Coulomb friction in the plant;
 (b) MuJoCo (``mujoco`` from PyPI) stepping the URDF at 1 ms with ``implicitfast`` and with
     ``RK4``, the controller written in Python (computed torque on MuJoCo's own ``M(q)`` and
     bias, triple pole at 10 rad/s, clamped integral, torque limits), the same trajscale scaler
@@ -20,7 +21,7 @@ Engines, each on the same URDF, controller law and scaler:
     friction, the tool point from ``updateFramePlacement``.
 
 Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
-engine's ratio to trajscale's RK4 row. The Python loops run ``--python-seconds`` of the motion
+engine's ratio to trajscale's default row. The Python loops run ``--python-seconds`` of the motion
 (their cost per tick does not depend on how far the motion is).
 Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--python-seconds 2] [--json]``.
 """
@@ -63,7 +64,7 @@ class Loop:
         omega = self.settings["controller"]["omega"]
         self.kp, self.kd, self.ki = 3 * omega**2, 3 * omega, omega**3
         self.limit = self.settings["controller"]["integral_limit"]
-        self.tau_max = np.asarray(model.effort_limits)
+        self.torque_limits = np.asarray(model.torque_limits)
         self.tool = self.settings["robot"].get("tool_frame") or model.tool_frame
         self.model, self.n = model, n
         friction = self.settings["plant"]["friction"]
@@ -81,7 +82,7 @@ class Loop:
         e, de = q_ref - q, dq_ref - dq
         integral = np.clip(integral + e * self.dt, -self.limit, self.limit)
         tau = mass @ (ddq_ref + self.kd * de + self.kp * e + self.ki * integral) + bias
-        return np.clip(tau, -self.tau_max, self.tau_max), integral
+        return np.clip(tau, -self.torque_limits, self.torque_limits), integral
 
 
 def best_of(repeat: int, once) -> float:
@@ -169,7 +170,7 @@ def main() -> None:
     ap.add_argument("--python-seconds", type=float, default=2.0, help="simulated time of the Python loops [s]")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
-    rows = {"trajscale rk4": ours(args.repeat, "rk4"), "trajscale implicit_euler": ours(args.repeat, "implicit_euler")}
+    rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
@@ -179,12 +180,12 @@ def main() -> None:
             rows[name] = run()
         except ImportError as e:
             rows[name] = {"missing": str(e)}
-    base = rows["trajscale rk4"]
+    base = rows["trajscale auto"]
     for row in rows.values():
         if "wall_s" in row:
             row["real_time_factor"] = row["simulated_s"] / row["wall_s"]
             row["us_per_tick"] = row["wall_s"] / row["ticks"] * 1e6
-            row["trajscale_rk4_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
+            row["trajscale_auto_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
     if args.json:
         print(json.dumps(rows, indent=2))
         return
@@ -196,7 +197,7 @@ def main() -> None:
         version = f" {row['version']}" if "version" in row else ""
         print(
             f"  {name + version:26s} {row['real_time_factor']:8.1f}x real time, {row['us_per_tick']:7.2f} µs per tick,"
-            f" trajscale rk4 is {row['trajscale_rk4_over_this']:6.2f}x this"
+            f" trajscale auto is {row['trajscale_auto_over_this']:6.2f}x this"
         )
 
 

@@ -1,8 +1,9 @@
 """The simulated plant on every shipped arm and on a test arm with a light last link
 (``tests/data/urdf/light_wrist.urdf``, 1.4e-4 kg·m² at its last joint): ``trajscale compare``'s
 default grid (viscous friction up to 3 N·m·s/rad on every revolute joint, payload, torque limits)
-finishes every run with the default ``[sim]`` (RK4, ``substeps = "auto"``), and explicit RK4 at
-one step per period fails there with the one-line diagnosis naming the key to change."""
+finishes every run with the default ``[sim]`` (``integrator`` and ``substeps`` ``"auto"``), and
+explicit RK4 at one step per period fails there with the one-line diagnosis naming the key to
+change. The plant's forward dynamics (the articulated-body algorithm) is Pinocchio's ``aba``."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import pytest
 from trajscale import compare, robots, scenario, simulate, tune
 
 LIGHT_WRIST = Path(__file__).resolve().parents[1] / "data" / "urdf" / "light_wrist.urdf"
+TREE = Path(__file__).resolve().parents[1] / "data" / "urdf" / "tree.urdf"
 START = {"ur5": [0.0, -1.57, 1.57, -1.57, -1.57, 0.0], "panda": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785], "iiwa": [0.0, 0.5, 0.0, -1.2, 0.0, 0.8, 0.0]}
 START["light_wrist"] = START["panda"]
 
@@ -72,10 +74,29 @@ def test_the_default_compare_grid_finishes_on_every_arm(tmp_path, arm):
 
 
 def test_one_rk4_step_per_period_on_the_light_wrist_names_the_time_joint_and_key(tmp_path):
-    loaded = scenario.load(write_scenario(tmp_path, "light_wrist", 'substeps = 1\n[plant.friction]\nviscous = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]'))
+    loaded = scenario.load(write_scenario(tmp_path, "light_wrist", 'integrator = "rk4"\nsubsteps = 1\n[plant.friction]\nviscous = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]'))
     with pytest.raises(scenario.ScenarioError) as caught:
         simulate(loaded, "none")
     message = str(caught.value)
     assert "\n" not in message.strip()
     for part in ("diverged at t = ", "joint 7", "sim.substeps", "implicit_euler"):
         assert part in message, message
+
+
+@pytest.mark.parametrize("urdf", [*robots.available(), str(TREE), str(LIGHT_WRIST)], ids=lambda r: Path(r).stem)
+def test_forward_dynamics_is_pinocchios_aba(urdf):
+    pin = pytest.importorskip("pinocchio")
+    ours = robots.load(urdf)
+    model = pin.buildModelFromUrdf(ours.urdf_path)
+    data = model.createData()
+    rng = np.random.default_rng(12)
+    lower, upper = ours.position_limits
+    for _ in range(200):
+        q = rng.uniform(np.maximum(lower, -np.pi), np.minimum(upper, np.pi))
+        dq, tau = rng.uniform(-2, 2, ours.dof), rng.uniform(-20, 20, ours.dof)
+        config = pin.neutral(model)  # a continuous joint is (cos q, sin q) there
+        for joint, value in zip(model.joints[1:], q):
+            config[joint.idx_q : joint.idx_q + joint.nq] = (np.cos(value), np.sin(value)) if joint.nq == 2 else value
+        expected = pin.aba(model, data, config, dq, tau)
+        got = ours.forward_dynamics(q, dq, tau)
+        assert np.max(np.abs(got - expected)) <= 1e-9 * max(1.0, np.max(np.abs(expected)))

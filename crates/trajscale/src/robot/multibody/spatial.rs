@@ -314,11 +314,12 @@ impl Articulated {
     pub fn minus_outer(&self, u: &Force, d: f64) -> Articulated {
         let mut out = *self;
         let (n, f) = (u.n, u.f);
+        let (n_d, f_d) = (scale(1.0 / d, n), scale(1.0 / d, f));
         for i in 0..3 {
             for j in 0..3 {
-                out.a[i][j] -= n[i] * n[j] / d;
-                out.b[i][j] -= n[i] * f[j] / d;
-                out.c[i][j] -= f[i] * f[j] / d;
+                out.a[i][j] -= n_d[i] * n[j];
+                out.b[i][j] -= n_d[i] * f[j];
+                out.c[i][j] -= f_d[i] * f[j];
             }
         }
         out
@@ -330,24 +331,39 @@ impl Articulated {
     }
 
     /// This inertia (given in a frame placed at `pose`) in the outer frame, `X*·I·X`: rotated,
-    /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' − B'·P + P·B'ᵀ − P·C'·P`,
-    /// `B = B' + P·C'`, `C = C'`.
+    /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' + P·B'ᵀ + (P·B'ᵀ)ᵀ −
+    /// (P·C')·P`, `B = B' + P·C'`, `C = C'` (`B'·P = −(P·B'ᵀ)ᵀ`).
     pub fn expressed_out(&self, pose: &Pose) -> Articulated {
         let r = &pose.rot;
-        let (a, b, c) = (rotate_tensor(r, &self.a), rotate_tensor(r, &self.b), rotate_tensor(r, &self.c));
+        let (a, b, c) = (rotate_symmetric(r, &self.a), rotate_tensor(r, &self.b), rotate_symmetric(r, &self.c));
         let p = pose.pos;
         let pc = cross_mul(p, &c);
-        let bp = mul_cross(&b, p);
         let pbt = cross_mul(p, &transpose(&b));
         let pcp = mul_cross(&pc, p);
         let mut out_a = a;
         for i in 0..3 {
-            for j in 0..3 {
-                out_a[i][j] += pbt[i][j] - bp[i][j] - pcp[i][j];
+            for j in i..3 {
+                let v = a[i][j] + pbt[i][j] + pbt[j][i] - pcp[i][j];
+                out_a[i][j] = v;
+                out_a[j][i] = v;
             }
         }
         Articulated { a: out_a, b: mat_add(&b, &pc), c }
     }
+}
+
+/// `r·m·rᵀ` for a symmetric `m`: the upper triangle computed, mirrored.
+fn rotate_symmetric(r: &Mat3, m: &Mat3) -> Mat3 {
+    let rm = mat_mul(r, m);
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            let v = dot(rm[i], r[j]);
+            out[i][j] = v;
+            out[j][i] = v;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
