@@ -48,7 +48,7 @@ pub enum Integrator {
 /// velocity [rad/s or m/s])`, the embedded estimate's largest joint component against each.
 /// Measured (docs/performance.md): a light link's Coulomb reversals within 4e-7 rad of a fine
 /// reference over 2 s, the Panda circle within 2e-8 rad of converged RK4 at 1.03 steps per
-/// period; the velocity bound is the one that acts (10 times tighter takes the Panda to 1.4).
+/// period; the velocity bound is the one that acts (3 times tighter takes the Panda to 1.37).
 pub const ROSENBROCK_TOLERANCE: (f64, f64) = (3e-8, 3e-6);
 
 /// Fewest steps a period is cut into by the error control: below `dt / MAX_ADAPTIVE_SUBSTEPS` a
@@ -286,9 +286,14 @@ impl Stepper {
             let last = done + h * 1.01 >= dt;
             let step = if last { dt - done } else { h };
             let err = self.rosenbrock(plant, step, q, dq, tau)?;
+            if err.is_nan() {
+                // A non-finite state: taken, so that the period's check names the divergence.
+                self.accept(q, dq);
+                return Some(step);
+            }
             // The usual controller for an embedded order of 2: h·0.9·err^(-1/3), within [0.2, 4].
             let factor = (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0);
-            if err <= 1.0 || step <= h_min || err.is_nan() {
+            if err <= 1.0 || step <= h_min {
                 self.accept(q, dq);
                 smallest = smallest.min(step);
                 done += step;
