@@ -72,7 +72,8 @@ class Loop:
 
     def scaler(self):
         sc = self.settings["scaler"]
-        policy = ts.SemiConstant(sc["e1"], sc["e2"], sc["speedup"], sc["slowdown"])
+        p = sc["policy"]
+        policy = ts.SemiConstant(p["e1"], p["e2"], p["speedup"], p["slowdown"])
         timer = ts.TimeScaler(self.path.duration, sc["t_check"], policy, initial_check=sc["initial_check"])
         return ts.TrackingScaler(self.path, timer, ts.TaskError(self.model.frame_point(self.tool), 0.1))
 
