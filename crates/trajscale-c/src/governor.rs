@@ -5,12 +5,10 @@
 
 use std::ffi::c_void;
 
-use trajscale::{
-    Governed, Path, Progress, SpeedCaps, SpeedFactorUnit, StopReport, TaskMap, TimeScaler, TrackingScaler,
-};
+use trajscale::{Error, FnMap, Governed, Path, Progress, SpeedCaps, SpeedFactorUnit, StopReport, TimeScaler};
 
 use crate::scaler::TsTimeScaler;
-use crate::status::{deref, deref_mut, guard, non_null, slice, Fail, TsStatus, TS_OK};
+use crate::status::{act, deref, deref_mut, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
 use crate::tracking::TsTrackingScaler;
 
 /// The unit of a speed-scaling factor: `TS_SPEED_FACTOR_FRACTION` or `TS_SPEED_FACTOR_PERCENT`.
@@ -23,7 +21,7 @@ pub const TS_SPEED_FACTOR_PERCENT: TsSpeedFactorUnit = 1;
 
 /// Progress of the motion for an execution monitor (mirrors `trajscale::Progress`).
 #[repr(C)]
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct TsProgress {
     /// Original time `s` [s].
     pub s: f64,
@@ -51,17 +49,10 @@ pub struct TsProgress {
 
 impl From<Progress> for TsProgress {
     fn from(p: Progress) -> Self {
-        Self {
-            s: p.s,
-            fraction: p.fraction,
-            rate: p.rate,
-            remaining: p.remaining,
-            remaining_bound: p.remaining_bound,
-            paused: p.paused,
-            stopped: p.stopped,
-            finished: p.finished,
-            late: p.late,
-        }
+        // Exhaustive: a field added to the core's `Progress` fails to compile here until the
+        // mirror has it too.
+        let Progress { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late } = p;
+        Self { s, fraction, rate, remaining, remaining_bound, paused, stopped, finished, late }
     }
 }
 
@@ -77,7 +68,8 @@ pub struct TsStopReport {
 
 impl From<StopReport> for TsStopReport {
     fn from(r: StopReport) -> Self {
-        Self { t_rest: r.t_rest, s_rest: r.s_rest }
+        let StopReport { t_rest, s_rest } = r; // exhaustive, as for `TsProgress`
+        Self { t_rest, s_rest }
     }
 }
 
@@ -136,103 +128,133 @@ pub extern "C" fn ts_caps_config_default() -> TsCapsConfig {
     }
 }
 
-/// A C task map callback as a core `TaskMap`.
-struct CallbackMap {
-    map: unsafe extern "C" fn(*const f64, usize, *mut f64, usize, *mut c_void),
+/// The C callback `map` (the argument `field`, not NULL) with its `user` pointer as a task map of
+/// `dof` joints and `dim` coordinates.
+fn callback(
+    map: TsTaskMapFn,
+    field: &'static str,
     user: *mut c_void,
-    dof: usize,
-    dim: usize,
+    (dof, dim): (usize, usize),
+) -> Result<FnMap<impl Fn(&[f64], &mut [f64])>, Fail> {
+    let map = map.ok_or(Fail::Null(field))?;
+    // SAFETY: the caller of ts_tracking_set_caps promised a valid callback; the buffers are ours
+    // and have the lengths passed.
+    let point =
+        move |q: &[f64], out: &mut [f64]| unsafe { map(q.as_ptr(), q.len(), out.as_mut_ptr(), out.len(), user) };
+    Ok(FnMap { dof, dim, point })
 }
 
-impl TaskMap for CallbackMap {
-    fn dof(&self) -> usize {
-        self.dof
-    }
-    fn dim(&self) -> usize {
-        self.dim
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        // SAFETY: the caller of ts_tracking_set_caps promised a valid callback; the buffers are
-        // ours and have the lengths passed.
-        unsafe { (self.map)(q.as_ptr(), q.len(), out.as_mut_ptr(), out.len(), self.user) }
-    }
-}
-
-/// The core's caps from a C description, over `path`.
+/// The core's caps from a C description, over `path` (`SpeedCaps::for_path`).
 ///
 /// # Safety
-/// `joint_velocity` must be NULL or valid for `joint_velocity_len` values; `tool_map` valid.
+/// `joint_velocity` must be NULL or valid for `joint_velocity_len` values; the maps valid.
 unsafe fn caps_of(cfg: &TsCapsConfig, path: &impl Path) -> Result<SpeedCaps, Fail> {
+    let given = |v: f64| v != 0.0; // 0: no such cap
     let joint = if cfg.joint_velocity.is_null() {
         None
     } else {
-        let v = slice(cfg.joint_velocity, cfg.joint_velocity_len, "joint_velocity")?;
-        Some(SpeedCaps::joint_velocity(path, v, cfg.cells)?)
+        Some(slice(cfg.joint_velocity, cfg.joint_velocity_len, "joint_velocity")?)
     };
-    let tool = if cfg.tool_speed == 0.0 {
-        None
-    } else {
-        let map = cfg.tool_map.ok_or(Fail::Null("tool_map"))?;
+    let tool = if given(cfg.tool_speed) {
+        let map = callback(cfg.tool_map, "tool_map", cfg.tool_map_user, (path.dof(), cfg.tool_dim))?;
         if cfg.tool_dim == 0 {
-            return Err(
-                trajscale::Error::InvalidConfig { field: "tool_dim", reason: "must be at least 1".into() }.into()
-            );
+            return Err(Error::InvalidConfig { field: "tool_dim", reason: "must be at least 1".into() }.into());
         }
-        let map = CallbackMap { map, user: cfg.tool_map_user, dof: path.dof(), dim: cfg.tool_dim };
-        Some(SpeedCaps::tool_speed(path, &map, cfg.tool_speed, cfg.cells)?)
-    };
-    let angular = if cfg.tool_angular_speed == 0.0 {
-        None
+        Some((map, cfg.tool_speed))
     } else {
-        let map = cfg.rotation_map.ok_or(Fail::Null("rotation_map"))?;
-        let map = CallbackMap { map, user: cfg.rotation_map_user, dof: path.dof(), dim: 9 };
-        Some(SpeedCaps::tool_angular_speed(path, &map, cfg.tool_angular_speed, cfg.cells)?)
+        None
     };
-    let mut caps: Option<SpeedCaps> = None;
-    for c in [joint, tool, angular].into_iter().flatten() {
-        caps = Some(match caps {
-            Some(a) => a.min(&c)?,
-            None => c,
-        });
+    let angular = if given(cfg.tool_angular_speed) {
+        let map = callback(cfg.rotation_map, "rotation_map", cfg.rotation_map_user, (path.dof(), 9))?;
+        Some((map, cfg.tool_angular_speed))
+    } else {
+        None
+    };
+    let (tool, angular) = (tool.as_ref().map(|(m, v)| (m, *v)), angular.as_ref().map(|(m, w)| (m, *w)));
+    Ok(SpeedCaps::for_path(path, joint, tool, angular, cfg.cells)?)
+}
+
+impl Governed for TsTimeScaler {
+    fn time_scaler(&self) -> &TimeScaler {
+        &self.inner
     }
-    caps.ok_or_else(|| {
-        trajscale::Error::InvalidConfig {
-            field: "caps",
-            reason: "set joint_velocity, tool_speed or tool_angular_speed".into(),
-        }
-        .into()
-    })
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        &mut self.inner
+    }
 }
 
-/// Runs `f` on the tracking scaler behind `h`.
-unsafe fn on_tracking(
-    name: &'static str,
-    h: *mut TsTrackingScaler,
-    f: impl FnOnce(&mut TrackingScaler<trajscale::PiecewisePath, crate::pose::ErrorMap>) -> Result<(), Fail>,
-) -> TsStatus {
-    guard(name, || {
-        f(&mut deref_mut(h, "h")?.inner)?;
-        Ok(TS_OK)
-    })
+impl Governed for TsTrackingScaler {
+    fn time_scaler(&self) -> &TimeScaler {
+        self.inner.time_scaler()
+    }
+    fn time_scaler_mut(&mut self) -> &mut TimeScaler {
+        self.inner.time_scaler_mut()
+    }
 }
 
-/// Runs `f` on the time scaler behind `h`.
-unsafe fn on_scaler(
-    name: &'static str,
-    h: *mut TsTimeScaler,
-    f: impl FnOnce(&mut TimeScaler) -> Result<(), Fail>,
-) -> TsStatus {
-    guard(name, || {
-        f(&mut deref_mut(h, "h")?.inner)?;
-        Ok(TS_OK)
-    })
+/// The governor's operations, each written once for every handle that owns a governed time
+/// scaler (`TsTimeScaler`, `TsTrackingScaler`); the `extern "C"` entry points below only name
+/// the handle type (C has no generics, and cbindgen reads no macro output).
+mod op {
+    use super::*;
+
+    /// See `ts_tracking_set_override`.
+    pub(super) unsafe fn set_override<H: Governed>(name: &'static str, h: *mut H, fraction: f64) -> TsStatus {
+        act(name, h, |g| Ok(g.set_override(fraction)?))
+    }
+
+    /// Installs the caps `caps` computes for the handle (see `ts_tracking_set_caps`).
+    pub(super) unsafe fn set_caps<H: Governed>(
+        name: &'static str,
+        h: *mut H,
+        caps: impl FnOnce(&H) -> Result<SpeedCaps, Fail>,
+    ) -> TsStatus {
+        act(name, h, |g| {
+            let caps = caps(g)?;
+            Ok(g.set_caps(&caps)?)
+        })
+    }
+
+    /// See `ts_tracking_pause`.
+    pub(super) unsafe fn pause<H: Governed>(name: &'static str, h: *mut H) -> TsStatus {
+        act(name, h, |g| Ok(g.pause()?))
+    }
+
+    /// See `ts_tracking_resume`.
+    pub(super) unsafe fn resume<H: Governed>(name: &'static str, h: *mut H) -> TsStatus {
+        act(name, h, |g| Ok(g.resume()?))
+    }
+
+    /// See `ts_tracking_stop`.
+    pub(super) unsafe fn stop<H: Governed>(name: &'static str, h: *mut H, out: *mut TsStopReport) -> TsStatus {
+        guard(name, || {
+            let out = non_null(out, "out")?;
+            out.write(deref_mut(h, "h")?.stop()?.into());
+            Ok(TS_OK)
+        })
+    }
+
+    /// See `ts_tracking_progress`.
+    pub(super) unsafe fn progress<H: Governed>(name: &'static str, h: *const H, out: *mut TsProgress) -> TsStatus {
+        get(name, h, out, |g| Ok(g.progress().into()))
+    }
+
+    /// See `ts_tracking_speed_factor`.
+    pub(super) unsafe fn speed_factor<H: Governed>(
+        name: &'static str,
+        h: *const H,
+        unit: TsSpeedFactorUnit,
+        out: *mut f64,
+    ) -> TsStatus {
+        get(name, h, out, |g| Ok(g.speed_factor(to_unit(unit)?)))
+    }
 }
 
 fn to_unit(u: TsSpeedFactorUnit) -> Result<SpeedFactorUnit, Fail> {
     match u {
         TS_SPEED_FACTOR_FRACTION => Ok(SpeedFactorUnit::Fraction),
         TS_SPEED_FACTOR_PERCENT => Ok(SpeedFactorUnit::Percent),
-        u => Err(trajscale::Error::InvalidConfig {
+        u => Err(Error::InvalidConfig {
             field: "unit",
             reason: format!("must be TS_SPEED_FACTOR_FRACTION (0) or TS_SPEED_FACTOR_PERCENT (1), got {u}"),
         }
@@ -248,7 +270,7 @@ fn to_unit(u: TsSpeedFactorUnit) -> Result<SpeedFactorUnit, Fail> {
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, fraction: f64) -> TsStatus {
-    on_tracking("ts_tracking_set_override", h, |t| Ok(t.set_override(fraction)?))
+    op::set_override("ts_tracking_set_override", h, fraction)
 }
 
 /// Computes the speed caps of `*caps` over the handle's path and installs them (replacing earlier
@@ -261,12 +283,7 @@ pub unsafe extern "C" fn ts_tracking_set_override(h: *mut TsTrackingScaler, frac
 /// `h` must be NULL or a live handle; `caps` NULL or valid, with its pointers valid as described.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_set_caps(h: *mut TsTrackingScaler, caps: *const TsCapsConfig) -> TsStatus {
-    guard("ts_tracking_set_caps", || {
-        let h = deref_mut(h, "h")?;
-        let caps = caps_of(deref(caps, "caps")?, h.inner.path())?;
-        h.inner.set_caps(&caps)?;
-        Ok(TS_OK)
-    })
+    op::set_caps("ts_tracking_set_caps", h, |t| caps_of(deref(caps, "caps")?, t.inner.path()))
 }
 
 /// Brings the rate to 0 along the jerk-limited profile and holds the reference at rest on the
@@ -277,7 +294,7 @@ pub unsafe extern "C" fn ts_tracking_set_caps(h: *mut TsTrackingScaler, caps: *c
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_pause(h: *mut TsTrackingScaler) -> TsStatus {
-    on_tracking("ts_tracking_pause", h, |t| Ok(t.pause()?))
+    op::pause("ts_tracking_pause", h)
 }
 
 /// Returns from a pause to the governed rate. Returns `TS_OK`, `TS_ERR_NULL` or
@@ -287,7 +304,7 @@ pub unsafe extern "C" fn ts_tracking_pause(h: *mut TsTrackingScaler) -> TsStatus
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_resume(h: *mut TsTrackingScaler) -> TsStatus {
-    on_tracking("ts_tracking_resume", h, |t| Ok(t.resume()?))
+    op::resume("ts_tracking_resume", h)
 }
 
 /// Brakes as fast as the rate limits allow, for good (until `ts_tracking_reset`), and writes when
@@ -298,12 +315,7 @@ pub unsafe extern "C" fn ts_tracking_resume(h: *mut TsTrackingScaler) -> TsStatu
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_stop(h: *mut TsTrackingScaler, out: *mut TsStopReport) -> TsStatus {
-    guard("ts_tracking_stop", || {
-        let out = non_null(out, "out")?;
-        let report = deref_mut(h, "h")?.inner.stop()?;
-        out.write(report.into());
-        Ok(TS_OK)
-    })
+    op::stop("ts_tracking_stop", h, out)
 }
 
 /// Writes the progress after the last update into `*out` (works without rate limits too: the
@@ -313,11 +325,7 @@ pub unsafe extern "C" fn ts_tracking_stop(h: *mut TsTrackingScaler, out: *mut Ts
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_tracking_progress(h: *const TsTrackingScaler, out: *mut TsProgress) -> TsStatus {
-    guard("ts_tracking_progress", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.progress().into());
-        Ok(TS_OK)
-    })
+    op::progress("ts_tracking_progress", h, out)
 }
 
 /// Writes the rate as the speed-scaling factor of `control_msgs/msg/SpeedScalingFactor` into
@@ -333,11 +341,7 @@ pub unsafe extern "C" fn ts_tracking_speed_factor(
     unit: TsSpeedFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
-    guard("ts_tracking_speed_factor", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.speed_factor(to_unit(unit)?));
-        Ok(TS_OK)
-    })
+    op::speed_factor("ts_tracking_speed_factor", h, unit, out)
 }
 
 /// `ts_tracking_set_override` for a time scaler.
@@ -346,7 +350,7 @@ pub unsafe extern "C" fn ts_tracking_speed_factor(
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, fraction: f64) -> TsStatus {
-    on_scaler("ts_time_scaler_set_override", h, |t| Ok(t.set_override(fraction)?))
+    op::set_override("ts_time_scaler_set_override", h, fraction)
 }
 
 /// Installs speed caps over `s` given per cell: `ṡ ≤ caps[k]` [1] for `s` in the k-th of `n`
@@ -357,11 +361,8 @@ pub unsafe extern "C" fn ts_time_scaler_set_override(h: *mut TsTimeScaler, fract
 /// `h` must be NULL or a live handle; `caps` NULL or valid for `n` values.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_set_caps(h: *mut TsTimeScaler, caps: *const f64, n: usize) -> TsStatus {
-    guard("ts_time_scaler_set_caps", || {
-        let h = deref_mut(h, "h")?;
-        let cells = SpeedCaps::from_cells(h.inner.config().duration, slice(caps, n, "caps")?.to_vec())?;
-        h.inner.set_caps(&cells)?;
-        Ok(TS_OK)
+    op::set_caps("ts_time_scaler_set_caps", h, |s| {
+        Ok(SpeedCaps::from_cells(s.inner.config().duration, slice(caps, n, "caps")?.to_vec())?)
     })
 }
 
@@ -371,7 +372,7 @@ pub unsafe extern "C" fn ts_time_scaler_set_caps(h: *mut TsTimeScaler, caps: *co
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_pause(h: *mut TsTimeScaler) -> TsStatus {
-    on_scaler("ts_time_scaler_pause", h, |t| Ok(t.pause()?))
+    op::pause("ts_time_scaler_pause", h)
 }
 
 /// `ts_tracking_resume` for a time scaler.
@@ -380,7 +381,7 @@ pub unsafe extern "C" fn ts_time_scaler_pause(h: *mut TsTimeScaler) -> TsStatus 
 /// `h` must be NULL or a live handle.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_resume(h: *mut TsTimeScaler) -> TsStatus {
-    on_scaler("ts_time_scaler_resume", h, |t| Ok(t.resume()?))
+    op::resume("ts_time_scaler_resume", h)
 }
 
 /// `ts_tracking_stop` for a time scaler.
@@ -389,12 +390,7 @@ pub unsafe extern "C" fn ts_time_scaler_resume(h: *mut TsTimeScaler) -> TsStatus
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_stop(h: *mut TsTimeScaler, out: *mut TsStopReport) -> TsStatus {
-    guard("ts_time_scaler_stop", || {
-        let out = non_null(out, "out")?;
-        let report = deref_mut(h, "h")?.inner.stop()?;
-        out.write(report.into());
-        Ok(TS_OK)
-    })
+    op::stop("ts_time_scaler_stop", h, out)
 }
 
 /// `ts_tracking_progress` for a time scaler.
@@ -403,11 +399,7 @@ pub unsafe extern "C" fn ts_time_scaler_stop(h: *mut TsTimeScaler, out: *mut TsS
 /// `h` must be NULL or a live handle; `out` NULL or writable.
 #[no_mangle]
 pub unsafe extern "C" fn ts_time_scaler_progress(h: *const TsTimeScaler, out: *mut TsProgress) -> TsStatus {
-    guard("ts_time_scaler_progress", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.progress().into());
-        Ok(TS_OK)
-    })
+    op::progress("ts_time_scaler_progress", h, out)
 }
 
 /// `ts_tracking_speed_factor` for a time scaler.
@@ -420,9 +412,39 @@ pub unsafe extern "C" fn ts_time_scaler_speed_factor(
     unit: TsSpeedFactorUnit,
     out: *mut f64,
 ) -> TsStatus {
-    guard("ts_time_scaler_speed_factor", || {
-        let out = non_null(out, "out")?;
-        out.write(deref(h, "h")?.inner.speed_factor(to_unit(unit)?));
-        Ok(TS_OK)
-    })
+    op::speed_factor("ts_time_scaler_speed_factor", h, unit, out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trajscale::{Policy, ScalerConfig};
+
+    /// The field names of `Name { a: 1, b: 2 }` (a derived `Debug` of plain values).
+    fn debug_fields(debug: &str) -> Vec<String> {
+        let body = debug.split_once('{').expect("a struct").1.trim_end_matches(['}', ' ']);
+        body.split(", ").map(|f| f.split_once(':').expect("name: value").0.trim().to_owned()).collect()
+    }
+
+    /// The field names of `typedef struct name { ... } name;` in the committed header.
+    fn header_fields(name: &str) -> Vec<String> {
+        let header = include_str!("../include/trajscale.h");
+        let start = header.find(&format!("typedef struct {name} {{")).expect("the struct is in the header");
+        let body = &header[start..start + header[start..].find(&format!("}} {name};")).unwrap()];
+        let code = body.lines().map(str::trim).filter(|l| l.ends_with(';'));
+        code.map(|l| l.trim_end_matches(';').rsplit(' ').next().unwrap().to_owned()).collect()
+    }
+
+    /// The C structs of the header have the core's fields, by name and in order (the conversions
+    /// are exhaustive, so a field the core adds fails to compile; this checks the header too).
+    #[test]
+    fn the_header_mirrors_the_cores_progress_and_stop_report() {
+        let cfg = ScalerConfig {
+            rate: trajscale::RateMode::from_keys(None, Some(2.0), Some(20.0)).unwrap(),
+            ..ScalerConfig::new(2.0, 0.1, Policy::default())
+        };
+        let mut scaler = TimeScaler::new(cfg).unwrap();
+        assert_eq!(debug_fields(&format!("{:?}", scaler.progress())), header_fields("TsProgress"));
+        assert_eq!(debug_fields(&format!("{:?}", scaler.stop().unwrap())), header_fields("TsStopReport"));
+    }
 }
