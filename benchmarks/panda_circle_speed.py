@@ -5,10 +5,11 @@ measured at the tool in mm.
 
 Engines, each on the same URDF, controller law and scaler:
 
-(a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by RK4
-    (``[sim] integrator = "rk4"``, substeps ``"auto"``) and, as a second row, by semi-implicit
-    Euler with implicit joint damping (``"implicit_euler"``); viscous and smoothed Coulomb
-    friction in the plant;
+(a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by the
+    default (``[sim] integrator = "auto"``: the Rosenbrock method with implicit joint damping
+    and error-controlled steps, the plant having friction), by RK4 (``"rk4"``, substeps
+    ``"auto"``: 2 steps per period here) and by semi-implicit Euler with implicit joint damping
+    (``"implicit_euler"``); viscous and smoothed Coulomb friction in the plant;
 (b) MuJoCo (``mujoco`` from PyPI) stepping the URDF at 1 ms with ``implicitfast`` and with
     ``RK4``, the controller written in Python (computed torque on MuJoCo's own ``M(q)`` and
     bias, triple pole at 10 rad/s, clamped integral, torque limits), the same trajscale scaler
@@ -20,7 +21,7 @@ Engines, each on the same URDF, controller law and scaler:
     friction, the tool point from ``updateFramePlacement``.
 
 Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
-engine's ratio to trajscale's RK4 row. The Python loops run ``--python-seconds`` of the motion
+engine's ratio to trajscale's default row. The Python loops run ``--python-seconds`` of the motion
 (their cost per tick does not depend on how far the motion is).
 Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--python-seconds 2] [--json]``.
 """
@@ -71,7 +72,8 @@ class Loop:
 
     def scaler(self):
         sc = self.settings["scaler"]
-        policy = ts.SemiConstant(sc["e1"], sc["e2"], sc["speedup"], sc["slowdown"])
+        p = sc["policy"]
+        policy = ts.SemiConstant(p["e1"], p["e2"], p["speedup"], p["slowdown"])
         timer = ts.TimeScaler(self.path.duration, sc["t_check"], policy, initial_check=sc["initial_check"])
         return ts.TrackingScaler(self.path, timer, ts.TaskError(self.model.frame_point(self.tool), 0.1))
 
@@ -169,7 +171,7 @@ def main() -> None:
     ap.add_argument("--python-seconds", type=float, default=2.0, help="simulated time of the Python loops [s]")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
-    rows = {"trajscale rk4": ours(args.repeat, "rk4"), "trajscale implicit_euler": ours(args.repeat, "implicit_euler")}
+    rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
@@ -179,12 +181,12 @@ def main() -> None:
             rows[name] = run()
         except ImportError as e:
             rows[name] = {"missing": str(e)}
-    base = rows["trajscale rk4"]
+    base = rows["trajscale auto"]
     for row in rows.values():
         if "wall_s" in row:
             row["real_time_factor"] = row["simulated_s"] / row["wall_s"]
             row["us_per_tick"] = row["wall_s"] / row["ticks"] * 1e6
-            row["trajscale_rk4_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
+            row["trajscale_auto_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
     if args.json:
         print(json.dumps(rows, indent=2))
         return
@@ -196,7 +198,7 @@ def main() -> None:
         version = f" {row['version']}" if "version" in row else ""
         print(
             f"  {name + version:26s} {row['real_time_factor']:8.1f}x real time, {row['us_per_tick']:7.2f} µs per tick,"
-            f" trajscale rk4 is {row['trajscale_rk4_over_this']:6.2f}x this"
+            f" trajscale auto is {row['trajscale_auto_over_this']:6.2f}x this"
         )
 
 
