@@ -3,6 +3,7 @@ end), at most a size limit, as UTF-8 text. The one place the package opens a fil
 
 from __future__ import annotations
 
+import hashlib
 import os
 import stat
 
@@ -14,9 +15,9 @@ class FileError(ValueError):
     """A file cannot be read as text; the message names it and says why, on one line."""
 
 
-def read_text(path: str | os.PathLike[str], *, limit: int = MAX_BYTES, what: str = "file") -> str:
-    """The UTF-8 text of the regular file at ``path`` (at most ``limit`` bytes); ``what`` names the
-    kind of file in messages. Raises :class:`FileError`."""
+def read_bytes(path: str | os.PathLike[str], *, limit: int = MAX_BYTES, what: str = "file") -> bytes:
+    """The bytes of the regular file at ``path`` (at most ``limit``); ``what`` names the kind of
+    file in messages. Raises :class:`FileError`."""
     name = os.fspath(path)
     try:
         # O_NONBLOCK: opening a FIFO must not wait for a writer; the type is checked right after.
@@ -39,8 +40,30 @@ def read_text(path: str | os.PathLike[str], *, limit: int = MAX_BYTES, what: str
                 raise FileError(f"{name}: is larger than {limit >> 20} MiB, the most trajscale reads")
     finally:
         os.close(fd)
-    data = b"".join(chunks)
+    return b"".join(chunks)
+
+
+def read_text(path: str | os.PathLike[str], *, limit: int = MAX_BYTES, what: str = "file") -> str:
+    """The UTF-8 text of the regular file at ``path`` (at most ``limit`` bytes); ``what`` names the
+    kind of file in messages. Raises :class:`FileError`."""
+    data = read_bytes(path, limit=limit, what=what)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as err:
-        raise FileError(f"{name}: is not UTF-8 text (byte {err.start})") from None
+        raise FileError(f"{os.fspath(path)}: is not UTF-8 text (byte {err.start})") from None
+
+
+def digest(path: str | os.PathLike[str]) -> str:
+    """The SHA-256 of the file at ``path`` (hex), or why it cannot be read (the run that reads it
+    then fails with its own message): what a resumed output compares."""
+    try:
+        return hashlib.sha256(read_bytes(path)).hexdigest()
+    except FileError as err:
+        return f"unreadable ({str(err).removeprefix(os.fspath(path) + ': ')})"
+
+
+def inputs(scenario, run: str) -> dict[str, str]:
+    """The SHA-256 (:func:`digest`) of each file run ``run`` of ``scenario`` reads besides the
+    scenario (its URDF, CSV path, pose CSV), by key path: with the resolved settings, what makes
+    a resumed sweep or study the same problem."""
+    return {key: digest(path) for key, path in scenario.files(run)}

@@ -18,7 +18,7 @@ from typing import Any, Iterable, Iterator
 
 from tqdm import tqdm
 
-from trajscale import backends, options, stretched
+from trajscale import backends, files, options, stretched
 from trajscale import scenario as scenarios
 from trajscale.backends import Backend
 from trajscale.batch import threads_for
@@ -147,7 +147,7 @@ def run(
 def _run_locked(loaded: scenarios.Scenario, base_name: str, grid: dict[str, list[Any]], folder: Path, out: str | Path, metric: str, threads: int, progress: bool, echo: bool, backend: Backend, fail_fast: bool) -> list[dict[str, Any]]:
     """:func:`run` once the output folder is locked."""
     results_path = folder / "results.jsonl"
-    check_problem(folder / PROBLEM, {"run": base_name, "settings": scenarios.settings(loaded, base_name)}, results_path)
+    check_problem(folder / PROBLEM, problem(loaded, base_name), results_path)
     done = {_key(r["params"]) for r in read_results(results_path)}
     total = size(grid)
     todo = total - sum(1 for p in combinations(grid) if _key(p) in done) if done else total
@@ -203,9 +203,15 @@ def estimate(loaded: scenarios.Scenario, run_name: str, count: int, threads: int
     return ""
 
 
+def problem(loaded: scenarios.Scenario, run_name: str) -> dict[str, Any]:
+    """What a resumed sweep must share with the one in its folder: the run, its resolved settings
+    and the contents of the files they name (:func:`trajscale.files.inputs`)."""
+    return {"run": run_name, "settings": scenarios.settings(loaded, run_name), "files": files.inputs(loaded, run_name)}
+
+
 def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
-    """Refuses to add to ``results`` if they are of another problem than ``problem`` (the run and
-    its resolved settings, as in ``path``); records ``problem`` in ``path`` otherwise."""
+    """Refuses to add to ``results`` if they are of another problem than ``problem`` (as in
+    ``path``, see :func:`problem`); records ``problem`` in ``path`` otherwise."""
     wanted = json.loads(dumps(problem))
     if path.is_file():
         try:
@@ -213,13 +219,26 @@ def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
         except ValueError:
             stored = None
         if stored != wanted:
-            differ = sorted(k for k in wanted["settings"] if not isinstance(stored, dict) or stored.get("settings", {}).get(k) != wanted["settings"][k])
-            what = f"the run ({stored.get('run')} here)" if isinstance(stored, dict) and stored.get("run") != wanted["run"] else f"settings ({', '.join(differ) or 'all'})"
-            raise SweepError(f"--out {path.parent}: holds a sweep of another problem ({what} differ from the scenario's); use another --out")
+            raise SweepError(f"--out {path.parent}: holds a sweep of another problem ({_difference(stored, wanted)}); use another --out")
     elif results.is_file() and results.stat().st_size > 0:
         raise SweepError(f"--out {path.parent}: holds results of an unknown problem (no {PROBLEM}); use another --out")
     else:
         write_atomic(path, dumps(problem, indent=1) + "\n")
+
+
+def _difference(stored: Any, wanted: dict[str, Any]) -> str:
+    """What differs between a stored problem and the wanted one, for the refusal."""
+    if not isinstance(stored, dict):
+        return f"{PROBLEM} is not readable"
+    if stored.get("run") != wanted["run"]:
+        return f"the run ({stored.get('run')} here) differs from the scenario's"
+    settings = stored.get("settings") if isinstance(stored.get("settings"), dict) else {}
+    differ = sorted(k for k in wanted["settings"] if settings.get(k) != wanted["settings"][k])
+    if differ or settings != wanted["settings"]:
+        return f"settings ({', '.join(differ) or 'all'}) differ from the scenario's"
+    before = stored.get("files") if isinstance(stored.get("files"), dict) else {}
+    changed = sorted(k for k in {*before, *wanted["files"]} if before.get(k) != wanted["files"].get(k))
+    return f"the contents of {', '.join(changed) or 'its files'} changed since it ran"
 
 
 def read_results(path: Path) -> list[dict[str, Any]]:

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Sequence
 
-from trajscale import backends, options, stretched, unknowns
+from trajscale import backends, files, options, stretched, unknowns
 from trajscale import journal as journals
 from trajscale import scenario as scenarios
 from trajscale._core import SCALER_KEYS
@@ -108,6 +108,19 @@ def check_space(scenario: Scenario, run: str, space: dict[str, Dimension]) -> No
                     errors.append(err)
             if len(errors) == len(rows):
                 raise _spec_error("--space", dimension.spec, str(errors[0]).removeprefix(f"{scenario.source}: "))
+        _check_whole(scenario, run, dimension)
+
+
+def _check_whole(scenario: Scenario, run: str, dimension: Dimension) -> None:
+    """A continuous range over a whole-number setting (a sample count) would draw fractions that
+    every trial refuses: refused here, naming the grammar that fits."""
+    if dimension.choices or not (dimension.low.is_integer() and dimension.high.is_integer()) or dimension.low == dimension.high:
+        return
+    try:
+        scenario.check(run, [{dimension.key: dimension.low + 0.5}])
+    except ScenarioError as err:
+        if "whole number" in str(err):
+            raise _spec_error("--space", dimension.spec, f"`{dimension.key}` is a whole number: give lo:hi:n (n values) or a list a,b,c") from None
 
 
 def _range(spec: str, key: str, text: str) -> Dimension:
@@ -189,8 +202,9 @@ class Problem:
         return scenarios.settings(self.scenario, self.run)
 
     def fingerprint(self) -> dict[str, Any]:
-        """What a resumed study must share with the one in the journal."""
-        return json.loads(dumps({"settings": self.settings(), "space": [[d.key, d.low, d.high, d.log, list(d.choices)] for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
+        """What a resumed study must share with the one in the journal (with the contents of the
+        files the run reads)."""
+        return json.loads(dumps({"settings": self.settings(), "files": files.inputs(self.scenario, self.run), "space": [[d.key, d.low, d.high, d.log, list(d.choices)] for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
 
     def score(self, summaries: list[dict[str, Any]]) -> dict[str, Any]:
         """The worst case over the points: objectives (travel time, metric) and constraint

@@ -150,6 +150,11 @@ impl Scenario {
         serde_json::to_string(&run.settings).map_err(|e| ScenarioError::new_err(e.to_string()))
     }
 
+    /// The files run `run` reads besides the scenario: `[(key path, resolved file)]`.
+    fn files(&self, run: &str) -> PyResult<Vec<(String, std::path::PathBuf)>> {
+        self.inner.files(run).map_err(to_py)
+    }
+
     /// Unit of run `run`'s error: `%`, `mm` or `deg`.
     fn unit(&self, run: &str) -> PyResult<&'static str> {
         Ok(scenario::unit_label(&self.inner.find(run).map_err(to_py)?.settings))

@@ -166,6 +166,12 @@ impl Scenario {
     pub fn resolve(&self, file: &str) -> PathBuf {
         self.base_dir.join(file)
     }
+
+    /// The files run `run` reads besides the scenario, as `(key path, resolved file)`.
+    pub fn files(&self, run: &str) -> Result<Vec<(String, PathBuf)>> {
+        let run = self.find(run)?;
+        Ok(run.settings.files().into_iter().map(|(key, file)| (key.to_string(), self.resolve(file))).collect())
+    }
 }
 
 impl Run {

@@ -506,10 +506,9 @@ impl serde::de::Visitor<'_> for SubstepsVisitor {
     }
 
     fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SubstepsSpec, E> {
-        if v.is_finite() && v.fract() == 0.0 && (0.0..=1e15).contains(&v) {
-            self.visit_u64(v as u64)
-        } else {
-            Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+        match trajscale::whole::of_f64(v) {
+            Some(v) => self.visit_u64(v),
+            None => Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {}", shown(v)))),
         }
     }
 }
@@ -604,6 +603,20 @@ pub(crate) fn choice(key: &str, v: &str, names: &[&str]) -> KeyResult<()> {
 }
 
 impl Settings {
+    /// The files these settings name, as `(key path, file as written)`: what a run reads
+    /// besides the scenario (a resumed sweep or study must see the same bytes).
+    pub fn files(&self) -> Vec<(&'static str, &str)> {
+        let cartesian = self.path.cartesian.as_ref().and_then(|c| c.file.as_deref());
+        [
+            ("robot.urdf", self.robot.urdf.as_deref()),
+            ("path.csv.file", self.path.csv.as_ref().map(|c| c.file.as_str())),
+            ("path.cartesian.file", cartesian),
+        ]
+        .into_iter()
+        .filter_map(|(key, file)| Some((key, file?)))
+        .collect()
+    }
+
     /// Checks every value's range (checks that need the robot or the path come when they are built).
     pub(crate) fn validate(&self) -> KeyResult<()> {
         self.robot.validate().map_err(|e| e.under("robot"))?;
@@ -852,6 +865,7 @@ impl PlantSpec {
             at_least("sensor.dropout[0]", from, 0.0)?;
             finite("sensor.dropout[1]", to)?;
             if !(to > from) {
+                let (from, to) = (shown(from), shown(to));
                 return Err(KeyError::new("sensor.dropout[1]", format!("must be after dropout[0] = {from}, got {to}")));
             }
         }

@@ -105,8 +105,13 @@ impl Error {
 /// name, a parser's view of the document), which must not make the message unbounded.
 const MAX_REASON: usize = 600;
 
-/// `reason` on one line (control characters become spaces), cut to [`MAX_REASON`] characters.
+/// Digits beyond which a number of a reason is written in exponent form.
+const LONG_NUMBER: usize = 24;
+
+/// `reason` on one line (control characters become spaces), its numbers written out in full
+/// (`{}` of `1e300` has 301 digits) in exponent form, cut to [`MAX_REASON`] characters.
 fn one_short_line(reason: String) -> String {
+    let reason = compact_numbers(reason);
     if reason.len() <= MAX_REASON && !reason.chars().any(char::is_control) {
         return reason;
     }
@@ -115,6 +120,40 @@ fn one_short_line(reason: String) -> String {
         line.push_str("...");
     }
     line
+}
+
+/// `text` with each number of more than [`LONG_NUMBER`] digits (as `f64`'s `Display` writes
+/// huge and tiny values) in exponent form: `-1000…0` → `-1e300`, `0.000…01` → `1e-300`.
+fn compact_numbers(text: String) -> String {
+    let bytes = text.as_bytes();
+    let is_digit = |i: usize| bytes.get(i).is_some_and(u8::is_ascii_digit);
+    let (mut out, mut copied, mut i) = (String::new(), 0, 0);
+    while i < bytes.len() {
+        let starts =
+            is_digit(i) && (i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || b"._".contains(&bytes[i - 1])));
+        if !starts {
+            i += 1;
+            continue;
+        }
+        let mut end = i;
+        while is_digit(end) || (bytes.get(end) == Some(&b'.') && is_digit(end + 1)) {
+            end += 1;
+        }
+        let start = if i > 0 && bytes[i - 1] == b'-' { i - 1 } else { i };
+        if end - i > LONG_NUMBER {
+            if let Ok(v) = text[start..end].parse::<f64>() {
+                out.push_str(&text[copied..start]);
+                out.push_str(&format!("{v:e}"));
+                copied = end;
+            }
+        }
+        i = end;
+    }
+    if copied == 0 {
+        return text;
+    }
+    out.push_str(&text[copied..]);
+    out
 }
 
 /// Shorthand for results carrying [`Error`].
@@ -152,5 +191,23 @@ pub(crate) fn check_positive(field: &'static str, value: f64) -> Result<()> {
         Ok(())
     } else {
         Err(Error::invalid(field, format!("must be finite and > 0, got {value}")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::compact_numbers;
+
+    #[test]
+    fn huge_and_tiny_numbers_of_a_reason_are_written_in_exponent_form() {
+        let text = |v: f64| format!("must be in (0, 1], got {v}.");
+        assert_eq!(compact_numbers(text(1e300)), "must be in (0, 1], got 1e300.");
+        assert_eq!(compact_numbers(text(-1e300)), "must be in (0, 1], got -1e300.");
+        assert_eq!(compact_numbers(text(1e-300)), "must be in (0, 1], got 1e-300.");
+        assert_eq!(compact_numbers(text(-2.5e-200)), "must be in (0, 1], got -2.5e-200.");
+        // Short numbers, names with digits and whole numbers up to 2^64 stay as written.
+        for kept in ["got 0.77 at joint2", "e1 = 1, got 18446744073709551615", "link_123456789012345678901234567 is"] {
+            assert_eq!(compact_numbers(kept.to_string()), kept);
+        }
     }
 }

@@ -9,7 +9,7 @@
 
 //
 // Layers, each using only the ones before it (`tests/layers.rs` enforces it):
-// algorithm (error, path, time_scaler, speed_aware, tracking, nearest, metric) → models (robot) →
+// algorithm (error, path, time_scaler, speed_aware, tracking, nearest, metric, whole) → models (robot) →
 // controllers (controller) → reference sources (source) → simulation (sim) → presets.
 
 // Algorithm.
@@ -22,6 +22,7 @@ mod rate_profile;
 mod speed_aware;
 mod time_scaler;
 mod tracking;
+pub mod whole;
 // Models.
 pub mod robot;
 // Controllers.

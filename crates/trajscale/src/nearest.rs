@@ -22,7 +22,9 @@ pub struct NearestConfig {
     /// How far ahead of `s_c` the search may go [s] (infinite: the rest of the path).
     #[serde(serialize_with = "infinite_as_none", deserialize_with = "none_as_infinite")]
     pub ahead: f64,
-    /// Number of grid samples over the path (in `2..=NearestConfig::MAX_SAMPLES`).
+    /// Number of grid samples over the path (in `2..=NearestConfig::MAX_SAMPLES`; a file may
+    /// write it as an integer-valued float, as grids give).
+    #[serde(deserialize_with = "crate::whole::usize")]
     pub samples: usize,
 }
 

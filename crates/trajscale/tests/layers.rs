@@ -8,7 +8,18 @@ use std::path::{Path, PathBuf};
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "algorithm",
-        &["error", "governor", "metric", "nearest", "path", "rate_profile", "speed_aware", "time_scaler", "tracking"],
+        &[
+            "error",
+            "governor",
+            "metric",
+            "nearest",
+            "path",
+            "rate_profile",
+            "speed_aware",
+            "time_scaler",
+            "tracking",
+            "whole",
+        ],
     ),
     ("models", &["robot"]),
     ("controllers", &["controller"]),

@@ -1,0 +1,205 @@
+"""Issue 18, sweeps and studies from the command line: whole-number settings take the
+integer-valued floats that grids and spaces give (they were refused as "floating point `200.0`,
+expected usize"); a resumed sweep or study is the same problem, the contents of the files its
+scenario names included (an edited CSV path was mixed with the old results); Ctrl-C stops a
+sweep at once and the same command resumes it."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+import trajscale as ts
+from trajscale import sweep
+
+TRAJSCALE = str(Path(sys.executable).with_name("trajscale"))
+pytest.importorskip("pyarrow")
+
+
+def cli(*argv, timeout=120):
+    return subprocess.run([TRAJSCALE, *map(str, argv)], capture_output=True, text=True, timeout=timeout)
+
+
+def one_line(stderr: str) -> str:
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+def results(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "results.jsonl").read_text().splitlines()]
+
+
+# ---- whole numbers from grids and spaces -----------------------------------------------------
+
+
+def test_a_sweep_grid_of_integer_valued_floats_sets_whole_number_settings(tmp_path):
+    out = tmp_path / "s"
+    run = cli("sweep", "paper_sim2", "--run", "nearest", "--grid", "scaler.nearest.samples=200.0,300", "--grid", "sim.substeps=2.0", "--out", out, "--no-progress")
+    assert run.returncode == 0, run.stderr
+    rows = {r["params"]["scaler.nearest.samples"]: r for r in results(out)}
+    assert set(rows) == {200.0, 300}
+    # The reference: the same runs with the integers written as integers.
+    loaded = ts.scenario.builtin("paper_sim2")
+    for samples in (200, 300):
+        (expected,) = loaded.evaluate("nearest", [{"scaler.nearest.samples": samples, "sim.substeps": 2}], None, 1)
+        assert rows[samples]["travel_time"] == expected["travel_time"]
+        assert rows[samples]["max_error"] == expected["max_error"]
+    # 200 grid points are not 300: the setting did reach the run.
+    assert rows[200.0]["max_error"] != rows[300]["max_error"]
+
+
+@pytest.mark.parametrize(
+    "grid, key",
+    [("scaler.nearest.samples=200.5", "scaler.nearest.samples"), ("sim.substeps=2.5", "sim.substeps"), ("plant.sensor.seed=-1.0", "plant.sensor.seed"), ("path.paper_circle.samples=1e300", "path.paper_circle.samples")],
+)
+def test_a_fractional_whole_number_setting_is_one_line_naming_the_key(tmp_path, grid, key):
+    run = cli("sweep", "paper_sim2", "--run", "nearest", "--grid", grid, "--out", tmp_path / "s", "--no-progress")
+    assert run.returncode == 2
+    line = one_line(run.stderr)
+    assert line.startswith(f"trajscale sweep: error: --grid {key}: {key}: must be") and "whole number" in line, line
+
+
+def test_a_tune_space_of_whole_numbers_sets_them(tmp_path):
+    pytest.importorskip("optuna")
+    out = tmp_path / "t"
+    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", "scaler.nearest.samples=200:400:3", "--space", "sim.substeps=1:2:2", "--trials", 3, "--batch", 3, "--out", out, "--no-progress")
+    assert run.returncode == 0, run.stderr
+    import csv
+
+    with open(out / "trials.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3
+    loaded = ts.scenario.builtin("paper_sim2")
+    for row in rows:
+        samples, substeps = float(row["scaler.nearest.samples"]), float(row["sim.substeps"])
+        assert samples in (200.0, 300.0, 400.0) and substeps in (1.0, 2.0)
+        # The reference: the run with the integers written as integers.
+        (expected,) = loaded.evaluate("nearest", [{"scaler.nearest.samples": int(samples), "sim.substeps": int(substeps)}], None, 1)
+        assert float(row["max_error_2nd_half"]) == expected["max_error_2nd_half"], row
+
+
+def test_a_continuous_tune_range_over_a_whole_number_is_refused_naming_the_grammar(tmp_path):
+    pytest.importorskip("optuna")
+    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", "scaler.nearest.samples=200:400", "--trials", 3, "--out", tmp_path / "t", "--no-progress")
+    assert run.returncode == 2
+    assert one_line(run.stderr) == "trajscale tune: error: --space `scaler.nearest.samples=200:400`: `scaler.nearest.samples` is a whole number: give lo:hi:n (n values) or a list a,b,c"
+
+
+# ---- the resume key covers the files a scenario names ------------------------------------------
+
+CSV_SCENARIO = """
+name = "csv_sweep"
+[robot]
+name = "positioning_tool"
+[path.csv]
+file = "path.csv"
+[error]
+space = "joint"
+unit = "deg"
+[scaler]
+t_check = 0.05
+[scaler.policy]
+kind = "semi_constant"
+e1 = 0.5
+e2 = 2.0
+[[runs]]
+name = "scaled"
+timing = "error"
+"""
+
+
+def csv_rows(end: float) -> str:
+    return "".join(f"{t}, {0.3 * t / 2 * end}, {-0.2 * t / 2 * end}\n" for t in (0.0, 0.5, 1.0, 1.5, 2.0))
+
+
+def test_a_sweep_refuses_to_resume_after_its_csv_path_was_edited_and_resumes_once_restored(tmp_path):
+    (tmp_path / "s.toml").write_text(CSV_SCENARIO)
+    (tmp_path / "path.csv").write_text(csv_rows(1.0))
+    out = tmp_path / "out"
+    first = cli("sweep", tmp_path / "s.toml", "--grid", "t_check=0.05", "--out", out, "--no-progress")
+    assert first.returncode == 0, first.stderr
+    before = results(out)
+    (tmp_path / "path.csv").write_text(csv_rows(2.0))  # the same settings, another path
+    again = cli("sweep", tmp_path / "s.toml", "--grid", "t_check=0.05,0.1", "--out", out, "--no-progress")
+    assert again.returncode == 2
+    line = one_line(again.stderr)
+    assert f"--out {out}: holds a sweep of another problem (the contents of path.csv.file changed since it ran)" in line, line
+    assert results(out) == before  # refused: nothing added, nothing lost
+    (tmp_path / "path.csv").write_text(csv_rows(1.0))
+    resumed = cli("sweep", tmp_path / "s.toml", "--grid", "t_check=0.05,0.1", "--out", out, "--no-progress")
+    assert resumed.returncode == 0, resumed.stderr
+    assert results(out)[:1] == before and len(results(out)) == 2
+
+
+def test_a_study_refuses_to_resume_after_its_urdf_was_edited(tmp_path):
+    pytest.importorskip("optuna")
+    text = (Path(ts.__file__).parent / "data" / "robots" / "ur5.urdf").read_text()
+    (tmp_path / "arm.urdf").write_text(text)
+    scenario = (Path(ts.__file__).parent / "scenarios" / "ur5_pick_place.toml").read_text()
+    scenario = scenario.replace('name = "ur5"                     # tool frame tool0 (robots.toml)', 'urdf = "arm.urdf"\ntool_frame = "tool0"')
+    assert 'urdf = "arm.urdf"' in scenario
+    (tmp_path / "s.toml").write_text(scenario)
+    out = tmp_path / "t"
+    def tune(trials):
+        return cli("tune", tmp_path / "s.toml", "--run", "semi_constant", "--space", "t_check=0.02:0.2", "--trials", trials, "--batch", 1, "--out", out, "--no-progress")
+
+    first = tune(1)
+    assert first.returncode == 0, first.stderr
+    (tmp_path / "arm.urdf").write_text(text.replace("<robot ", "<!-- edited -->\n<robot ", 1))
+    again = tune(2)
+    assert again.returncode == 2
+    assert "holds a study of another problem (files differ)" in one_line(again.stderr)
+
+
+def test_an_unreadable_named_file_is_part_of_the_key_not_a_crash(tmp_path):
+    (tmp_path / "s.toml").write_text(CSV_SCENARIO)
+    loaded = ts.scenario.load(tmp_path / "s.toml")
+    assert ts.files.inputs(loaded, "scaled") == {"path.csv.file": "unreadable (cannot be read: no such file or directory)"}
+    (tmp_path / "path.csv").write_text(csv_rows(1.0))
+    import hashlib
+
+    assert ts.files.inputs(loaded, "scaled") == {"path.csv.file": hashlib.sha256(csv_rows(1.0).encode()).hexdigest()}
+
+
+# ---- Ctrl-C ----------------------------------------------------------------------------------
+
+
+def test_ctrl_c_stops_a_large_sweep_at_once_and_the_same_command_resumes_it(tmp_path):
+    out = tmp_path / "s"
+    argv = [TRAJSCALE, "sweep", "paper_sim2", "--grid", "t_check=0.02:0.2:40", "--grid", "e1=0.1:0.5:40", "--threads", "1", "--out", str(out), "--no-progress"]
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        # wait until a first chunk of results is written
+        while not ((out / "results.jsonl").is_file() and (out / "results.jsonl").stat().st_size) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        try:
+            _, stderr = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            pytest.fail("sweep still running 30 s after Ctrl-C")
+        took = time.monotonic() - sent
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 130
+    assert one_line(stderr) == "trajscale sweep: interrupted"
+    print(f"stopped {took:.2f} s after SIGINT")
+    done = results(out)
+    assert 0 < len(done) < 1600
+    # What was written is whole, and every point once.
+    keys = [json.dumps(r["params"], sort_keys=True) for r in done]
+    assert len(set(keys)) == len(keys)
+    # The rerun of a sub-grid that holds the done points adds only the missing ones.
+    loaded = ts.scenario.builtin("paper_sim2")
+    grid = sweep.parse_grid(["t_check=0.02:0.2:40", "e1=0.1:0.5:40"])
+    first = [p for p in sweep.combinations(grid)][: len(done) + 3]
+    assert [r["params"] for r in done] == first[: len(done)]  # written in grid order
+    (row,) = loaded.evaluate("scaled", [first[0]], None, 1)
+    assert done[0]["travel_time"] == row["travel_time"]
