@@ -4,6 +4,7 @@ expected usize"); a resumed sweep or study is the same problem, the contents of 
 scenario names included (an edited CSV path was mixed with the old results); Ctrl-C stops a
 sweep at once and the same command resumes it."""
 
+import itertools
 import json
 import signal
 import subprocess
@@ -190,16 +191,20 @@ def test_ctrl_c_stops_a_large_sweep_at_once_and_the_same_command_resumes_it(tmp_
             proc.kill()
     assert proc.returncode == 130
     assert one_line(stderr) == "trajscale sweep: interrupted"
-    print(f"stopped {took:.2f} s after SIGINT")
+    # Within a second on an idle core; 5 s leaves room for a loaded 2-core machine, while a sweep
+    # that ignored the signal would go on for a minute.
+    assert took < 5.0, took
     done = results(out)
-    assert 0 < len(done) < 1600
-    # What was written is whole, and every point once.
-    keys = [json.dumps(r["params"], sort_keys=True) for r in done]
-    assert len(set(keys)) == len(keys)
-    # The rerun of a sub-grid that holds the done points adds only the missing ones.
-    loaded = ts.scenario.builtin("paper_sim2")
     grid = sweep.parse_grid(["t_check=0.02:0.2:40", "e1=0.1:0.5:40"])
-    first = [p for p in sweep.combinations(grid)][: len(done) + 3]
-    assert [r["params"] for r in done] == first[: len(done)]  # written in grid order
-    (row,) = loaded.evaluate("scaled", [first[0]], None, 1)
-    assert done[0]["travel_time"] == row["travel_time"]
+    # What was written is whole: the first grid points, in order, each once.
+    assert 0 < len(done) < sweep.size(grid)
+    assert [r["params"] for r in done] == list(itertools.islice(sweep.combinations(grid), len(done)))
+    # A rerun into the same folder adds only the points not done: here the first 50 of the grid.
+    first = dict(grid, e1=grid["e1"][:25], t_check=grid["t_check"][:2])
+    again = sweep.run("paper_sim2", first, out, threads=1, progress=False, echo=False)
+    assert results(out)[: len(done)] == done
+    keys = [json.dumps(r["params"], sort_keys=True) for r in again]
+    assert len(set(keys)) == len(keys) == len(done) + sum(1 for p in sweep.combinations(first) if p not in [r["params"] for r in done])
+    # The reference for a resumed point: the same run on its own.
+    (row,) = ts.scenario.builtin("paper_sim2").evaluate("scaled", [again[-1]["params"]], None, 1)
+    assert again[-1]["max_error"] == row["max_error"]

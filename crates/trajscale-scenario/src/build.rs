@@ -180,8 +180,16 @@ impl Robot {
     pub(crate) fn plant(&self, spec: &PlantSpec, mass: f64) -> KeyResult<Box<dyn Dynamics>> {
         let (viscous, coulomb) = match (&self.model, spec.friction.urdf) {
             (Model::Urdf { model, .. }, true) => {
+                // The URDF's `<dynamics>`, each part replaced where the settings give it.
                 let dynamics = model.joint_dynamics();
-                (dynamics.iter().map(|d| d.damping).collect(), dynamics.iter().map(|d| d.friction).collect())
+                let damping = dynamics.iter().map(|d| d.damping).collect();
+                let friction = dynamics.iter().map(|d| d.friction).collect();
+                let part = |key, given: &Option<Vec<f64>>, urdf| match given {
+                    Some(v) => per_joint(key, Some(v.as_slice()), self.dof),
+                    None => Ok(urdf),
+                };
+                let viscous = part("plant.friction.viscous", &spec.friction.viscous, damping)?;
+                (viscous, part("plant.friction.coulomb", &spec.friction.coulomb, friction)?)
             }
             (Model::Paper, true) => {
                 return Err(KeyError::new("plant.friction", "\"urdf\" needs a URDF robot; give viscous and coulomb"))

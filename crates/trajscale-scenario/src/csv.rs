@@ -21,9 +21,44 @@ pub fn parse_csv_path(text: &str, dof: usize) -> Result<PiecewisePath, (usize, S
     if dof == 0 {
         return Err((0, "the robot has no joints".into()));
     }
+    let widths = [dof + 1, 2 * dof + 1, 3 * dof + 1];
+    let expected = |n: usize| {
+        format!(
+            "has {n} values; expected the time then {dof} positions, optionally {dof} velocities and {dof} accelerations ({}, {} or {} values)",
+            widths[0], widths[1], widths[2]
+        )
+    };
+    let Rows { times, values: rows, .. } = timed_rows(text, &widths, expected)?;
+    if times.len() < 2 {
+        return Err((0, format!("needs at least 2 rows of samples, has {}", times.len())));
+    }
+    let start = times[0];
+    let s: Vec<f64> = times.iter().map(|t| t - start).collect();
+    let column = |k: usize| -> Vec<f64> { rows.iter().flat_map(|r| r[k * dof..(k + 1) * dof].to_vec()).collect() };
+    let built = match rows[0].len() / dof {
+        1 => PiecewisePath::spline(&s, &column(0), dof, Boundary::Clamped),
+        2 => {
+            let dq = column(1);
+            let ddq = differentiate(&s, &dq, dof);
+            PiecewisePath::sampled(&s, &column(0), &dq, &ddq, dof)
+        }
+        _ => PiecewisePath::sampled(&s, &column(0), &column(1), &column(2), dof),
+    };
+    built.map_err(|e| (0, e.to_string()))
+}
+
+/// The numeric rows of a CSV text, as RFC 4180 allows: an optional UTF-8 byte-order mark, LF or
+/// CRLF line ends, blank lines and `#` comments skipped, an optional header (a first line with no
+/// number in it: a mixed line is an error naming its first non-number, never a header that hides
+/// a row). Each row has one of `widths` values (else the message of `expected(values)`), all
+/// finite, the first (the time) increasing. `Err` is `(row, message)`.
+pub(crate) fn timed_rows(
+    text: &str,
+    widths: &[usize],
+    expected: impl Fn(usize) -> String,
+) -> Result<Rows, (usize, String)> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut times = Vec::new();
-    let mut rows: Vec<Vec<f64>> = Vec::new();
+    let (mut numbers, mut times, mut rows) = (Vec::new(), Vec::new(), Vec::<Vec<f64>>::new());
     let mut width = None;
     for (index, line) in text.lines().enumerate() {
         let row = index + 1;
@@ -32,29 +67,16 @@ pub fn parse_csv_path(text: &str, dof: usize) -> Result<PiecewisePath, (usize, S
             continue;
         }
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-        // A first line with no number in it is the header; any other line is data (a mixed line is
-        // an error naming its first non-number, never a header that hides a row).
         if times.is_empty() && width.is_none() && cells.iter().all(|c| c.parse::<f64>().is_err()) {
             width = Some(cells.len());
             continue;
         }
-        let columns = cells.len() - 1;
-        if ![dof, 2 * dof, 3 * dof].contains(&columns) {
-            return Err((
-                row,
-                format!(
-                    "has {} values; expected the time then {dof} positions, optionally {dof} velocities and {dof} accelerations ({}, {} or {} values)",
-                    cells.len(),
-                    dof + 1,
-                    2 * dof + 1,
-                    3 * dof + 1
-                ),
-            ));
+        if !widths.contains(&cells.len()) {
+            return Err((row, expected(cells.len())));
         }
-        if let Some(w) = width {
-            if w != cells.len() {
-                return Err((row, format!("has {} values, the header has {w}", cells.len())));
-            }
+        if let Some(w) = width.filter(|w| *w != cells.len()) {
+            let what = if times.is_empty() { "the header has" } else { "the rows before have" };
+            return Err((row, format!("has {} values, {what} {w}", cells.len())));
         }
         width = Some(cells.len());
         let mut values = Vec::with_capacity(cells.len());
@@ -72,25 +94,21 @@ pub fn parse_csv_path(text: &str, dof: usize) -> Result<PiecewisePath, (usize, S
                 return Err((row, format!("time {t} is not after the previous row's {last} (times must increase)")));
             }
         }
+        numbers.push(row);
         times.push(t);
-        rows.push(values[1..].to_vec());
+        rows.push(values.split_off(1));
     }
-    if times.len() < 2 {
-        return Err((0, format!("needs at least 2 rows of samples, has {}", times.len())));
-    }
-    let start = times[0];
-    let s: Vec<f64> = times.iter().map(|t| t - start).collect();
-    let column = |k: usize| -> Vec<f64> { rows.iter().flat_map(|r| r[k * dof..(k + 1) * dof].to_vec()).collect() };
-    let built = match rows[0].len() / dof {
-        1 => PiecewisePath::spline(&s, &column(0), dof, Boundary::Clamped),
-        2 => {
-            let dq = column(1);
-            let ddq = differentiate(&s, &dq, dof);
-            PiecewisePath::sampled(&s, &column(0), &dq, &ddq, dof)
-        }
-        _ => PiecewisePath::sampled(&s, &column(0), &column(1), &column(2), dof),
-    };
-    built.map_err(|e| (0, e.to_string()))
+    Ok(Rows { numbers, times, values: rows })
+}
+
+/// The data rows of a CSV text ([`timed_rows`]).
+pub(crate) struct Rows {
+    /// Each row's line number (from 1).
+    pub numbers: Vec<usize>,
+    /// Each row's first value, the time [s].
+    pub times: Vec<f64>,
+    /// Each row's other values.
+    pub values: Vec<Vec<f64>>,
 }
 
 /// Derivative of sampled rows by central differences (one-sided at the ends).

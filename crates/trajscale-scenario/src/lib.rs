@@ -25,6 +25,7 @@ mod unknowns;
 pub use build::{shipped_robots, unit_label, Robot};
 pub use counts::MAX_SUBSTEPS;
 pub use csv::{parse_csv_path, read_csv_path};
+pub use pose_csv::parse_pose_csv;
 pub use error::{Error, Result};
 pub use files::{read_text, MAX_CSV_BYTES, MAX_SCENARIO_BYTES, MAX_URDF_BYTES};
 pub use load::{Run, Scenario, TimingKind, TIMINGS};

@@ -104,6 +104,7 @@ impl Scenario {
             None => Ok(Unknowns::default()),
         };
         let unknowns = unknowns.map_err(|e| e.under("unknowns").in_file(source))?;
+        friction_word_as_table(&mut table);
         let runs = match table.remove("runs") {
             Some(Value::Array(runs)) if !runs.is_empty() => runs,
             _ => return Err(Error::new(source, "runs", "needs at least one run ([[runs]] tables)")),
@@ -141,6 +142,7 @@ impl Scenario {
         let timing = parse_timing(&timing).map_err(|e| e.under(&prefix))?;
         let label = take_string(&mut own, "label").map_err(|e| e.under(&prefix))?.unwrap_or_else(|| name.clone());
         let mut merged = base.clone();
+        friction_word_as_table(&mut own);
         merge(&mut merged, own.clone());
         let settings = settings_of(&merged).map_err(|e| {
             if contains(&own, &e.key) {
@@ -186,6 +188,7 @@ impl Run {
         let (kinds, rest): (Vec<_>, Vec<_>) = overrides.iter().partition(|(k, _)| k.ends_with(".kind"));
         for (key, value) in kinds.into_iter().chain(rest) {
             set(&mut merged, key, value.clone())?;
+            friction_word_as_table(&mut merged);
         }
         settings_of(&merged).map_err(|e| {
             match overrides.iter().find(|(k, _)| {
@@ -301,6 +304,16 @@ fn merge(into: &mut Table, from: Table) {
                 into.insert(key, value);
             }
         }
+    }
+}
+
+/// `plant.friction = "urdf"` as the table `{ urdf = true }` it stands for, so that a run's or an
+/// override's `plant.friction.viscous` (or `coulomb`) merges into it: the part given replaces
+/// the URDF's, the other part stays the URDF's.
+fn friction_word_as_table(table: &mut Table) {
+    let Some(Value::Table(plant)) = table.get_mut("plant") else { return };
+    if plant.get("friction").and_then(Value::as_str) == Some("urdf") {
+        plant.insert("friction".into(), Value::Table(Table::from_iter([("urdf".to_string(), Value::Boolean(true))])));
     }
 }
 

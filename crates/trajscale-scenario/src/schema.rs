@@ -8,7 +8,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::counts::{count, whole, whole_opt, whole_u64, MAX_CARTESIAN_SAMPLES, MAX_PATH_SAMPLES, MAX_SUBSTEPS};
 use crate::error::{KeyError, KeyResult};
-use trajscale::robot::{MAX_LENGTH, MAX_STATE};
+use trajscale::robot::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_STATE};
 
 /// Everything that defines one run besides its name and timing (the scenario's tables, merged
 /// with the run's own).
@@ -268,7 +268,8 @@ impl Default for ControllerSpec {
 pub struct PlantSpec {
     /// A payload at the tool.
     pub payload: PayloadSpec,
-    /// Joint friction: a table, or `"urdf"` (the URDF's `<dynamics damping friction>`).
+    /// Joint friction: a table, or `"urdf"` (the URDF's `<dynamics damping friction>`; a
+    /// `viscous` or `coulomb` given over it replaces that part).
     #[serde(deserialize_with = "friction_spec")]
     pub friction: FrictionSpec,
     /// Rotor inertia added to each joint's diagonal [kg·m² or kg] (len = dof).
@@ -317,7 +318,8 @@ pub struct FrictionSpec {
     /// Velocity over which the Coulomb friction changes sign [rad/s or m/s] (> 0).
     pub smoothing: f64,
     /// Viscous and Coulomb friction from the URDF's `<dynamics damping friction>` (written
-    /// `friction = "urdf"`; not with `viscous` or `coulomb`).
+    /// `friction = "urdf"`, or `urdf = true` in the table); `viscous` or `coulomb` given as well
+    /// (a run's, a sweep's) replace that part of the URDF's.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub urdf: bool,
 }
@@ -845,6 +847,7 @@ impl ControllerSpec {
 impl PlantSpec {
     fn validate(&self) -> KeyResult<()> {
         at_least("payload.mass", self.payload.mass, 0.0)?;
+        bounded("payload.mass", self.payload.mass, MAX_MASS)?;
         if let Some(v) = &self.friction.viscous {
             all_at_least("friction.viscous", v, 0.0)?;
         }
@@ -852,11 +855,11 @@ impl PlantSpec {
             all_at_least("friction.coulomb", c, 0.0)?;
         }
         positive("friction.smoothing", self.friction.smoothing)?;
-        if self.friction.urdf && (self.friction.viscous.is_some() || self.friction.coulomb.is_some()) {
-            return Err(KeyError::new("friction", "give either \"urdf\" or viscous and coulomb, not both"));
-        }
         if let Some(a) = &self.armature {
             all_at_least("armature", a, 0.0)?;
+            for (i, v) in a.iter().enumerate() {
+                bounded(&format!("armature[{i}]"), *v, MAX_INERTIA)?;
+            }
         }
         positive("limit_scale", self.limit_scale)?;
         at_least("sensor.noise_std", self.sensor.noise_std, 0.0)?;
@@ -872,6 +875,7 @@ impl PlantSpec {
         if let Some(change) = &self.payload_change {
             at_least("payload_change.t", change.t, 0.0)?;
             at_least("payload_change.mass", change.mass, 0.0)?;
+            bounded("payload_change.mass", change.mass, MAX_MASS)?;
         }
         Ok(())
     }
