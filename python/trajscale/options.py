@@ -83,6 +83,12 @@ def is_range(text: str) -> bool:
     return ":" in text
 
 
+def one_line(message: str) -> str:
+    """``message`` with its control characters (a newline in a spec the user gave) escaped: an
+    error is one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in message)
+
+
 def scalar(text: str) -> Any:
     """One value of a list: ``none`` (None), ``true``/``false``, a number, else the text."""
     if text.lower() == "none":

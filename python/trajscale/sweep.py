@@ -43,7 +43,7 @@ class SweepError(ScenarioError):
 
 
 def _error(key: str, message: str) -> SweepError:
-    error = SweepError(f"--grid {key}: {message}")
+    error = SweepError(options.one_line(f"--grid {key}: {message}"))
     error.field, error.file = key, "--grid"
     return error
 
@@ -218,6 +218,8 @@ def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
             stored = json.loads(path.read_text(encoding="utf-8"))
         except ValueError:
             stored = None
+        if isinstance(stored, dict):
+            stored.setdefault("files", {})  # written before files were recorded: a scenario without files
         if stored != wanted:
             raise SweepError(f"--out {path.parent}: holds a sweep of another problem ({_difference(stored, wanted)}); use another --out")
     elif results.is_file() and results.stat().st_size > 0:
@@ -252,12 +254,23 @@ def read_results(path: Path) -> list[dict[str, Any]]:
     for number, line in enumerate(data.decode("utf-8", errors="replace").splitlines(), 1):
         try:
             row = json.loads(line)
-            if not isinstance(row, dict) or not isinstance(row.get("params"), dict):
-                raise ValueError("no params")
+            if not _is_result(row):
+                raise ValueError("not a result")
         except ValueError:
             raise SweepError(f"{path}: line {number}: is not a sweep result; remove the line (or the file) to run it again") from None
         rows.append(row)
     return rows
+
+
+def _is_result(row: Any) -> bool:
+    """Whether a line of ``results.jsonl`` is a sweep's result: its ``params``, then an ``error``
+    (a failed run) or ``finished``, the travel time and every metric (numbers, or None)."""
+    if not isinstance(row, dict) or not isinstance(row.get("params"), dict):
+        return False
+    if "error" in row:
+        return isinstance(row["error"], str)
+    numbers = [row.get(k, "missing") for k in ("travel_time", *METRICS)]
+    return isinstance(row.get("finished"), bool) and all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in numbers)
 
 
 class Front:

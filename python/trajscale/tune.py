@@ -45,7 +45,7 @@ class SpecError(ScenarioError):
 
 
 def _spec_error(option: str, spec: str, message: str) -> SpecError:
-    error = SpecError(f"{option} `{spec}`: {message}")
+    error = SpecError(options.one_line(f"{option} `{spec}`: {message}"))
     error.field, error.file = spec, option
     return error
 

@@ -1,10 +1,12 @@
 """Issue 18, fuzzing the Python-side parsers: the JointTrajectory YAML reader (mutated echo
-output and generated documents with aliases, deep nesting, odd scalars) and the journals (cut at
-every point, bytes flipped). Each input gives a result or a typed error (ConfigError, ShapeError,
-NonFiniteError, or the tune's SpecError) with a short one-line message: never another exception.
-Example counts from the hypothesis profile (HYPOTHESIS_MAX_EXAMPLES)."""
+output and generated documents with aliases, deep nesting, odd scalars), the journals (cut at
+every point, bytes flipped), the `--grid`/`--space` specs and a sweep folder's files. Each input
+gives a result or a typed error (ConfigError, ShapeError, NonFiniteError, the tune's SpecError,
+the sweep's SweepError) with a short one-line message: never another exception. Example counts
+from the hypothesis profile (HYPOTHESIS_MAX_EXAMPLES), or FUZZ_CASES where given."""
 
 import json
+import math
 import os
 from pathlib import Path
 
@@ -15,6 +17,7 @@ from hypothesis import strategies as st
 
 import trajscale as ts
 from trajscale import journal
+from trajscale.output import OutputError
 
 DATA = Path(__file__).parent / "data"
 ECHO = (DATA / "ros2_echo_joint_trajectory.yaml").read_text()
@@ -116,3 +119,54 @@ def test_a_tampered_tune_journal_opens_or_fails_typed(tmp_path_factory, tune_jou
         tune.simulation_rows(problem, study)
     except ts.ScenarioError as err:  # SpecError: names the journal
         assert "\n" not in str(err) and len(str(err)) < 600
+
+
+grid_text = st.text(alphabet=st.sampled_from(list("abt_.=:,-+0123456789elognoaninf []\"'\\\n\u00e9")), max_size=30)
+
+
+@settings(max_examples=int(os.environ.get("FUZZ_CASES", "200")))
+@given(st.lists(st.one_of(grid_text, st.sampled_from(["t_check=0.02:0.2:5", "e1=1e300:1e-300:3:log", "x=1:2:1e9", "t_check=nan,inf", "=", "a=b=c", "t_check=0:1:0"])), min_size=1, max_size=3))
+def test_grid_and_space_specs_parse_or_fail_typed(specs):
+    from trajscale import sweep, tune
+
+    for parse, error in ((sweep.parse_grid, sweep.SweepError), (tune.parse_space, tune.SpecError)):
+        try:
+            parsed = parse(specs)
+        except error as err:
+            assert "\n" not in str(err) and len(str(err)) < 600, str(err)
+            continue
+        assert set(parsed) <= {s.partition("=")[0].strip() for s in specs}
+        if parse is sweep.parse_grid:
+            assert sweep.size(parsed) == math.prod(len(v) for v in parsed.values())
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    """A small sweep's folder (its problem.json and results.jsonl)."""
+    from trajscale import sweep
+
+    out = tmp_path_factory.mktemp("sweep") / "s"
+    sweep.run("paper_sim2", {"t_check": [0.05, 0.1]}, out, threads=1, progress=False, echo=False)
+    return {name: (out / name).read_bytes() for name in ("problem.json", "results.jsonl")}
+
+
+@settings(max_examples=int(os.environ.get("FUZZ_CASES", "10")))
+@given(st.sampled_from(["problem.json", "results.jsonl"]), st.integers(0, 10**6), st.binary(max_size=8), st.integers(0, 40))
+def test_a_tampered_sweep_folder_resumes_or_is_refused_in_one_line(tmp_path_factory, swept, name, at, insert, cut):
+    pytest.importorskip("pyarrow")
+    from trajscale import sweep
+
+    out = tmp_path_factory.mktemp("s") / "s"
+    out.mkdir()
+    for file, data in swept.items():
+        (out / file).write_bytes(data)
+    data = swept[name]
+    i = at % (len(data) + 1)
+    (out / name).write_bytes(data[:i] + insert + data[i + cut :])
+    try:
+        results = sweep.run("paper_sim2", {"t_check": [0.05, 0.1]}, out, threads=1, progress=False, echo=False, force=True)
+    except (ts.ScenarioError, OutputError) as err:  # SweepError, OutputError: one line naming the folder
+        assert "\n" not in str(err) and len(str(err)) < 600 and str(out) in str(err), str(err)
+        return
+    # Resumed: every grid point once, each a whole result.
+    assert sorted(r["params"]["t_check"] for r in results) == [0.05, 0.1]

@@ -157,6 +157,15 @@ def test_a_study_refuses_to_resume_after_its_urdf_was_edited(tmp_path):
     assert "holds a study of another problem (files differ)" in one_line(again.stderr)
 
 
+def test_a_sweep_folder_recorded_before_files_were_resumes_when_its_scenario_names_none(tmp_path):
+    out = tmp_path / "s"
+    sweep.run("paper_sim2", {"t_check": [0.05]}, out, threads=1, progress=False, echo=False)
+    problem = json.loads((out / "problem.json").read_text())
+    assert problem.pop("files") == {}
+    (out / "problem.json").write_text(json.dumps(problem))
+    assert len(sweep.run("paper_sim2", {"t_check": [0.05, 0.1]}, out, threads=1, progress=False, echo=False)) == 2
+
+
 def test_an_unreadable_named_file_is_part_of_the_key_not_a_crash(tmp_path):
     (tmp_path / "s.toml").write_text(CSV_SCENARIO)
     loaded = ts.scenario.load(tmp_path / "s.toml")

@@ -203,11 +203,18 @@ impl Run {
 }
 
 fn describe(overrides: &[(String, Option<Value>)]) -> String {
-    let parts: Vec<String> = overrides
-        .iter()
-        .map(|(k, v)| format!("{k} = {}", v.as_ref().map_or("none".into(), |v| v.to_string())))
-        .collect();
+    let parts: Vec<String> =
+        overrides.iter().map(|(k, v)| format!("{k} = {}", v.as_ref().map_or("none".into(), shown_value))).collect();
     parts.join(", ")
+}
+
+/// An override's value for a message, its numbers short (`1e300`, not 301 digits).
+fn shown_value(value: &Value) -> String {
+    match value {
+        Value::Float(v) => crate::schema::shown(*v),
+        Value::Array(items) => format!("[{}]", items.iter().map(shown_value).collect::<Vec<_>>().join(", ")),
+        other => other.to_string(),
+    }
 }
 
 /// Deserializes and range-checks settings from a merged table.

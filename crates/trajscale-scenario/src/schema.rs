@@ -677,7 +677,7 @@ impl PaperCircleSpec {
         finite("centre[0]", self.centre[0])?;
         finite("centre[1]", self.centre[1])?;
         positive("radius", self.radius)?;
-        positive("duration", self.duration)
+        at_least("duration", self.duration, MIN_DT)
     }
 }
 
@@ -719,7 +719,7 @@ impl WaypointsSpec {
 
 impl CartesianSpec {
     fn validate(&self) -> KeyResult<()> {
-        positive("duration", self.duration)?;
+        at_least("duration", self.duration, MIN_DT)?;
         let fewest = if self.circle.is_some() { 3 } else { 2 };
         if let Some(samples) = self.samples {
             count("samples", samples, fewest, MAX_CARTESIAN_SAMPLES)?;

@@ -2,7 +2,7 @@
 //! tokens: deep nesting, huge numbers, floats for counts; values swapped for values of other
 //! types) must load and build, or fail with a one-line error naming the file; CSV paths and pose
 //! CSVs with byte-order marks, CRLF, headers, comments and blank lines must keep every data row.
-//! Case count: `FUZZ_CASES` (default 64).
+//! Case count: `FUZZ_CASES` (default 200).
 
 use std::path::Path as FsPath;
 
@@ -49,7 +49,7 @@ const TOKENS: &[&str] = &[
 ];
 
 fn config() -> ProptestConfig {
-    let cases = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(64);
+    let cases = std::env::var("FUZZ_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(200);
     ProptestConfig::with_cases(cases)
 }
 
