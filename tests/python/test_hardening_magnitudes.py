@@ -82,6 +82,8 @@ def test_extreme_values_are_accepted_or_refused_naming_the_key_in_short(name, ru
         ("plant.sensor.seed", 1e300, "plant.sensor.seed: must be a whole number >= 0 (at most 2^53), got 1e300"),
         ("sim.substeps", 1e-300, 'sim.substeps: must be "auto" or a whole number >= 1, got 1e-300'),
         ("plant.sensor.dropout", [1e-300, 1e-300], "plant.sensor.dropout[1]: must be after dropout[0] = 1e-300, got 1e-300"),
+        # a value of the wrong type, as serde writes it
+        ("plant.armature", 1e300, "plant.armature: invalid type: floating point `1e300`, expected a sequence"),
     ],
 )
 def test_the_fixed_messages(key, value, message):

@@ -20,8 +20,9 @@ impl Error {
     /// An error at `key` of `file`.
     pub fn new(file: impl Into<String>, key: impl Into<String>, message: impl Into<String>) -> Self {
         let message: String = message.into();
-        // One line, whatever a library's message holds.
-        let message = message.split_whitespace().collect::<Vec<_>>().join(" ");
+        // One line, whatever a library's message holds, its numbers short (serde writes a float
+        // of the wrong type in full: 301 digits for 1e300).
+        let message = trajscale::compact_numbers(message.split_whitespace().collect::<Vec<_>>().join(" "));
         Self { file: file.into(), key: key.into(), message, interrupted: false }
     }
 

@@ -122,9 +122,10 @@ fn one_short_line(reason: String) -> String {
     line
 }
 
-/// `text` with each number of more than [`LONG_NUMBER`] digits (as `f64`'s `Display` writes
-/// huge and tiny values) in exponent form: `-1000…0` → `-1e300`, `0.000…01` → `1e-300`.
-fn compact_numbers(text: String) -> String {
+/// `text` with each number of more than 24 digits (as `f64`'s `Display` writes huge and tiny
+/// values) in exponent form: `-1000…0` → `-1e300`, `0.000…01` → `1e-300`. Every error reason
+/// of the core goes through it; the scenario crate's messages too.
+pub fn compact_numbers(text: String) -> String {
     let bytes = text.as_bytes();
     let is_digit = |i: usize| bytes.get(i).is_some_and(u8::is_ascii_digit);
     let (mut out, mut copied, mut i) = (String::new(), 0, 0);

@@ -34,7 +34,7 @@ pub mod sim;
 // Presets.
 pub mod presets;
 
-pub use error::{Error, Result, Status};
+pub use error::{compact_numbers, Error, Result, Status};
 pub use governor::{GovernorState, Hold, Progress, RateLimits, SpeedCaps, SpeedFactorUnit, StopReport};
 pub use metric::{distance, ErrorMetric, JointSpace, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
