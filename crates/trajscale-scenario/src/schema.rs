@@ -8,7 +8,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 use crate::counts::{count, whole, whole_opt, whole_u64, MAX_CARTESIAN_SAMPLES, MAX_PATH_SAMPLES, MAX_SUBSTEPS};
 use crate::error::{KeyError, KeyResult};
-use trajscale::robot::{MAX_LENGTH, MAX_STATE};
+use trajscale::robot::{MAX_INERTIA, MAX_LENGTH, MAX_MASS, MAX_STATE};
 
 /// Everything that defines one run besides its name and timing (the scenario's tables, merged
 /// with the run's own).
@@ -268,7 +268,8 @@ impl Default for ControllerSpec {
 pub struct PlantSpec {
     /// A payload at the tool.
     pub payload: PayloadSpec,
-    /// Joint friction: a table, or `"urdf"` (the URDF's `<dynamics damping friction>`).
+    /// Joint friction: a table, or `"urdf"` (the URDF's `<dynamics damping friction>`; a
+    /// `viscous` or `coulomb` given over it replaces that part).
     #[serde(deserialize_with = "friction_spec")]
     pub friction: FrictionSpec,
     /// Rotor inertia added to each joint's diagonal [kg·m² or kg] (len = dof).
@@ -317,7 +318,8 @@ pub struct FrictionSpec {
     /// Velocity over which the Coulomb friction changes sign [rad/s or m/s] (> 0).
     pub smoothing: f64,
     /// Viscous and Coulomb friction from the URDF's `<dynamics damping friction>` (written
-    /// `friction = "urdf"`; not with `viscous` or `coulomb`).
+    /// `friction = "urdf"`, or `urdf = true` in the table); `viscous` or `coulomb` given as well
+    /// (a run's, a sweep's) replace that part of the URDF's.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub urdf: bool,
 }
@@ -513,10 +515,9 @@ impl serde::de::Visitor<'_> for SubstepsVisitor {
     }
 
     fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<SubstepsSpec, E> {
-        if v.is_finite() && v.fract() == 0.0 && (0.0..=1e15).contains(&v) {
-            self.visit_u64(v as u64)
-        } else {
-            Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {v}")))
+        match trajscale::whole::of_f64(v) {
+            Some(v) => self.visit_u64(v),
+            None => Err(E::custom(format!("must be \"auto\" or a whole number >= 1, got {}", shown(v)))),
         }
     }
 }
@@ -611,6 +612,20 @@ pub(crate) fn choice(key: &str, v: &str, names: &[&str]) -> KeyResult<()> {
 }
 
 impl Settings {
+    /// The files these settings name, as `(key path, file as written)`: what a run reads
+    /// besides the scenario (a resumed sweep or study must see the same bytes).
+    pub fn files(&self) -> Vec<(&'static str, &str)> {
+        let cartesian = self.path.cartesian.as_ref().and_then(|c| c.file.as_deref());
+        [
+            ("robot.urdf", self.robot.urdf.as_deref()),
+            ("path.csv.file", self.path.csv.as_ref().map(|c| c.file.as_str())),
+            ("path.cartesian.file", cartesian),
+        ]
+        .into_iter()
+        .filter_map(|(key, file)| Some((key, file?)))
+        .collect()
+    }
+
     /// Checks every value's range (checks that need the robot or the path come when they are built).
     pub(crate) fn validate(&self) -> KeyResult<()> {
         self.robot.validate().map_err(|e| e.under("robot"))?;
@@ -669,7 +684,7 @@ impl PaperCircleSpec {
         finite("centre[0]", self.centre[0])?;
         finite("centre[1]", self.centre[1])?;
         positive("radius", self.radius)?;
-        positive("duration", self.duration)
+        at_least("duration", self.duration, MIN_DT)
     }
 }
 
@@ -711,7 +726,7 @@ impl WaypointsSpec {
 
 impl CartesianSpec {
     fn validate(&self) -> KeyResult<()> {
-        positive("duration", self.duration)?;
+        at_least("duration", self.duration, MIN_DT)?;
         let fewest = if self.circle.is_some() { 3 } else { 2 };
         if let Some(samples) = self.samples {
             count("samples", samples, fewest, MAX_CARTESIAN_SAMPLES)?;
@@ -839,6 +854,7 @@ impl ControllerSpec {
 impl PlantSpec {
     fn validate(&self) -> KeyResult<()> {
         at_least("payload.mass", self.payload.mass, 0.0)?;
+        bounded("payload.mass", self.payload.mass, MAX_MASS)?;
         if let Some(v) = &self.friction.viscous {
             all_at_least("friction.viscous", v, 0.0)?;
         }
@@ -846,11 +862,11 @@ impl PlantSpec {
             all_at_least("friction.coulomb", c, 0.0)?;
         }
         positive("friction.smoothing", self.friction.smoothing)?;
-        if self.friction.urdf && (self.friction.viscous.is_some() || self.friction.coulomb.is_some()) {
-            return Err(KeyError::new("friction", "give either \"urdf\" or viscous and coulomb, not both"));
-        }
         if let Some(a) = &self.armature {
             all_at_least("armature", a, 0.0)?;
+            for (i, v) in a.iter().enumerate() {
+                bounded(&format!("armature[{i}]"), *v, MAX_INERTIA)?;
+            }
         }
         positive("limit_scale", self.limit_scale)?;
         at_least("sensor.noise_std", self.sensor.noise_std, 0.0)?;
@@ -859,12 +875,14 @@ impl PlantSpec {
             at_least("sensor.dropout[0]", from, 0.0)?;
             finite("sensor.dropout[1]", to)?;
             if !(to > from) {
+                let (from, to) = (shown(from), shown(to));
                 return Err(KeyError::new("sensor.dropout[1]", format!("must be after dropout[0] = {from}, got {to}")));
             }
         }
         if let Some(change) = &self.payload_change {
             at_least("payload_change.t", change.t, 0.0)?;
             at_least("payload_change.mass", change.mass, 0.0)?;
+            bounded("payload_change.mass", change.mass, MAX_MASS)?;
         }
         Ok(())
     }
