@@ -17,6 +17,8 @@ SITE    := target/site
 CARGO_TARGET := $(or $(CARGO_TARGET_DIR),target)
 export PROPTEST_CASES ?= 256
 export HYPOTHESIS_PROFILE ?= ci
+# Workers of the Python suite (pytest-xdist): CI has 2 cores.
+PYTEST_WORKERS ?= 2
 
 .PHONY: setup setup-dev build test test-rust test-python test-c test-examples install demo bench \
 	wheel test-wheel package docs test-docs clean
@@ -49,7 +51,7 @@ test-rust:
 	$(CARGO) test --workspace --exclude trajscale-py --release
 
 test-python: build $(DEV)
-	$(PY) -m pytest -q tests/python
+	$(PY) -m pytest -q -n $(PYTEST_WORKERS) --durations=15 tests/python
 
 # The C and C++ tests and the C and C++ examples in examples/.
 test-c: $(DEV)
