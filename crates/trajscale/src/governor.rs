@@ -246,6 +246,8 @@ struct CapTable {
     rest_by: Vec<f64>,
     /// `lowest[k]` = the lowest cap from cell k on (`+inf` at `n`).
     lowest: Vec<f64>,
+    /// `highest[k]` = the highest cap from cell k on (0 at `n`).
+    highest: Vec<f64>,
     /// Sparse table: row `l` holds the lowest cap over cells `k .. k + 2^l` (row-major, `n` wide).
     spans: Vec<f64>,
     /// `1 / (2·accel)` [s].
@@ -258,9 +260,11 @@ impl CapTable {
         let cell = caps.duration / n as f64;
         let half_inv_accel = 0.5 / accel;
         let (mut rest_by, mut lowest) = (vec![f64::INFINITY; n + 1], vec![f64::INFINITY; n + 1]);
+        let mut highest = vec![0.0f64; n + 1];
         for (k, &c) in caps.caps.iter().enumerate().rev() {
             rest_by[k] = rest_by[k + 1].min(k as f64 * cell + c * c * half_inv_accel);
             lowest[k] = lowest[k + 1].min(c);
+            highest[k] = highest[k + 1].max(c);
         }
         let levels = (usize::BITS - n.leading_zeros()) as usize;
         let mut spans = vec![f64::INFINITY; levels * n];
@@ -277,6 +281,7 @@ impl CapTable {
             caps: caps.caps.clone(),
             rest_by,
             lowest,
+            highest,
             spans,
             half_inv_accel,
         }
@@ -288,6 +293,10 @@ impl CapTable {
 
     fn lowest_ahead(&self, s: f64) -> f64 {
         self.lowest[self.cell(s)]
+    }
+
+    fn highest_ahead(&self, s: f64) -> f64 {
+        self.highest[self.cell(s)]
     }
 
     /// The lowest cap over the cells from `a` to `b` [s] (`a ≤ b`).
@@ -517,27 +526,30 @@ impl Governor {
         (p.duration(), p.distance())
     }
 
-    /// Time [s] to cover `remaining` [s] of the path if the rate heads to `decision` [1] (times
-    /// the override) now and brakes to rest at the end (caps not counted; `+inf` at override 0).
-    pub(crate) fn arrival(&self, remaining: f64, decision: f64) -> f64 {
-        let v = decision * self.speed_override;
-        if !(v > 0.0) {
-            return f64::INFINITY;
+    /// Time [s] from `s` [s] to the end if the rate heads to `decision` [1] times the override,
+    /// below the lowest cap ahead, and stops at the last instant, as [`Governor::advance`] does
+    /// with no new decision: exact without caps or under uniform caps, an upper bound under caps
+    /// that vary (the rate is never held below the lowest cap ahead); `+inf` at override 0.
+    pub(crate) fn arrival(&self, s: f64, decision: f64) -> f64 {
+        let mut v = decision * self.speed_override;
+        if let Some(caps) = &self.caps {
+            v = v.min(caps.lowest_ahead(s));
         }
-        let (reach, brake) = (self.limits.profile(self.rate, self.accel, v), self.limits.profile(v, 0.0, 0.0));
-        let cruise = remaining - reach.distance() - brake.distance();
-        // Too short to reach `v`: the two profiles' durations bound the time from above.
-        reach.duration() + brake.duration() + cruise.max(0.0) / v
+        self.time_to_end(self.duration - s, v)
     }
 
-    /// A lower bound [s] of the time from `s` [s] to the end (`remaining` [s] of the path to go)
-    /// at the fastest rate `max_rate` [1] allows: the profile's, or every cell ahead at its cap.
-    pub(crate) fn fastest(&self, s: f64, remaining: f64, max_rate: f64) -> f64 {
-        let profile = self.arrival(remaining, max_rate);
-        let Some(caps) = &self.caps else {
-            return profile;
-        };
+    /// A lower bound [s] of the time from `s` [s] to the end at the fastest `max_rate` [1] allows
+    /// (times the override): the time-optimal stop-at-the-end profile below the highest cap
+    /// ahead, or every cell ahead at its cap, whichever is longer (exact under uniform caps).
+    pub(crate) fn fastest(&self, s: f64, max_rate: f64) -> f64 {
         let v = max_rate * self.speed_override;
+        // A motion at rest this close to the end has finished (`settle`); near rest the time to
+        // cover a distance grows as its cube root, so rounding of `s` must not count.
+        let remaining = self.duration - s - END_SNAP * self.duration.max(1.0);
+        let Some(caps) = &self.caps else {
+            return self.time_to_end(remaining, v);
+        };
+        let profile = self.time_to_end(remaining, v.min(caps.highest_ahead(s)));
         let cell = caps.duration / caps.caps.len() as f64;
         let first = caps.cell(s);
         let capped: f64 = caps.caps[first..]
@@ -552,13 +564,40 @@ impl Governor {
         profile.max(capped)
     }
 
+    /// Time [s] to cover `remaining` [s] of the path from the current state if the rate heads to
+    /// `v` [1] along the profile and stops at the last instant from which the stop still ends at
+    /// the path's end (`+inf` if `v` is not > 0). With `|s̈| ≤ accel`, `|s⃛| ≤ jerk` and `ṡ ≤ v`
+    /// this is the time-optimal motion to rest at the end (the bang-bang profile of the position
+    /// problem of online trajectory generation), so it is also a lower bound.
+    fn time_to_end(&self, remaining: f64, v: f64) -> f64 {
+        if !(v > 0.0) {
+            return f64::INFINITY;
+        }
+        let (reach, brake) = (self.limits.profile(self.rate, self.accel, v), self.limits.profile(v, 0.0, 0.0));
+        let cruise = remaining - reach.distance() - brake.distance();
+        if cruise >= 0.0 {
+            return reach.duration() + cruise / v + brake.duration();
+        }
+        // Too short to reach `v`: the stop starts part-way along the reach, where its rest point
+        // (non-decreasing along the reach) meets the path's end.
+        let stop_at = |t: f64| {
+            let x = reach.at(t);
+            (x.ds, self.limits.profile(x.rate, x.accel, 0.0))
+        };
+        let switch = last_inside(reach.duration(), |t| {
+            let (ds, stop) = stop_at(t);
+            ds + stop.distance() <= remaining
+        });
+        switch + stop_at(switch).1.duration()
+    }
+
     /// Moves the rate on by `dt` [s] from original time `s` [s] towards the check's `decision`
     /// [1]; returns the new `s` (`T_orig` once at rest there).
     pub(crate) fn advance(&mut self, s: f64, dt: f64, decision: f64) -> f64 {
         if !(dt > 0.0) {
             return s;
         }
-        if self.hold != Hold::Run {
+        if self.hold != Hold::Run || self.stops_at_end(s) {
             // The stop profile brakes at least as hard as any certified fallback (its rate is
             // never above theirs at the same s), so it is safe from a certified state.
             let stop = self.limits.profile(self.rate, self.accel, 0.0).at(dt);
@@ -614,14 +653,18 @@ impl Governor {
     /// Takes state `state` at original time `s_new`; keeps `s` monotone and in `[0, T_orig]`, and
     /// puts a rest next to `T_orig` at `T_orig` (the motion has finished once at rest there).
     fn settle(&mut self, s_old: f64, s_new: f64, state: RateState) -> f64 {
+        let s = s_new.max(s_old).min(self.duration);
+        let at_end = self.duration - s <= END_SNAP * self.duration.max(1.0);
+        if at_end && state.rate <= 0.0 {
+            // The stop has come to rest: what is left of its profile only undoes rounding (a dip
+            // of the rate below 0 and back).
+            self.rate = 0.0;
+            self.accel = 0.0;
+            return self.duration;
+        }
         self.rate = state.rate.max(0.0);
         self.accel = state.accel;
-        let s = s_new.max(s_old).min(self.duration);
-        if self.at_rest() && self.duration - s <= END_SNAP * self.duration.max(1.0) {
-            self.duration
-        } else {
-            s
-        }
+        s
     }
 
     /// The rate level [1] a certified fallback from `(s, rate, accel)` heads to, or `None` if the
@@ -654,6 +697,21 @@ impl Governor {
             return true;
         }
         s + self.limits.profile(rate, accel, 0.0).distance() <= end
+    }
+
+    /// Whether the stop from the current state at `s` [s] comes to rest at the end (within
+    /// `END_SNAP`): then only the stop is left. A rising candidate would creep on within the end's
+    /// slack for tens of µs (near rest a distance d takes ~(d/jerk)^(1/3)), which no plan counts.
+    fn stops_at_end(&self, s: f64) -> bool {
+        let short = self.duration - END_SNAP * self.duration.max(1.0);
+        let RateLimits { accel: a_max, jerk } = self.limits;
+        let (rate, accel) = (self.rate, self.accel);
+        let peak = self.peak(rate, accel);
+        // The stop covers at most the bound of `ends_in_time`.
+        if s + peak * (accel.abs() / jerk + peak / a_max + a_max / jerk) < short {
+            return false;
+        }
+        s + self.limits.profile(rate, accel, 0.0).distance() >= short
     }
 
     /// The largest rate [1] ahead if the acceleration goes to 0 as fast as allowed.

@@ -14,6 +14,11 @@ pub const CHECK_SLACK: f64 = 1e-9;
 /// Relative difference [1] below which a new target rate counts as the current one (rate_slew).
 const RATE_SNAP: f64 = 1e-9;
 
+/// Slack [s, relative to `max(max_duration, 1)`] of the deadline's comparisons: the closed-form
+/// profiles round to about 1e-8 s near their degenerate branches (a square root of a rounding
+/// error), far below any control tick.
+const DEADLINE_SLACK: f64 = 1e-6;
+
 /// Halvings of the rate interval when a check searches the smallest rate meeting the deadline.
 const DEADLINE_BISECTIONS: usize = 60;
 
@@ -536,11 +541,12 @@ impl TimeScaler {
     /// time-optimal profile with `|s̈| ≤ accel`, `|s⃛| ≤ jerk`.
     pub fn new(cfg: ScalerConfig) -> Result<Self> {
         cfg.validate()?;
-        Ok(Self::at_rest(cfg))
+        Ok(Self::at_rest(cfg).floored())
     }
 
     fn at_rest(cfg: ScalerConfig) -> Self {
-        // A deadline shorter than the path starts the motion at the rate that meets it.
+        // A deadline shorter than the path starts the motion at the rate that meets it (with rate
+        // limits, `floored` then accounts for the ramp and the stop).
         let rate = cfg.max_duration.map_or(1.0, |d| (cfg.duration / d).clamp(1.0, cfg.max_rate));
         Self {
             cfg,
@@ -619,7 +625,7 @@ impl TimeScaler {
     /// Back to the state right after construction (the caps are kept, the override is 1 again).
     pub fn reset(&mut self) {
         let governor = self.governor.take().map(Governor::restarted);
-        *self = Self { governor, ..Self::at_rest(self.cfg) };
+        *self = Self { governor, ..Self::at_rest(self.cfg) }.floored();
     }
 
     /// The configuration.
@@ -801,8 +807,7 @@ impl TimeScaler {
         }
         // Step 4 applies only if T_new ≠ T_old: a factor of 1 in `total` or `remaining` mode
         // keeps the map exactly (recomputing it would only add rounding).
-        let on_schedule = cfg.max_duration.is_none_or(|d| self.travel_time <= d);
-        if unmoved && c == 1.0 && mode != Mode::Absolute && on_schedule {
+        if unmoved && c == 1.0 && mode != Mode::Absolute && self.on_time(t_c, s_c) {
             return;
         }
         if self.governor.is_some() {
@@ -816,7 +821,7 @@ impl TimeScaler {
         };
         let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
         let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
-        let rate = self.in_time(t_c, remaining, rate);
+        let rate = self.in_time(t_c, s_c, rate);
         self.target = rate;
         match cfg.rate.slew() {
             None => {
@@ -852,17 +857,45 @@ impl TimeScaler {
         };
         let rate = if t_new > t_c { remaining / (t_new - t_c) } else { f64::INFINITY };
         let rate = if rate.is_nan() { cfg.max_rate } else { rate.clamp(cfg.min_rate, cfg.max_rate) };
-        let rate = self.in_time(t_c, remaining, rate);
+        let rate = self.in_time(t_c, s_c, rate);
         self.rate = rate;
         self.target = rate;
         self.travel_time = t_c + remaining / rate;
     }
 
+    /// This scaler with its decision raised (if needed) to the deadline's floor from its current
+    /// state (rate limits only): at construction, and after the override or the caps change.
+    fn floored(mut self) -> Self {
+        self.refloor();
+        self
+    }
+
+    fn refloor(&mut self) {
+        // Without rate limits the start's rate `T_orig / max_duration` is the floor already.
+        if self.governor.is_none() || self.finished {
+            return;
+        }
+        let (t, s) = (self.now(), self.s);
+        if self.on_time(t, s) {
+            return;
+        }
+        self.rate = self.in_time(t, s, self.rate);
+        self.target = self.rate;
+        self.travel_time = t + (self.cfg.duration - s) / self.rate;
+    }
+
+    /// Whether the current decision (the slew's target) ends the motion by the deadline from
+    /// clock time `t` [s] at original time `s` [s] (true without a deadline).
+    fn on_time(&self, t: f64, s: f64) -> bool {
+        self.cfg.max_duration.is_none_or(|d| t + self.arrival(s, self.target) <= d + DEADLINE_SLACK * d.max(1.0))
+    }
+
     /// The smallest rate at least `rate` [1] (within `max_rate`) that still ends the motion by
-    /// the deadline, from clock time `t_c` [s] with `remaining` [s] of the path to go: the
-    /// deadline's floor `(T_orig − s)/(max_duration − t)`, with the slew's ramp or the governed
-    /// rate's profile (and override) accounted for. Without a deadline, `rate` itself.
-    fn in_time(&self, t_c: f64, remaining: f64, rate: f64) -> f64 {
+    /// the deadline, from clock time `t_c` [s] at original time `s_c` [s]: the deadline's floor
+    /// `(T_orig − s)/(max_duration − t)`, with the slew's ramp or the governed rate's profile (the
+    /// override, the lowest cap ahead, the stop at the end) accounted for. Without a deadline,
+    /// `rate` itself.
+    fn in_time(&self, t_c: f64, s_c: f64, rate: f64) -> f64 {
         let Some(deadline) = self.cfg.max_duration else {
             return rate;
         };
@@ -870,7 +903,7 @@ impl TimeScaler {
         if !(left > 0.0) {
             return max_rate;
         }
-        let arrives = |r: f64| self.arrival(remaining, r) <= left;
+        let arrives = |r: f64| self.arrival(s_c, r) <= left;
         if arrives(rate) {
             return rate;
         }
@@ -891,13 +924,14 @@ impl TimeScaler {
         hi
     }
 
-    /// Time [s] to cover `remaining` [s] of the path if the rate heads to `rate` [1] now: at once,
-    /// along the slew's ramp, or along the governed profile (times the override), then braking
-    /// to rest at the end.
-    fn arrival(&self, remaining: f64, rate: f64) -> f64 {
+    /// Time [s] from original time `s` [s] to the end if the rate heads to `rate` [1] now: at
+    /// once, along the slew's ramp, or along the governed profile (times the override, below the
+    /// lowest cap ahead), then stopping at the end.
+    fn arrival(&self, s: f64, rate: f64) -> f64 {
         if let Some(g) = &self.governor {
-            return g.arrival(remaining, rate);
+            return g.arrival(s, rate);
         }
+        let remaining = self.cfg.duration - s;
         match self.cfg.rate.slew() {
             Some(slew) => ramped_arrival(remaining, self.rate, rate, slew),
             None => remaining / rate,
@@ -922,12 +956,11 @@ impl TimeScaler {
         if self.finished {
             return self.t_last > deadline;
         }
-        let remaining = self.cfg.duration - self.s;
         let fastest = match &self.governor {
-            Some(g) => g.fastest(self.s, remaining, self.cfg.max_rate),
-            None => self.arrival(remaining, self.cfg.max_rate),
+            Some(g) => g.fastest(self.s, self.cfg.max_rate),
+            None => self.arrival(self.s, self.cfg.max_rate),
         };
-        self.now() + fastest > deadline * (1.0 + CHECK_SLACK) + CHECK_SLACK
+        self.now() + fastest > deadline + DEADLINE_SLACK * deadline.max(1.0)
     }
 
     fn governor_mut(&mut self, what: &str) -> Result<&mut Governor> {
@@ -939,7 +972,9 @@ impl TimeScaler {
     /// Sets the operator override [1] in [0, 1] (any time; the governed rate follows it along
     /// the profile). Needs rate limits.
     pub fn set_override(&mut self, factor: f64) -> Result<()> {
-        self.governor_mut("the override")?.set_override(factor)
+        self.governor_mut("the override")?.set_override(factor)?;
+        self.refloor();
+        Ok(())
     }
 
     /// The operator override [1] (1 without rate limits).
@@ -950,7 +985,9 @@ impl TimeScaler {
     /// Installs speed caps over the path (replacing earlier ones); precomputes what the
     /// certificate reads (allocates). Needs rate limits; the caps must cover `T_orig`.
     pub fn set_caps(&mut self, caps: &SpeedCaps) -> Result<()> {
-        self.governor_mut("a speed cap")?.set_caps(caps)
+        self.governor_mut("a speed cap")?.set_caps(caps)?;
+        self.refloor();
+        Ok(())
     }
 
     /// Brings the rate to 0 along the profile and holds the reference at rest on the path; no
@@ -1031,8 +1068,10 @@ impl TimeScaler {
             None => (self.cfg.duration - self.s) / slowest,
         };
         match self.cfg.max_duration {
-            // Every check keeps the motion on time while it can be.
-            Some(deadline) if !self.late() && self.governor.as_ref().is_none_or(|g| g.hold() == Hold::Run) => {
+            // The current decision ends in time, and every check keeps it so.
+            Some(deadline)
+                if self.on_time(self.now(), self.s) && self.governor.as_ref().is_none_or(|g| g.hold() == Hold::Run) =>
+            {
                 bound.min((deadline - self.now()).max(0.0))
             }
             _ => bound,

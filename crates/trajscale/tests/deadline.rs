@@ -78,35 +78,177 @@ proptest! {
         }
     }
 
-    // Open: the governed rate's arrival estimate reports `late` where the motion is on time.
     #[test]
-    #[ignore = "the governed deadline is not yet validated (docs/algorithm.md, A deadline)"]
     fn the_governed_rate_ends_by_the_deadline_below_its_caps(
-        duration in 1.0f64..4.0,
-        margin in 1.5f64..4.0,
-        errors in prop::collection::vec(prop_oneof![Just(0.0), Just(50.0)], 1..20),
-        cap in 1.2f64..3.0,
+        su in governed(),
+        margin in 1.0f64..3.0,
+        errors in prop::collection::vec(prop_oneof![Just(0.0), Just(5.0), Just(50.0), Just(f64::NAN)], 1..20),
     ) {
-        let limits = RateLimits { accel: 4.0, jerk: 40.0 };
-        let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: 0.5 };
-        // Ramping from rest to the cap and braking at the end cost about cap / accel + accel / jerk each.
-        let slack = 2.0 * (cap / limits.accel + limits.accel / limits.jerk);
-        let deadline = margin * duration / cap + slack;
+        // Reaching the speed v and stopping from it take at most v/accel + accel/jerk each, and
+        // the rest at v at most T_orig/v: a deadline above that is feasible (margin ≥ 1).
+        let v = su.top_speed();
+        let l = su.limits;
+        let deadline = margin * su.duration / v + 2.0 * (v / l.accel + l.accel / l.jerk);
+        let (mut scaler, cfg) = su.scaler(deadline);
+        let run = run_governed(&mut scaler, &errors, &[]);
+        run.check_bounds(&cfg, v);
+        prop_assert!(run.late_at.is_none(), "late at t = {:?} although the deadline is feasible", run.late_at);
+        let done = run.done.expect("the motion finishes");
+        prop_assert!(done <= deadline + DT + 1e-9, "finished at {done} s, deadline {deadline} s");
+        for (t, bound) in run.bounds {
+            prop_assert!(done - t <= bound + DT + 1e-9, "at t = {t}: {} s left, bound {bound} s", done - t);
+        }
+    }
+
+    /// Under overrides lowered and raised at random ticks and deadlines often too short: a late
+    /// report is never a false alarm (the motion then ends after the deadline unless the override
+    /// rises again), and a motion that ends late was reported late before it ended.
+    #[test]
+    fn a_missed_governed_deadline_is_reported_and_a_late_report_is_true(
+        su in governed(),
+        margin in 0.5f64..2.0,
+        errors in prop::collection::vec(prop_oneof![Just(0.0), Just(50.0)], 1..20),
+        changes in prop::collection::vec((0.0f64..1.0, 0.2f64..1.0), 0..4),
+    ) {
+        let deadline = (margin * su.duration / su.top_speed()).max(su.duration / su.max_rate);
+        let (mut scaler, cfg) = su.scaler(deadline);
+        let end = 2.0 * su.duration / su.top_speed();
+        let mut changes: Vec<(f64, f64)> = changes.iter().map(|&(at, f)| (at * end, f)).collect();
+        changes.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let run = run_governed(&mut scaler, &errors, &changes);
+        run.check_bounds(&cfg, su.cap.map_or(su.max_rate, |c| c.min(su.max_rate)));
+        let done = run.done.expect("the motion finishes");
+        if done > deadline + DT + 1e-9 {
+            prop_assert!(run.late_at.is_some(), "finished at {done} s after the deadline {deadline} s, never late");
+        }
+        // The override before each change, to see whether a change raised it.
+        let before: Vec<f64> = std::iter::once(su.speed_override).chain(changes.iter().map(|c| c.1)).collect();
+        for &t in &run.late_ticks {
+            let raised = changes.iter().zip(&before).any(|(&(at, f), &old)| at > t && f > old);
+            if !raised {
+                prop_assert!(done > deadline - 1e-6, "late at t = {t}, yet finished at {done} s by {deadline} s");
+            }
+        }
+    }
+}
+
+/// A governed setup: the path's duration, the rate limits, `max_rate`, a constant override, and
+/// uniform caps or none.
+#[derive(Debug, Clone)]
+struct Governed {
+    duration: f64,
+    limits: RateLimits,
+    max_rate: f64,
+    mode: Mode,
+    slowdown: f64,
+    speed_override: f64,
+    cap: Option<f64>,
+}
+
+fn governed() -> impl Strategy<Value = Governed> {
+    (
+        0.3f64..4.0,
+        (0.5f64..8.0, 5.0f64..100.0),
+        1.0f64..4.0,
+        prop_oneof![Just(Mode::Total), Just(Mode::Remaining), Just(Mode::Absolute)],
+        0.2f64..1.0,
+        prop_oneof![Just(1.0), 0.3f64..1.0],
+        prop_oneof![Just(None), (0.3f64..3.0).prop_map(Some)],
+    )
+        .prop_map(|(duration, (accel, jerk), max_rate, mode, slowdown, speed_override, cap)| Governed {
+            duration,
+            limits: RateLimits { accel, jerk },
+            max_rate,
+            mode,
+            slowdown,
+            speed_override,
+            cap,
+        })
+}
+
+impl Governed {
+    /// The fastest rate the setup allows [1]: `max_rate` times the override, below the cap.
+    fn top_speed(&self) -> f64 {
+        let v = self.max_rate * self.speed_override;
+        self.cap.map_or(v, |c| v.min(c))
+    }
+
+    fn scaler(&self, deadline: f64) -> (TimeScaler, ScalerConfig) {
+        let policy = Policy::SemiConstant { e1: 0.5, e2: 10.0, speedup: 1.05, slowdown: self.slowdown };
         let cfg = ScalerConfig {
-            max_rate: 4.0,
-            rate: RateMode::Governed(limits),
+            mode: self.mode,
+            max_rate: self.max_rate,
+            rate: RateMode::Governed(self.limits),
             max_duration: Some(deadline),
-            ..ScalerConfig::new(duration, 0.05, policy)
+            ..ScalerConfig::new(self.duration, 0.05, policy)
         };
         let mut scaler = TimeScaler::new(cfg).unwrap();
-        let caps = SpeedCaps::from_cells(duration, vec![cap; 50]).unwrap();
-        scaler.set_caps(&caps).unwrap();
-        let done = finish(&mut scaler, &errors, |t, sc| {
-            assert!(sc.rate() <= cap * (1.0 + 1e-9), "rate {} above the cap {cap} at t = {t}", sc.rate());
-            assert!(!sc.progress().late, "late at t = {t}");
-        });
-        let done = done.expect("the motion finishes");
-        prop_assert!(done <= deadline + DT + 1e-9, "finished at {done} s, deadline {deadline} s");
+        scaler.set_override(self.speed_override).unwrap();
+        if let Some(cap) = self.cap {
+            scaler.set_caps(&SpeedCaps::from_cells(self.duration, vec![cap; 50]).unwrap()).unwrap();
+        }
+        (scaler, cfg)
+    }
+}
+
+/// What a governed run showed, tick by tick.
+struct GovernedRun {
+    done: Option<f64>,
+    /// The first tick (before the finish) at which `progress().late` was set.
+    late_at: Option<f64>,
+    late_ticks: Vec<f64>,
+    /// `(t, progress().remaining_bound)` while running at override 1.
+    bounds: Vec<(f64, f64)>,
+    /// `(rate, rate_dot)` per tick.
+    rates: Vec<(f64, f64)>,
+}
+
+impl GovernedRun {
+    /// The rate stays in `[0, top]`, `|s̈| ≤ rate_accel`, and `s̈` changes by at most
+    /// `rate_jerk · dt` a tick.
+    fn check_bounds(&self, cfg: &ScalerConfig, top: f64) {
+        let l = cfg.rate.limits().unwrap();
+        for (k, &(rate, rate_dot)) in self.rates.iter().enumerate() {
+            assert!((0.0..=top * (1.0 + 1e-9)).contains(&rate), "rate {rate} at tick {k}, top {top}");
+            assert!(rate_dot.abs() <= l.accel * (1.0 + 1e-9), "rate_dot {rate_dot} at tick {k}");
+            if k > 0 {
+                let jump = (rate_dot - self.rates[k - 1].1).abs();
+                assert!(jump <= l.jerk * DT * (1.0 + 1e-9) + 1e-12, "rate_dot jumps by {jump} at tick {k}");
+            }
+        }
+    }
+}
+
+/// Runs a governed scaler on `errors` (cycled), setting the override at the `(t, factor)` changes.
+fn run_governed(scaler: &mut TimeScaler, errors: &[f64], changes: &[(f64, f64)]) -> GovernedRun {
+    let end = 2.0 * scaler.config().duration / scaler.config().min_rate + 10.0;
+    let mut run = GovernedRun { done: None, late_at: None, late_ticks: vec![], bounds: vec![], rates: vec![] };
+    let mut next = 0;
+    let mut k = 0usize;
+    loop {
+        let t = k as f64 * DT;
+        if t > end {
+            return run;
+        }
+        while next < changes.len() && changes[next].0 <= t {
+            scaler.set_override(changes[next].1).unwrap();
+            next += 1;
+        }
+        let tick = scaler.update(t, errors[k % errors.len()]);
+        run.rates.push((tick.rate, tick.rate_dot));
+        if tick.status == Status::Finished {
+            run.done = Some(t);
+            return run;
+        }
+        let p = scaler.progress();
+        if p.late {
+            run.late_at.get_or_insert(t);
+            run.late_ticks.push(t);
+        }
+        if next == 0 {
+            run.bounds.push((t, p.remaining_bound));
+        }
+        k += 1;
     }
 }
 
@@ -122,10 +264,10 @@ fn a_deadline_shorter_than_the_fastest_motion_is_refused() {
 }
 
 #[test]
-#[ignore = "the governed deadline is not yet validated (docs/algorithm.md, A deadline)"]
 fn a_deadline_the_override_or_caps_make_impossible_is_reported_late() {
     let limits = RateLimits { accel: 4.0, jerk: 40.0 };
     let cfg = ScalerConfig {
+        max_rate: 1.0,
         rate: RateMode::Governed(limits),
         max_duration: Some(2.5),
         ..ScalerConfig::new(2.0, 0.05, Policy::semi_constant())

@@ -3,8 +3,8 @@
 //! root), a static error that no rate removes, exact resumption, and the rate limits.
 
 use trajscale::{
-    Boundary, ErrorMetric, JointSpace, Measurement, Path, PathSpeed, PiecewisePath, Policy, RateLimits, RateMode, Reference,
-    ScalerConfig, SpeedAware, TimeScaler, TrackingScaler,
+    Boundary, ErrorMetric, JointSpace, Measurement, Path, PathSpeed, PiecewisePath, Policy, RateLimits, RateMode,
+    Reference, ScalerConfig, SpeedAware, TimeScaler, TrackingScaler,
 };
 
 const DT: f64 = 1e-3;
@@ -163,7 +163,8 @@ fn tracked_run(governed: bool) -> (Vec<f64>, Vec<f64>) {
     let path = PiecewisePath::spline(&times, &points, 2, Boundary::Clamped).unwrap();
     let cfg = ScalerConfig { max_rate: 2.0, ..ScalerConfig::new(path.duration(), 0.05, policy(2.0, 0.5)) };
     let sc = if governed {
-        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 1.0, jerk: 10.0 }), ..cfg }).unwrap()
+        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 1.0, jerk: 10.0 }), ..cfg })
+            .unwrap()
     } else {
         TimeScaler::new(cfg).unwrap()
     };
