@@ -57,8 +57,17 @@ fn tracker_with(
 /// A governed tracker: rate limits A = 2 /s, J = 20 /s², override 0.8, and joint velocity caps at
 /// 60 % of each joint's peak speed on the path (so they bind), T_check = 0.05 s.
 fn governed_tracker(dof: usize) -> TrackingScaler<PiecewisePath, JointSpace> {
+    governed_tracker_with(dof, 0.05, None)
+}
+
+/// [`governed_tracker`] with check period `t_check` [s] and deadline `max_duration` [s].
+fn governed_tracker_with(
+    dof: usize,
+    t_check: f64,
+    max_duration: Option<f64>,
+) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
-    let cfg = ScalerConfig::new(path.duration(), 0.05, policy());
+    let cfg = ScalerConfig { max_duration, ..ScalerConfig::new(path.duration(), t_check, policy()) };
     let scaler =
         TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
             .unwrap();
@@ -335,7 +344,33 @@ criterion_group! {
     targets = bench_scaler, bench_tracking, bench_nearest
 }
 
+/// `TRAJSCALE_COUNT=LOOP/DOF/TICKS`: only that many ticks of a loop that checks at every tick,
+/// for instruction counts under callgrind (run it with two tick counts; the difference over the
+/// difference of ticks is the cost of one tick). `LOOP`: `semi_constant` or `speed_aware`
+/// (`tracking/update_check_every_tick`), `governed` (the governed tracker), `governed_deadline`
+/// (the same with a deadline of twice the path's duration, which the errors make the floor).
+fn count_ticks(spec: &str) {
+    let parts: Vec<&str> = spec.split('/').collect();
+    let [name, dof, ticks] = parts[..] else { panic!("TRAJSCALE_COUNT must be LOOP/DOF/TICKS, got {spec:?}") };
+    let (dof, ticks): (usize, usize) = (dof.parse().expect("DOF"), ticks.parse().expect("TICKS"));
+    let deadline = 2.0 * spline(dof).duration();
+    let mut l = match name {
+        "semi_constant" => TrackingLoop::checking(policy(), dof),
+        "speed_aware" => TrackingLoop::checking(speed_aware(), dof),
+        "governed" => TrackingLoop::around(governed_tracker_with(dof, 1e-4, None)),
+        "governed_deadline" => TrackingLoop::around(governed_tracker_with(dof, 1e-4, Some(deadline))),
+        _ => panic!("LOOP must be semi_constant, speed_aware, governed or governed_deadline, got {name:?}"),
+    };
+    for _ in 0..ticks {
+        l.step();
+        l.restart_if_finished();
+    }
+}
+
 fn main() {
+    if let Ok(spec) = std::env::var("TRAJSCALE_COUNT") {
+        return count_ticks(&spec);
+    }
     benches();
     // `cargo bench` passes --bench; `cargo test --benches` does not (then one quick pass only).
     if std::env::args().any(|a| a == "--bench") {
