@@ -68,9 +68,11 @@ fn governed_tracker_with(
 ) -> TrackingScaler<PiecewisePath, JointSpace> {
     let path = spline(dof);
     let cfg = ScalerConfig { max_duration, ..ScalerConfig::new(path.duration(), t_check, policy()) };
-    let scaler =
-        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 2.0, jerk: 20.0 }), ..cfg })
-            .unwrap();
+    let scaler = TimeScaler::new(ScalerConfig {
+        rate: RateMode::Governed(RateLimits { rate_accel: 2.0, rate_jerk: 20.0 }),
+        ..cfg
+    })
+    .unwrap();
     let (mut q, mut dq, mut ddq) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut limits = vec![1e-6f64; dof];
     for k in 0..=2000 {

@@ -88,7 +88,7 @@ proptest! {
         // the rest at v at most T_orig/v: a deadline above that is feasible (margin ≥ 1).
         let v = su.top_speed();
         let l = su.limits;
-        let deadline = margin * su.duration / v + 2.0 * (v / l.accel + l.accel / l.jerk);
+        let deadline = margin * su.duration / v + 2.0 * (v / l.rate_accel + l.rate_accel / l.rate_jerk);
         let (mut scaler, cfg) = su.scaler(deadline);
         let run = run_governed(&mut scaler, &errors, &[]);
         run.check_bounds(&cfg, v);
@@ -157,7 +157,7 @@ fn governed() -> impl Strategy<Value = Governed> {
     )
         .prop_map(|(duration, (accel, jerk), max_rate, mode, slowdown, speed_override, cap)| Governed {
             duration,
-            limits: RateLimits { accel, jerk },
+            limits: RateLimits { rate_accel: accel, rate_jerk: jerk },
             max_rate,
             mode,
             slowdown,
@@ -210,10 +210,10 @@ impl GovernedRun {
         let l = cfg.rate.limits().unwrap();
         for (k, &(rate, rate_dot)) in self.rates.iter().enumerate() {
             assert!((0.0..=top * (1.0 + 1e-9)).contains(&rate), "rate {rate} at tick {k}, top {top}");
-            assert!(rate_dot.abs() <= l.accel * (1.0 + 1e-9), "rate_dot {rate_dot} at tick {k}");
+            assert!(rate_dot.abs() <= l.rate_accel * (1.0 + 1e-9), "rate_dot {rate_dot} at tick {k}");
             if k > 0 {
                 let jump = (rate_dot - self.rates[k - 1].1).abs();
-                assert!(jump <= l.jerk * DT * (1.0 + 1e-9) + 1e-12, "rate_dot jumps by {jump} at tick {k}");
+                assert!(jump <= l.rate_jerk * DT * (1.0 + 1e-9) + 1e-12, "rate_dot jumps by {jump} at tick {k}");
             }
         }
     }
@@ -265,7 +265,7 @@ fn a_deadline_shorter_than_the_fastest_motion_is_refused() {
 
 #[test]
 fn a_deadline_the_override_or_caps_make_impossible_is_reported_late() {
-    let limits = RateLimits { accel: 4.0, jerk: 40.0 };
+    let limits = RateLimits { rate_accel: 4.0, rate_jerk: 40.0 };
     let cfg = ScalerConfig {
         max_rate: 1.0,
         rate: RateMode::Governed(limits),

@@ -163,8 +163,11 @@ fn tracked_run(governed: bool) -> (Vec<f64>, Vec<f64>) {
     let path = PiecewisePath::spline(&times, &points, 2, Boundary::Clamped).unwrap();
     let cfg = ScalerConfig { max_rate: 2.0, ..ScalerConfig::new(path.duration(), 0.05, policy(2.0, 0.5)) };
     let sc = if governed {
-        TimeScaler::new(ScalerConfig { rate: RateMode::Governed(RateLimits { accel: 1.0, jerk: 10.0 }), ..cfg })
-            .unwrap()
+        TimeScaler::new(ScalerConfig {
+            rate: RateMode::Governed(RateLimits { rate_accel: 1.0, rate_jerk: 10.0 }),
+            ..cfg
+        })
+        .unwrap()
     } else {
         TimeScaler::new(cfg).unwrap()
     };
