@@ -21,7 +21,9 @@ Engines, each on the same URDF, controller law and scaler:
     friction, the tool point from ``updateFramePlacement``.
 
 Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
-engine's ratio to trajscale's default row. The Python loops run ``--python-seconds`` of the motion
+engine's ratio to trajscale's default row. trajscale's rows time the whole run, loading the
+scenario and the inverse kinematics of its path included; the row "loop only" is the difference
+between the run and the same run held 10 s longer at its end pose, the loop's own cost per tick. The Python loops run ``--python-seconds`` of the motion
 (their cost per tick does not depend on how far the motion is).
 Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--python-seconds 2] [--json]``.
 """
@@ -40,9 +42,11 @@ from trajscale import robots, scenario
 RUN = "semi_constant"
 
 
-def ours(repeat: int, integrator: str) -> dict:
+def ours(repeat: int, integrator: str, extra_time: float = 0.0) -> dict:
     loaded = scenario.builtin("panda_circle")
     overrides = {"sim.integrator": integrator}
+    if extra_time:
+        overrides["sim.extra_time"] = extra_time
     ts.simulate(loaded, RUN, overrides)  # warm-up
     best = np.inf
     for _ in range(repeat):
@@ -51,6 +55,14 @@ def ours(repeat: int, integrator: str) -> dict:
         best = min(best, time.perf_counter() - start)
     simulated = float(trace.t[-1])
     return {"simulated_s": simulated, "wall_s": best, "ticks": len(trace.t), "max_error_mm": trace.summary["max_error"]}
+
+
+def loop_only(repeat: int, integrator: str, extra_time: float = 10.0) -> dict:
+    """The loop's own cost: the same run with ``extra_time`` more seconds held at the end, minus the
+    run (the scenario's loading and the inverse kinematics of its path cancel out)."""
+    short, long = ours(repeat, integrator), ours(repeat, integrator, extra_time)
+    ticks = long["ticks"] - short["ticks"]
+    return {"simulated_s": ticks * 1e-3, "wall_s": long["wall_s"] - short["wall_s"], "ticks": ticks}
 
 
 class Loop:
@@ -172,6 +184,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
     rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
+    rows["trajscale auto, loop only"] = loop_only(args.repeat, "auto")
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
