@@ -23,7 +23,9 @@ Engines, each on the same URDF, controller law and scaler:
 Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
 engine's ratio to trajscale's default row. trajscale's rows time the whole run, loading the
 scenario and the inverse kinematics of its path included; the row "loop only" is the difference
-between the run and the same run held 10 s longer at its end pose, the loop's own cost per tick. The Python loops run ``--python-seconds`` of the motion
+between the run and the same run held 10 s longer at its end pose, the loop's own cost per tick
+(exact for RK4's fixed steps; for ``auto``, whose error control may take longer steps at rest than
+in motion, a bound from above on the loop's speed). The Python loops run ``--python-seconds`` of the motion
 (their cost per tick does not depend on how far the motion is).
 Usage: ``python benchmarks/panda_circle_speed.py [--repeat 3] [--python-seconds 2] [--json]``.
 """
@@ -185,6 +187,7 @@ def main() -> None:
     args = ap.parse_args()
     rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
     rows["trajscale auto, loop only"] = loop_only(args.repeat, "auto")
+    rows["trajscale rk4, loop only"] = loop_only(args.repeat, "rk4")
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
