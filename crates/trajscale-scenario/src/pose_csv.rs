@@ -18,7 +18,7 @@ pub(crate) fn read_pose_csv(file: &Path, duration: f64) -> Result<CartesianSampl
     parse_pose_csv(&text, duration)
 }
 
-/// [`read_pose_csv`] of the file's text (the rows as [`crate::csv::timed_rows`] reads them).
+/// `read_pose_csv` of the file's text (the rows as `csv::timed_rows` reads them).
 pub fn parse_pose_csv(text: &str, duration: f64) -> Result<CartesianSamples, (usize, String)> {
     let expected = |n| format!("has {n} values; expected t, x, y, z, qx, qy, qz, qw (8)");
     let Rows { numbers, times, values: rows } = timed_rows(text, &[COLUMNS], expected)?;
