@@ -86,6 +86,23 @@ fn swap_value(text: &str, a: usize, value: &str) -> String {
     text.to_string()
 }
 
+/// A CSV file's text as files come: optionally a byte-order mark, CRLF line ends, a `header`
+/// line, and a comment and a blank line before every third data line.
+fn csv_text(header: Option<&str>, lines: &[String], bom: bool, crlf: bool, comments: bool) -> String {
+    let end = if crlf { "\r\n" } else { "\n" };
+    let mut text = String::from(if bom { "\u{feff}" } else { "" });
+    if let Some(header) = header {
+        text += &format!("{header}{end}");
+    }
+    for (k, line) in lines.iter().enumerate() {
+        if comments && k % 3 == 1 {
+            text += &format!("# a comment{end}{end}");
+        }
+        text += &format!("{line}{end}");
+    }
+    text
+}
+
 proptest! {
     #![proptest_config(config())]
 
@@ -116,17 +133,9 @@ proptest! {
         header in any::<bool>(),
         comments in any::<bool>(),
     ) {
-        let end = if crlf { "\r\n" } else { "\n" };
-        let mut text = String::from(if bom { "\u{feff}" } else { "" });
-        if header {
-            text += &format!("time, q1, q2{end}");
-        }
-        for (k, row) in rows.iter().enumerate() {
-            if comments && k % 3 == 1 {
-                text += &format!("# a comment{end}{end}");
-            }
-            text += &format!("{}, {}, {}{end}", 0.5 * k as f64, row[0], row[1]);
-        }
+        let lines: Vec<String> =
+            rows.iter().enumerate().map(|(k, row)| format!("{}, {}, {}", 0.5 * k as f64, row[0], row[1])).collect();
+        let text = csv_text(header.then_some("time, q1, q2"), &lines, bom, crlf, comments);
         let path = parse_csv_path(&text, 2).map_err(|(row, m)| TestCaseError::fail(format!("row {row}: {m}")))?;
         // Every row is a knot at its own time (the independent reference: the rows written).
         prop_assert_eq!(path.knots().len(), rows.len());
@@ -146,17 +155,12 @@ proptest! {
         header in any::<bool>(),
         comments in any::<bool>(),
     ) {
-        let end = if crlf { "\r\n" } else { "\n" };
-        let mut text = String::from(if bom { "\u{feff}" } else { "" });
-        if header {
-            text += &format!("t, x, y, z, qx, qy, qz, qw{end}");
-        }
-        for (k, (p, q)) in rows.iter().enumerate() {
-            if comments && k % 3 == 1 {
-                text += &format!("# a comment{end}{end}");
-            }
-            text += &format!("{}, {}, {}, {}, {}, {}, {}, {}{end}", k as f64, p[0], p[1], p[2], q[0], q[1], q[2], q[3]);
-        }
+        let lines: Vec<String> = rows
+            .iter()
+            .enumerate()
+            .map(|(k, (p, q))| format!("{}, {}, {}, {}, {}, {}, {}, {}", k as f64, p[0], p[1], p[2], q[0], q[1], q[2], q[3]))
+            .collect();
+        let text = csv_text(header.then_some("t, x, y, z, qx, qy, qz, qw"), &lines, bom, crlf, comments);
         let samples = parse_pose_csv(&text, 2.0).map_err(|(row, m)| TestCaseError::fail(format!("row {row}: {m}")))?;
         // Every row written is a sample, its times scaled onto [0, 2] s.
         prop_assert_eq!(samples.points.len(), rows.len());
