@@ -59,10 +59,11 @@ def ours(repeat: int, integrator: str, extra_time: float = 0.0) -> dict:
     return {"simulated_s": simulated, "wall_s": best, "ticks": len(trace.t), "max_error_mm": trace.summary["max_error"]}
 
 
-def loop_only(repeat: int, integrator: str, extra_time: float = 10.0) -> dict:
-    """The loop's own cost: the same run with ``extra_time`` more seconds held at the end, minus the
-    run (the scenario's loading and the inverse kinematics of its path cancel out)."""
-    short, long = ours(repeat, integrator), ours(repeat, integrator, extra_time)
+def loop_only(short: dict, repeat: int, integrator: str, extra_time: float = 10.0) -> dict:
+    """The loop's own cost: the same run as ``short`` (a row of :func:`ours`) with ``extra_time``
+    more seconds held at the end, minus ``short`` (the scenario's loading and the inverse
+    kinematics of its path cancel out)."""
+    long = ours(repeat, integrator, extra_time)
     ticks = long["ticks"] - short["ticks"]
     return {"simulated_s": ticks * 1e-3, "wall_s": long["wall_s"] - short["wall_s"], "ticks": ticks}
 
@@ -186,8 +187,8 @@ def main() -> None:
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
     rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
-    rows["trajscale auto, loop only"] = loop_only(args.repeat, "auto")
-    rows["trajscale rk4, loop only"] = loop_only(args.repeat, "rk4")
+    rows["trajscale auto, loop only"] = loop_only(rows["trajscale auto"], args.repeat, "auto")
+    rows["trajscale rk4, loop only"] = loop_only(rows["trajscale rk4"], args.repeat, "rk4")
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
