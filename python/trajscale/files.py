@@ -6,6 +6,10 @@ from __future__ import annotations
 import hashlib
 import os
 import stat
+from pathlib import Path
+from typing import Any, Iterable
+
+from trajscale._core import ScenarioError
 
 #: Largest file read [bytes] unless a caller gives another limit.
 MAX_BYTES = 64 << 20
@@ -66,4 +70,29 @@ def inputs(scenario, run: str) -> dict[str, str]:
     """The SHA-256 (:func:`digest`) of each file run ``run`` of ``scenario`` reads besides the
     scenario (its URDF, CSV path, pose CSV), by key path: with the resolved settings, what makes
     a resumed sweep or study the same problem."""
-    return {key: digest(path) for key, path in scenario.files(run)}
+    return {key: digest(path) for key, _, path in scenario.files(run)}
+
+
+def named(scenario, run: str, rows: Iterable[dict[str, Any]]) -> dict[str, str]:
+    """The SHA-256 (:func:`digest`) of each file that run ``run`` reads under some row of
+    overrides in ``rows`` (a grid point, a search space's choice) but not as it is, by
+    ``key=file`` (the key path and the file as written, ``robot.urdf=b.urdf``). A row whose
+    settings are invalid never runs and names no file."""
+    own = {(key, path) for key, _, path in scenario.files(run)}
+    found: dict[str, Path] = {}
+    for row in rows:
+        try:
+            named_here = scenario.files(run, row)
+        except ScenarioError:
+            continue
+        for key, written, path in named_here:
+            if (key, path) not in own:
+                found.setdefault(f"{key}={written}", path)
+    return {key: digest(path) for key, path in found.items()}
+
+
+def changed(before: dict[str, str], after: dict[str, str]) -> str:
+    """Why a resumed output is refused when the digests of its files differ (:func:`inputs`,
+    :func:`named`): the files, by key, whose contents changed since it ran."""
+    keys = sorted(k for k in {*before, *after} if before.get(k) != after.get(k))
+    return f"the contents of {', '.join(keys) or 'its files'} changed since it ran"

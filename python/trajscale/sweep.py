@@ -147,7 +147,7 @@ def run(
 def _run_locked(loaded: scenarios.Scenario, base_name: str, grid: dict[str, list[Any]], folder: Path, out: str | Path, metric: str, threads: int, progress: bool, echo: bool, backend: Backend, fail_fast: bool) -> list[dict[str, Any]]:
     """:func:`run` once the output folder is locked."""
     results_path = folder / "results.jsonl"
-    check_problem(folder / PROBLEM, problem(loaded, base_name), results_path)
+    check_problem(folder / PROBLEM, problem(loaded, base_name, grid), results_path)
     done = {_key(r["params"]) for r in read_results(results_path)}
     total = size(grid)
     todo = total - sum(1 for p in combinations(grid) if _key(p) in done) if done else total
@@ -203,15 +203,21 @@ def estimate(loaded: scenarios.Scenario, run_name: str, count: int, threads: int
     return ""
 
 
-def problem(loaded: scenarios.Scenario, run_name: str) -> dict[str, Any]:
-    """What a resumed sweep must share with the one in its folder: the run, its resolved settings
-    and the contents of the files they name (:func:`trajscale.files.inputs`)."""
-    return {"run": run_name, "settings": scenarios.settings(loaded, run_name), "files": files.inputs(loaded, run_name)}
+def problem(loaded: scenarios.Scenario, run_name: str, grid: dict[str, list[Any]] | None = None) -> dict[str, Any]:
+    """What a resumed sweep must share with the one in its folder: the run, its resolved settings,
+    the contents of the files they name (:func:`trajscale.files.inputs`) and of those the grid's
+    values name (``grid_files``, :func:`trajscale.files.named`: each value at the other keys'
+    first, as :func:`check_grid` checks them)."""
+    first = {key: values[0] for key, values in (grid or {}).items() if values}
+    rows = ({**first, key: v} for key, values in (grid or {}).items() for v in values)
+    return {"run": run_name, "settings": scenarios.settings(loaded, run_name), "files": files.inputs(loaded, run_name), "grid_files": files.named(loaded, run_name, rows)}
 
 
 def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
     """Refuses to add to ``results`` if they are of another problem than ``problem`` (as in
-    ``path``, see :func:`problem`); records ``problem`` in ``path`` otherwise."""
+    ``path``, see :func:`problem`); records ``problem`` in ``path`` otherwise. A file the grid
+    names is compared if both name it; one only this grid names is added to the record (a grid
+    may grow between runs)."""
     wanted = json.loads(dumps(problem))
     if path.is_file():
         try:
@@ -220,12 +226,30 @@ def check_problem(path: Path, problem: dict[str, Any], results: Path) -> None:
             stored = None
         if isinstance(stored, dict):
             stored.setdefault("files", {})  # written before files were recorded: a scenario without files
-        if stored != wanted:
+            stored.setdefault("grid_files", {})  # written before the grid's files were recorded
+        if not _same(stored, wanted):
             raise SweepError(f"--out {path.parent}: holds a sweep of another problem ({_difference(stored, wanted)}); use another --out")
+        if wanted["grid_files"].keys() - stored["grid_files"].keys():
+            write_atomic(path, dumps({**wanted, "grid_files": {**stored["grid_files"], **wanted["grid_files"]}}, indent=1) + "\n")
     elif results.is_file() and results.stat().st_size > 0:
         raise SweepError(f"--out {path.parent}: holds results of an unknown problem (no {PROBLEM}); use another --out")
     else:
         write_atomic(path, dumps(problem, indent=1) + "\n")
+
+
+def _same(stored: Any, wanted: dict[str, Any]) -> bool:
+    """Whether a stored problem is ``wanted``: equal but for ``grid_files``, which need only agree
+    on the files both name."""
+    if not isinstance(stored, dict) or not isinstance(stored.get("grid_files"), dict):
+        return False
+    before, now = _common(stored["grid_files"], wanted["grid_files"])
+    return before == now and {**stored, "grid_files": {}} == {**wanted, "grid_files": {}}
+
+
+def _common(before: dict[str, str], now: dict[str, str]) -> tuple[dict[str, str], dict[str, str]]:
+    """Both records of files, each restricted to the files both name."""
+    keys = before.keys() & now.keys()
+    return {k: before[k] for k in keys}, {k: now[k] for k in keys}
 
 
 def _difference(stored: Any, wanted: dict[str, Any]) -> str:
@@ -239,8 +263,10 @@ def _difference(stored: Any, wanted: dict[str, Any]) -> str:
     if differ or settings != wanted["settings"]:
         return f"settings ({', '.join(differ) or 'all'}) differ from the scenario's"
     before = stored.get("files") if isinstance(stored.get("files"), dict) else {}
-    changed = sorted(k for k in {*before, *wanted["files"]} if before.get(k) != wanted["files"].get(k))
-    return f"the contents of {', '.join(changed) or 'its files'} changed since it ran"
+    if before != wanted["files"]:
+        return files.changed(before, wanted["files"])
+    grid = stored.get("grid_files") if isinstance(stored.get("grid_files"), dict) else {}
+    return files.changed(*_common(grid, wanted["grid_files"]))
 
 
 def read_results(path: Path) -> list[dict[str, Any]]:

@@ -12,7 +12,7 @@ import re
 import signal
 import sys
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Sequence
 
@@ -52,15 +52,18 @@ def _spec_error(option: str, spec: str, message: str) -> SpecError:
 
 @dataclass(frozen=True)
 class Dimension:
-    """One setting's range: ``low..high`` (log-uniform if ``log``) or one of ``choices``. ``key``
-    is an override key of the scenario (a key path, or a key of ``[scaler]``)."""
+    """One setting's range: ``low..high`` (log-uniform if ``log``; integers ``step`` apart if
+    ``step``, a whole-number setting) or one of ``choices``. ``key`` is an override key of the
+    scenario (a key path, or a key of ``[scaler]``)."""
 
     key: str
     low: float = 0.0
     high: float = 0.0
     log: bool = False
     choices: tuple[Any, ...] = ()
+    step: int | None = None
     spec: str = field(default="", compare=False)  # as the user wrote it, for messages
+    parsed: options.Range | None = field(default=None, compare=False)  # the range as parsed (None: a list)
 
     def distribution(self) -> Any:
         """The Optuna distribution of this range."""
@@ -68,7 +71,13 @@ class Dimension:
 
         if self.choices:
             return optuna.distributions.CategoricalDistribution(self.choices)
+        if self.step is not None:
+            return optuna.distributions.IntDistribution(int(self.low), int(self.high), log=self.log, step=self.step)
         return optuna.distributions.FloatDistribution(self.low, self.high, log=self.log)
+
+    def fingerprint(self) -> list[Any]:
+        """What a resumed study's range must be (a whole-number one with its step)."""
+        return [self.key, self.low, self.high, self.log, list(self.choices), *([self.step] if self.step is not None else [])]
 
 
 def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
@@ -76,7 +85,8 @@ def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
     values evenly spaced, ``lo:hi:n:log`` geometrically: the range grammar of
     :mod:`trajscale.options`) or ``KEY=a,b,c`` (one of; ``none`` removes the key, e.g.
     ``rate_slew=none,2``) → the range per key. The form is checked here, the values against a
-    scenario by :func:`check_space`; every error names the spec."""
+    scenario by :func:`check_space` (which also makes a range over a whole-number setting draw
+    integers); every error names the spec."""
     space: dict[str, Dimension] = {}
     for spec in specs:
         key, sep, text = (part.strip() for part in spec.partition("="))
@@ -90,37 +100,63 @@ def parse_space(specs: Iterable[str]) -> dict[str, Dimension]:
     return space
 
 
-def check_space(scenario: Scenario, run: str, space: dict[str, Dimension]) -> None:
+def check_space(scenario: Scenario, run: str, space: dict[str, Dimension]) -> dict[str, Dimension]:
     """Each range's ends (or each choice) against the scenario's schema. A value is refused only
     if it is invalid both with the run's other settings as they are and with every end of every
     other range (``e1=0.1:10`` with ``e2=0.5:10`` is fine: trials that draw e1 ≥ e2 fail on their
-    own); the error names the spec and says why."""
-    ends = {d.key: d.choices or (d.low, d.high) for d in space.values()}
+    own); the error names the spec and says why (a fraction for a whole number, too). Returns the
+    space with each range over a whole-number setting drawing integers (:func:`_integers`)."""
+    ends = _ends(space)
+    checked = {}
     for dimension in space.values():
-        for value in ends[dimension.key]:
-            rows = [{dimension.key: value}, *({dimension.key: value, key: end} for key in ends if key != dimension.key for end in ends[key])]
-            errors = []
-            for row in rows:
-                try:
-                    scenario.check(run, [row])
-                    break
-                except ScenarioError as err:
-                    errors.append(err)
-            if len(errors) == len(rows):
-                raise _spec_error("--space", dimension.spec, str(errors[0]).removeprefix(f"{scenario.source}: "))
-        _check_whole(scenario, run, dimension)
+        resolved = [_resolved(scenario, run, dimension, value, ends) for value in ends[dimension.key]]
+        checked[dimension.key] = _integers(dimension) if _is_whole(resolved[0], dimension.key) else dimension
+    return checked
 
 
-def _check_whole(scenario: Scenario, run: str, dimension: Dimension) -> None:
-    """A continuous range over a whole-number setting (a sample count) would draw fractions that
-    every trial refuses: refused here, naming the grammar that fits."""
-    if dimension.choices or not (dimension.low.is_integer() and dimension.high.is_integer()) or dimension.low == dimension.high:
-        return
-    try:
-        scenario.check(run, [{dimension.key: dimension.low + 0.5}])
-    except ScenarioError as err:
-        if "whole number" in str(err):
-            raise _spec_error("--space", dimension.spec, f"`{dimension.key}` is a whole number: give lo:hi:n (n values) or a list a,b,c") from None
+def _ends(space: dict[str, Dimension]) -> dict[str, tuple[Any, ...]]:
+    """Each range's ends (or its choices), by key."""
+    return {d.key: d.choices or (d.low, d.high) for d in space.values()}
+
+
+def _rows(key: str, value: Any, ends: dict[str, tuple[Any, ...]]) -> list[dict[str, Any]]:
+    """The overrides ``key = value`` is tried with: alone, then with each end of each other range."""
+    return [{key: value}, *({key: value, other: end} for other in ends if other != key for end in ends[other])]
+
+
+def _resolved(scenario: Scenario, run: str, dimension: Dimension, value: Any, ends: dict[str, tuple[Any, ...]]) -> dict[str, Any]:
+    """The resolved settings of the first row of :func:`_rows` that is valid; else the first
+    row's error, naming the spec."""
+    errors = []
+    for row in _rows(dimension.key, value, ends):
+        try:
+            (text,) = scenario.check(run, [row])
+            return json.loads(text)
+        except ScenarioError as err:
+            errors.append(err)
+    raise _spec_error("--space", dimension.spec, str(errors[0]).removeprefix(f"{scenario.source}: "))
+
+
+def _is_whole(settings: dict[str, Any], key: str) -> bool:
+    """Whether ``key`` is a whole-number setting: the scenario crate's settings hold it as an
+    integer (a count or a seed; every other number is a float there, written ``1.0``)."""
+    value: Any = settings
+    for part in SCALER_KEYS.get(key, key).split("."):
+        value = value.get(part) if isinstance(value, dict) else None
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _integers(dimension: Dimension) -> Dimension:
+    """``dimension`` over a whole-number setting: ``lo:hi`` (``:log``) draws integers (Optuna's
+    ``suggest_int``), ``lo:hi:n`` the n values as integers a step apart; ``lo:hi:n:log`` and a
+    list stay one of their values (each checked whole by :func:`check_space`)."""
+    r = dimension.parsed
+    if r is None or (r.count is not None and (r.log or r.count == 1)):
+        return dimension
+    step = 1.0 if r.count is None else (r.high - r.low) / (r.count - 1)
+    if not step.is_integer():  # then a value is a fraction, refused by check_space already
+        return dimension
+    return replace(dimension, low=r.low, high=r.high, log=r.log, choices=(), step=int(step))
 
 
 def _range(spec: str, key: str, text: str) -> Dimension:
@@ -129,8 +165,8 @@ def _range(spec: str, key: str, text: str) -> Dimension:
     except ValueError as err:
         raise _spec_error("--space", spec, str(err)) from None
     if r.count is not None:
-        return Dimension(key, choices=tuple(r.values()), spec=spec)
-    return Dimension(key, r.low, r.high, log=r.log, spec=spec)
+        return Dimension(key, choices=tuple(r.values()), spec=spec, parsed=r)
+    return Dimension(key, r.low, r.high, log=r.log, spec=spec, parsed=r)
 
 
 def _choices(spec: str, key: str, text: str) -> Dimension:
@@ -204,7 +240,14 @@ class Problem:
     def fingerprint(self) -> dict[str, Any]:
         """What a resumed study must share with the one in the journal (with the contents of the
         files the run reads)."""
-        return json.loads(dumps({"settings": self.settings(), "files": files.inputs(self.scenario, self.run), "space": [[d.key, d.low, d.high, d.log, list(d.choices)] for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
+        return json.loads(dumps({"settings": self.settings(), "files": self.files(), "space": [d.fingerprint() for d in self.space.values()], "metric": self.metric, "constraints": [str(c) for c in self.constraints], "points": self.points}))
+
+    def files(self) -> dict[str, str]:
+        """The digests of the files the run reads (:func:`trajscale.files.inputs`) and of those
+        the space's choices name (:func:`trajscale.files.named`)."""
+        ends = _ends(self.space)
+        rows = (row for d in self.space.values() for value in d.choices for row in _rows(d.key, value, ends))
+        return {**files.inputs(self.scenario, self.run), **files.named(self.scenario, self.run, rows)}
 
     def score(self, summaries: list[dict[str, Any]]) -> dict[str, Any]:
         """The worst case over the points: objectives (travel time, metric) and constraint
@@ -254,8 +297,7 @@ def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
         if stored is None:
             study.set_user_attr("problem", wanted)
         elif stored != wanted:
-            differ = [k for k in wanted if not isinstance(stored, dict) or stored.get(k) != wanted[k]]
-            raise _spec_error("--out", str(journal.parent), f"holds a study of another problem ({', '.join(differ)} differ); use another --out")
+            raise _spec_error("--out", str(journal.parent), f"holds a study of another problem ({_difference(stored, wanted)}); use another --out")
         for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
             study.tell(trial.number, state=optuna.trial.TrialState.FAIL)
             study.enqueue_trial(trial.params)
@@ -267,6 +309,15 @@ def open_study(problem: Problem, journal: Path, seed: int = 0) -> Any:
     # a resumed run draws other random numbers than the first one did
     study.sampler = optuna.samplers.TPESampler(seed=seed + len(study.get_trials(deepcopy=False)), multivariate=True)
     return study
+
+
+def _difference(stored: Any, wanted: dict[str, Any]) -> str:
+    """What differs between a stored study's problem and the wanted one, for the refusal: the
+    files by name, as ``sweep`` does."""
+    differ = [k for k in wanted if not isinstance(stored, dict) or stored.get(k) != wanted[k]]
+    if differ == ["files"]:
+        return files.changed(stored["files"] if isinstance(stored["files"], dict) else {}, wanted["files"])
+    return f"{', '.join(differ)} differ"
 
 
 def _check_trials(study: Any, journal: Path) -> None:
@@ -512,7 +563,7 @@ def run(
     run_name = run_name or next((n for n in loaded.runs if loaded.timing(n) in ("error", "nearest")), None)
     if run_name is None or run_name not in loaded.runs or loaded.timing(run_name) not in ("error", "nearest"):
         raise _spec_error("--run", str(run_name), f"is not an error-based run of {loaded.source} (runs: {', '.join(loaded.runs)})")
-    check_space(loaded, run_name, space)
+    space = check_space(loaded, run_name, space)
     unknowns = unknowns or unknowns_grid(loaded)
     problem = Problem(loaded, run_name, dict(space), metric, list(constraints), unknowns if robust else [{}])
     backend = backend or Backend()

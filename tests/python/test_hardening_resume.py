@@ -6,6 +6,7 @@ sweep at once and the same command resumes it."""
 
 import itertools
 import json
+import re
 import signal
 import subprocess
 import sys
@@ -84,11 +85,58 @@ def test_a_tune_space_of_whole_numbers_sets_them(tmp_path):
         assert float(row["max_error_2nd_half"]) == expected["max_error_2nd_half"], row
 
 
-def test_a_continuous_tune_range_over_a_whole_number_is_refused_naming_the_grammar(tmp_path):
+def trials(out: Path) -> list[dict]:
+    import csv
+
+    with open(out / "trials.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_continuous_tune_range_over_a_whole_number_draws_integers_within_its_bounds(tmp_path):
     pytest.importorskip("optuna")
-    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", "scaler.nearest.samples=200:400", "--trials", 3, "--out", tmp_path / "t", "--no-progress")
+    out = tmp_path / "t"
+    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", "scaler.nearest.samples=200:400", "--space", "sim.substeps=1:3:log", "--trials", 6, "--batch", 6, "--out", out, "--no-progress")
+    assert run.returncode == 0, run.stderr
+    rows = trials(out)
+    assert len(rows) == 6
+    loaded = ts.scenario.builtin("paper_sim2")
+    for row in rows:
+        # written as integers (the CSV holds "250", not "250.0"), within the bounds given
+        samples, substeps = int(row["scaler.nearest.samples"]), int(row["sim.substeps"])
+        assert 200 <= samples <= 400 and 1 <= substeps <= 3, row
+        # The reference: the run with these integers.
+        (expected,) = loaded.evaluate("nearest", [{"scaler.nearest.samples": samples, "sim.substeps": substeps}], None, 1)
+        assert float(row["max_error_2nd_half"]) == expected["max_error_2nd_half"], row
+    # Drawn from the range, not from a few values: six trials of 201 integers hit more than two.
+    assert len({r["scaler.nearest.samples"] for r in rows}) > 2
+    # The chosen settings are pasted as integers too.
+    assert re.search(r"^samples = \d+$", (out / "scaler.toml").read_text(), re.M)
+
+
+def test_a_tune_range_of_n_whole_numbers_draws_them_a_step_apart(tmp_path):
+    pytest.importorskip("optuna")
+    import optuna
+
+    out = tmp_path / "t"
+    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", "scaler.nearest.samples=200:400:3", "--trials", 3, "--batch", 3, "--out", out, "--no-progress")
+    assert run.returncode == 0, run.stderr
+    assert {int(r["scaler.nearest.samples"]) for r in trials(out)} <= {200, 300, 400}
+    study = optuna.load_study(study_name="trajscale-tune", storage=optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(out / "study.journal"))))
+    assert {t.distributions["scaler.nearest.samples"] for t in study.trials} == {optuna.distributions.IntDistribution(200, 400, step=100)}
+
+
+@pytest.mark.parametrize(
+    "space, message",
+    [
+        ("scaler.nearest.samples=200.5:400", "--space `scaler.nearest.samples=200.5:400`: scaler.nearest.samples: must be a whole number >= 0 (at most 2^53), got 200.5"),
+        ("sim.substeps=1:4:3", '--space `sim.substeps=1:4:3`: sim.substeps: must be "auto" or a whole number >= 1, got 2.5'),
+    ],
+)
+def test_a_tune_range_over_a_whole_number_with_a_fraction_is_one_line_naming_the_key(tmp_path, space, message):
+    pytest.importorskip("optuna")
+    run = cli("tune", "paper_sim2", "--run", "nearest", "--space", space, "--trials", 3, "--out", tmp_path / "t", "--no-progress")
     assert run.returncode == 2
-    assert one_line(run.stderr) == "trajscale tune: error: --space `scaler.nearest.samples=200:400`: `scaler.nearest.samples` is a whole number: give lo:hi:n (n values) or a list a,b,c"
+    assert one_line(run.stderr) == f"trajscale tune: error: {message}"
 
 
 # ---- the resume key covers the files a scenario names ------------------------------------------
@@ -118,6 +166,18 @@ def csv_rows(end: float) -> str:
     return "".join(f"{t}, {0.3 * t / 2 * end}, {-0.2 * t / 2 * end}\n" for t in (0.0, 0.5, 1.0, 1.5, 2.0))
 
 
+def ur5_scenario(tmp_path: Path) -> str:
+    """The shipped UR5 pick-and-place with its robot read from ``a.urdf`` beside it (a copy of
+    the shipped URDF); returns the URDF's text."""
+    text = (Path(ts.__file__).parent / "data" / "robots" / "ur5.urdf").read_text()
+    (tmp_path / "a.urdf").write_text(text)
+    scenario = (Path(ts.__file__).parent / "scenarios" / "ur5_pick_place.toml").read_text()
+    scenario = scenario.replace('name = "ur5"                     # tool frame tool0 (robots.toml)', 'urdf = "a.urdf"\ntool_frame = "tool0"')
+    assert 'urdf = "a.urdf"' in scenario
+    (tmp_path / "s.toml").write_text(scenario)
+    return text
+
+
 def test_a_sweep_refuses_to_resume_after_its_csv_path_was_edited_and_resumes_once_restored(tmp_path):
     (tmp_path / "s.toml").write_text(CSV_SCENARIO)
     (tmp_path / "path.csv").write_text(csv_rows(1.0))
@@ -139,22 +199,83 @@ def test_a_sweep_refuses_to_resume_after_its_csv_path_was_edited_and_resumes_onc
 
 def test_a_study_refuses_to_resume_after_its_urdf_was_edited(tmp_path):
     pytest.importorskip("optuna")
-    text = (Path(ts.__file__).parent / "data" / "robots" / "ur5.urdf").read_text()
-    (tmp_path / "arm.urdf").write_text(text)
-    scenario = (Path(ts.__file__).parent / "scenarios" / "ur5_pick_place.toml").read_text()
-    scenario = scenario.replace('name = "ur5"                     # tool frame tool0 (robots.toml)', 'urdf = "arm.urdf"\ntool_frame = "tool0"')
-    assert 'urdf = "arm.urdf"' in scenario
-    (tmp_path / "s.toml").write_text(scenario)
+    text = ur5_scenario(tmp_path)
     out = tmp_path / "t"
     def tune(trials):
         return cli("tune", tmp_path / "s.toml", "--run", "semi_constant", "--space", "t_check=0.02:0.2", "--trials", trials, "--batch", 1, "--out", out, "--no-progress")
 
     first = tune(1)
     assert first.returncode == 0, first.stderr
-    (tmp_path / "arm.urdf").write_text(text.replace("<robot ", "<!-- edited -->\n<robot ", 1))
+    (tmp_path / "a.urdf").write_text(text.replace("<robot ", "<!-- edited -->\n<robot ", 1))
     again = tune(2)
     assert again.returncode == 2
-    assert "holds a study of another problem (files differ)" in one_line(again.stderr)
+    assert "holds a study of another problem (the contents of robot.urdf changed since it ran)" in one_line(again.stderr)
+
+
+def test_a_sweep_refuses_to_resume_after_a_urdf_its_grid_names_was_edited(tmp_path):
+    text = ur5_scenario(tmp_path)
+    (tmp_path / "b.urdf").write_text(text)
+    out = tmp_path / "out"
+
+    def sweep_urdfs(*urdfs):
+        return cli("sweep", tmp_path / "s.toml", "--run", "semi_constant", "--grid", f"robot.urdf={','.join(urdfs)}", "--out", out, "--no-progress")
+
+    first = sweep_urdfs("a.urdf", "b.urdf")
+    assert first.returncode == 0, first.stderr
+    before = results(out)
+    # The same robot, the file's bytes changed: a comment is enough to refuse.
+    (tmp_path / "b.urdf").write_text(text.replace("<robot ", "<!-- edited -->\n<robot ", 1))
+    again = sweep_urdfs("a.urdf", "b.urdf")
+    assert again.returncode == 2
+    line = one_line(again.stderr)
+    assert line == f"trajscale sweep: error: --out {out}: holds a sweep of another problem (the contents of robot.urdf=b.urdf changed since it ran); use another --out", line
+    assert results(out) == before  # refused: nothing added, nothing lost
+    (tmp_path / "b.urdf").write_text(text)
+    # Restored, the grid may grow: a third file is recorded, and then checked too.
+    (tmp_path / "c.urdf").write_text(text)
+    grown = sweep_urdfs("a.urdf", "b.urdf", "c.urdf")
+    assert grown.returncode == 0, grown.stderr
+    assert results(out)[:2] == before and len(results(out)) == 3
+    (tmp_path / "c.urdf").write_text(text + "\n")
+    assert "robot.urdf=c.urdf changed" in one_line(sweep_urdfs("a.urdf", "c.urdf").stderr)
+    # The grid's own first file is the scenario's: edited, it is named by the scenario's key.
+    (tmp_path / "c.urdf").write_text(text)
+    (tmp_path / "a.urdf").write_text(text + "\n")
+    assert "(the contents of robot.urdf changed since it ran)" in one_line(sweep_urdfs("a.urdf", "b.urdf").stderr)
+
+
+def test_a_sweep_refuses_to_resume_after_a_csv_path_its_grid_names_was_edited(tmp_path):
+    (tmp_path / "s.toml").write_text(CSV_SCENARIO)
+    (tmp_path / "path.csv").write_text(csv_rows(1.0))
+    (tmp_path / "b.csv").write_text(csv_rows(1.5))
+    out = tmp_path / "out"
+    argv = ["sweep", tmp_path / "s.toml", "--grid", "t_check=0.05", "--grid", "path.csv.file=path.csv,b.csv", "--out", out, "--no-progress"]
+    assert cli(*argv).returncode == 0
+    (tmp_path / "b.csv").write_text(csv_rows(2.0))
+    again = cli(*argv)
+    assert again.returncode == 2
+    assert "(the contents of path.csv.file=b.csv changed since it ran)" in one_line(again.stderr)
+
+
+def test_a_study_refuses_to_resume_after_a_file_its_space_names_was_edited(tmp_path):
+    pytest.importorskip("optuna")
+    (tmp_path / "s.toml").write_text(CSV_SCENARIO)
+    (tmp_path / "path.csv").write_text(csv_rows(1.0))
+    (tmp_path / "b.csv").write_text(csv_rows(1.5))
+    out = tmp_path / "t"
+
+    def tune(trials):
+        return cli("tune", tmp_path / "s.toml", "--space", "path.csv.file=path.csv,b.csv", "--space", "t_check=0.02:0.2", "--trials", trials, "--batch", 2, "--out", out, "--no-progress")
+
+    first = tune(2)
+    assert first.returncode == 0, first.stderr
+    (tmp_path / "b.csv").write_text(csv_rows(2.0))
+    again = tune(4)
+    assert again.returncode == 2
+    line = one_line(again.stderr)
+    assert line == f"trajscale tune: error: --out `{out}`: holds a study of another problem (the contents of path.csv.file=b.csv changed since it ran); use another --out", line
+    (tmp_path / "b.csv").write_text(csv_rows(1.5))
+    assert tune(4).returncode == 0
 
 
 def test_a_sweep_folder_recorded_before_files_were_resumes_when_its_scenario_names_none(tmp_path):

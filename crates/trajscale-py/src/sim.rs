@@ -150,9 +150,12 @@ impl Scenario {
         serde_json::to_string(&run.settings).map_err(|e| ScenarioError::new_err(e.to_string()))
     }
 
-    /// The files run `run` reads besides the scenario: `[(key path, resolved file)]`.
-    fn files(&self, run: &str) -> PyResult<Vec<(String, std::path::PathBuf)>> {
-        self.inner.files(run).map_err(to_py)
+    /// The files run `run` reads besides the scenario, with `overrides` (a row of
+    /// [`Scenario::evaluate`]) applied: `[(key path, file as written, resolved file)]`.
+    #[pyo3(signature = (run, overrides = None))]
+    fn files(&self, run: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, String, std::path::PathBuf)>> {
+        let row = overrides.map(overrides_of).transpose()?.unwrap_or_default();
+        self.inner.files(run, &row).map_err(to_py)
     }
 
     /// Unit of run `run`'s error: `%`, `mm` or `deg`.

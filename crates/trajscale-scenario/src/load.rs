@@ -169,10 +169,23 @@ impl Scenario {
         self.base_dir.join(file)
     }
 
-    /// The files run `run` reads besides the scenario, as `(key path, resolved file)`.
-    pub fn files(&self, run: &str) -> Result<Vec<(String, PathBuf)>> {
+    /// The files run `run` reads besides the scenario with `overrides` applied (a row of
+    /// [`Scenario::variants`]; none: the run as it is), as `(key path, file as written, resolved
+    /// file)`. The unknowns (`payload`, `friction`, `limit_scale`) set the plant, never a file,
+    /// and are left out: no robot is built.
+    pub fn files(&self, run: &str, overrides: &[(String, Option<Value>)]) -> Result<Vec<(String, String, PathBuf)>> {
         let run = self.find(run)?;
-        Ok(run.settings.files().into_iter().map(|(key, file)| (key.to_string(), self.resolve(file))).collect())
+        let unknowns = Unknowns::default().lists().map(|(name, _)| name);
+        let row: Vec<_> = overrides
+            .iter()
+            .filter(|(key, _)| !unknowns.contains(&key.as_str()))
+            .map(|(key, value)| {
+                let path = if key.contains('.') { None } else { crate::scaler_key(key) };
+                (path.unwrap_or_else(|| key.clone()), value.clone())
+            })
+            .collect();
+        let settings = run.with_overrides(&row).map_err(|e| e.in_file(&self.source))?;
+        Ok(settings.files().into_iter().map(|(key, file)| (key.to_string(), file.to_string(), self.resolve(file))).collect())
     }
 }
 
