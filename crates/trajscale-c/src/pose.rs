@@ -10,7 +10,7 @@ use trajscale::{Dynamics, Error, Multibody, TaskMap};
 
 use crate::config::{TsBoundary, TsNearestConfig, TsScalerConfig};
 use crate::status::{check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, Fail, TsStatus, TS_OK};
-use crate::tracking::{new_tracking, spline, ErrorMap, TsTrackingScaler};
+use crate::tracking::{new_tracking, spline, TsTrackingScaler};
 
 /// A URDF robot's rigid-body model (opaque, immutable: may be shared between threads). Build it
 /// with `ts_multibody_from_urdf`, release it with `ts_multibody_free`.
@@ -260,7 +260,7 @@ pub unsafe extern "C" fn ts_tracking_new_spline_pose(
     new_tracking("ts_tracking_new_spline_pose", cfg, error_scale, nearest, out, || {
         let map = &deref(map, "map")?.inner;
         check_len("dof", map.dof(), dof)?;
-        Ok((spline(times, points, n, dof, boundary)?, ErrorMap::Pose(map.clone())))
+        Ok((spline(times, points, n, dof, boundary)?, Box::new(map.clone())))
     })
 }
 

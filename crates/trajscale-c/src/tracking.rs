@@ -1,7 +1,6 @@
 //! The tracking scaler: a path, the time scaler and a joint-space error in one handle; measured
 //! joints in, the reference `q_ref, dq_ref, ddq_ref` (eqs. 13-15) out.
 
-use trajscale::robot::multibody::FramePoseMap;
 use trajscale::{ErrorMetric, Governed, JointSpace, Path, PiecewisePath, Reference, TaskMap, TrackingScaler};
 
 use crate::config::{to_boundary, TsBoundary, TsNearestConfig, TsScalerConfig};
@@ -10,41 +9,9 @@ use crate::status::{
     act, check_len, construct, deref, deref_mut, free, get, guard, non_null, slice, status_code, Fail, TsStatus,
 };
 
-/// Where a C tracking scaler measures its error: the joints, or a tool pose.
-#[derive(Debug, Clone)]
-pub(crate) enum ErrorMap {
-    /// `‖q − q_ref‖`.
-    Joint(JointSpace),
-    /// The pose error of a `TsPoseMap`.
-    Pose(FramePoseMap),
-}
-
-impl TaskMap for ErrorMap {
-    fn dof(&self) -> usize {
-        match self {
-            ErrorMap::Joint(m) => m.dof(),
-            ErrorMap::Pose(m) => m.dof(),
-        }
-    }
-    fn dim(&self) -> usize {
-        match self {
-            ErrorMap::Joint(m) => m.dim(),
-            ErrorMap::Pose(m) => m.dim(),
-        }
-    }
-    fn point(&self, q: &[f64], out: &mut [f64]) {
-        match self {
-            ErrorMap::Joint(m) => m.point(q, out),
-            ErrorMap::Pose(m) => m.point(q, out),
-        }
-    }
-    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
-        match self {
-            ErrorMap::Joint(m) => m.distance(a, b),
-            ErrorMap::Pose(m) => m.distance(a, b),
-        }
-    }
-}
+/// Where a C tracking scaler measures its error: the joints (`JointSpace`) or a tool pose (the
+/// `FramePoseMap` of a `TsPoseMap`).
+pub(crate) type ErrorMap = Box<dyn TaskMap + Send>;
 
 /// A tracking scaler (opaque): a fixed path, its time scaler and the joint-space error
 /// `e = 100·‖q − q_ref‖ / error_scale` [%], with its own reference buffer. Build it with one of
@@ -82,7 +49,7 @@ pub(crate) unsafe fn new_tracking(
 
 /// `path` with its error measured in joint space, `‖q − q_ref‖`.
 fn in_joints(path: PiecewisePath) -> Result<(PiecewisePath, ErrorMap), Fail> {
-    let map = ErrorMap::Joint(JointSpace { dof: path.dof() });
+    let map: ErrorMap = Box::new(JointSpace { dof: path.dof() });
     Ok((path, map))
 }
 
