@@ -72,9 +72,21 @@ impl KeyError {
     }
 }
 
-/// A core error at `key`: the core names its own field, kept in the message.
+/// A core error at `key`: the core names its own field, kept in the message unless the key path
+/// ends with the same name (`robot.tool_frame: the robot has no link ...`, not `robot.tool_frame:
+/// invalid `urdf.tool_frame`: the robot has no link ...`).
 pub(crate) fn core(key: impl Into<String>, err: trajscale::Error) -> KeyError {
-    KeyError::new(key, err.to_string())
+    let key = key.into();
+    let message = match &err {
+        trajscale::Error::InvalidConfig { field, reason } if last_name(&key) == last_name(field) => reason.clone(),
+        _ => err.to_string(),
+    };
+    KeyError::new(key, message)
+}
+
+/// The last name of a key path (`tool_frame` of `robot.tool_frame`).
+fn last_name(key: &str) -> &str {
+    key.rsplit('.').next().unwrap_or(key)
 }
 
 pub(crate) type KeyResult<T> = std::result::Result<T, KeyError>;
