@@ -4,7 +4,8 @@ grammar (``lo:hi:n``, ``lo:hi``, ``...:log``) and value lists, and the metrics `
 A range is ``lo:hi`` followed by optional tags: ``:n`` (a whole number, n ≥ 1) asks for ``n``
 values evenly spaced from ``lo`` to ``hi``, ``:log`` makes the spacing (or the sampling)
 logarithmic. ``sweep`` needs a count (it runs every value); ``tune`` samples ``lo:hi``
-continuously and ``lo:hi:n`` among the ``n`` values. A list is ``a,b,c``; ``none`` removes a key.
+continuously (integers over a whole-number setting) and ``lo:hi:n`` among the ``n`` values. A
+list is ``a,b,c``; ``none`` removes a key.
 """
 
 from __future__ import annotations
