@@ -153,7 +153,11 @@ impl Scenario {
     /// The files run `run` reads besides the scenario, with `overrides` (a row of
     /// [`Scenario::evaluate`]) applied: `[(key path, file as written, resolved file)]`.
     #[pyo3(signature = (run, overrides = None))]
-    fn files(&self, run: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<(String, String, std::path::PathBuf)>> {
+    fn files(
+        &self,
+        run: &str,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Vec<(String, String, std::path::PathBuf)>> {
         let row = overrides.map(overrides_of).transpose()?.unwrap_or_default();
         self.inner.files(run, &row).map_err(to_py)
     }

@@ -185,7 +185,11 @@ impl Scenario {
             })
             .collect();
         let settings = run.with_overrides(&row).map_err(|e| e.in_file(&self.source))?;
-        Ok(settings.files().into_iter().map(|(key, file)| (key.to_string(), file.to_string(), self.resolve(file))).collect())
+        Ok(settings
+            .files()
+            .into_iter()
+            .map(|(key, file)| (key.to_string(), file.to_string(), self.resolve(file)))
+            .collect())
     }
 }
 
