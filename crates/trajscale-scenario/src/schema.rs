@@ -644,6 +644,9 @@ impl RobotSpec {
         match (&self.name, &self.urdf) {
             (Some(_), Some(_)) => return Err(KeyError::new("urdf", "give either name or urdf, not both")),
             (None, None) => return Err(KeyError::new("", "needs name (a shipped robot) or urdf (a file)")),
+            (Some(name), None) if name.to_lowercase().ends_with(".urdf") => {
+                return Err(KeyError::new("name", format!("names a shipped robot; a URDF file is urdf = {name:?}")))
+            }
             _ => {}
         }
         if let Some(offset) = &self.tool_offset {
