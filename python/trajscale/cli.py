@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 #: Modules that each register one subcommand with ``add_parser(sub)``.
 COMMANDS = ("reproduce", "run", "compare", "sweep", "tune", "robots")
@@ -50,6 +51,8 @@ def main(argv: list[str] | None = None) -> int:
             parser.print_help()
             return 0
         name = f"trajscale {args.command}"
+        # A warning is one line naming the command, as an error is.
+        warnings.formatwarning = lambda message, category, *_: f"{name}: warning: {message}\n"
         return args.func(args)
     except KeyboardInterrupt:
         print(f"\n{name}: interrupted", file=sys.stderr)

@@ -197,11 +197,33 @@ def describe(model: Multibody, xml: str) -> str:
 
 
 def describe_file(path: str | PathLike[str]) -> str:
-    """``describe`` of the URDF file at ``path`` (its warnings printed there, not warned)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", URDFWarning)
-        model = load(path)
-    return describe(model, files.read_text(Path(path), what="URDF file"))
+    """``describe`` of the URDF file at ``path`` (its warnings printed there, not warned); a
+    ``ConfigError`` names the file (and, for a scenario given instead, the command it takes)."""
+    path = Path(path)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", URDFWarning)
+            model = load(path)
+    except ConfigError as err:
+        raise _file_error(path, err) from None
+    return describe(model, files.read_text(path, what="URDF file"))
+
+
+def _file_error(path: Path, err: ConfigError) -> ConfigError:
+    """``err`` of the URDF ``path`` as one line naming the file and what was expected."""
+    field = getattr(err, "field", "")
+    reason = str(err).removeprefix(f"invalid `{field}`: ")
+    if field == "robot":  # no such file or robot: the message names it
+        return err
+    if path.suffix.lower() == ".toml":
+        message = f"{path}: expected a URDF file, got a TOML file ({reason}); a scenario runs with `trajscale run {path}`"
+    elif field == "urdf":
+        message = f"{path}: expected a URDF file (robot XML): {reason}"
+    else:
+        message = f"{path}: {err}"
+    error = ConfigError(message)
+    error.field = field
+    return error
 
 
 def circle(center, radius: float, normal, duration: float, samples: int = 401) -> tuple[np.ndarray, np.ndarray]:

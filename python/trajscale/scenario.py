@@ -11,6 +11,7 @@ has a ``name``, a ``timing`` and any of those tables' keys over the scenario's. 
 from __future__ import annotations
 
 import json
+import warnings
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -23,11 +24,29 @@ __all__ = ["Scenario", "ScenarioError", "load", "builtin", "builtin_names", "set
 
 def load(path: str | Path) -> Scenario:
     """Reads and checks a scenario file; a bare name (no folder, no suffix) that is not a file is
-    a shipped scenario (:func:`builtin_names`)."""
+    a shipped scenario (:func:`builtin_names`). What its URDF robots accepted as given or chose
+    by default (the tool frame among equals) is shown once, as a ``URDFWarning``."""
     path = Path(path)
     if not path.exists() and path.suffix == "" and path.parent == Path("."):
         return builtin(path.name)
-    return Scenario.load(str(path))
+    scenario = Scenario.load(str(path))
+    _warn_robots(scenario)
+    return scenario
+
+
+def _warn_robots(scenario: Scenario) -> None:
+    from trajscale.robots import URDFWarning
+
+    shown = set()
+    for run in scenario.runs:
+        try:
+            lines = scenario.robot_warnings(run)
+        except ScenarioError:  # raised with the run's other errors when it is prepared
+            continue
+        for line in lines:
+            if line not in shown:
+                shown.add(line)
+                warnings.warn(f"{scenario.source}: robot: {line}", URDFWarning, stacklevel=3)
 
 
 def _shipped(name: str) -> Path:

@@ -46,3 +46,74 @@ def test_a_urdf_file_given_as_the_robots_name_says_where_it_goes(tmp_path):
     assert run.returncode == 2
     # before: robot.name: "arm.urdf" is not a shipped robot (have: positioning_tool, iiwa, panda, ur5)
     assert run.stderr.strip() == f'trajscale run: error: {path}: robot.name: names a shipped robot; a URDF file is urdf = "arm.urdf"'
+
+
+BRANCHED = Path(__file__).parents[1] / "data" / "urdf" / "branched.urdf"
+
+# The branched fixture (3 arm joints, then the head's) moving from rest to rest, two runs.
+BRANCHED_SCENARIO = """name = "branched"
+[robot]
+urdf = "branched.urdf"
+{robot}
+[path.waypoints]
+times = [0.0, 0.5]
+points = [{points}]
+boundary = "clamped"
+[controller]
+omega = 10.0
+[error]
+space = "tool"
+unit = "mm"
+[[runs]]
+name = "none"
+timing = "none"
+[[runs]]
+name = "error"
+timing = "error"
+"""
+
+
+def branched(tmp_path: Path, robot: str = "", points: str = "[0.0, 0.2, 0.3, 0.0], [0.3, 0.5, 0.1, 0.2]") -> Path:
+    (tmp_path / "branched.urdf").write_text(BRANCHED.read_text())
+    (tmp_path / "s.toml").write_text(BRANCHED_SCENARIO.format(robot=robot, points=points))
+    return tmp_path / "s.toml"
+
+
+def test_a_run_warns_once_in_one_line_which_tool_frame_it_chose_among_equals(tmp_path):
+    path = branched(tmp_path)
+    run = subprocess.run([TRAJSCALE, "run", str(path), "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    lines = [line for line in run.stderr.splitlines() if "tool frame" in line]
+    # before: no word of it, and the tool frame was the head's sonar (the last link depth first)
+    assert lines == [
+        f"trajscale run: warning: {path}: robot: tool frame `flange` chosen by default; `finger_tip` also end 3 joints "
+        "from the root (set `tool_frame` or `tip`, in a scenario robot.tool_frame or robot.tip, to choose)"
+    ], run.stderr
+    quiet = subprocess.run(
+        [TRAJSCALE, "run", str(branched(tmp_path, 'tool_frame = "flange"')), "--out", str(tmp_path / "out2")],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert quiet.returncode == 0 and "warning" not in quiet.stderr, quiet.stderr
+
+
+def test_waypoints_with_too_few_joints_name_the_robots_joints(tmp_path):
+    path = branched(tmp_path, points="[0.0, 0.2, 0.3], [0.3, 0.5, 0.1]")  # the arm's only
+    run = subprocess.run([TRAJSCALE, "run", str(path), "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2
+    # before: path.waypoints.points[0]: has 3 joints, the robot 4
+    assert run.stderr.strip().splitlines()[-1] == (
+        f"trajscale run: error: {path}: path.waypoints.points[0]: has 3 joints, the robot 4 (arm_joint_1, arm_joint_2, "
+        "arm_joint_3, head_pan; hold one with robot.locked or end the chain with robot.tip)"
+    )
+
+
+@pytest.mark.parametrize("name", ["kinova.toml", "kinova.txt"])
+def test_trajscale_robots_given_no_urdf_names_the_file_and_what_it_expected(tmp_path, name):
+    path = tmp_path / name
+    path.write_text('name = "kinova"\n[robot]\nurdf = "kinova.urdf"\n')
+    run = subprocess.run([TRAJSCALE, "robots", str(path)], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2
+    # before: trajscale robots: error: invalid `urdf`: not a valid URDF: No elements found
+    line = run.stderr.strip()
+    assert "\n" not in line and line.startswith(f"trajscale robots: error: {path}: expected a URDF file"), line
+    assert ("`trajscale run " in line) == name.endswith(".toml"), line

@@ -104,12 +104,117 @@ def test_inertia_negative_within_rounding_is_warned_beyond_it_refused():
     assert err.value.field == "urdf.link"
 
 
-def test_a_users_urdf_gets_the_chains_tip_as_tool_frame():
-    model = load_quietly(DUAL_ARM)
-    assert model.tool_frame == model.frame_names[-1]
+def default_tool_frames(path):
+    """The leaves of the URDF at `path` with the most coordinates (moving non-mimic joints)
+    between them and the root, read from the XML: the default tool frame's candidates."""
+    root = ET.parse(path).getroot()
+    parent = {j.find("child").get("link"): j for j in root.findall("joint")}
+    parents = {j.find("parent").get("link") for j in root.findall("joint")}
+
+    def coordinates(link):
+        count = 0
+        while link in parent:
+            joint = parent[link]
+            count += joint.get("type") != "fixed" and joint.find("mimic") is None
+            link = joint.find("parent").get("link")
+        return count
+
+    leaves = {link.get("name"): coordinates(link.get("name")) for link in root.findall("link") if link.get("name") not in parents}
+    most = max(leaves.values())
+    return sorted(name for name, count in leaves.items() if count == most)
+
+
+def test_a_users_urdf_gets_a_leaf_with_the_most_joints_as_tool_frame():
+    with pytest.warns(robots.URDFWarning) as caught:
+        model = robots.load(DUAL_ARM)
+    candidates = default_tool_frames(DUAL_ARM)
+    assert candidates == ["left_finger_a", "right_finger_a"]  # the prismatic fingers: 8 coordinates
+    assert model.tool_frame in candidates
+    (line,) = [str(w.message) for w in caught if "tool frame" in str(w.message)]
+    other = next(c for c in candidates if c != model.tool_frame)
+    assert f"tool frame `{model.tool_frame}` chosen by default; `{other}` also end 8 joints" in line
+    assert "`tool_frame` or `tip`" in line and "\n" not in line
     loaded = model.with_payload(2.0, model.tool_frame, [0.0, 0.0, 0.05])
     assert loaded.mass_matrix(np.zeros(model.dof))[0, 0] > model.mass_matrix(np.zeros(model.dof))[0, 0]
     assert load_quietly(DUAL_ARM, tip="right_tool").tool_frame == "right_tool"
+
+
+BRANCHED = DUAL_ARM.with_name("branched.urdf")
+ANTENNA = DUAL_ARM.with_name("tiny_antenna.urdf")
+
+
+def test_the_default_tool_frame_is_the_arms_end_not_the_heads_sonar_nor_a_finger_tip():
+    # The last link depth first is the head's sonar (as Baxter's `sonar_ring`); the arm's end
+    # has two leaves, 3 coordinates each: the flange and a finger tip fixed beside it (as
+    # Kinova's `j2s6s200_link_finger_tip_2`).
+    assert default_tool_frames(BRANCHED) == ["finger_tip", "flange"]
+    with pytest.warns(robots.URDFWarning, match="tool frame `flange` chosen by default; `finger_tip` also end 3 joints"):
+        model = robots.load(BRANCHED)
+    assert model.frame_names[-1] == "sonar" and model.tool_frame == "flange"
+    # Choosing one is no ambiguity: no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert robots.load(BRANCHED, tool_frame="finger_tip").tool_frame == "finger_tip"
+        assert robots.load(BRANCHED, tip="arm_3").tool_frame == "arm_3"
+        assert robots.load(BRANCHED, tip="arm_3").warnings == []
+
+
+def nearest_physical(inertia):
+    """The physical rotational inertia nearest `inertia` (numpy's eigendecomposition): negative
+    principal moments clipped, then the triangle inequality restored by the orthogonal step."""
+    moments, axes = np.linalg.eigh(inertia)
+    moments = np.maximum(moments, 0.0)
+    excess = (2 * moments[2] - moments.sum()) / 3
+    if excess > 0:
+        moments += excess * np.array([1.0, 1.0, -1.0])  # eigh sorts ascending: the largest is last
+    return axes @ np.diag(moments) @ axes.T
+
+
+def inertia_xml(matrix):
+    names = [("ixx", 0, 0), ("ixy", 0, 1), ("ixz", 0, 2), ("iyy", 1, 1), ("iyz", 1, 2), ("izz", 2, 2)]
+    return " ".join(f'{n}="{float(matrix[i, j])!r}"' for n, i, j in names)
+
+
+ANTENNA_INERTIA = 'ixx="0.00000002371" ixy="0.00000006119" ixz="0.00000001179" iyy="0.00000002833" iyz="0.00000000774" izz="0.00000003849"'
+
+
+def given(inertia_attributes):
+    values = dict(pair.split("=") for pair in inertia_attributes.split())
+    v = {k: float(x.strip('"')) for k, x in values.items()}
+    return np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]], [v["ixz"], v["iyz"], v["izz"]]])
+
+
+@pytest.mark.parametrize(
+    "inertia",
+    [ANTENNA_INERTIA, 'ixx="1e-9" ixy="0" ixz="0" iyy="2e-9" iyz="0" izz="9e-8"'],
+    ids=["negative_moment", "triangle_broken"],
+)
+def test_a_negligible_links_impossible_inertia_is_projected_and_the_robot_matches_pinocchio(tmp_path, inertia):
+    xml = ANTENNA.read_text(encoding="utf-8")
+    assert ANTENNA_INERTIA in xml
+    path = tmp_path / "arm.urdf"
+    path.write_text(xml.replace(ANTENNA_INERTIA, inertia))
+    with pytest.warns(robots.URDFWarning, match=r"link `antenna`: principal moments .* replaced by the nearest physical"):
+        ours = robots.load(path)
+    # Pinocchio loads the file as given (it does not check inertias): within the projection's size.
+    theirs = Pin(pin.buildModelFromUrdf(str(path)))
+    for q, dq, ddq in random_states(ours, np.random.default_rng(3), 20):
+        close(ours.inverse_dynamics(q, dq, ddq), theirs.rnea(q, dq, ddq), rtol=1e-6)
+    # And exactly the file with the nearest physical inertia written in (numpy's eigh).
+    projected = tmp_path / "projected.urdf"
+    projected.write_text(xml.replace(ANTENNA_INERTIA, inertia_xml(nearest_physical(given(inertia)))))
+    assert np.linalg.eigvalsh(nearest_physical(given(inertia))).min() >= -1e-22
+    agree(ours, Pin(pin.buildModelFromUrdf(str(projected))), ["antenna", "fore"], seed=4)
+
+
+def test_a_significant_link_with_an_impossible_inertia_is_still_refused(tmp_path):
+    # The antenna a million times heavier (1 kg, 0.09 kg·m²): no longer negligible against the arm.
+    big = " ".join(f'{k}="{float(v.strip(chr(34))) * 1e6!r}"' for k, v in (p.split("=") for p in ANTENNA_INERTIA.split()))
+    path = tmp_path / "arm.urdf"
+    path.write_text(ANTENNA.read_text(encoding="utf-8").replace(ANTENNA_INERTIA, big).replace('value="0.000001"', 'value="1.0"'))
+    with pytest.raises(ts.ConfigError, match=r"link `antenna`: its rotational inertia has the eigenvalue -3\.53\de-2.*not negligible") as err:
+        robots.load(path)
+    assert err.value.field == "urdf.link" and "\n" not in str(err.value)
 
 
 def test_joint_kinds_and_dynamics_are_the_files():
@@ -153,7 +258,8 @@ def test_trajscale_robots_prints_what_was_read_from_a_urdf():
     )
     assert run.returncode == 0, run.stderr
     out = run.stdout
-    assert out.startswith("dual_arm: 15 joints, tool frame right_tool")
+    assert out.startswith("dual_arm: 15 joints, tool frame right_finger_a")
+    assert "warning: tool frame `right_finger_a` chosen by default; `left_finger_a` also end 8 joints" in out
     assert "left_wrist_joint" in out and "-inf" in out  # the continuous joint, unbounded
     assert "left_finger_b_joint          prismatic mimics left_finger_a_joint" in out
     assert "warning: link `right_upper`: its rotational inertia has the eigenvalue -3.500e-8" in out

@@ -167,6 +167,11 @@ impl Scenario {
         Ok(scenario::unit_label(&self.inner.find(run).map_err(to_py)?.settings))
     }
 
+    /// What run `run`'s URDF robot accepted as given or chose by default, one line each.
+    fn robot_warnings(&self, run: &str) -> PyResult<Vec<String>> {
+        self.inner.robot_warnings(run).map_err(to_py)
+    }
+
     /// Run `run`'s robot: `(name, dof, nominal torque limits, revolute joints)`.
     fn robot(&self, run: &str) -> PyResult<(String, usize, Vec<f64>, Vec<bool>)> {
         let prepared = self.prepared(run, None)?;

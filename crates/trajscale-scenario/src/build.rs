@@ -42,6 +42,8 @@ pub struct Robot {
     pub revolute: Vec<bool>,
     /// The frame its tool point is in.
     pub tool_frame: String,
+    /// What the URDF model accepted as given or chose by default, one line each.
+    pub warnings: Vec<String>,
     model: Model,
 }
 
@@ -70,6 +72,7 @@ fn positioning_tool() -> Robot {
         torque_limits: trajscale::robot::constants::TORQUE_LIMITS.to_vec(),
         revolute: vec![false, true],
         tool_frame: "arm_com".into(),
+        warnings: Vec::new(),
         model: Model::Paper,
     }
 }
@@ -127,6 +130,7 @@ pub(crate) fn robot(spec: &RobotSpec, resolve: &dyn Fn(&str) -> PathBuf) -> KeyR
         torque_limits,
         revolute,
         tool_frame: frame_name,
+        warnings: model.warnings().iter().map(ToString::to_string).collect(),
         model: Model::Urdf { model: Arc::new(model), frame, offset: spec.tool_offset.unwrap_or_default() },
     })
 }
@@ -301,9 +305,17 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
     let mut scale = None;
     let path = if let Some(w) = &spec.waypoints {
         if w.points[0].len() != robot.dof {
+            // The joints by name, so that the user sees which to hold (`locked`) or cut (`tip`).
+            let names = match &robot.model {
+                Model::Urdf { model, .. } => format!(
+                    " ({}; hold one with robot.locked or end the chain with robot.tip)",
+                    model.joint_names().join(", ")
+                ),
+                Model::Paper => String::new(),
+            };
             return Err(KeyError::new(
                 "path.waypoints.points[0]",
-                format!("has {} joints, the robot {}", w.points[0].len(), robot.dof),
+                format!("has {} joints, the robot {}{names}", w.points[0].len(), robot.dof),
             ));
         }
         let boundary = if w.boundary == "natural" { Boundary::Natural } else { Boundary::Clamped };

@@ -169,6 +169,16 @@ impl Scenario {
         self.base_dir.join(file)
     }
 
+    /// What run `run`'s URDF robot accepted as given or chose by default (a negligible link's
+    /// inertia projected, the default tool frame among equals), one line each; builds only the
+    /// robot.
+    pub fn robot_warnings(&self, run: &str) -> Result<Vec<String>> {
+        let run = self.find(run)?;
+        let robot = crate::build::robot(&run.settings.robot, &|f: &str| self.resolve(f))
+            .map_err(|e| e.in_file(&self.source))?;
+        Ok(robot.warnings)
+    }
+
     /// The files run `run` reads besides the scenario with `overrides` applied (a row of
     /// [`Scenario::variants`]; none: the run as it is), as `(key path, file as written, resolved
     /// file)`. The unknowns (`payload`, `friction`, `limit_scale`) set the plant, never a file,

@@ -224,7 +224,15 @@ impl Multibody {
 
     /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate:
     /// velocities and bias forces outwards, articulated inertias inwards, accelerations outwards.
-    fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
+    fn aba(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+        shift: Option<&[f64]>,
+        ddq: &mut [f64],
+    ) -> bool {
         self.poses(ws, q);
         let Workspace { poses, v, a, f, articulated, c, u_force, d, u, .. } = ws;
         v[0] = Motion::ZERO;

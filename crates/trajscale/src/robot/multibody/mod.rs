@@ -84,6 +84,25 @@ pub enum Warning {
         /// The principal moments, ascending [kg·m²].
         moments: [f64; 3],
     },
+    /// A negligible link's impossible rotational inertia was replaced by the nearest physical
+    /// one (Pinocchio loads it as is).
+    InertiaProjected {
+        /// The link.
+        link: String,
+        /// Its principal moments as given, ascending [kg·m²].
+        moments: [f64; 3],
+        /// The robot's largest link moment [kg·m²].
+        robot: f64,
+    },
+    /// The default tool frame was chosen among leaf links with as many coordinates above them.
+    ToolFrameChoice {
+        /// The chosen link.
+        chosen: String,
+        /// The other leaf links with as many coordinates.
+        others: Vec<String>,
+        /// Their number of coordinates.
+        coordinates: usize,
+    },
 }
 
 impl fmt::Display for Warning {
@@ -98,6 +117,20 @@ impl fmt::Display for Warning {
                 f,
                 "link `{link}`: principal moments {a:.3e}, {b:.3e}, {c:.3e} kg·m² break the triangle inequality; kept as given"
             ),
+            Warning::InertiaProjected { link, moments: [a, b, c], robot } => write!(
+                f,
+                "link `{link}`: principal moments {a:.3e}, {b:.3e}, {c:.3e} kg·m² are physically impossible; \
+                 negligible against the robot's largest link moment {robot:.3e}, replaced by the nearest physical inertia"
+            ),
+            Warning::ToolFrameChoice { chosen, others, coordinates } => {
+                let shown = others.iter().take(4).map(|o| format!("`{o}`")).collect::<Vec<_>>().join(", ");
+                let more = if others.len() > 4 { format!(" and {} more", others.len() - 4) } else { String::new() };
+                write!(
+                    f,
+                    "tool frame `{chosen}` chosen by default; {shown}{more} also end {coordinates} joints from the root \
+                     (set `tool_frame` or `tip`, in a scenario robot.tool_frame or robot.tip, to choose)"
+                )
+            }
         }
     }
 }

@@ -26,7 +26,10 @@ pub struct UrdfOptions {
     /// Joints held rigid at the given position [rad or m]; the other rigid ones are at 0 (a rigid
     /// mimic joint follows its leader's position).
     pub locked: BTreeMap<String, f64>,
-    /// The tool frame (a link; default the tip, else the last link depth first).
+    /// The tool frame (a link; default the tip, else the leaf link with the most coordinates
+    /// between it and the root, ties to the fewest fixed joints below its last moving joint,
+    /// then to the last depth first; a [`Warning::ToolFrameChoice`] when another leaf has as
+    /// many coordinates).
     pub tool_frame: Option<String>,
 }
 
@@ -34,6 +37,13 @@ pub struct UrdfOptions {
 /// [`Warning`]) as rounding, relative to its largest moment: a URDF written with three
 /// significant digits errs by up to 5e-4 of its largest entry.
 const INERTIA_ROUNDING: f64 = 1e-3;
+
+/// A link whose largest principal moment is below this fraction of the robot's largest link
+/// moment is negligible: an impossible inertia there is projected to the nearest physical one
+/// (with a [`Warning`]) rather than refused. The projection changes the link's rotational
+/// inertia by at most its largest moment, so the robot's by at most 1e-6 of its own scale:
+/// far below the 5e-4 rounding of a URDF written to three digits (TIAGo's 1 µg antennas).
+const NEGLIGIBLE_INERTIA: f64 = 1e-6;
 
 /// Parses a URDF document (no file I/O: the caller reads the file).
 pub(super) fn parse(xml: &str, options: &UrdfOptions) -> Result<Multibody> {
@@ -45,7 +55,7 @@ pub(super) fn parse(xml: &str, options: &UrdfOptions) -> Result<Multibody> {
     })?;
     let tree = Tree::new(&robot)?;
     let roles = tree.roles(&robot, options)?;
-    let model = tree.build(robot.name.clone(), &roles, options)?;
+    let model = tree.build(robot.name.clone(), &roles, options, largest_moment(&robot))?;
     check_massless_bodies(&model)?;
     check_mass_matrix(&model)?;
     Ok(model)
@@ -269,21 +279,34 @@ impl<'a> Tree<'a> {
 
     /// Walks the tree depth first (children by joint name), numbering the coordinates and
     /// merging each link into the body of the nearest moving joint above it (or the world).
-    fn build(&self, name: String, roles: &HashMap<&str, Role>, options: &UrdfOptions) -> Result<Multibody> {
+    /// `robot_moment` is the largest principal moment of any link [kg·m²].
+    fn build(
+        &self,
+        name: String,
+        roles: &HashMap<&str, Role>,
+        options: &UrdfOptions,
+        robot_moment: f64,
+    ) -> Result<Multibody> {
         let mut b = Builder::default();
         // (link, the moving joint above it if any, slot of the body above (0 = world, k + 1 = body
-        // k), the link's or joint's placement in that body). Bodies are numbered when popped, so
-        // in depth-first preorder; an explicit stack, so that a long chain cannot overflow.
-        let mut stack: Vec<(&str, Option<&Joint>, usize, Pose)> = vec![(self.root, None, 0, Pose::IDENTITY)];
-        while let Some((link, joint, above, placement)) = stack.pop() {
+        // k), the link's or joint's placement in that body, its tool-frame rank). Bodies are
+        // numbered when popped, so in depth-first preorder; an explicit stack, so that a long
+        // chain cannot overflow.
+        let start = Rank { coordinates: 0, fixed: 0 };
+        let mut stack: Vec<(&str, Option<&Joint>, usize, Pose, Rank)> =
+            vec![(self.root, None, 0, Pose::IDENTITY, start)];
+        while let Some((link, joint, above, placement, rank)) = stack.pop() {
             let (slot, placement) = match joint {
                 Some(joint) => (b.add_body(joint, &roles[joint.name.as_str()], above, placement)?, Pose::IDENTITY),
                 None => (above, placement),
             };
+            if self.children.get(link).is_none_or(Vec::is_empty) {
+                b.leaves.push((b.frame_names.len(), rank));
+            }
             b.frames.push(Frame { slot, placement });
             b.frame_names.push(link.to_owned());
             // Every link's inertial is checked; those fixed to the world move with no joint.
-            let inertia = link_inertia(self.links[link], &mut b.warnings)?;
+            let inertia = link_inertia(self.links[link], robot_moment, &mut b.warnings)?;
             if slot > 0 {
                 let body = &mut b.bodies[slot - 1];
                 body.inertia = body.inertia.add(&inertia.expressed_out(&placement));
@@ -297,11 +320,24 @@ impl<'a> Tree<'a> {
                     origin = moving_body(joint, above, origin)?.pose(*value);
                 }
                 let moving = (!matches!(role, Role::Rigid(_))).then_some(*joint);
-                stack.push((joint.child.link.as_str(), moving, slot, origin));
+                let rank = match role {
+                    Role::Coordinate => Rank { coordinates: rank.coordinates + 1, fixed: 0 },
+                    Role::Mimic { .. } => Rank { fixed: 0, ..rank },
+                    Role::Rigid(_) => Rank { fixed: rank.fixed + 1, ..rank },
+                };
+                stack.push((joint.child.link.as_str(), moving, slot, origin, rank));
             }
         }
         b.finish(name, options)
     }
+}
+
+/// How far a link is from the root, for the default tool frame: the coordinates on its path
+/// from the root and the rigid joints below the last moving one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Rank {
+    coordinates: usize,
+    fixed: usize,
 }
 
 /// The model as [`Tree::build`] assembles it.
@@ -319,6 +355,8 @@ struct Builder {
     effort: Vec<f64>,
     /// Mimic bodies: (body index, leader, the joint's own `<dynamics>`).
     followers: Vec<(usize, String, JointDynamics)>,
+    /// The links without child joints: (frame index, rank).
+    leaves: Vec<(usize, Rank)>,
     warnings: Vec<Warning>,
 }
 
@@ -379,7 +417,7 @@ impl Builder {
                     ))
                 }
             },
-            None => self.frame_names.len() - 1,
+            None => self.default_tool(),
         };
         let scratch = Scratch::new(self.bodies.len(), self.joint_names.len());
         let mimic = self.bodies.len() > self.joint_names.len();
@@ -401,6 +439,42 @@ impl Builder {
             scratch,
         })
     }
+}
+
+impl Builder {
+    /// The default tool frame: the leaf with the most coordinates above it (an arm's end, not a
+    /// head's sensor), then the fewest fixed joints below its last moving joint (the flange, not
+    /// a finger tip fixed to it), then the last depth first. Neither Pinocchio nor MoveIt picks
+    /// one (a frame is named, an SRDF group names its tip), so a tie on coordinates is warned.
+    fn default_tool(&mut self) -> usize {
+        let key = |&(k, r): &(usize, Rank)| (r.coordinates, std::cmp::Reverse(r.fixed), k);
+        let Some(&(tool, best)) = self.leaves.iter().max_by_key(|leaf| key(leaf)) else {
+            return self.frame_names.len() - 1;
+        };
+        let others: Vec<String> = self
+            .leaves
+            .iter()
+            .filter(|(k, r)| *k != tool && r.coordinates == best.coordinates)
+            .map(|(k, _)| self.frame_names[*k].clone())
+            .collect();
+        if !others.is_empty() {
+            let chosen = self.frame_names[tool].clone();
+            self.warnings.push(Warning::ToolFrameChoice { chosen, others, coordinates: best.coordinates });
+        }
+        tool
+    }
+}
+
+/// The largest principal moment of any link's rotational inertia [kg·m²] (non-finite ones,
+/// refused later, ignored).
+fn largest_moment(robot: &Robot) -> f64 {
+    let moments = robot.links.iter().map(|link| {
+        let i = &link.inertial.inertia;
+        let ic: Mat3 = [[i.ixx, i.ixy, i.ixz], [i.ixy, i.iyy, i.iyz], [i.ixz, i.iyz, i.izz]];
+        let [low, _, high] = symmetric_eigenvalues(&ic);
+        low.abs().max(high.abs())
+    });
+    moments.filter(|m| m.is_finite()).fold(0.0, f64::max)
 }
 
 /// Only revolute, continuous, prismatic and fixed joints (a moving one may mimic another).
@@ -492,9 +566,10 @@ fn pose(xyz: &Vec3, rpy: &Vec3, field: &'static str, owner: &str) -> Result<Pose
 
 /// A link's `<inertial>` in the link's frame: finite, mass ≥ 0, rotational inertia positive
 /// semi-definite up to rounding ([`INERTIA_ROUNDING`] of its largest principal moment: accepted
-/// with a [`Warning`], as are moments that break the triangle inequality). A link without
-/// `<inertial>` has zero inertia.
-fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
+/// with a [`Warning`], as are moments that break the triangle inequality). A negligible link
+/// ([`NEGLIGIBLE_INERTIA`] of `robot_moment` [kg·m²]) with an impossible inertia gets the
+/// nearest physical one, with a [`Warning`]. A link without `<inertial>` has zero inertia.
+fn link_inertia(link: &Link, robot_moment: f64, warnings: &mut Vec<Warning>) -> Result<Inertia> {
     let (inertial, name) = (&link.inertial, &link.name);
     let i = &inertial.inertia;
     let ic: Mat3 = [[i.ixx, i.ixy, i.ixz], [i.ixy, i.iyy, i.iyz], [i.ixz, i.iyz, i.izz]];
@@ -517,12 +592,21 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
     let [low, mid, high] = moments;
     let scale = high.abs().max(low.abs());
     let tolerance = INERTIA_ROUNDING * scale;
+    let frame = pose(&inertial.origin.xyz, &inertial.origin.rpy, "urdf.link", name)?;
+    let negligible = scale < NEGLIGIBLE_INERTIA * robot_moment;
+    if negligible && (low < 0.0 || low + mid < high - tolerance) {
+        let physical = nearest_physical(&ic);
+        warnings.push(Warning::InertiaProjected { link: name.clone(), moments, robot: robot_moment });
+        return Ok(Inertia::new(mass, frame.pos, &rotate_tensor(&frame.rot, &physical)));
+    }
     if low < -tolerance {
         return Err(Error::invalid(
             "urdf.link",
             format!(
                 "link `{name}`: its rotational inertia has the eigenvalue {low:.3e} kg·m² (largest {high:.3e}), \
-                 physically impossible (a rotational inertia has no negative principal moment)"
+                 physically impossible (a rotational inertia has no negative principal moment), \
+                 and the link is not negligible (its largest moment ≥ {NEGLIGIBLE_INERTIA:e} of the robot's \
+                 largest, {robot_moment:.3e})"
             ),
         ));
     }
@@ -531,9 +615,64 @@ fn link_inertia(link: &Link, warnings: &mut Vec<Warning>) -> Result<Inertia> {
     } else if low + mid < high - tolerance {
         warnings.push(Warning::InertiaTriangle { link: name.clone(), moments });
     }
-    let frame = pose(&inertial.origin.xyz, &inertial.origin.rpy, "urdf.link", name)?;
     // The inertia is given about the centre of mass, in the axes of `<inertial><origin>`.
     Ok(Inertia::new(mass, frame.pos, &rotate_tensor(&frame.rot, &ic)))
+}
+
+/// The physical rotational inertia nearest `ic` in its principal axes: negative moments
+/// clipped to 0, then, if the largest exceeds the sum of the others, the moments moved
+/// orthogonally onto `a + b = c` (which keeps them ≥ 0).
+fn nearest_physical(ic: &Mat3) -> Mat3 {
+    let (mut d, axes) = symmetric_eigen(ic);
+    for v in &mut d {
+        *v = v.max(0.0);
+    }
+    let big = (0..3).max_by(|&i, &j| d[i].total_cmp(&d[j])).unwrap_or(2);
+    let excess = (2.0 * d[big] - d.iter().sum::<f64>()) / 3.0;
+    if excess > 0.0 {
+        for (k, v) in d.iter_mut().enumerate() {
+            *v += if k == big { -excess } else { excess };
+        }
+    }
+    let diagonal = [[d[0], 0.0, 0.0], [0.0, d[1], 0.0], [0.0, 0.0, d[2]]];
+    rotate_tensor(&axes, &diagonal)
+}
+
+/// Eigenvalues and eigenvectors (the columns of the rotation) of a symmetric 3×3 matrix, by
+/// cyclic Jacobi rotations (exact to rounding after a few sweeps; robust to repeated values).
+fn symmetric_eigen(m: &Mat3) -> ([f64; 3], Mat3) {
+    let (mut a, mut v) = (*m, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
+    for _ in 0..50 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        if off <= f64::EPSILON * (a[0][0].abs() + a[1][1].abs() + a[2][2].abs()) || off == 0.0 {
+            break;
+        }
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let (c, s) = (1.0 / (t * t + 1.0).sqrt(), t / (t * t + 1.0).sqrt());
+            // A ← Jᵀ·A·J and V ← V·J for the rotation J in the (p, q) plane.
+            for k in 0..3 {
+                let (akp, akq) = (a[k][p], a[k][q]);
+                a[k][p] = c * akp - s * akq;
+                a[k][q] = s * akp + c * akq;
+            }
+            for k in 0..3 {
+                let (apk, aqk) = (a[p][k], a[q][k]);
+                a[p][k] = c * apk - s * aqk;
+                a[q][k] = s * apk + c * aqk;
+            }
+            for row in &mut v {
+                let (vp, vq) = (row[p], row[q]);
+                row[p] = c * vp - s * vq;
+                row[q] = s * vp + c * vq;
+            }
+        }
+    }
+    ([a[0][0], a[1][1], a[2][2]], v)
 }
 
 /// A body without mass or inertia (no `<inertial>` on its link or any link fixed to it) that
