@@ -7,7 +7,7 @@
 //! A mimic joint's body moves with `multiplier·q[coord] + offset`: its velocity and acceleration
 //! scale by the multiplier, and so does its share of the generalized force (`M = Gᵀ·M_bodies·G`).
 
-use super::spatial::{add, cross, mul, scale, tmul, Articulated, Force, Inertia, Motion, Pose, Vec3};
+use super::spatial::{cross, mul, tmul, Articulated, Force, Inertia, Mat3, Motion, Pose, Vec3};
 use super::{Body, FrameId, JointKind, Multibody, GRAVITY};
 use crate::robot::cholesky_solve;
 
@@ -58,39 +58,68 @@ impl Body {
         self.multiplier * q[self.coord] + self.offset
     }
 
-    /// The body frame in its parent's at joint position `q` [rad or m].
+    /// The body frame in its parent's at joint position `q` [rad or m]: the placement, then the
+    /// joint's turn about (or shift along) the body frame's z, its axis.
     pub(super) fn pose(&self, q: f64) -> Pose {
         let p = &self.placement;
         match self.kind {
-            JointKind::Revolute => Pose { rot: rotate_about(&p.rot, self.axis, q), pos: p.pos },
-            JointKind::Prismatic => Pose { rot: p.rot, pos: add(p.pos, mul(&p.rot, scale(q, self.axis))) },
+            JointKind::Revolute => Pose { rot: turn_z(&p.rot, q), pos: p.pos },
+            JointKind::Prismatic => {
+                Pose { rot: p.rot, pos: [p.pos[0] + q * p.rot[0][2], p.pos[1] + q * p.rot[1][2], p.pos[2] + q * p.rot[2][2]] }
+            }
         }
     }
 
-    /// The joint's motion for a unit joint velocity (Featherstone's `S`).
+    /// The joint's motion for a unit joint velocity (Featherstone's `S`), for the algorithms that
+    /// take it as a vector (CRBA).
     fn subspace(&self) -> Motion {
         match self.kind {
             JointKind::Revolute => Motion { w: self.axis, v: [0.0; 3] },
             JointKind::Prismatic => Motion { w: [0.0; 3], v: self.axis },
         }
     }
+
+    /// `m + S·x`: the joint's motion at rate `x` added (one entry: `S` is a unit `z`).
+    fn plus_joint(&self, mut m: Motion, x: f64) -> Motion {
+        match self.kind {
+            JointKind::Revolute => m.w[2] += x,
+            JointKind::Prismatic => m.v[2] += x,
+        }
+        m
+    }
+
+    /// `v × (S·x)`, the velocity-product acceleration of a body moving at `v` whose joint moves
+    /// at rate `x` (`w × x·z = x·(w_y, −w_x, 0)`).
+    fn velocity_product(&self, v: &Motion, x: f64) -> Motion {
+        let across = |u: Vec3| [x * u[1], -x * u[0], 0.0];
+        match self.kind {
+            JointKind::Revolute => Motion { w: across(v.w), v: across(v.v) },
+            JointKind::Prismatic => Motion { w: [0.0; 3], v: across(v.w) },
+        }
+    }
+
+    /// `Sᵀ·f`, the joint's share of a force.
+    fn joint_share(&self, f: &Force) -> f64 {
+        match self.kind {
+            JointKind::Revolute => f.n[2],
+            JointKind::Prismatic => f.f[2],
+        }
+    }
+
+    /// `U = Iᴬ·S`: a column of the articulated inertia.
+    fn joint_column(&self, ia: &Articulated) -> Force {
+        let (a, b, c) = (&ia.a, &ia.b, &ia.c);
+        match self.kind {
+            JointKind::Revolute => Force { n: [a[0][2], a[1][2], a[2][2]], f: b[2] },
+            JointKind::Prismatic => Force { n: [b[0][2], b[1][2], b[2][2]], f: [c[0][2], c[1][2], c[2][2]] },
+        }
+    }
 }
 
-/// `r·Rot(axis, angle)`, without forming the rotation: `Rot·x = c·x + s·(a × x) + (1 − c)(a·x)·a`
-/// applied to the rows of `r` from the right (`(r·Rot)ᵢ = Rotᵀ·rᵢ`).
-fn rotate_about(r: &[[f64; 3]; 3], a: Vec3, angle: f64) -> [[f64; 3]; 3] {
+/// `r·Rz(angle)`: the first two columns of `r` turned about its third.
+fn turn_z(r: &Mat3, angle: f64) -> Mat3 {
     let (s, c) = angle.sin_cos();
-    let mut out = [[0.0; 3]; 3];
-    for (o, row) in out.iter_mut().zip(r) {
-        let along = (1.0 - c) * (row[0] * a[0] + row[1] * a[1] + row[2] * a[2]);
-        let ax = cross(*row, a);
-        *o = [
-            c * row[0] + s * ax[0] + along * a[0],
-            c * row[1] + s * ax[1] + along * a[1],
-            c * row[2] + s * ax[2] + along * a[2],
-        ];
-    }
-    out
+    r.map(|[x, y, z]| [c * x + s * y, c * y - s * x, z])
 }
 
 impl Multibody {
@@ -116,10 +145,9 @@ impl Multibody {
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
         for (k, body) in self.bodies.iter().enumerate() {
             let rate = |x: Option<&[f64]>| x.map_or(0.0, |x| body.multiplier * x[body.coord]);
-            let s = body.subspace();
-            let vj = s.scaled(rate(dq));
-            let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
-            let ak = poses[k].motion_in(&a[body.parent]).add(&s.scaled(rate(ddq))).add(&vk.cross_motion(&vj));
+            let (rate_v, rate_a) = (rate(dq), rate(ddq));
+            let vk = body.plus_joint(poses[k].motion_in(&v[body.parent]), rate_v);
+            let ak = body.plus_joint(poses[k].motion_in(&a[body.parent]).add(&body.velocity_product(&vk, rate_v)), rate_a);
             let inertia = &body.inertia;
             f[k + 1] = inertia.apply(&ak).add(&vk.cross_force(&inertia.apply(&vk)));
             v[k + 1] = vk;
@@ -127,7 +155,7 @@ impl Multibody {
         }
         tau.fill(0.0);
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            tau[body.coord] += body.multiplier * f[k + 1].dot(&body.subspace());
+            tau[body.coord] += body.multiplier * body.joint_share(&f[k + 1]);
             if body.parent > 0 {
                 f[body.parent] = f[body.parent].add(&poses[k].force_out(&f[k + 1]));
             }
@@ -229,27 +257,25 @@ impl Multibody {
         let Workspace { poses, v, a, f, articulated, c, u_force, d, u, .. } = ws;
         v[0] = Motion::ZERO;
         for (k, body) in self.bodies.iter().enumerate() {
-            let vj = body.subspace().scaled(dq[k]);
-            let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
-            c[k] = vk.cross_motion(&vj);
+            let vk = body.plus_joint(poses[k].motion_in(&v[body.parent]), dq[k]);
+            c[k] = body.velocity_product(&vk, dq[k]);
             f[k + 1] = vk.cross_force(&body.inertia.apply(&vk));
             articulated[k] = Articulated::rigid(&body.inertia);
             v[k + 1] = vk;
         }
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            let s = body.subspace();
-            let uk = articulated[k].apply(&s);
-            d[k] = uk.dot(&s) + shift.map_or(0.0, |s| s[k]);
-            u[k] = tau[k] - f[k + 1].dot(&s);
+            let uk = body.joint_column(&articulated[k]);
+            d[k] = body.joint_share(&uk) + shift.map_or(0.0, |s| s[k]);
+            u[k] = tau[k] - body.joint_share(&f[k + 1]);
             if !(d[k] > 0.0) {
                 return false;
             }
             u_force[k] = uk;
             if body.parent > 0 {
-                let reduced = articulated[k].minus_outer(&uk, d[k]);
+                let (parents, rest) = articulated.split_at_mut(k);
+                let reduced = rest[0].minus_outer(&uk, d[k]);
                 let bias = f[k + 1].add(&reduced.apply(&c[k])).add(&uk.scaled(u[k] / d[k]));
-                let p = body.parent - 1;
-                articulated[p] = articulated[p].add(&reduced.expressed_out(&poses[k]));
+                parents[body.parent - 1].add_expressed_out(&reduced, &poses[k]);
                 f[body.parent] = f[body.parent].add(&poses[k].force_out(&bias));
             }
         }
@@ -258,7 +284,7 @@ impl Multibody {
         for (k, body) in self.bodies.iter().enumerate() {
             let ak = poses[k].motion_in(&a[body.parent]).add(&c[k]);
             ddq[k] = (u[k] - u_force[k].dot(&ak)) / d[k];
-            a[k + 1] = ak.add(&body.subspace().scaled(ddq[k]));
+            a[k + 1] = body.plus_joint(ak, ddq[k]);
         }
         true
     }

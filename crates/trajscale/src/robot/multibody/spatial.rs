@@ -157,15 +157,6 @@ impl Motion {
         Motion { w: add(self.w, o.w), v: add(self.v, o.v) }
     }
 
-    pub fn scaled(&self, s: f64) -> Motion {
-        Motion { w: scale(s, self.w), v: scale(s, self.v) }
-    }
-
-    /// The motion cross product `self × m`.
-    pub fn cross_motion(&self, m: &Motion) -> Motion {
-        Motion { w: cross(self.w, m.w), v: add(cross(self.w, m.v), cross(self.v, m.w)) }
-    }
-
     /// The force cross product `self ×* f`.
     pub fn cross_force(&self, f: &Force) -> Force {
         Force { n: add(cross(self.w, f.n), cross(self.v, f.f)), f: cross(self.w, f.f) }
@@ -279,17 +270,8 @@ fn cross_mul(p: Vec3, m: &Mat3) -> Mat3 {
     [[c0[0], c1[0], c2[0]], [c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]]
 }
 
-fn mat_add(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut out = *a;
-    for (row, b_row) in out.iter_mut().zip(b) {
-        for (x, y) in row.iter_mut().zip(b_row) {
-            *x += y;
-        }
-    }
-    out
-}
-
-fn transpose(m: &Mat3) -> Mat3 {
+/// `mᵀ`.
+pub(crate) fn transpose(m: &Mat3) -> Mat3 {
     [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
 }
 
@@ -310,45 +292,49 @@ impl Articulated {
         Force { n: add(mul(&self.a, m.w), mul(&self.b, m.v)), f: add(tmul(&self.b, m.w), mul(&self.c, m.v)) }
     }
 
-    /// `self − u·uᵀ / d` for a force-like `u` (the joint's share removed, ABA's `Iᵃ`).
+    /// `self − u·uᵀ / d` for a force-like `u` (the joint's share removed, ABA's `Iᵃ`); the
+    /// symmetric blocks' upper triangles computed, mirrored.
     pub fn minus_outer(&self, u: &Force, d: f64) -> Articulated {
         let mut out = *self;
         let (n, f) = (u.n, u.f);
         let (n_d, f_d) = (scale(1.0 / d, n), scale(1.0 / d, f));
         for i in 0..3 {
             for j in 0..3 {
-                out.a[i][j] -= n_d[i] * n[j];
                 out.b[i][j] -= n_d[i] * f[j];
+            }
+            for j in i..3 {
+                out.a[i][j] -= n_d[i] * n[j];
                 out.c[i][j] -= f_d[i] * f[j];
+                out.a[j][i] = out.a[i][j];
+                out.c[j][i] = out.c[i][j];
             }
         }
         out
     }
 
-    /// `self + o`.
-    pub fn add(&self, o: &Articulated) -> Articulated {
-        Articulated { a: mat_add(&self.a, &o.a), b: mat_add(&self.b, &o.b), c: mat_add(&self.c, &o.c) }
-    }
-
-    /// This inertia (given in a frame placed at `pose`) in the outer frame, `X*·I·X`: rotated,
+    /// `self += X*·child·X`: `child` (given in a frame placed at `pose`) in the outer frame, rotated,
     /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' + P·B'ᵀ + (P·B'ᵀ)ᵀ −
     /// (P·C')·P`, `B = B' + P·C'`, `C = C'` (`B'·P = −(P·B'ᵀ)ᵀ`).
-    pub fn expressed_out(&self, pose: &Pose) -> Articulated {
+    pub fn add_expressed_out(&mut self, child: &Articulated, pose: &Pose) {
         let r = &pose.rot;
-        let (a, b, c) = (rotate_symmetric(r, &self.a), rotate_tensor(r, &self.b), rotate_symmetric(r, &self.c));
+        let (a, b, c) = (rotate_symmetric(r, &child.a), rotate_tensor(r, &child.b), rotate_symmetric(r, &child.c));
         let p = pose.pos;
         let pc = cross_mul(p, &c);
         let pbt = cross_mul(p, &transpose(&b));
         let pcp = mul_cross(&pc, p);
-        let mut out_a = a;
         for i in 0..3 {
             for j in i..3 {
-                let v = a[i][j] + pbt[i][j] + pbt[j][i] - pcp[i][j];
-                out_a[i][j] = v;
-                out_a[j][i] = v;
+                let v = self.a[i][j] + a[i][j] + pbt[i][j] + pbt[j][i] - pcp[i][j];
+                self.a[i][j] = v;
+                self.a[j][i] = v;
+                let w = self.c[i][j] + c[i][j];
+                self.c[i][j] = w;
+                self.c[j][i] = w;
+            }
+            for j in 0..3 {
+                self.b[i][j] += b[i][j] + pc[i][j];
             }
         }
-        Articulated { a: out_a, b: mat_add(&b, &pc), c }
     }
 }
 
@@ -387,7 +373,8 @@ mod tests {
         let ic = [[0.3, 0.01, 0.02], [0.01, 0.2, -0.03], [0.02, -0.03, 0.1]];
         let body = Inertia::new(2.0, [0.1, -0.2, 0.3], &ic);
         let pose = Pose { rot: rpy_rotation([0.3, -0.7, 1.1]), pos: [0.5, 0.4, -0.6] };
-        let moved = Articulated::rigid(&body).expressed_out(&pose);
+        let mut moved = Articulated::rigid(&Inertia::ZERO);
+        moved.add_expressed_out(&Articulated::rigid(&body), &pose);
         let expected = Articulated::rigid(&body.expressed_out(&pose));
         let m = Motion { w: [0.3, -1.2, 0.7], v: [-0.4, 0.9, 2.0] };
         let (a, b) = (moved.apply(&m), expected.apply(&m));

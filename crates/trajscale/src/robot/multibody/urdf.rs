@@ -9,7 +9,9 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 
 use urdf_rs::{Joint, JointType, Link, Robot};
 
-use super::spatial::{rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, Inertia, Mat3, Pose, Vec3};
+use super::spatial::{
+    cross, dot, mat_mul, rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, transpose, Inertia, Mat3, Pose, Vec3,
+};
 use super::{Body, Frame, FrameId, JointDynamics, JointKind, Multibody, Scratch, Warning};
 use crate::error::{Error, Result};
 use crate::robot::{cholesky_solve, Dynamics, MAX_INERTIA, MAX_LENGTH, MAX_MASS};
@@ -277,7 +279,7 @@ impl<'a> Tree<'a> {
         let mut stack: Vec<(&str, Option<&Joint>, usize, Pose)> = vec![(self.root, None, 0, Pose::IDENTITY)];
         while let Some((link, joint, above, placement)) = stack.pop() {
             let (slot, placement) = match joint {
-                Some(joint) => (b.add_body(joint, &roles[joint.name.as_str()], above, placement)?, Pose::IDENTITY),
+                Some(joint) => b.add_body(joint, &roles[joint.name.as_str()], above, placement)?,
                 None => (above, placement),
             };
             b.frames.push(Frame { slot, placement });
@@ -294,7 +296,8 @@ impl<'a> Tree<'a> {
                     placement.compose(&pose(&joint.origin.xyz, &joint.origin.rpy, "urdf.joint", &joint.name)?);
                 let role = &roles[joint.name.as_str()];
                 if let (Role::Rigid(value), false) = (role, joint.joint_type == JointType::Fixed) {
-                    origin = moving_body(joint, above, origin)?.pose(*value);
+                    let (body, link) = moving_body(joint, above, origin)?;
+                    origin = body.pose(*value).compose(&link);
                 }
                 let moving = (!matches!(role, Role::Rigid(_))).then_some(*joint);
                 stack.push((joint.child.link.as_str(), moving, slot, origin));
@@ -332,8 +335,9 @@ fn joint_dynamics(joint: &Joint) -> JointDynamics {
 impl Builder {
     /// Adds the body of a coordinate or mimic joint placed at `origin` in body slot `above`;
     /// returns its slot.
-    fn add_body(&mut self, joint: &Joint, role: &Role, above: usize, origin: Pose) -> Result<usize> {
-        let mut body = moving_body(joint, above, origin)?;
+    /// Adds the body moved by `joint`: its slot and the joint's child link's frame in it.
+    fn add_body(&mut self, joint: &Joint, role: &Role, above: usize, origin: Pose) -> Result<(usize, Pose)> {
+        let (mut body, link) = moving_body(joint, above, origin)?;
         match role {
             Role::Coordinate => {
                 let (lower, upper, velocity, effort) = limits(joint)?;
@@ -353,7 +357,7 @@ impl Builder {
             Role::Rigid(_) => unreachable!("rigid joints are merged, not bodies"),
         }
         self.bodies.push(body);
-        Ok(self.bodies.len())
+        Ok((self.bodies.len(), link))
     }
 
     /// Ties the mimic joints to their leaders' coordinates (a follower's friction acts on the
@@ -422,24 +426,40 @@ fn check_joint_type(joint: &Joint) -> Result<()> {
 }
 
 /// The body moved by a revolute, continuous or prismatic `joint` placed at `origin` in the body
-/// in `parent` (slot), with its unit axis; the inertia is added as the links are merged.
-fn moving_body(joint: &Joint, parent: usize, origin: Pose) -> Result<Body> {
+/// in `parent` (slot), and the joint's child link's frame in the body's; the inertia is added as
+/// the links are merged. The body frame is the joint frame turned so that the joint's axis is its
+/// z (the algorithms rely on it, as Pinocchio's `JointModelRevoluteZ`): the turn is exact for an
+/// axis along a coordinate axis (a signed permutation), so most URDFs keep their numbers.
+fn moving_body(joint: &Joint, parent: usize, origin: Pose) -> Result<(Body, Pose)> {
     let kind = if joint.joint_type == JointType::Prismatic { JointKind::Prismatic } else { JointKind::Revolute };
     let axis = *joint.axis.xyz;
     let norm = axis.iter().map(|a| a * a).sum::<f64>().sqrt();
     if !(norm.is_finite() && norm > 0.0) {
         return Err(Error::invalid("urdf.joint", format!("joint `{}` has axis {axis:?}, not a direction", joint.name)));
     }
-    Ok(Body {
+    let turn = z_to(scale(1.0 / norm, axis));
+    let body = Body {
         parent,
         kind,
-        axis: scale(1.0 / norm, axis),
-        placement: origin,
+        axis: [0.0, 0.0, 1.0],
+        placement: Pose { rot: mat_mul(&origin.rot, &turn), pos: origin.pos },
         inertia: Inertia::ZERO,
         coord: 0,
         multiplier: 1.0,
         offset: 0.0,
-    })
+    };
+    Ok((body, Pose { rot: transpose(&turn), pos: [0.0; 3] }))
+}
+
+/// A rotation taking `z` to the unit `axis` (its columns: a unit `x` normal to the axis, `axis ×
+/// x`, `axis`), `x` taken from the coordinate axis least aligned with `axis`.
+fn z_to(axis: Vec3) -> Mat3 {
+    let least = (0..3).min_by(|&i, &j| axis[i].abs().total_cmp(&axis[j].abs())).unwrap_or(0);
+    let mut x = scale(-axis[least], axis);
+    x[least] += 1.0;
+    let x = scale(1.0 / dot(x, x).sqrt(), x);
+    let y = cross(axis, x);
+    [[x[0], y[0], axis[0]], [x[1], y[1], axis[1]], [x[2], y[2], axis[2]]]
 }
 
 /// `(lower, upper, velocity, effort)`: ±∞ positions for a continuous joint, and ∞ velocity and
