@@ -14,8 +14,9 @@ use crate::robot::cholesky_solve;
 /// The buffers of the algorithms for one model, sized when it is built (Pinocchio's `Data`).
 #[derive(Debug)]
 pub(super) struct Workspace {
-    /// Each body's frame in its parent's at the current `q`.
+    /// Each body's frame in its parent's at the current `q`, and in the world's (ABA).
     poses: Vec<Pose>,
+    world: Vec<Pose>,
     /// Velocity, acceleration and force of each slot (slot 0 the world, `k + 1` body `k`).
     v: Vec<Motion>,
     a: Vec<Motion>,
@@ -28,6 +29,7 @@ pub(super) struct Workspace {
     /// the joint's `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
     articulated: Vec<Articulated>,
     c: Vec<Motion>,
+    joint: Vec<Motion>,
     u_force: Vec<Force>,
     d: Vec<f64>,
     u: Vec<f64>,
@@ -38,6 +40,7 @@ impl Workspace {
     pub(super) fn new(bodies: usize, dof: usize) -> Self {
         Self {
             poses: vec![Pose::IDENTITY; bodies],
+            world: vec![Pose::IDENTITY; bodies],
             v: vec![Motion::ZERO; bodies + 1],
             a: vec![Motion::ZERO; bodies + 1],
             f: vec![Force::ZERO; bodies + 1],
@@ -45,6 +48,7 @@ impl Workspace {
             mass: vec![0.0; dof * dof],
             articulated: vec![Articulated::rigid(&Inertia::ZERO); bodies],
             c: vec![Motion::ZERO; bodies],
+            joint: vec![Motion::ZERO; bodies],
             u_force: vec![Force::ZERO; bodies],
             d: vec![0.0; bodies],
             u: vec![0.0; bodies],
@@ -103,6 +107,16 @@ impl Body {
         match self.kind {
             JointKind::Revolute => f.n[2],
             JointKind::Prismatic => f.f[2],
+        }
+    }
+
+    /// The joint's `S` in world coordinates, the body frame at `x` in the world: a turn about
+    /// (or a shift along) the frame's z through its origin.
+    fn world_subspace(&self, x: &Pose) -> Motion {
+        let z = [x.rot[0][2], x.rot[1][2], x.rot[2][2]];
+        match self.kind {
+            JointKind::Revolute => Motion { w: z, v: cross(x.pos, z) },
+            JointKind::Prismatic => Motion { w: [0.0; 3], v: z },
         }
     }
 
@@ -250,23 +264,33 @@ impl Multibody {
         ok
     }
 
-    /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate:
-    /// velocities and bias forces outwards, articulated inertias inwards, accelerations outwards.
+    /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate,
+    /// in world coordinates (as Pinocchio's `aba` with `Convention::WORLD`): velocities and bias
+    /// forces outwards, articulated inertias inwards (a sum: no change of frame per body),
+    /// accelerations outwards.
     fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
-        self.poses(ws, q);
-        let Workspace { poses, v, a, f, articulated, c, u_force, d, u, .. } = ws;
+        let Workspace { world, v, a, f, articulated, c, joint, u_force, d, u, .. } = ws;
         v[0] = Motion::ZERO;
         for (k, body) in self.bodies.iter().enumerate() {
-            let vk = body.plus_joint(poses[k].motion_in(&v[body.parent]), dq[k]);
-            c[k] = body.velocity_product(&vk, dq[k]);
-            f[k + 1] = vk.cross_force(&body.inertia.apply(&vk));
-            articulated[k] = Articulated::rigid(&body.inertia);
-            v[k + 1] = vk;
+            let local = body.pose(q[k]);
+            let x = match body.parent {
+                0 => local,
+                p => world[p - 1].compose(&local),
+            };
+            let s = body.world_subspace(&x);
+            let vj = s.scaled(dq[k]);
+            let vk = v[body.parent].add(&vj);
+            c[k] = vk.cross_motion(&vj);
+            let inertia = body.inertia.expressed_out(&x);
+            f[k + 1] = vk.cross_force(&inertia.apply(&vk));
+            articulated[k] = Articulated::rigid(&inertia);
+            (world[k], joint[k], v[k + 1]) = (x, s, vk);
         }
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            let uk = body.joint_column(&articulated[k]);
-            d[k] = body.joint_share(&uk) + shift.map_or(0.0, |s| s[k]);
-            u[k] = tau[k] - body.joint_share(&f[k + 1]);
+            let s = &joint[k];
+            let uk = articulated[k].apply(s);
+            d[k] = uk.dot(s) + shift.map_or(0.0, |s| s[k]);
+            u[k] = tau[k] - f[k + 1].dot(s);
             if !(d[k] > 0.0) {
                 return false;
             }
@@ -275,16 +299,16 @@ impl Multibody {
                 let (parents, rest) = articulated.split_at_mut(k);
                 let reduced = rest[0].minus_outer(&uk, d[k]);
                 let bias = f[k + 1].add(&reduced.apply(&c[k])).add(&uk.scaled(u[k] / d[k]));
-                parents[body.parent - 1].add_expressed_out(&reduced, &poses[k]);
-                f[body.parent] = f[body.parent].add(&poses[k].force_out(&bias));
+                parents[body.parent - 1].add_assign(&reduced);
+                f[body.parent] = f[body.parent].add(&bias);
             }
         }
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
         for (k, body) in self.bodies.iter().enumerate() {
-            let ak = poses[k].motion_in(&a[body.parent]).add(&c[k]);
+            let ak = a[body.parent].add(&c[k]);
             ddq[k] = (u[k] - u_force[k].dot(&ak)) / d[k];
-            a[k + 1] = body.plus_joint(ak, ddq[k]);
+            a[k + 1] = ak.add(&joint[k].scaled(ddq[k]));
         }
         true
     }

@@ -157,6 +157,15 @@ impl Motion {
         Motion { w: add(self.w, o.w), v: add(self.v, o.v) }
     }
 
+    pub fn scaled(&self, s: f64) -> Motion {
+        Motion { w: scale(s, self.w), v: scale(s, self.v) }
+    }
+
+    /// The motion cross product `self × m`.
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion { w: cross(self.w, m.w), v: add(cross(self.w, m.v), cross(self.v, m.w)) }
+    }
+
     /// The force cross product `self ×* f`.
     pub fn cross_force(&self, f: &Force) -> Force {
         Force { n: add(cross(self.w, f.n), cross(self.v, f.f)), f: cross(self.w, f.f) }
@@ -310,6 +319,21 @@ impl Articulated {
             }
         }
         out
+    }
+
+    /// `self += o`, the symmetric blocks' upper triangles added, mirrored.
+    pub fn add_assign(&mut self, o: &Articulated) {
+        for i in 0..3 {
+            for j in i..3 {
+                self.a[i][j] += o.a[i][j];
+                self.a[j][i] = self.a[i][j];
+                self.c[i][j] += o.c[i][j];
+                self.c[j][i] = self.c[i][j];
+            }
+            for j in 0..3 {
+                self.b[i][j] += o.b[i][j];
+            }
+        }
     }
 
     /// `self += X*·child·X`: `child` (given in a frame placed at `pose`) in the outer frame, rotated,
