@@ -296,10 +296,12 @@ impl Multibody {
             }
             u_force[k] = uk;
             if body.parent > 0 {
+                // The parent takes `Iᵃ = Iᴬ − U·Uᵀ/D` and `pᵃ = p + Iᵃ·c + U·u/D`, with `Iᵃ·c =
+                // Iᴬ·c − U·(U·c)/D` (Iᵃ itself never formed).
                 let (parents, rest) = articulated.split_at_mut(k);
-                let reduced = rest[0].minus_outer(&uk, d[k]);
-                let bias = f[k + 1].add(&reduced.apply(&c[k])).add(&uk.scaled(u[k] / d[k]));
-                parents[body.parent - 1].add_assign(&reduced);
+                let ia = &rest[0];
+                let bias = f[k + 1].add(&ia.apply(&c[k])).add(&uk.scaled((u[k] - uk.dot(&c[k])) / d[k]));
+                parents[body.parent - 1].add_reduced(ia, &uk, d[k]);
                 f[body.parent] = f[body.parent].add(&bias);
             }
         }

@@ -246,15 +246,17 @@ impl Inertia {
     pub fn expressed_out(&self, pose: &Pose) -> Inertia {
         let hr = mul(&pose.rot, self.h);
         let p = pose.pos;
-        let mut io = rotate_tensor(&pose.rot, &self.io);
+        let mut io = rotate_symmetric(&pose.rot, &self.io);
         let (hp, pp) = (dot(hr, p), dot(p, p));
-        for (i, row) in io.iter_mut().enumerate() {
-            for (j, o) in row.iter_mut().enumerate() {
+        let mp = scale(self.mass, p);
+        for i in 0..3 {
+            for j in i..3 {
                 let diagonal = if i == j { 2.0 * hp + self.mass * pp } else { 0.0 };
-                *o += diagonal - p[i] * hr[j] - hr[i] * p[j] - self.mass * p[i] * p[j];
+                io[i][j] += diagonal - p[i] * hr[j] - hr[i] * p[j] - mp[i] * p[j];
+                io[j][i] = io[i][j];
             }
         }
-        Inertia { mass: self.mass, h: add(hr, scale(self.mass, p)), io }
+        Inertia { mass: self.mass, h: add(hr, mp), io }
     }
 }
 
@@ -301,37 +303,20 @@ impl Articulated {
         Force { n: add(mul(&self.a, m.w), mul(&self.b, m.v)), f: add(tmul(&self.b, m.w), mul(&self.c, m.v)) }
     }
 
-    /// `self − u·uᵀ / d` for a force-like `u` (the joint's share removed, ABA's `Iᵃ`); the
-    /// symmetric blocks' upper triangles computed, mirrored.
-    pub fn minus_outer(&self, u: &Force, d: f64) -> Articulated {
-        let mut out = *self;
+    /// `self += o − u·uᵀ / d` for a force-like `u` (ABA: a child's inertia with its joint's share
+    /// removed, `Iᵃ`); the symmetric blocks' upper triangles computed, mirrored.
+    pub fn add_reduced(&mut self, o: &Articulated, u: &Force, d: f64) {
         let (n, f) = (u.n, u.f);
         let (n_d, f_d) = (scale(1.0 / d, n), scale(1.0 / d, f));
         for i in 0..3 {
-            for j in 0..3 {
-                out.b[i][j] -= n_d[i] * f[j];
-            }
             for j in i..3 {
-                out.a[i][j] -= n_d[i] * n[j];
-                out.c[i][j] -= f_d[i] * f[j];
-                out.a[j][i] = out.a[i][j];
-                out.c[j][i] = out.c[i][j];
-            }
-        }
-        out
-    }
-
-    /// `self += o`, the symmetric blocks' upper triangles added, mirrored.
-    pub fn add_assign(&mut self, o: &Articulated) {
-        for i in 0..3 {
-            for j in i..3 {
-                self.a[i][j] += o.a[i][j];
+                self.a[i][j] += o.a[i][j] - n_d[i] * n[j];
                 self.a[j][i] = self.a[i][j];
-                self.c[i][j] += o.c[i][j];
+                self.c[i][j] += o.c[i][j] - f_d[i] * f[j];
                 self.c[j][i] = self.c[i][j];
             }
             for j in 0..3 {
-                self.b[i][j] += o.b[i][j];
+                self.b[i][j] += o.b[i][j] - n_d[i] * f[j];
             }
         }
     }
