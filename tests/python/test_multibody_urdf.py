@@ -159,3 +159,25 @@ def test_trajscale_robots_prints_what_was_read_from_a_urdf():
     assert "warning: link `right_upper`: its rotational inertia has the eigenvalue -3.500e-8" in out
     for line in ("ignored: 1 <transmission>", "ignored: 1 <gazebo>", "ignored: 2 <safety_controller> in <joint>"):
         assert line in out
+
+
+def test_joint_axes_in_any_direction_match_pinocchio(tmp_path):
+    """Each body frame is turned at build so that its joint axis is z (exactly for coordinate
+    axes): the Panda with its seven axes along negative coordinate axes and skew directions, one
+    joint prismatic, against Pinocchio (its ABA as well)."""
+    tree = ET.parse(robots.load("panda").urdf_path)
+    axes = ["0 0 -1", "1 0 0", "0 -1 0", "-1 0 0", "0.3 -0.5 0.8", "0 2 2", "-0.2 0.1 -0.9"]
+    moving = [j for j in tree.getroot().iter("joint") if j.get("type") in ("revolute", "continuous")]
+    assert len(moving) == len(axes)
+    for joint, axis in zip(moving, axes, strict=True):
+        joint.find("axis").set("xyz", axis)
+    moving[3].set("type", "prismatic")
+    path = tmp_path / "panda_axes.urdf"
+    tree.write(path)
+    ours = robots.load(path)
+    assert ours.joint_kinds[3] == "prismatic"
+    theirs = Pin(pin.buildModelFromUrdf(str(path)))
+    agree(ours, theirs, [ours.tool_frame, "panda_link4", "panda_link6"], seed=3)
+    for q, dq, ddq in random_states(ours, np.random.default_rng(4), 20):
+        tau = theirs.rnea(q, dq, ddq)
+        close(ours.forward_dynamics(q, dq, tau), pin.aba(theirs.model, theirs.data, theirs.config(q), dq, tau), 1e-7)
