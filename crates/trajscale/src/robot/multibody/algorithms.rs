@@ -14,9 +14,8 @@ use crate::robot::cholesky_solve;
 /// The buffers of the algorithms for one model, sized when it is built (Pinocchio's `Data`).
 #[derive(Debug)]
 pub(super) struct Workspace {
-    /// Each body's frame in its parent's at the current `q`, and in the world's (ABA).
+    /// Each body's frame in its parent's at the current `q`.
     poses: Vec<Pose>,
-    world: Vec<Pose>,
     /// Velocity, acceleration and force of each slot (slot 0 the world, `k + 1` body `k`).
     v: Vec<Motion>,
     a: Vec<Motion>,
@@ -25,33 +24,45 @@ pub(super) struct Workspace {
     composite: Vec<Inertia>,
     /// Mass matrix for forward dynamics with mimic joints (`dof²`).
     mass: Vec<f64>,
-    /// ABA: each body's articulated inertia, velocity-product acceleration `c`, `U = Iᴬ·S`, and
-    /// the joint's `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
-    articulated: Vec<Articulated>,
-    c: Vec<Motion>,
-    joint: Vec<Motion>,
-    u_force: Vec<Force>,
-    d: Vec<f64>,
-    u: Vec<f64>,
+    /// ABA's quantities of each body.
+    aba: Vec<AbaBody>,
+}
+
+/// ABA's quantities of one body, in world coordinates.
+#[derive(Debug, Clone, Copy)]
+struct AbaBody {
+    /// The body frame in the world's.
+    world: Pose,
+    /// The joint's `S`, and the velocity-product acceleration `c = v × S·q̇`.
+    s: Motion,
+    c: Motion,
+    /// The articulated inertia `Iᴬ`, `U = Iᴬ·S`, `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
+    inertia: Articulated,
+    big_u: Force,
+    d: f64,
+    u: f64,
 }
 
 impl Workspace {
     /// Buffers for `bodies` moving joints and `dof` coordinates.
     pub(super) fn new(bodies: usize, dof: usize) -> Self {
+        let aba = AbaBody {
+            world: Pose::IDENTITY,
+            s: Motion::ZERO,
+            c: Motion::ZERO,
+            inertia: Articulated::rigid(&Inertia::ZERO),
+            big_u: Force::ZERO,
+            d: 0.0,
+            u: 0.0,
+        };
         Self {
             poses: vec![Pose::IDENTITY; bodies],
-            world: vec![Pose::IDENTITY; bodies],
             v: vec![Motion::ZERO; bodies + 1],
             a: vec![Motion::ZERO; bodies + 1],
             f: vec![Force::ZERO; bodies + 1],
             composite: vec![Inertia::ZERO; bodies],
             mass: vec![0.0; dof * dof],
-            articulated: vec![Articulated::rigid(&Inertia::ZERO); bodies],
-            c: vec![Motion::ZERO; bodies],
-            joint: vec![Motion::ZERO; bodies],
-            u_force: vec![Force::ZERO; bodies],
-            d: vec![0.0; bodies],
-            u: vec![0.0; bodies],
+            aba: vec![aba; bodies],
         }
     }
 }
@@ -120,14 +131,6 @@ impl Body {
         }
     }
 
-    /// `U = Iᴬ·S`: a column of the articulated inertia.
-    fn joint_column(&self, ia: &Articulated) -> Force {
-        let (a, b, c) = (&ia.a, &ia.b, &ia.c);
-        match self.kind {
-            JointKind::Revolute => Force { n: [a[0][2], a[1][2], a[2][2]], f: b[2] },
-            JointKind::Prismatic => Force { n: [b[0][2], b[1][2], b[2][2]], f: [c[0][2], c[1][2], c[2][2]] },
-        }
-    }
 }
 
 /// `r·Rz(angle)`: the first two columns of `r` turned about its third.
@@ -269,48 +272,46 @@ impl Multibody {
     /// forces outwards, articulated inertias inwards (a sum: no change of frame per body),
     /// accelerations outwards.
     fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
-        let Workspace { world, v, a, f, articulated, c, joint, u_force, d, u, .. } = ws;
+        let Workspace { v, a, f, aba, .. } = ws;
         v[0] = Motion::ZERO;
-        for (k, body) in self.bodies.iter().enumerate() {
-            let local = body.pose(q[k]);
+        for (k, (body, q)) in self.bodies.iter().zip(q).enumerate() {
+            let local = body.pose(*q);
             let x = match body.parent {
                 0 => local,
-                p => world[p - 1].compose(&local),
+                p => aba[p - 1].world.compose(&local),
             };
             let s = body.world_subspace(&x);
             let vj = s.scaled(dq[k]);
             let vk = v[body.parent].add(&vj);
-            c[k] = vk.cross_motion(&vj);
             let inertia = body.inertia.expressed_out(&x);
             f[k + 1] = vk.cross_force(&inertia.apply(&vk));
-            articulated[k] = Articulated::rigid(&inertia);
-            (world[k], joint[k], v[k + 1]) = (x, s, vk);
+            v[k + 1] = vk;
+            let ab = &mut aba[k];
+            (ab.world, ab.s, ab.c, ab.inertia) = (x, s, vk.cross_motion(&vj), Articulated::rigid(&inertia));
         }
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            let s = &joint[k];
-            let uk = articulated[k].apply(s);
-            d[k] = uk.dot(s) + shift.map_or(0.0, |s| s[k]);
-            u[k] = tau[k] - f[k + 1].dot(s);
-            if !(d[k] > 0.0) {
+            let (parents, rest) = aba.split_at_mut(k);
+            let ab = &mut rest[0];
+            ab.big_u = ab.inertia.apply(&ab.s);
+            ab.d = ab.big_u.dot(&ab.s) + shift.map_or(0.0, |s| s[k]);
+            ab.u = tau[k] - f[k + 1].dot(&ab.s);
+            if !(ab.d > 0.0) {
                 return false;
             }
-            u_force[k] = uk;
             if body.parent > 0 {
                 // The parent takes `Iᵃ = Iᴬ − U·Uᵀ/D` and `pᵃ = p + Iᵃ·c + U·u/D`, with `Iᵃ·c =
                 // Iᴬ·c − U·(U·c)/D` (Iᵃ itself never formed).
-                let (parents, rest) = articulated.split_at_mut(k);
-                let ia = &rest[0];
-                let bias = f[k + 1].add(&ia.apply(&c[k])).add(&uk.scaled((u[k] - uk.dot(&c[k])) / d[k]));
-                parents[body.parent - 1].add_reduced(ia, &uk, d[k]);
+                let bias = f[k + 1].add(&ab.inertia.apply(&ab.c)).add(&ab.big_u.scaled((ab.u - ab.big_u.dot(&ab.c)) / ab.d));
+                parents[body.parent - 1].inertia.add_reduced(&ab.inertia, &ab.big_u, ab.d);
                 f[body.parent] = f[body.parent].add(&bias);
             }
         }
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
-        for (k, body) in self.bodies.iter().enumerate() {
-            let ak = a[body.parent].add(&c[k]);
-            ddq[k] = (u[k] - u_force[k].dot(&ak)) / d[k];
-            a[k + 1] = ak.add(&joint[k].scaled(ddq[k]));
+        for (k, ((body, ab), ddq)) in self.bodies.iter().zip(aba.iter()).zip(ddq.iter_mut()).enumerate() {
+            let ak = a[body.parent].add(&ab.c);
+            *ddq = (ab.u - ab.big_u.dot(&ak)) / ab.d;
+            a[k + 1] = ak.add(&ab.s.scaled(*ddq));
         }
         true
     }

@@ -269,18 +269,6 @@ pub(crate) struct Articulated {
     pub c: Mat3,
 }
 
-/// `m·[p]×`: row `i` is `m_i × p` (`m_iᵀ·[p]× = (m_i × p)ᵀ`).
-fn mul_cross(m: &Mat3, p: Vec3) -> Mat3 {
-    [cross(m[0], p), cross(m[1], p), cross(m[2], p)]
-}
-
-/// `[p]×·m`: each column of `m` crossed by `p` from the left.
-fn cross_mul(p: Vec3, m: &Mat3) -> Mat3 {
-    let cols = [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]];
-    let [c0, c1, c2] = cols.map(|c| cross(p, c));
-    [[c0[0], c1[0], c2[0]], [c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]]
-}
-
 /// `mᵀ`.
 pub(crate) fn transpose(m: &Mat3) -> Mat3 {
     [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
@@ -320,31 +308,6 @@ impl Articulated {
             }
         }
     }
-
-    /// `self += X*·child·X`: `child` (given in a frame placed at `pose`) in the outer frame, rotated,
-    /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' + P·B'ᵀ + (P·B'ᵀ)ᵀ −
-    /// (P·C')·P`, `B = B' + P·C'`, `C = C'` (`B'·P = −(P·B'ᵀ)ᵀ`).
-    pub fn add_expressed_out(&mut self, child: &Articulated, pose: &Pose) {
-        let r = &pose.rot;
-        let (a, b, c) = (rotate_symmetric(r, &child.a), rotate_tensor(r, &child.b), rotate_symmetric(r, &child.c));
-        let p = pose.pos;
-        let pc = cross_mul(p, &c);
-        let pbt = cross_mul(p, &transpose(&b));
-        let pcp = mul_cross(&pc, p);
-        for i in 0..3 {
-            for j in i..3 {
-                let v = self.a[i][j] + a[i][j] + pbt[i][j] + pbt[j][i] - pcp[i][j];
-                self.a[i][j] = v;
-                self.a[j][i] = v;
-                let w = self.c[i][j] + c[i][j];
-                self.c[i][j] = w;
-                self.c[j][i] = w;
-            }
-            for j in 0..3 {
-                self.b[i][j] += b[i][j] + pc[i][j];
-            }
-        }
-    }
 }
 
 /// `r·m·rᵀ` for a symmetric `m`: the upper triangle computed, mirrored.
@@ -378,19 +341,22 @@ mod tests {
     }
 
     #[test]
-    fn an_articulated_rigid_body_moves_as_the_rigid_body() {
+    fn an_articulated_rigid_body_is_the_rigid_body_and_its_reduction_the_outer_product() {
         let ic = [[0.3, 0.01, 0.02], [0.01, 0.2, -0.03], [0.02, -0.03, 0.1]];
         let body = Inertia::new(2.0, [0.1, -0.2, 0.3], &ic);
-        let pose = Pose { rot: rpy_rotation([0.3, -0.7, 1.1]), pos: [0.5, 0.4, -0.6] };
-        let mut moved = Articulated::rigid(&Inertia::ZERO);
-        moved.add_expressed_out(&Articulated::rigid(&body), &pose);
-        let expected = Articulated::rigid(&body.expressed_out(&pose));
+        let rigid = Articulated::rigid(&body);
         let m = Motion { w: [0.3, -1.2, 0.7], v: [-0.4, 0.9, 2.0] };
-        let (a, b) = (moved.apply(&m), expected.apply(&m));
-        let direct = body.expressed_out(&pose).apply(&m);
+        let (a, b) = (rigid.apply(&m), body.apply(&m));
         for k in 0..3 {
-            assert!((a.n[k] - b.n[k]).abs() < 1e-14 && (a.f[k] - b.f[k]).abs() < 1e-14, "{a:?} {b:?}");
-            assert!((a.n[k] - direct.n[k]).abs() < 1e-14 && (a.f[k] - direct.f[k]).abs() < 1e-14);
+            assert!((a.n[k] - b.n[k]).abs() < 1e-15 && (a.f[k] - b.f[k]).abs() < 1e-15, "{a:?} {b:?}");
+        }
+        // (Iᴬ + o − u·uᵀ/d)·m = Iᴬ·m + o·m − u·(u·m)/d, for any m.
+        let u = Force { n: [0.2, -0.1, 0.4], f: [1.0, 0.3, -0.5] };
+        let mut sum = rigid;
+        sum.add_reduced(&rigid, &u, 0.7);
+        let (x, y) = (sum.apply(&m), b.add(&b).add(&u.scaled(-u.dot(&m) / 0.7)));
+        for k in 0..3 {
+            assert!((x.n[k] - y.n[k]).abs() < 1e-14 && (x.f[k] - y.f[k]).abs() < 1e-14, "{x:?} {y:?}");
         }
     }
 
