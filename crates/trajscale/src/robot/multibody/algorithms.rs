@@ -75,6 +75,7 @@ impl Body {
 
     /// The body frame in its parent's at joint position `q` [rad or m]: the placement, then the
     /// joint's turn about (or shift along) the body frame's z, its axis.
+    #[inline]
     pub(super) fn pose(&self, q: f64) -> Pose {
         let p = &self.placement;
         match self.kind {
@@ -134,6 +135,7 @@ impl Body {
 }
 
 /// `r·Rz(angle)`: the first two columns of `r` turned about its third.
+#[inline]
 fn turn_z(r: &Mat3, angle: f64) -> Mat3 {
     let (s, c) = angle.sin_cos();
     r.map(|[x, y, z]| [c * x + s * y, c * y - s * x, z])
@@ -272,7 +274,10 @@ impl Multibody {
     /// forces outwards, articulated inertias inwards (a sum: no change of frame per body),
     /// accelerations outwards.
     fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
+        let n = self.bodies.len();
         let Workspace { v, a, f, aba, .. } = ws;
+        // Sliced to the body count once, so that the loops index without checks.
+        let (v, a, f, aba, dq, tau) = (&mut v[..=n], &mut a[..=n], &mut f[..=n], &mut aba[..n], &dq[..n], &tau[..n]);
         v[0] = Motion::ZERO;
         for (k, (body, q)) in self.bodies.iter().zip(q).enumerate() {
             let local = body.pose(*q);
