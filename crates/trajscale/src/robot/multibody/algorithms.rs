@@ -158,25 +158,27 @@ impl Multibody {
 
     /// RNEA at the workspace's poses.
     fn rnea_at(&self, ws: &mut Workspace, dq: Option<&[f64]>, ddq: Option<&[f64]>, tau: &mut [f64]) {
+        let n = self.bodies.len();
         let Workspace { poses, v, a, f, .. } = ws;
+        let (poses, v, a, f) = (&poses[..n], &mut v[..=n], &mut a[..=n], &mut f[..=n]);
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
         v[0] = Motion::ZERO;
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
-        for (k, body) in self.bodies.iter().enumerate() {
+        for (k, (body, pose)) in self.bodies.iter().zip(poses).enumerate() {
             let rate = |x: Option<&[f64]>| x.map_or(0.0, |x| body.multiplier * x[body.coord]);
             let (rate_v, rate_a) = (rate(dq), rate(ddq));
-            let vk = body.plus_joint(poses[k].motion_in(&v[body.parent]), rate_v);
-            let ak = body.plus_joint(poses[k].motion_in(&a[body.parent]).add(&body.velocity_product(&vk, rate_v)), rate_a);
+            let vk = body.plus_joint(pose.motion_in(&v[body.parent]), rate_v);
+            let ak = body.plus_joint(pose.motion_in(&a[body.parent]).add(&body.velocity_product(&vk, rate_v)), rate_a);
             let inertia = &body.inertia;
             f[k + 1] = inertia.apply(&ak).add(&vk.cross_force(&inertia.apply(&vk)));
             v[k + 1] = vk;
             a[k + 1] = ak;
         }
         tau.fill(0.0);
-        for (k, body) in self.bodies.iter().enumerate().rev() {
+        for (k, (body, pose)) in self.bodies.iter().zip(poses).enumerate().rev() {
             tau[body.coord] += body.multiplier * body.joint_share(&f[k + 1]);
             if body.parent > 0 {
-                f[body.parent] = f[body.parent].add(&poses[k].force_out(&f[k + 1]));
+                f[body.parent] = f[body.parent].add(&pose.force_out(&f[k + 1]));
             }
         }
     }
