@@ -1,8 +1,11 @@
-//! The algorithms on a [`Multibody`] in body-local frames (Featherstone, *Rigid Body Dynamics
-//! Algorithms*, 2008): RNEA (inverse dynamics), CRBA (mass matrix), both sharing one pass of
-//! joint transforms, forward dynamics by the articulated-body algorithm (ABA, O(n), as
-//! Pinocchio's `aba`; a Cholesky solve of CRBA and RNEA with mimic joints), and point kinematics
-//! with its Jacobian. Unchecked; they work in a [`Workspace`] and allocate nothing.
+//! The algorithms on a [`Multibody`] (Featherstone, *Rigid Body Dynamics Algorithms*, 2008):
+//! RNEA (inverse dynamics) and CRBA (mass matrix) in body-local frames, sharing one pass of joint
+//! transforms; forward dynamics by the articulated-body algorithm in world coordinates (ABA, O(n),
+//! as Pinocchio's `aba` with `Convention::WORLD`; a Cholesky solve of CRBA and RNEA with mimic
+//! joints); point kinematics with its Jacobian. Every joint turns about (or slides along) its body
+//! frame's z (`urdf.rs` turns the frames so), so `S` is a unit vector: a joint's motion is one
+//! entry, its share of a force one component, its rotation two columns. Unchecked; they work in a
+//! [`Workspace`] and allocate nothing.
 //!
 //! A mimic joint's body moves with `multiplier·q[coord] + offset`: its velocity and acceleration
 //! scale by the multiplier, and so does its share of the generalized force (`M = Gᵀ·M_bodies·G`).
@@ -80,9 +83,10 @@ impl Body {
         let p = &self.placement;
         match self.kind {
             JointKind::Revolute => Pose { rot: turn_z(&p.rot, q), pos: p.pos },
-            JointKind::Prismatic => {
-                Pose { rot: p.rot, pos: [p.pos[0] + q * p.rot[0][2], p.pos[1] + q * p.rot[1][2], p.pos[2] + q * p.rot[2][2]] }
-            }
+            JointKind::Prismatic => Pose {
+                rot: p.rot,
+                pos: [p.pos[0] + q * p.rot[0][2], p.pos[1] + q * p.rot[1][2], p.pos[2] + q * p.rot[2][2]],
+            },
         }
     }
 
@@ -131,7 +135,6 @@ impl Body {
             JointKind::Prismatic => Motion { w: [0.0; 3], v: z },
         }
     }
-
 }
 
 /// `r·Rz(angle)`: the first two columns of `r` turned about its third.
@@ -275,7 +278,15 @@ impl Multibody {
     /// in world coordinates (as Pinocchio's `aba` with `Convention::WORLD`): velocities and bias
     /// forces outwards, articulated inertias inwards (a sum: no change of frame per body),
     /// accelerations outwards.
-    fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
+    fn aba(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+        shift: Option<&[f64]>,
+        ddq: &mut [f64],
+    ) -> bool {
         let n = self.bodies.len();
         let Workspace { v, a, f, aba, .. } = ws;
         // Sliced to the body count once, so that the loops index without checks.
@@ -308,7 +319,8 @@ impl Multibody {
             if body.parent > 0 {
                 // The parent takes `Iᵃ = Iᴬ − U·Uᵀ/D` and `pᵃ = p + Iᵃ·c + U·u/D`, with `Iᵃ·c =
                 // Iᴬ·c − U·(U·c)/D` (Iᵃ itself never formed).
-                let bias = f[k + 1].add(&ab.inertia.apply(&ab.c)).add(&ab.big_u.scaled((ab.u - ab.big_u.dot(&ab.c)) / ab.d));
+                let bias =
+                    f[k + 1].add(&ab.inertia.apply(&ab.c)).add(&ab.big_u.scaled((ab.u - ab.big_u.dot(&ab.c)) / ab.d));
                 parents[body.parent - 1].inertia.add_reduced(&ab.inertia, &ab.big_u, ab.d);
                 f[body.parent] = f[body.parent].add(&bias);
             }

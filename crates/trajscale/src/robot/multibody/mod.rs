@@ -108,7 +108,8 @@ struct Body {
     /// Slot of the parent body: 0 for the world, `k + 1` for body `k` (always `< own slot`).
     parent: usize,
     kind: JointKind,
-    /// Unit joint axis in the joint (= body) frame.
+    /// Unit joint axis in the body frame: always `z`, the body frame being the URDF joint frame
+    /// turned to it when the model is built (the algorithms rely on it).
     axis: Vec3,
     /// The joint frame at joint position 0 in the parent body's frame.
     placement: Pose,

@@ -303,8 +303,8 @@ impl Articulated {
                 self.c[i][j] += o.c[i][j] - f_d[i] * f[j];
                 self.c[j][i] = self.c[i][j];
             }
-            for j in 0..3 {
-                self.b[i][j] += o.b[i][j] - n_d[i] * f[j];
+            for ((b, o), f) in self.b[i].iter_mut().zip(&o.b[i]).zip(f) {
+                *b += o - n_d[i] * f;
             }
         }
     }

@@ -10,7 +10,8 @@ use std::collections::{BTreeMap, HashMap, HashSet};
 use urdf_rs::{Joint, JointType, Link, Robot};
 
 use super::spatial::{
-    cross, dot, mat_mul, rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, transpose, Inertia, Mat3, Pose, Vec3,
+    cross, dot, mat_mul, rotate_tensor, rpy_rotation, scale, symmetric_eigenvalues, transpose, Inertia, Mat3, Pose,
+    Vec3,
 };
 use super::{Body, Frame, FrameId, JointDynamics, JointKind, Multibody, Scratch, Warning};
 use crate::error::{Error, Result};
