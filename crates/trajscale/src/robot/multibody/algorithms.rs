@@ -1,13 +1,16 @@
-//! The algorithms on a [`Multibody`] in body-local frames (Featherstone, *Rigid Body Dynamics
-//! Algorithms*, 2008): RNEA (inverse dynamics), CRBA (mass matrix), both sharing one pass of
-//! joint transforms, forward dynamics by the articulated-body algorithm (ABA, O(n), as
-//! Pinocchio's `aba`; a Cholesky solve of CRBA and RNEA with mimic joints), and point kinematics
-//! with its Jacobian. Unchecked; they work in a [`Workspace`] and allocate nothing.
+//! The algorithms on a [`Multibody`] (Featherstone, *Rigid Body Dynamics Algorithms*, 2008):
+//! RNEA (inverse dynamics) and CRBA (mass matrix) in body-local frames, sharing one pass of joint
+//! transforms; forward dynamics by the articulated-body algorithm in world coordinates (ABA, O(n),
+//! as Pinocchio's `aba` with `Convention::WORLD`; a Cholesky solve of CRBA and RNEA with mimic
+//! joints); point kinematics with its Jacobian. Every joint turns about (or slides along) its body
+//! frame's z (`urdf.rs` turns the frames so), so `S` is a unit vector: a joint's motion is one
+//! entry, its share of a force one component, its rotation two columns. Unchecked; they work in a
+//! [`Workspace`] and allocate nothing.
 //!
 //! A mimic joint's body moves with `multiplier·q[coord] + offset`: its velocity and acceleration
 //! scale by the multiplier, and so does its share of the generalized force (`M = Gᵀ·M_bodies·G`).
 
-use super::spatial::{add, cross, mul, scale, tmul, Articulated, Force, Inertia, Motion, Pose, Vec3};
+use super::spatial::{cross, mul, tmul, Articulated, Force, Inertia, Mat3, Motion, Pose, Vec3};
 use super::{Body, FrameId, JointKind, Multibody, GRAVITY};
 use crate::robot::cholesky_solve;
 
@@ -24,18 +27,37 @@ pub(super) struct Workspace {
     composite: Vec<Inertia>,
     /// Mass matrix for forward dynamics with mimic joints (`dof²`).
     mass: Vec<f64>,
-    /// ABA: each body's articulated inertia, velocity-product acceleration `c`, `U = Iᴬ·S`, and
-    /// the joint's `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
-    articulated: Vec<Articulated>,
-    c: Vec<Motion>,
-    u_force: Vec<Force>,
-    d: Vec<f64>,
-    u: Vec<f64>,
+    /// ABA's quantities of each body.
+    aba: Vec<AbaBody>,
+}
+
+/// ABA's quantities of one body, in world coordinates.
+#[derive(Debug, Clone, Copy)]
+struct AbaBody {
+    /// The body frame in the world's.
+    world: Pose,
+    /// The joint's `S`, and the velocity-product acceleration `c = v × S·q̇`.
+    s: Motion,
+    c: Motion,
+    /// The articulated inertia `Iᴬ`, `U = Iᴬ·S`, `D = Sᵀ·U + shift` and `u = τ − Sᵀ·pᴬ`.
+    inertia: Articulated,
+    big_u: Force,
+    d: f64,
+    u: f64,
 }
 
 impl Workspace {
     /// Buffers for `bodies` moving joints and `dof` coordinates.
     pub(super) fn new(bodies: usize, dof: usize) -> Self {
+        let aba = AbaBody {
+            world: Pose::IDENTITY,
+            s: Motion::ZERO,
+            c: Motion::ZERO,
+            inertia: Articulated::rigid(&Inertia::ZERO),
+            big_u: Force::ZERO,
+            d: 0.0,
+            u: 0.0,
+        };
         Self {
             poses: vec![Pose::IDENTITY; bodies],
             v: vec![Motion::ZERO; bodies + 1],
@@ -43,11 +65,7 @@ impl Workspace {
             f: vec![Force::ZERO; bodies + 1],
             composite: vec![Inertia::ZERO; bodies],
             mass: vec![0.0; dof * dof],
-            articulated: vec![Articulated::rigid(&Inertia::ZERO); bodies],
-            c: vec![Motion::ZERO; bodies],
-            u_force: vec![Force::ZERO; bodies],
-            d: vec![0.0; bodies],
-            u: vec![0.0; bodies],
+            aba: vec![aba; bodies],
         }
     }
 }
@@ -58,39 +76,72 @@ impl Body {
         self.multiplier * q[self.coord] + self.offset
     }
 
-    /// The body frame in its parent's at joint position `q` [rad or m].
+    /// The body frame in its parent's at joint position `q` [rad or m]: the placement, then the
+    /// joint's turn about (or shift along) the body frame's z, its axis.
+    #[inline]
     pub(super) fn pose(&self, q: f64) -> Pose {
         let p = &self.placement;
         match self.kind {
-            JointKind::Revolute => Pose { rot: rotate_about(&p.rot, self.axis, q), pos: p.pos },
-            JointKind::Prismatic => Pose { rot: p.rot, pos: add(p.pos, mul(&p.rot, scale(q, self.axis))) },
+            JointKind::Revolute => Pose { rot: turn_z(&p.rot, q), pos: p.pos },
+            JointKind::Prismatic => Pose {
+                rot: p.rot,
+                pos: [p.pos[0] + q * p.rot[0][2], p.pos[1] + q * p.rot[1][2], p.pos[2] + q * p.rot[2][2]],
+            },
         }
     }
 
-    /// The joint's motion for a unit joint velocity (Featherstone's `S`).
+    /// The joint's motion for a unit joint velocity (Featherstone's `S`), for the algorithms that
+    /// take it as a vector (CRBA).
     fn subspace(&self) -> Motion {
         match self.kind {
             JointKind::Revolute => Motion { w: self.axis, v: [0.0; 3] },
             JointKind::Prismatic => Motion { w: [0.0; 3], v: self.axis },
         }
     }
+
+    /// `m + S·x`: the joint's motion at rate `x` added (one entry: `S` is a unit `z`).
+    fn plus_joint(&self, mut m: Motion, x: f64) -> Motion {
+        match self.kind {
+            JointKind::Revolute => m.w[2] += x,
+            JointKind::Prismatic => m.v[2] += x,
+        }
+        m
+    }
+
+    /// `v × (S·x)`, the velocity-product acceleration of a body moving at `v` whose joint moves
+    /// at rate `x` (`w × x·z = x·(w_y, −w_x, 0)`).
+    fn velocity_product(&self, v: &Motion, x: f64) -> Motion {
+        let across = |u: Vec3| [x * u[1], -x * u[0], 0.0];
+        match self.kind {
+            JointKind::Revolute => Motion { w: across(v.w), v: across(v.v) },
+            JointKind::Prismatic => Motion { w: [0.0; 3], v: across(v.w) },
+        }
+    }
+
+    /// `Sᵀ·f`, the joint's share of a force.
+    fn joint_share(&self, f: &Force) -> f64 {
+        match self.kind {
+            JointKind::Revolute => f.n[2],
+            JointKind::Prismatic => f.f[2],
+        }
+    }
+
+    /// The joint's `S` in world coordinates, the body frame at `x` in the world: a turn about
+    /// (or a shift along) the frame's z through its origin.
+    fn world_subspace(&self, x: &Pose) -> Motion {
+        let z = [x.rot[0][2], x.rot[1][2], x.rot[2][2]];
+        match self.kind {
+            JointKind::Revolute => Motion { w: z, v: cross(x.pos, z) },
+            JointKind::Prismatic => Motion { w: [0.0; 3], v: z },
+        }
+    }
 }
 
-/// `r·Rot(axis, angle)`, without forming the rotation: `Rot·x = c·x + s·(a × x) + (1 − c)(a·x)·a`
-/// applied to the rows of `r` from the right (`(r·Rot)ᵢ = Rotᵀ·rᵢ`).
-fn rotate_about(r: &[[f64; 3]; 3], a: Vec3, angle: f64) -> [[f64; 3]; 3] {
+/// `r·Rz(angle)`: the first two columns of `r` turned about its third.
+#[inline]
+fn turn_z(r: &Mat3, angle: f64) -> Mat3 {
     let (s, c) = angle.sin_cos();
-    let mut out = [[0.0; 3]; 3];
-    for (o, row) in out.iter_mut().zip(r) {
-        let along = (1.0 - c) * (row[0] * a[0] + row[1] * a[1] + row[2] * a[2]);
-        let ax = cross(*row, a);
-        *o = [
-            c * row[0] + s * ax[0] + along * a[0],
-            c * row[1] + s * ax[1] + along * a[1],
-            c * row[2] + s * ax[2] + along * a[2],
-        ];
-    }
-    out
+    r.map(|[x, y, z]| [c * x + s * y, c * y - s * x, z])
 }
 
 impl Multibody {
@@ -110,26 +161,27 @@ impl Multibody {
 
     /// RNEA at the workspace's poses.
     fn rnea_at(&self, ws: &mut Workspace, dq: Option<&[f64]>, ddq: Option<&[f64]>, tau: &mut [f64]) {
+        let n = self.bodies.len();
         let Workspace { poses, v, a, f, .. } = ws;
+        let (poses, v, a, f) = (&poses[..n], &mut v[..=n], &mut a[..=n], &mut f[..=n]);
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
         v[0] = Motion::ZERO;
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
-        for (k, body) in self.bodies.iter().enumerate() {
+        for (k, (body, pose)) in self.bodies.iter().zip(poses).enumerate() {
             let rate = |x: Option<&[f64]>| x.map_or(0.0, |x| body.multiplier * x[body.coord]);
-            let s = body.subspace();
-            let vj = s.scaled(rate(dq));
-            let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
-            let ak = poses[k].motion_in(&a[body.parent]).add(&s.scaled(rate(ddq))).add(&vk.cross_motion(&vj));
+            let (rate_v, rate_a) = (rate(dq), rate(ddq));
+            let vk = body.plus_joint(pose.motion_in(&v[body.parent]), rate_v);
+            let ak = body.plus_joint(pose.motion_in(&a[body.parent]).add(&body.velocity_product(&vk, rate_v)), rate_a);
             let inertia = &body.inertia;
             f[k + 1] = inertia.apply(&ak).add(&vk.cross_force(&inertia.apply(&vk)));
             v[k + 1] = vk;
             a[k + 1] = ak;
         }
         tau.fill(0.0);
-        for (k, body) in self.bodies.iter().enumerate().rev() {
-            tau[body.coord] += body.multiplier * f[k + 1].dot(&body.subspace());
+        for (k, (body, pose)) in self.bodies.iter().zip(poses).enumerate().rev() {
+            tau[body.coord] += body.multiplier * body.joint_share(&f[k + 1]);
             if body.parent > 0 {
-                f[body.parent] = f[body.parent].add(&poses[k].force_out(&f[k + 1]));
+                f[body.parent] = f[body.parent].add(&pose.force_out(&f[k + 1]));
             }
         }
     }
@@ -222,43 +274,63 @@ impl Multibody {
         ok
     }
 
-    /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate:
-    /// velocities and bias forces outwards, articulated inertias inwards, accelerations outwards.
-    fn aba(&self, ws: &mut Workspace, q: &[f64], dq: &[f64], tau: &[f64], shift: Option<&[f64]>, ddq: &mut [f64]) -> bool {
-        self.poses(ws, q);
-        let Workspace { poses, v, a, f, articulated, c, u_force, d, u, .. } = ws;
+    /// The articulated-body algorithm (Featherstone, Table 7.1), each body its own coordinate,
+    /// in world coordinates (as Pinocchio's `aba` with `Convention::WORLD`): velocities and bias
+    /// forces outwards, articulated inertias inwards (a sum: no change of frame per body),
+    /// accelerations outwards.
+    fn aba(
+        &self,
+        ws: &mut Workspace,
+        q: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+        shift: Option<&[f64]>,
+        ddq: &mut [f64],
+    ) -> bool {
+        let n = self.bodies.len();
+        let Workspace { v, a, f, aba, .. } = ws;
+        // Sliced to the body count once, so that the loops index without checks.
+        let (v, a, f, aba, dq, tau) = (&mut v[..=n], &mut a[..=n], &mut f[..=n], &mut aba[..n], &dq[..n], &tau[..n]);
         v[0] = Motion::ZERO;
-        for (k, body) in self.bodies.iter().enumerate() {
-            let vj = body.subspace().scaled(dq[k]);
-            let vk = poses[k].motion_in(&v[body.parent]).add(&vj);
-            c[k] = vk.cross_motion(&vj);
-            f[k + 1] = vk.cross_force(&body.inertia.apply(&vk));
-            articulated[k] = Articulated::rigid(&body.inertia);
+        for (k, (body, q)) in self.bodies.iter().zip(q).enumerate() {
+            let local = body.pose(*q);
+            let x = match body.parent {
+                0 => local,
+                p => aba[p - 1].world.compose(&local),
+            };
+            let s = body.world_subspace(&x);
+            let vj = s.scaled(dq[k]);
+            let vk = v[body.parent].add(&vj);
+            let inertia = body.inertia.expressed_out(&x);
+            f[k + 1] = vk.cross_force(&inertia.apply(&vk));
             v[k + 1] = vk;
+            let ab = &mut aba[k];
+            (ab.world, ab.s, ab.c, ab.inertia) = (x, s, vk.cross_motion(&vj), Articulated::rigid(&inertia));
         }
         for (k, body) in self.bodies.iter().enumerate().rev() {
-            let s = body.subspace();
-            let uk = articulated[k].apply(&s);
-            d[k] = uk.dot(&s) + shift.map_or(0.0, |s| s[k]);
-            u[k] = tau[k] - f[k + 1].dot(&s);
-            if !(d[k] > 0.0) {
+            let (parents, rest) = aba.split_at_mut(k);
+            let ab = &mut rest[0];
+            ab.big_u = ab.inertia.apply(&ab.s);
+            ab.d = ab.big_u.dot(&ab.s) + shift.map_or(0.0, |s| s[k]);
+            ab.u = tau[k] - f[k + 1].dot(&ab.s);
+            if !(ab.d > 0.0) {
                 return false;
             }
-            u_force[k] = uk;
             if body.parent > 0 {
-                let reduced = articulated[k].minus_outer(&uk, d[k]);
-                let bias = f[k + 1].add(&reduced.apply(&c[k])).add(&uk.scaled(u[k] / d[k]));
-                let p = body.parent - 1;
-                articulated[p] = articulated[p].add(&reduced.expressed_out(&poses[k]));
-                f[body.parent] = f[body.parent].add(&poses[k].force_out(&bias));
+                // The parent takes `Iᵃ = Iᴬ − U·Uᵀ/D` and `pᵃ = p + Iᵃ·c + U·u/D`, with `Iᵃ·c =
+                // Iᴬ·c − U·(U·c)/D` (Iᵃ itself never formed).
+                let bias =
+                    f[k + 1].add(&ab.inertia.apply(&ab.c)).add(&ab.big_u.scaled((ab.u - ab.big_u.dot(&ab.c)) / ab.d));
+                parents[body.parent - 1].inertia.add_reduced(&ab.inertia, &ab.big_u, ab.d);
+                f[body.parent] = f[body.parent].add(&bias);
             }
         }
         // Slot 0 is the world, accelerating upwards so that every body feels gravity.
         a[0] = Motion { w: [0.0; 3], v: [0.0, 0.0, GRAVITY] };
-        for (k, body) in self.bodies.iter().enumerate() {
-            let ak = poses[k].motion_in(&a[body.parent]).add(&c[k]);
-            ddq[k] = (u[k] - u_force[k].dot(&ak)) / d[k];
-            a[k + 1] = ak.add(&body.subspace().scaled(ddq[k]));
+        for (k, ((body, ab), ddq)) in self.bodies.iter().zip(aba.iter()).zip(ddq.iter_mut()).enumerate() {
+            let ak = a[body.parent].add(&ab.c);
+            *ddq = (ab.u - ab.big_u.dot(&ak)) / ab.d;
+            a[k + 1] = ak.add(&ab.s.scaled(*ddq));
         }
         true
     }
