@@ -431,10 +431,12 @@ pub struct SimSpec {
     /// Control period [s].
     pub dt: f64,
     /// How the plant is integrated between two control samples: `"auto"` (the default:
-    /// `"rosenbrock"` for a plant with joint friction, else `"rk4"`), `"rk4"` (classical RK4),
-    /// `"rosenbrock"` (ROS34PW2 with the joint damping implicit, its steps chosen by its error
-    /// estimate) or `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one
-    /// dynamics pass per step, stable at any friction, first order).
+    /// `"ros34pw2"` for a plant with joint friction, else `"rk4"`), `"rk4"` (classical RK4),
+    /// `"ros34pw2"` (the Rosenbrock–W method ROS34PW2 with the joint damping implicit, 4 dynamics
+    /// passes per step, its steps chosen by its error estimate), `"ros2"` (the Rosenbrock–W
+    /// method ROS2: 2 passes per step, second order; fast at `substeps = 1`) or
+    /// `"implicit_euler"` (semi-implicit Euler with the joint damping implicit: one dynamics pass
+    /// per step, stable at any friction, first order).
     pub integrator: String,
     /// Integration steps per control period: `"auto"` (RK4: as many as the stiffest joint's
     /// damping over its inertia needs, 1 without stiff friction; Rosenbrock: per step, from its
@@ -464,10 +466,11 @@ impl Default for SimSpec {
 }
 
 /// Every `[sim] integrator`, as a scenario writes it.
-pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 4] = [
+pub const INTEGRATORS: [(&str, trajscale::sim::Integrator); 5] = [
     ("auto", trajscale::sim::Integrator::Auto),
     ("rk4", trajscale::sim::Integrator::Rk4),
-    ("rosenbrock", trajscale::sim::Integrator::Rosenbrock),
+    ("ros2", trajscale::sim::Integrator::Ros2),
+    ("ros34pw2", trajscale::sim::Integrator::Ros34pw2),
     ("implicit_euler", trajscale::sim::Integrator::ImplicitEuler),
 ];
 

@@ -166,11 +166,13 @@ fn without_friction_the_default_is_rk4_bit_for_bit() {
 fn one_rosenbrock_step_per_period_is_stable_at_any_damping() {
     // h·λ up to 1e4 (f_c / ε = 1000 N·m·s/rad on 1e-4 kg·m², where RK4 would need 5000 steps)
     // at one step per period: L-stable, so finite and near (the error control does the rest).
-    for case in VISCOUS.into_iter().chain([(0.0, 1.0, 1e-3)]) {
-        let trace = link(case.0, case.1, case.2, Integrator::Rosenbrock, Substeps::Fixed(1)).unwrap();
-        assert!(trace.q.iter().all(|q| q.is_finite()), "{case:?}");
-        let gap = largest_difference(&trace.q, &reference(case.0, case.1, case.2));
-        assert!(gap < 1e-3, "{case:?}: {gap:.3e} rad off the reference");
+    for integrator in [Integrator::Ros34pw2, Integrator::Ros2] {
+        for case in VISCOUS.into_iter().chain([(0.0, 1.0, 1e-3)]) {
+            let trace = link(case.0, case.1, case.2, integrator, Substeps::Fixed(1)).unwrap();
+            assert!(trace.q.iter().all(|q| q.is_finite()), "{integrator:?}, {case:?}");
+            let gap = largest_difference(&trace.q, &reference(case.0, case.1, case.2));
+            assert!(gap < 1e-3, "{integrator:?}, {case:?}: {gap:.3e} rad off the reference");
+        }
     }
 }
 
@@ -243,5 +245,22 @@ fn a_light_last_link_with_friction_up_to_3_runs_and_matches_a_finer_step() {
         // The implicit integrator runs too, at one step per period.
         let implicit = light_wrist(viscous, Integrator::ImplicitEuler, Substeps::Auto).unwrap();
         assert!(implicit.summary(1e-3).finished);
+    }
+}
+
+#[test]
+fn the_rosenbrock_methods_have_their_order_with_the_damping_only_jacobian() {
+    // The Jacobian they take is the damping's, not the gravity torque's: a W-method keeps its
+    // order for any Jacobian. Halving the step must divide the error by 2^p (p = 2 for ROS2,
+    // 3 for ROS34PW2; 0.7 × that for the pre-asymptotic first halving). Smooth, mildly damped
+    // (h·λ = 0.1 at one step per period), so that the steps are in the asymptotic range.
+    let case = (0.01, 0.0, 0.01);
+    for (integrator, order) in [(Integrator::Ros2, 2), (Integrator::Ros34pw2, 3)] {
+        let gaps: Vec<f64> = [1, 2, 4].into_iter().map(|k| gap(case, integrator, Substeps::Fixed(k))).collect();
+        for pair in gaps.windows(2) {
+            let ratio = pair[0] / pair[1];
+            let expected = 2f64.powi(order);
+            assert!(ratio > 0.7 * expected && ratio < 1.5 * expected, "{integrator:?}: {gaps:?}, ratio {ratio:.2}");
+        }
     }
 }

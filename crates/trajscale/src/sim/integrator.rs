@@ -1,7 +1,7 @@
-//! The plant's integration over one control period with the torque held: classical RK4, or
-//! semi-implicit Euler with the joint damping implicit (MuJoCo's treatment of joint damping in
-//! its `Euler` and `implicitfast` integrators); RK4's substeps picked per run from a stability
-//! estimate; and the one-line diagnosis of a run that diverges anyway.
+//! The plant's integration over one control period with the torque held: classical RK4, the
+//! Rosenbrock–W methods ROS34PW2 and ROS2 or semi-implicit Euler with the joint damping implicit
+//! (the last as MuJoCo's `Euler` and `implicitfast` treat joint damping); RK4's substeps picked
+//! per run from a stability estimate; and the one-line diagnosis of a run that diverges anyway.
 //!
 //! Stiffness: a joint of effective inertia `I` [kg·m²] with damping `d` [N·m·s/rad] relaxes at
 //! the rate `λ = d / I` [1/s]; for the whole plant `λ` is the largest eigenvalue of `M⁻¹·D`, `D`
@@ -25,7 +25,7 @@ pub const MAX_AUTO_SUBSTEPS: usize = 1000;
 /// How the plant is integrated between two control samples (`[sim] integrator`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
-    /// Picked per run: [`Integrator::Rosenbrock`] for a plant with joint damping at rest
+    /// Picked per run: [`Integrator::Ros34pw2`] for a plant with joint damping at rest
     /// (friction, whose stiffness RK4 must resolve with small steps), else [`Integrator::Rk4`]
     /// (a rigid plant, e.g. the paper's robot: RK4's traces as before).
     #[default]
@@ -35,13 +35,18 @@ pub enum Integrator {
     /// Semi-implicit Euler (1 pass per step), the joint damping `D` implicit: `(M + h·D)·Δq̇ =
     /// h·(τ − h(q, q̇))`, `q̇ += Δq̇`, `q += h·q̇`. Stable at any damping, first order.
     ImplicitEuler,
-    /// The Rosenbrock–W method ROS34PW2 (Rang & Angermann, BIT 45, 2005: 4 stages, third order
-    /// for any Jacobian, L-stable, an embedded second-order solution), the Jacobian being the
-    /// joint damping's, `−M⁻¹·D`: each stage is one forward-dynamics pass of `M + h·γ·D` (the
-    /// damping implicit, stable at any damping). With `substeps = "auto"` the step is chosen by
-    /// the embedded error estimate ([`ROSENBROCK_TOLERANCE`]), subdividing a period only where the
-    /// motion needs it (a velocity reversal through the Coulomb term's band).
-    Rosenbrock,
+    /// The Rosenbrock–W method ROS34PW2 (4 stages, third order for any Jacobian, L-stable, an
+    /// embedded second-order solution): 4 dynamics passes per step. The Rosenbrock methods take
+    /// the joint damping's Jacobian, `−M⁻¹·D`: each stage is one forward-dynamics pass of
+    /// `M + h·γ·D` (the damping implicit, stable at any damping). With `substeps = "auto"` the
+    /// step is chosen by the embedded error estimate ([`ROSENBROCK_TOLERANCE`]), subdividing a
+    /// period only where the motion needs it (a velocity reversal through the Coulomb term's band).
+    Ros34pw2,
+    /// The Rosenbrock–W method ROS2 (2 stages, second order for any Jacobian, L-stable, an
+    /// embedded first-order solution): 2 passes per step, the fast choice at `substeps = 1`
+    /// (about 3e-6 rad from the converged trace on the Panda circle). Its first-order estimate
+    /// makes `substeps = "auto"` cut more steps than ROS34PW2's (6.3 passes per period there).
+    Ros2,
 }
 
 /// Local error per Rosenbrock step that `substeps = "auto"` accepts: `(position [rad or m],
@@ -55,26 +60,65 @@ pub const ROSENBROCK_TOLERANCE: (f64, f64) = (3e-8, 3e-6);
 /// step is accepted whatever its estimate (bounded work per period).
 pub const MAX_ADAPTIVE_SUBSTEPS: usize = 1000;
 
-/// ROS34PW2's coefficients in Hairer & Wanner's form: stage `i` solves `(I − h·γ·J)·k_i =
-/// h·f(x + Σ a_ij·k_j) + h·J·Σ γ_ij·k_j`, `x⁺ = x + Σ b_i·k_i`, the embedded `x + Σ b̂_i·k_i`.
-mod ros34pw2 {
-    pub const STAGES: usize = 4;
-    pub const GAMMA: f64 = 4.3586652150845900e-1;
-    pub const A: [[f64; 3]; 4] = [
+/// A Rosenbrock–W method's coefficients in Hairer & Wanner's form (at most 4 stages): stage `i`
+/// solves `(I − h·γ·J)·k_i = h·f(x + Σ a_ij·k_j) + h·J·Σ γ_ij·k_j`, `x⁺ = x + Σ b_i·k_i`, the
+/// embedded solution (order `embedded`) `x + Σ b̂_i·k_i`; `g` holds `γ_ij` below the diagonal.
+#[derive(Debug)]
+struct Tableau {
+    stages: usize,
+    gamma: f64,
+    a: [[f64; 3]; 4],
+    g: [[f64; 3]; 4],
+    b: [f64; 4],
+    b_hat: [f64; 4],
+    /// The embedded solution's order (the step controller's exponent is `1 / (embedded + 1)`).
+    embedded: i32,
+}
+
+/// ROS2 (Verwer, Spee, Blom & Hundsdorfer, SIAM J. Sci. Comput. 20, 1999; PETSc's `TSROSW2P`):
+/// 2 stages, second order for any Jacobian, L-stable, `γ = 1 + 1/√2`; the embedded solution
+/// `x + k_1` is first order.
+const ROS2: Tableau = Tableau {
+    stages: 2,
+    gamma: 1.0 + std::f64::consts::FRAC_1_SQRT_2,
+    a: [[0.0; 3], [1.0, 0.0, 0.0], [0.0; 3], [0.0; 3]],
+    g: [[0.0; 3], [-2.0 * (1.0 + std::f64::consts::FRAC_1_SQRT_2), 0.0, 0.0], [0.0; 3], [0.0; 3]],
+    b: [0.5, 0.5, 0.0, 0.0],
+    b_hat: [1.0, 0.0, 0.0, 0.0],
+    embedded: 1,
+};
+
+/// ROS34PW2 (Rang & Angermann, BIT 45, 2005; PETSc's `TSROSWRA34PW2`): 4 stages, third order for
+/// any Jacobian, L-stable, an embedded second-order solution.
+const ROS34PW2: Tableau = Tableau {
+    stages: 4,
+    gamma: 4.3586652150845900e-1,
+    a: [
         [0.0, 0.0, 0.0],
         [8.7173304301691801e-1, 0.0, 0.0],
         [8.4457060015369423e-1, -1.1299064236484185e-1, 0.0],
         [0.0, 0.0, 1.0],
-    ];
-    pub const G: [[f64; 3]; 4] = [
+    ],
+    g: [
         [0.0, 0.0, 0.0],
         [-8.7173304301691801e-1, 0.0, 0.0],
         [-9.0338057013044082e-1, 5.4180672388095326e-2, 0.0],
         [2.4212380706095346e-1, -1.2232505839045147, 5.4526025533510214e-1],
-    ];
-    pub const B: [f64; 4] = [2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1];
-    pub const B_HAT: [f64; 4] =
-        [3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793326075422950e-1];
+    ],
+    b: [2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1],
+    b_hat: [3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793326075422950e-1],
+    embedded: 2,
+};
+
+impl Integrator {
+    /// The Rosenbrock–W method's coefficients, `None` for RK4 and implicit Euler.
+    fn tableau(self) -> Option<&'static Tableau> {
+        match self {
+            Integrator::Ros2 => Some(&ROS2),
+            Integrator::Ros34pw2 => Some(&ROS34PW2),
+            _ => None,
+        }
+    }
 }
 
 /// Integration steps per control period (`[sim] substeps`).
@@ -168,6 +212,8 @@ fn rk4_substeps<D: Dynamics>(models: &[&D], q0: &[f64], dt: f64) -> Result<usize
 #[derive(Debug)]
 pub(crate) struct Stepper {
     method: Integrator,
+    /// The Rosenbrock method's coefficients (unused by RK4 and implicit Euler).
+    tableau: &'static Tableau,
     /// Steps per period; 0 for Rosenbrock's error control.
     substeps: usize,
     /// The error control's next step [s] (carried from one period to the next).
@@ -204,20 +250,21 @@ impl Stepper {
     ) -> Result<Self> {
         let n = q0.len();
         let method = match method {
-            Integrator::Auto if models.iter().any(|m| damped_at_rest(*m, n)) => Integrator::Rosenbrock,
+            Integrator::Auto if models.iter().any(|m| damped_at_rest(*m, n)) => Integrator::Ros34pw2,
             Integrator::Auto => Integrator::Rk4,
             other => other,
         };
         let substeps = match (substeps, method) {
             (Substeps::Fixed(k), _) => k,
             (Substeps::Auto, Integrator::Rk4) => rk4_substeps(models, q0, dt)?,
-            (Substeps::Auto, Integrator::Rosenbrock) => 0,
-            (Substeps::Auto, _) => 1,
+            (Substeps::Auto, Integrator::ImplicitEuler) => 1,
+            (Substeps::Auto, _) => 0,
         };
         let zeros = vec![0.0; n];
-        let stages = vec![0.0; ros34pw2::STAGES * n];
+        let stages = vec![0.0; 4 * n];
         Ok(Self {
             method,
+            tableau: method.tableau().unwrap_or(&ROS34PW2),
             substeps,
             h_next: dt,
             q_start: zeros.clone(),
@@ -264,7 +311,7 @@ impl Stepper {
             fine = match self.method {
                 Integrator::Rk4 | Integrator::Auto => self.rk4(plant, h, q, dq, tau),
                 Integrator::ImplicitEuler => self.implicit_euler(plant, h, q, dq, tau),
-                Integrator::Rosenbrock => self.rosenbrock(plant, h, q, dq, tau).is_some() && self.accept(q, dq),
+                _ => self.rosenbrock(plant, h, q, dq, tau).is_some() && self.accept(q, dq),
             };
             if !fine {
                 break;
@@ -280,6 +327,7 @@ impl Stepper {
     /// smallest step taken [s], or `None` if a mass matrix was not positive definite.
     fn adaptive<D: Dynamics>(&mut self, plant: &D, dt: f64, q: &mut [f64], dq: &mut [f64], tau: &[f64]) -> Option<f64> {
         let h_min = dt / MAX_ADAPTIVE_SUBSTEPS as f64;
+        let exponent = -1.0 / (self.tableau.embedded + 1) as f64;
         let (mut done, mut h, mut smallest) = (0.0, self.h_next.min(dt), dt);
         loop {
             // The last step ends the period exactly (one slightly longer rather than a sliver).
@@ -291,8 +339,8 @@ impl Stepper {
                 self.accept(q, dq);
                 return Some(step);
             }
-            // The usual controller for an embedded order of 2: h·0.9·err^(-1/3), within [0.2, 4].
-            let factor = (0.9 * err.powf(-1.0 / 3.0)).clamp(0.2, 4.0);
+            // The usual controller: h·0.9·err^(-1/(p̂+1)) for an embedded order p̂, within [0.2, 4].
+            let factor = (0.9 * err.powf(exponent)).clamp(0.2, 4.0);
             if err <= 1.0 || step <= h_min {
                 self.accept(q, dq);
                 smallest = smallest.min(step);
@@ -315,7 +363,7 @@ impl Stepper {
         true
     }
 
-    /// One ROS34PW2 step of length `h` [s] from `(q, dq)` into the trial state; its error
+    /// One step of the run's Rosenbrock method ([`Tableau`]) of length `h` [s] from `(q, dq)` into the trial state; its error
     /// estimate against [`ROSENBROCK_TOLERANCE`] (≤ 1: within), `None` if a mass matrix was not
     /// positive definite. The Jacobian is `J = [[0, 1], [0, −M⁻¹·D]]` in `(q, q̇)` (exact in its
     /// position rows, the damping's in its velocity rows; `M` at each stage's `q`, which keeps each
@@ -324,21 +372,22 @@ impl Stepper {
     /// `k_i = h·(q̇_i + γ·k_i' + Σ γ_ij·k_j')` (`k'` the velocity stages). Leaving the position rows
     /// out is 24 times less accurate on the Panda circle at one step per period (1.2e-6 rad).
     fn rosenbrock<D: Dynamics>(&mut self, plant: &D, h: f64, q: &[f64], dq: &[f64], tau: &[f64]) -> Option<f64> {
-        use ros34pw2::{A, B, B_HAT, G, GAMMA, STAGES};
+        let t = self.tableau;
+        let (a, gij, b, b_hat, gamma) = (&t.a, &t.g, &t.b, &t.b_hat, t.gamma);
         let n = q.len();
         plant.joint_damping(dq, &mut self.damping);
-        for i in 0..STAGES {
+        for i in 0..t.stages {
             for j in 0..n {
                 let (mut qi, mut vi, mut g) = (q[j], dq[j], 0.0);
                 for l in 0..i {
-                    qi += A[i][l] * self.kq[l * n + j];
-                    vi += A[i][l] * self.kv[l * n + j];
-                    g += G[i][l] * self.kv[l * n + j];
+                    qi += a[i][l] * self.kq[l * n + j];
+                    vi += a[i][l] * self.kv[l * n + j];
+                    g += gij[i][l] * self.kv[l * n + j];
                 }
                 self.qk[j] = qi;
                 self.vk[j] = vi;
                 self.torque[j] = tau[j] - self.damping[j] * g;
-                self.shift[j] = h * GAMMA * self.damping[j];
+                self.shift[j] = h * gamma * self.damping[j];
             }
             let (qk, vk) = (&self.qk, &self.vk);
             if !plant.shifted_accelerations(qk, vk, &mut self.torque, &mut self.shift, &mut self.mass, &mut self.acc) {
@@ -346,20 +395,20 @@ impl Stepper {
             }
             for j in 0..n {
                 self.kv[i * n + j] = h * self.acc[j];
-                let g: f64 = (0..i).map(|l| G[i][l] * self.kv[l * n + j]).sum();
-                self.kq[i * n + j] = h * (self.vk[j] + GAMMA * self.kv[i * n + j] + g);
+                let g: f64 = (0..i).map(|l| gij[i][l] * self.kv[l * n + j]).sum();
+                self.kq[i * n + j] = h * (self.vk[j] + gamma * self.kv[i * n + j] + g);
             }
         }
         let (tol_q, tol_v) = ROSENBROCK_TOLERANCE;
         let mut err = 0.0f64;
         for j in 0..n {
             let (mut step_q, mut step_v, mut err_q, mut err_v) = (0.0, 0.0, 0.0, 0.0);
-            for i in 0..STAGES {
+            for i in 0..t.stages {
                 let (kq, kv) = (self.kq[i * n + j], self.kv[i * n + j]);
-                step_q += B[i] * kq;
-                step_v += B[i] * kv;
-                err_q += (B[i] - B_HAT[i]) * kq;
-                err_v += (B[i] - B_HAT[i]) * kv;
+                step_q += b[i] * kq;
+                step_v += b[i] * kv;
+                err_q += (b[i] - b_hat[i]) * kq;
+                err_v += (b[i] - b_hat[i]) * kv;
             }
             self.q_try[j] = q[j] + step_q;
             self.dq_try[j] = dq[j] + step_v;
@@ -441,3 +490,4 @@ impl Stepper {
         }
     }
 }
+
