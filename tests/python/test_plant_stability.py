@@ -7,6 +7,8 @@ change. The plant's forward dynamics (the articulated-body algorithm) is Pinocch
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -79,8 +81,41 @@ def test_one_rk4_step_per_period_on_the_light_wrist_names_the_time_joint_and_key
         simulate(loaded, "none")
     message = str(caught.value)
     assert "\n" not in message.strip()
-    for part in ("diverged at t = ", "joint 7", "sim.substeps", "implicit_euler"):
+    for part in ("diverged at t = ", "joint 7", "sim.substeps", "ros34pw2"):
         assert part in message, message
+
+
+HUGE_LIMITS = "torque_limits = [1e6, 1e6, 1e6, 1e6, 1e6, 1e6, 1e6]"
+
+
+@pytest.mark.parametrize(
+    "arm, table, key, cause",
+    [
+        # RK4 at one step per period, step × damping / inertia = 7.2 on the light wrist.
+        ("light_wrist", 'integrator = "rk4"\nsubsteps = 1\n[plant.friction]\nviscous = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]', "sim.substeps", "damping / inertia is 7."),
+        # The computed torque's sampled loop is unstable above ω·dt = 2/3 (K_d·dt = 3·ω·dt = 2).
+        ("panda", f"[controller]\nomega = 700.0\n{HUGE_LIMITS}", "controller.omega", "unstable above ω·dt = 0.667"),
+        # PD + gravity: above ω·dt = 1 (K_d·dt = 2·ω·dt = 2).
+        ("panda", f'[controller]\nkind = "pd_gravity"\nomega = 1200.0\n{HUGE_LIMITS}', "controller.omega", "unstable above ω·dt = 1.000"),
+        # A million kilograms at the flange: the mass matrix's condition number beyond 1e6.
+        ("panda", "[plant.payload]\nmass = 1e6", "plant.payload.mass", "a payload of 1.000e6 kg"),
+    ],
+    ids=["friction", "computed_torque_gain", "pd_gravity_gain", "payload"],
+)
+def test_a_diverging_run_is_one_cli_line_naming_the_time_joint_cause_and_key(tmp_path, arm, table, key, cause):
+    path = write_scenario(tmp_path, arm, table)
+    text = path.read_text().replace('[[runs]]\nname = "error"\ntiming = "error"\n', "")
+    path.write_text(text)
+    cli = Path(sys.executable).with_name("trajscale")
+    result = subprocess.run([str(cli), "run", str(path), "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 1, result
+    assert "Traceback" not in result.stderr
+    failed = [line for line in result.stderr.splitlines() if ": failed: " in line]
+    assert len(failed) == 1, result.stderr
+    line = failed[0]
+    assert f"{path}: {key}: " in line, line
+    for part in ("diverged at t = ", "joint ", "likely cause: ", cause, key):
+        assert part in line, line
 
 
 @pytest.mark.parametrize("urdf", [*robots.available(), str(TREE), str(LIGHT_WRIST)], ids=lambda r: Path(r).stem)

@@ -13,6 +13,7 @@
 mod build;
 mod counts;
 mod csv;
+mod diverged;
 mod error;
 mod files;
 mod limits;

@@ -376,7 +376,7 @@ impl Prepared {
         let mut go = |source: &mut dyn ReferenceSourceDyn| -> KeyResult<()> {
             source
                 .simulate(&plant, &mut controller, &tool, &q0, &dq0, &cfg, &faults, trace, interrupt)
-                .map_err(|e| core("", e))
+                .map_err(|e| crate::diverged::diagnose(s, &self.robot, &q0, e))
         };
         match self.timing {
             Timing::None => go(&mut FixedTiming::new(self.fixed_path()?, metric)),

@@ -18,6 +18,10 @@ use crate::robot::{cholesky_solve, Dynamics};
 /// period): 2 steps per period are 3e-10 rad from 64, one step 7e-3 rad (unstable at rest).
 pub const RK4_STEP_RATIO: f64 = 2.0;
 
+/// Where the diagnosis of a divergence turns from where (time, joint) to why: a caller that knows
+/// more of the setup (the scenario's controller and payload) replaces what follows.
+pub const DIVERGED_CAUSE: &str = "; likely cause: ";
+
 /// Most RK4 steps per control period [`Substeps::Auto`] picks: beyond, a run is refused (it would
 /// crawl), the message pointing to the implicit integrator.
 pub const MAX_AUTO_SUBSTEPS: usize = 1000;
@@ -199,7 +203,7 @@ fn rk4_substeps<D: Dynamics>(models: &[&D], q0: &[f64], dt: f64) -> Result<usize
         return Err(Error::invalid(
             "sim.substeps",
             format!(
-                "RK4 would need {k:.0} steps per period (more than {MAX_AUTO_SUBSTEPS}): joint {} has step × damping / inertia = {:.3e} at rest; set sim.integrator = \"implicit_euler\" (damping implicit, stable at any ratio) or lower the plant's friction",
+                "RK4 would need {k:.0} steps per period (more than {MAX_AUTO_SUBSTEPS}): joint {} has step × damping / inertia = {:.3e} at rest; set sim.integrator = \"ros34pw2\" or \"implicit_euler\" (damping implicit, stable at any ratio) or lower plant.friction",
                 worst.0 + 1,
                 worst.1
             ),
@@ -475,14 +479,14 @@ impl Stepper {
         let at = format!("the plant diverged at t = {t:.4} s");
         match (self.method, stiff) {
             (Integrator::Rk4, Some((j, r))) if r > 2.0 => Error::invalid("sim.substeps", format!(
-                "{at}, joint {}: its step × damping / inertia is {r:.2} (RK4 is stable below 2.8), friction too stiff for {} RK4 step(s) per period; raise sim.substeps, or set it to \"auto\", or sim.integrator = \"implicit_euler\"",
+                "{at}, joint {}{DIVERGED_CAUSE}its step × damping / inertia is {r:.2} (RK4 is stable below 2.8), friction too stiff for {} RK4 step(s) per period; raise sim.substeps, or set it to \"auto\", or set sim.integrator = \"ros34pw2\" or \"implicit_euler\" (damping implicit), or lower plant.friction",
                 j + 1,
                 self.substeps
             )),
             _ => {
                 let fastest = self.dq_start.iter().map(|v| v.abs()).enumerate().fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
                 Error::invalid("sim.dt", format!(
-                    "{at}, joint {} (moving at {:.3e} rad/s or m/s): not stiff friction (step × damping / inertia ≤ 2); check the robot's inertias and the plant's payload, or lower sim.dt",
+                    "{at}, joint {} (moving at {:.3e} rad/s or m/s){DIVERGED_CAUSE}not stiff friction (step × damping / inertia ≤ 2): the sampled control loop (a derivative gain × sim.dt above 2) or an ill-conditioned inertia (a payload far heavier than the arm); lower sim.dt",
                     fastest.0 + 1,
                     fastest.1
                 ))

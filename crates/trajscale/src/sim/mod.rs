@@ -8,7 +8,8 @@ mod sensor;
 mod trace;
 
 pub use integrator::{
-    Integrator, Substeps, MAX_ADAPTIVE_SUBSTEPS, MAX_AUTO_SUBSTEPS, RK4_STEP_RATIO, ROSENBROCK_TOLERANCE,
+    Integrator, Substeps, DIVERGED_CAUSE, MAX_ADAPTIVE_SUBSTEPS, MAX_AUTO_SUBSTEPS, RK4_STEP_RATIO,
+    ROSENBROCK_TOLERANCE,
 };
 pub use sensor::{Faults, PayloadChange};
 pub use trace::{Summary, Trace};
