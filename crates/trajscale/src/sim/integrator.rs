@@ -216,8 +216,6 @@ fn rk4_substeps<D: Dynamics>(models: &[&D], q0: &[f64], dt: f64) -> Result<usize
 #[derive(Debug)]
 pub(crate) struct Stepper {
     method: Integrator,
-    /// The Rosenbrock method's coefficients (unused by RK4 and implicit Euler).
-    tableau: &'static Tableau,
     /// Steps per period; 0 for Rosenbrock's error control.
     substeps: usize,
     /// The error control's next step [s] (carried from one period to the next).
@@ -268,7 +266,6 @@ impl Stepper {
         let stages = vec![0.0; 4 * n];
         Ok(Self {
             method,
-            tableau: method.tableau().unwrap_or(&ROS34PW2),
             substeps,
             h_next: dt,
             q_start: zeros.clone(),
@@ -331,7 +328,8 @@ impl Stepper {
     /// smallest step taken [s], or `None` if a mass matrix was not positive definite.
     fn adaptive<D: Dynamics>(&mut self, plant: &D, dt: f64, q: &mut [f64], dq: &mut [f64], tau: &[f64]) -> Option<f64> {
         let h_min = dt / MAX_ADAPTIVE_SUBSTEPS as f64;
-        let exponent = -1.0 / (self.tableau.embedded + 1) as f64;
+        let embedded = self.method.tableau().map_or(ROS34PW2.embedded, |t| t.embedded);
+        let exponent = -1.0 / (embedded + 1) as f64;
         let (mut done, mut h, mut smallest) = (0.0, self.h_next.min(dt), dt);
         loop {
             // The last step ends the period exactly (one slightly longer rather than a sliver).
@@ -367,16 +365,34 @@ impl Stepper {
         true
     }
 
-    /// One step of the run's Rosenbrock method ([`Tableau`]) of length `h` [s] from `(q, dq)` into the trial state; its error
-    /// estimate against [`ROSENBROCK_TOLERANCE`] (≤ 1: within), `None` if a mass matrix was not
-    /// positive definite. The Jacobian is `J = [[0, 1], [0, −M⁻¹·D]]` in `(q, q̇)` (exact in its
+    /// One step of the run's Rosenbrock method of length `h` [s] from `(q, dq)` into the trial
+    /// state; its error estimate against [`ROSENBROCK_TOLERANCE`] (≤ 1: within), `None` if a mass
+    /// matrix was not positive definite.
+    fn rosenbrock<D: Dynamics>(&mut self, plant: &D, h: f64, q: &[f64], dq: &[f64], tau: &[f64]) -> Option<f64> {
+        // Each tableau a constant here, so that its coefficients and stage count fold into the
+        // loops (as fast as the code written for ROS34PW2 alone).
+        match self.method {
+            Integrator::Ros2 => self.rosenbrock_step(&ROS2, plant, h, q, dq, tau),
+            _ => self.rosenbrock_step(&ROS34PW2, plant, h, q, dq, tau),
+        }
+    }
+
+    /// [`Stepper::rosenbrock`] with the coefficients `t`. The Jacobian is `J = [[0, 1], [0, −M⁻¹·D]]` in `(q, q̇)` (exact in its
     /// position rows, the damping's in its velocity rows; `M` at each stage's `q`, which keeps each
     /// stage one pass): the velocity stages solve `(M + h·γ·D)·k_i = h·(τ − D·Σ γ_ij·k_j −
     /// h(q_i, q̇_i))`, one shifted forward-dynamics pass each, and the position stages are
     /// `k_i = h·(q̇_i + γ·k_i' + Σ γ_ij·k_j')` (`k'` the velocity stages). Leaving the position rows
     /// out is 24 times less accurate on the Panda circle at one step per period (1.2e-6 rad).
-    fn rosenbrock<D: Dynamics>(&mut self, plant: &D, h: f64, q: &[f64], dq: &[f64], tau: &[f64]) -> Option<f64> {
-        let t = self.tableau;
+    #[inline(always)]
+    fn rosenbrock_step<D: Dynamics>(
+        &mut self,
+        t: &Tableau,
+        plant: &D,
+        h: f64,
+        q: &[f64],
+        dq: &[f64],
+        tau: &[f64],
+    ) -> Option<f64> {
         let (a, gij, b, b_hat, gamma) = (&t.a, &t.g, &t.b, &t.b_hat, t.gamma);
         let n = q.len();
         plant.joint_damping(dq, &mut self.damping);
