@@ -8,8 +8,10 @@ Engines, each on the same URDF, controller law and scaler:
 (a) trajscale: the whole run in Rust (``trajscale.simulate``), the plant integrated by the
     default (``[sim] integrator = "auto"``: the Rosenbrock method with implicit joint damping
     and error-controlled steps, the plant having friction), by RK4 (``"rk4"``, substeps
-    ``"auto"``: 2 steps per period here) and by semi-implicit Euler with implicit joint damping
-    (``"implicit_euler"``); viscous and smoothed Coulomb friction in the plant;
+    ``"auto"``: 2 steps per period here), by the two-stage Rosenbrock method at one step per
+    period (``"ros2"``, ``substeps = 1``: 2 passes per tick, 3e-6 rad from the converged trace) and
+    by semi-implicit Euler with implicit joint damping (``"implicit_euler"``); viscous and smoothed
+    Coulomb friction in the plant;
 (b) MuJoCo (``mujoco`` from PyPI) stepping the URDF at 1 ms with ``implicitfast`` and with
     ``RK4``, the controller written in Python (computed torque on MuJoCo's own ``M(q)`` and
     bias, triple pole at 10 rad/s, clamped integral, torque limits), the same trajscale scaler
@@ -20,9 +22,9 @@ Engines, each on the same URDF, controller law and scaler:
     integrated by RK4 in Python on ``aba`` with the scenario's viscous and smoothed Coulomb
     friction, the tool point from ``updateFramePlacement``.
 
-Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and each
-engine's ratio to trajscale's default row. trajscale's rows time the whole run, loading the
-scenario and the inverse kinematics of its path included; the row "loop only" is the difference
+Reported: simulated seconds per wall second (× real time), best of ``--repeat``, and trajscale's
+default over each row (its whole run, then its loop only). trajscale's rows time a cold run: the
+scenario loaded anew and the inverse kinematics of its path included; the row "loop only" is the difference
 between the run and the same run held 10 s longer at its end pose, the loop's own cost per tick
 (exact for RK4's fixed steps; for ``auto``, whose error control may take longer steps at rest than
 in motion, a bound from above on the loop's speed). The Python loops run ``--python-seconds`` of the motion
@@ -44,26 +46,27 @@ from trajscale import robots, scenario
 RUN = "semi_constant"
 
 
-def ours(repeat: int, integrator: str, extra_time: float = 0.0) -> dict:
-    loaded = scenario.builtin("panda_circle")
-    overrides = {"sim.integrator": integrator}
+def ours(repeat: int, integrator: str, substeps: object = "auto", extra_time: float = 0.0) -> dict:
+    """A cold run, as ``trajscale run`` pays it: the scenario loaded anew (so nothing it caches,
+    such as the inverse kinematics of its path, is reused), then simulated, best of ``repeat``."""
+    overrides = {"sim.integrator": integrator, "sim.substeps": substeps}
     if extra_time:
         overrides["sim.extra_time"] = extra_time
-    ts.simulate(loaded, RUN, overrides)  # warm-up
+    ts.simulate(scenario.builtin("panda_circle"), RUN, overrides)  # warm-up
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()
-        trace = ts.simulate(loaded, RUN, overrides)
+        trace = ts.simulate(scenario.builtin("panda_circle"), RUN, overrides)
         best = min(best, time.perf_counter() - start)
     simulated = float(trace.t[-1])
     return {"simulated_s": simulated, "wall_s": best, "ticks": len(trace.t), "max_error_mm": trace.summary["max_error"]}
 
 
-def loop_only(short: dict, repeat: int, integrator: str, extra_time: float = 10.0) -> dict:
+def loop_only(short: dict, repeat: int, integrator: str, substeps: object = "auto", extra_time: float = 10.0) -> dict:
     """The loop's own cost: the same run as ``short`` (a row of :func:`ours`) with ``extra_time``
     more seconds held at the end, minus ``short`` (the scenario's loading and the inverse
     kinematics of its path cancel out)."""
-    long = ours(repeat, integrator, extra_time)
+    long = ours(repeat, integrator, substeps, extra_time)
     ticks = long["ticks"] - short["ticks"]
     return {"simulated_s": ticks * 1e-3, "wall_s": long["wall_s"] - short["wall_s"], "ticks": ticks}
 
@@ -186,9 +189,16 @@ def main() -> None:
     ap.add_argument("--python-seconds", type=float, default=2.0, help="simulated time of the Python loops [s]")
     ap.add_argument("--json", action="store_true", help="print the numbers as JSON")
     args = ap.parse_args()
-    rows = {name: ours(args.repeat, name.split()[1]) for name in ["trajscale auto", "trajscale rk4", "trajscale implicit_euler"]}
-    rows["trajscale auto, loop only"] = loop_only(rows["trajscale auto"], args.repeat, "auto")
-    rows["trajscale rk4, loop only"] = loop_only(rows["trajscale rk4"], args.repeat, "rk4")
+    # (row name, integrator, substeps): the default, the previous default, and the two cheap choices.
+    engines = [
+        ("trajscale auto", "auto", "auto"),
+        ("trajscale rk4", "rk4", "auto"),
+        ("trajscale ros2, 1 step", "ros2", 1),
+        ("trajscale implicit_euler", "implicit_euler", "auto"),
+    ]
+    rows = {name: ours(args.repeat, integrator, substeps) for name, integrator, substeps in engines}
+    for name, integrator, substeps in engines[:3]:
+        rows[f"{name}, loop only"] = loop_only(rows[name], args.repeat, integrator, substeps)
     for name, run in [
         ("mujoco implicitfast", lambda: mujoco_loop(args.python_seconds, args.repeat, "implicitfast")),
         ("mujoco rk4", lambda: mujoco_loop(args.python_seconds, args.repeat, "rk4")),
@@ -198,24 +208,28 @@ def main() -> None:
             rows[name] = run()
         except ImportError as e:
             rows[name] = {"missing": str(e)}
-    base = rows["trajscale auto"]
     for row in rows.values():
         if "wall_s" in row:
             row["real_time_factor"] = row["simulated_s"] / row["wall_s"]
             row["us_per_tick"] = row["wall_s"] / row["ticks"] * 1e6
-            row["trajscale_auto_over_this"] = base["simulated_s"] / base["wall_s"] / row["real_time_factor"]
+    whole, loop = rows["trajscale auto"], rows["trajscale auto, loop only"]
+    for row in rows.values():
+        if "wall_s" in row:
+            row["auto_whole_over_this"] = whole["real_time_factor"] / row["real_time_factor"]
+            row["auto_loop_over_this"] = loop["real_time_factor"] / row["real_time_factor"]
     if args.json:
         print(json.dumps(rows, indent=2))
         return
-    print(f"Panda circle closed loop ({RUN}, 1 kHz computed torque, scaler in the loop), best of {args.repeat}:")
+    print(f"Panda circle closed loop ({RUN}, 1 kHz computed torque, scaler in the loop), best of {args.repeat};")
+    print("the last two columns: trajscale's default (whole run; loop only) over this row, in × real time:")
     for name, row in rows.items():
         if "wall_s" not in row:
-            print(f"  {name:26s} not installed ({row['missing']})")
+            print(f"  {name:34s} not installed ({row['missing']})")
             continue
         version = f" {row['version']}" if "version" in row else ""
         print(
-            f"  {name + version:26s} {row['real_time_factor']:8.1f}x real time, {row['us_per_tick']:7.2f} µs per tick,"
-            f" trajscale auto is {row['trajscale_auto_over_this']:6.2f}x this"
+            f"  {name + version:34s} {row['real_time_factor']:8.1f}x real time, {row['us_per_tick']:7.2f} µs per tick,"
+            f" {row['auto_whole_over_this']:6.2f}x {row['auto_loop_over_this']:6.2f}x"
         )
 
 
