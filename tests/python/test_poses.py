@@ -156,6 +156,35 @@ def test_the_seed_orientation_is_held_along_a_circle_by_pinocchio():
     assert turn(posed) < 1e-6
 
 
+def test_the_shipped_circle_scenario_reaches_every_sample_at_the_posture_nearest_the_seed():
+    """``panda_circle``'s joint path, knot by knot, through Pinocchio: the tool point on the
+    circle's sample and the seed's orientation (1e-9), and the redundant arm's posture the one
+    nearest the seed (the null-space part of ``seed − q`` vanishes, to the damping's 1e-6)."""
+    robot = robots.load("panda")
+    scenario = ts.scenario.builtin("panda_circle")
+    path = scenario.joint_path("semi_constant")
+    seed = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    times, points = robots.circle([0.5, 0.0, 0.3], 0.05, [0, 0, 1], 3.0, 401)
+    model = pin.buildModelFromUrdf(robot.urdf_path)
+    data = model.createData()
+    fid = model.getFrameId(robot.tool_frame, pin.FrameType.BODY)
+    pin.framesForwardKinematics(model, data, seed)
+    held = data.oMf[fid].rotation.copy()
+    far = 0.0
+    for t, point in zip(times, points):
+        q = path.eval(t)[0]
+        pin.framesForwardKinematics(model, data, q)
+        reached = data.oMf[fid]
+        assert np.linalg.norm(reached.translation - point) < 1e-9, t
+        assert np.linalg.norm(pin.log3(held.T @ reached.rotation)) < 1e-9, t
+        jac = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+        null = np.eye(7) - np.linalg.pinv(jac) @ jac
+        assert np.linalg.norm(null @ (seed - q)) < 1e-6, t
+        far = max(far, np.linalg.norm(seed - q))
+    # The posture does move (so the last check has something to see).
+    assert far > 0.5
+
+
 def test_turning_and_per_vertex_orientations_follow_their_timing_law():
     robot = robots.load("ur5")
     seed = np.array([0.0, -1.2, 1.5, -1.9, -1.6, 3.0])

@@ -137,6 +137,27 @@ fn pose_ik_reaches_random_reachable_poses_for_6_and_7_joints() {
     }
 }
 
+/// The inverse kinematics sizes its buffers once per target: the allocations of a pose path do
+/// not grow with the iterations (the redundant Panda on a few samples of a circle, its
+/// null-space pull toward the seed cut at 30 iterations or left to settle).
+#[test]
+fn pose_paths_allocate_per_sample_not_per_iteration() {
+    let (model, frame) = robot(PANDA, "panda_hand_tcp");
+    let seed = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
+    let start = model.frame_pose(&seed, frame, [0.0; 3]);
+    let centre = [start.position[0] - 0.1, start.position[1], start.position[2]];
+    let samples = circle(centre, 0.1, [0.0, 0.0, 1.0], 3.0, 9).unwrap().with_orientation(start.quaternion()).unwrap();
+    let allocations = |max_iterations| {
+        let options = IkOptions { max_iterations, ..IkOptions::default() };
+        allocations_in(|| {
+            let path = pose_path(&model, frame, [0.0; 3], &samples, &seed, &options);
+            assert!(path.is_ok());
+            std::hint::black_box(path).ok();
+        })
+    };
+    assert_eq!(allocations(60), allocations(400));
+}
+
 #[test]
 fn pose_ik_errors_name_what_is_wrong() {
     let (model, frame) = robot(UR5, "tool0");

@@ -8,7 +8,7 @@ use super::spatial::{axis_rotation, cross, dot, mat_mul, scale, sub, Mat3, Vec3}
 use super::{FrameId, Multibody};
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::path::{Boundary, PiecewisePath};
-use crate::robot::{cholesky_solve, Dynamics};
+use crate::robot::Dynamics;
 
 /// Largest joint change between neighbouring samples of a Cartesian path [rad or m]: more means
 /// the solution switched branches or passed near a singularity, and the spline would swing.
@@ -162,18 +162,34 @@ fn checked_solve(
     check_finite("offset", &offset)?;
     check_len("q_seed", model.dof(), q_seed.len())?;
     check_finite("q_seed", q_seed)?;
-    let ik = Ik { model, frame, offset, options, rest: q_seed };
+    let mut ik = Ik::new(model, frame, offset, options, q_seed);
     ik.solve(goal, q_seed).map_err(|f| Error::invalid("target", f.describe(model)))
 }
 
-/// One inverse-kinematics problem: the tool, the settings and the posture a redundant arm is
-/// pulled toward.
+/// Most rows of a task (a pose): the size of the small dense systems, kept on the stack.
+const TASK: usize = 6;
+
+/// A square matrix of at most [`TASK`] rows (its leading `m × m` block used).
+type Small = [[f64; TASK]; TASK];
+
+/// The null-space pull has settled once no joint moves by more than this in an iteration [rad or
+/// m]: the posture is then the pull's fixed point to rounding (at the default gain each step
+/// halves what is left, so what is left is about one step).
+const SETTLED: f64 = 1e-12;
+
+/// One inverse-kinematics problem: the tool, the settings, the posture a redundant arm is pulled
+/// toward, and the buffers of the iterations (sized once: an iteration allocates nothing).
 struct Ik<'a> {
     model: &'a Multibody,
     frame: FrameId,
     offset: Vec3,
     options: &'a IkOptions,
     rest: &'a [f64],
+    /// The weighted task Jacobian (`6 × dof`, row-major).
+    jac: Vec<f64>,
+    /// An iteration's joint step and its pull toward the seed (`len = dof` each).
+    step: Vec<f64>,
+    pull: Vec<f64>,
 }
 
 /// The remaining position [m] and orientation [rad] errors.
@@ -183,13 +199,19 @@ struct Residual {
     angle: f64,
 }
 
-impl Ik<'_> {
+impl<'a> Ik<'a> {
+    fn new(model: &'a Multibody, frame: FrameId, offset: Vec3, options: &'a IkOptions, rest: &'a [f64]) -> Self {
+        let n = model.dof();
+        Self { model, frame, offset, options, rest, jac: vec![0.0; 6 * n], step: vec![0.0; n], pull: vec![0.0; n] }
+    }
+
     /// Within the limits first; if that stalls, without them (a different local solution may lie
     /// within the limits after all, else it tells a limit problem from an unreachable target).
-    fn solve(&self, goal: Goal, start: &[f64]) -> std::result::Result<Vec<f64>, Failure> {
+    fn solve(&mut self, goal: Goal, start: &[f64]) -> std::result::Result<Vec<f64>, Failure> {
         let (lower, upper) = self.model.position_limits();
         let mut q: Vec<f64> = start.iter().zip(lower.iter().zip(upper)).map(|(v, (l, u))| v.clamp(*l, *u)).collect();
-        if self.reached(self.descend(goal, &mut q, true)) {
+        let within = self.descend(goal, &mut q, true);
+        if self.reached(within) {
             return self.regular(goal, q);
         }
         let mut free = start.to_vec();
@@ -209,25 +231,20 @@ impl Ik<'_> {
     }
 
     /// `q` if the task Jacobian there has full rank (smallest singular value ≥ [`SINGULAR`]).
-    fn regular(&self, goal: Goal, q: Vec<f64>) -> std::result::Result<Vec<f64>, Failure> {
+    fn regular(&mut self, goal: Goal, q: Vec<f64>) -> std::result::Result<Vec<f64>, Failure> {
         let (m, n) = (rows(goal), q.len());
-        let mut jac = vec![0.0; 6 * n];
-        self.error(goal, &q, &mut jac);
-        // λ_min > σ² exactly when the normal matrix minus σ²·1 has a Cholesky factor.
-        let mut a = normal_matrix(&jac, m, n);
-        let size = m.min(n);
-        let mut shifted = a.clone();
-        (0..size).for_each(|r| shifted[r * size + r] -= SINGULAR * SINGULAR);
-        if cholesky_solve(&mut shifted, &mut vec![0.0; size]) {
+        self.error(goal, &q);
+        let (a, size) = normal_matrix(&self.jac, m, n);
+        if definite_below(&a, size, SINGULAR) {
             return Ok(q);
         }
-        Err(Failure::Singular(smallest_singular_value(&mut a, size)))
+        Err(Failure::Singular(smallest_singular_value(&a, size)))
     }
 
     /// The error `e = (Δp, w·Δθ)` (first `rows(goal)` entries) at `q`, the weighted task
-    /// Jacobian into `jac` (`6 × dof`, its first `rows(goal)` rows used) and the residual.
-    fn error(&self, goal: Goal, q: &[f64], jac: &mut [f64]) -> ([f64; 6], Residual) {
-        let pose = self.model.pose_kinematics(q, self.frame, self.offset, Some(jac));
+    /// Jacobian into `self.jac` (`6 × dof`, its first `rows(goal)` rows used) and the residual.
+    fn error(&mut self, goal: Goal, q: &[f64]) -> ([f64; TASK], Residual) {
+        let pose = self.model.pose_kinematics(q, self.frame, self.offset, Some(&mut self.jac));
         let dp = sub(goal.position, pose.position);
         let mut e = [dp[0], dp[1], dp[2], 0.0, 0.0, 0.0];
         let mut angle = 0.0;
@@ -236,7 +253,7 @@ impl Ik<'_> {
             let dr = orientation_error(&target, &pose.rotation);
             angle = dot(dr, dr).sqrt();
             e[3..].copy_from_slice(&scale(w, dr));
-            jac[3 * q.len()..].iter_mut().for_each(|v| *v *= w);
+            self.jac[3 * q.len()..].iter_mut().for_each(|v| *v *= w);
         }
         (e, Residual { distance: dot(dp, dp).sqrt(), angle })
     }
@@ -245,51 +262,55 @@ impl Ik<'_> {
     /// `limited`); returns the final residual. For a pose on a redundant arm, the first phase
     /// also moves toward the seed in the null space until that settles, the second only
     /// refines the pose.
-    fn descend(&self, goal: Goal, q: &mut [f64], limited: bool) -> Residual {
-        let n = self.model.dof();
-        let m = rows(goal);
+    fn descend(&mut self, goal: Goal, q: &mut [f64], limited: bool) -> Residual {
+        let (n, m) = (self.model.dof(), rows(goal));
         let (lower, upper) = self.model.position_limits();
         let lambda2 = self.options.damping * self.options.damping;
-        let mut jac = vec![0.0; 6 * n];
-        let mut pull = goal.rotation.is_some() && n > m && self.options.null_space_gain > 0.0;
+        let gain = self.options.null_space_gain;
+        let mut pull = goal.rotation.is_some() && n > m && gain > 0.0;
         for iteration in 0..self.options.max_iterations {
-            let (e, residual) = self.error(goal, q, &mut jac);
+            let (mut y, residual) = self.error(goal, q);
             if !pull && self.reached(residual) {
                 break;
             }
             // y = (J·Jᵀ + λ²·1)⁻¹·e, then Δq = Jᵀ·y.
-            let mut a = gram(&jac, m, n, lambda2);
-            let factor = a.clone();
-            let mut y = e[..m].to_vec();
-            if !cholesky_solve(&mut a, &mut y) {
+            let mut factor = gram(&self.jac, m, n, lambda2);
+            if !cholesky(&mut factor, m) {
                 break;
             }
-            let mut step = transpose_times(&jac, m, n, &y);
+            cholesky_solve(&factor, m, &mut y);
+            self.step.fill(0.0);
+            add_transpose_times(&self.jac, m, n, &y, 1.0, &mut self.step);
             if pull {
-                // z − Jᵀ(J·Jᵀ + λ²)⁻¹·J·z: the pull toward the seed, without moving the tool.
-                let z: Vec<f64> = (0..n).map(|k| self.options.null_space_gain * (self.rest[k] - q[k])).collect();
-                let mut jz: Vec<f64> = (0..m).map(|r| (0..n).map(|k| jac[r * n + k] * z[k]).sum()).collect();
-                let mut a = factor;
-                if cholesky_solve(&mut a, &mut jz) {
-                    let back = transpose_times(&jac, m, n, &jz);
-                    let null: Vec<f64> = z.iter().zip(&back).map(|(z, b)| z - b).collect();
-                    step.iter_mut().zip(&null).for_each(|(s, v)| *s += v);
-                    let settled = null.iter().all(|v| v.abs() < 1e-12);
-                    pull = !(settled || 2 * iteration >= self.options.max_iterations);
-                } else {
-                    pull = false;
+                // z − Jᵀ(J·Jᵀ + λ²)⁻¹·J·z, z = gain·(seed − q): the pull toward the seed, without
+                // moving the tool.
+                for ((p, r), v) in self.pull.iter_mut().zip(self.rest).zip(q.iter()) {
+                    *p = gain * (r - *v);
                 }
+                let mut jz = times(&self.jac, m, n, &self.pull);
+                cholesky_solve(&factor, m, &mut jz);
+                add_transpose_times(&self.jac, m, n, &jz, -1.0, &mut self.pull);
+                let (mut null, mut whole) = (0.0f64, 0.0f64);
+                for (s, v) in self.step.iter_mut().zip(&self.pull) {
+                    *s += v;
+                    null = null.max(v.abs());
+                    whole = whole.max(s.abs());
+                }
+                // Settled when the pull itself vanishes (the seed's posture already) or when the
+                // whole step does (its fixed point, where the pull and the damping balance).
+                let settled = null < 1e-12 || whole < SETTLED;
+                pull = !(settled || 2 * iteration >= self.options.max_iterations);
             }
-            let largest = step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+            let largest = self.step.iter().fold(0.0f64, |m, s| m.max(s.abs()));
             let shrink = if largest > self.options.max_step { self.options.max_step / largest } else { 1.0 };
             for k in 0..n {
-                q[k] += shrink * step[k];
+                q[k] += shrink * self.step[k];
                 if limited {
                     q[k] = q[k].clamp(lower[k], upper[k]);
                 }
             }
         }
-        self.error(goal, q, &mut jac).1
+        self.error(goal, q).1
     }
 }
 
@@ -302,47 +323,99 @@ fn rows(goal: Goal) -> usize {
     }
 }
 
-/// `J·Jᵀ + shift·1` (`m × m`) of the first `m` rows of `jac` (`n` wide).
-fn gram(jac: &[f64], m: usize, n: usize, shift: f64) -> Vec<f64> {
-    let mut a = vec![0.0; m * m];
-    for r in 0..m {
-        for c in 0..m {
-            a[r * m + c] = (0..n).map(|k| jac[r * n + k] * jac[c * n + k]).sum::<f64>();
+/// `J·Jᵀ + shift·1` (`m × m`, `m ≤ 6`) of the first `m` rows of `jac` (`n` wide).
+fn gram(jac: &[f64], m: usize, n: usize, shift: f64) -> Small {
+    let mut a = [[0.0; TASK]; TASK];
+    for (r, row) in jac.chunks_exact(n).take(m).enumerate() {
+        for (c, other) in jac.chunks_exact(n).take(r + 1).enumerate() {
+            let v = dot_n(row, other);
+            a[r][c] = v;
+            a[c][r] = v;
         }
-        a[r * m + r] += shift;
+        a[r][r] += shift;
     }
     a
 }
 
-/// `Jᵀ·y` for the first `m` rows of `jac` (`n` wide).
-fn transpose_times(jac: &[f64], m: usize, n: usize, y: &[f64]) -> Vec<f64> {
-    (0..n).map(|k| (0..m).map(|r| jac[r * n + k] * y[r]).sum()).collect()
+/// `J·v` for the first `m` rows of `jac` (`n` wide, `len(v) = n`).
+fn times(jac: &[f64], m: usize, n: usize, v: &[f64]) -> [f64; TASK] {
+    let mut out = [0.0; TASK];
+    for (o, row) in out.iter_mut().zip(jac.chunks_exact(n).take(m)) {
+        *o = dot_n(row, v);
+    }
+    out
+}
+
+/// `Jᵀ·y` for the first `m` rows of `jac` (`n` wide), added to `out` (`len = n`) times `sign`.
+fn add_transpose_times(jac: &[f64], m: usize, n: usize, y: &[f64; TASK], sign: f64, out: &mut [f64]) {
+    for (row, y) in jac.chunks_exact(n).take(m).zip(y) {
+        for (o, j) in out.iter_mut().zip(row) {
+            *o += sign * j * y;
+        }
+    }
+}
+
+fn dot_n(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The Cholesky factor `L` (`a = L·Lᵀ`) of the leading `m × m` block of `a`, in place in its
+/// lower triangle; false if that block is not positive definite.
+fn cholesky(a: &mut Small, m: usize) -> bool {
+    for j in 0..m {
+        let d = a[j][j] - (0..j).map(|k| a[j][k] * a[j][k]).sum::<f64>();
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j][j] = d;
+        for i in j + 1..m {
+            a[i][j] = (a[i][j] - (0..j).map(|k| a[i][k] * a[j][k]).sum::<f64>()) / d;
+        }
+    }
+    true
+}
+
+/// Solves `L·Lᵀ·x = b` in place for the factor of [`cholesky`] (`b` becomes `x`).
+fn cholesky_solve(l: &Small, m: usize, b: &mut [f64; TASK]) {
+    for i in 0..m {
+        b[i] = (b[i] - (0..i).map(|k| l[i][k] * b[k]).sum::<f64>()) / l[i][i];
+    }
+    for i in (0..m).rev() {
+        b[i] = (b[i] - (i + 1..m).map(|k| l[k][i] * b[k]).sum::<f64>()) / l[i][i];
+    }
 }
 
 /// `J·Jᵀ` (`m × m`) or, for fewer joints than rows, `Jᵀ·J` (`n × n`): the normal matrix whose
-/// smallest eigenvalue is `σ_min(J)²`.
-fn normal_matrix(jac: &[f64], m: usize, n: usize) -> Vec<f64> {
+/// smallest eigenvalue is `σ_min(J)²`, and its size (≤ 6).
+fn normal_matrix(jac: &[f64], m: usize, n: usize) -> (Small, usize) {
     if m <= n {
-        return gram(jac, m, n, 0.0);
+        return (gram(jac, m, n, 0.0), m);
     }
-    let mut a = vec![0.0; n * n];
+    let mut a = [[0.0; TASK]; TASK];
     for r in 0..n {
         for c in 0..n {
-            a[r * n + c] = (0..m).map(|k| jac[k * n + r] * jac[k * n + c]).sum::<f64>();
+            a[r][c] = (0..m).map(|k| jac[k * n + r] * jac[k * n + c]).sum::<f64>();
         }
     }
-    a
+    (a, n)
+}
+
+/// Whether the normal matrix `a` (`size × size`) has all its eigenvalues above `sigma²`, i.e.
+/// `a − σ²·1` has a Cholesky factor.
+fn definite_below(a: &Small, size: usize, sigma: f64) -> bool {
+    let mut shifted = *a;
+    (0..size).for_each(|r| shifted[r][r] -= sigma * sigma);
+    cholesky(&mut shifted, size)
 }
 
 /// The smallest singular value from the normal matrix `a` (`size × size`): the largest `σ` for
 /// which `a − σ²·1` still has a Cholesky factor, by bisection (for the error message).
-fn smallest_singular_value(a: &mut [f64], size: usize) -> f64 {
+fn smallest_singular_value(a: &Small, size: usize) -> f64 {
     let (mut lo, mut hi) = (0.0f64, SINGULAR);
     for _ in 0..40 {
         let mid = 0.5 * (lo + hi);
-        let mut shifted = a.to_vec();
-        (0..size).for_each(|r| shifted[r * size + r] -= mid * mid);
-        if cholesky_solve(&mut shifted, &mut vec![0.0; size]) {
+        if definite_below(a, size, mid) {
             lo = mid;
         } else {
             hi = mid;
@@ -570,13 +643,18 @@ pub fn pose_path(
             rotations.push(rotation_from_quaternion("path.orientations", *q)?);
         }
     }
-    let ik = Ik { model, frame, offset, options, rest: q_seed };
+    let mut ik = Ik::new(model, frame, offset, options, q_seed);
+    let n = model.dof();
     let mut q = q_seed.to_vec();
-    let mut rows = Vec::with_capacity(points.len() * q.len());
+    let mut start = q_seed.to_vec();
+    let mut rows: Vec<f64> = Vec::with_capacity(points.len() * n);
     for (i, point) in points.iter().enumerate() {
         let goal = Goal { position: *point, rotation: rotations.get(i).copied() };
+        if i >= 2 {
+            predict(&rows[(i - 2) * n..], &times[i - 2..=i], &mut start);
+        }
         let next = ik
-            .solve(goal, &q)
+            .solve(goal, &start)
             .map_err(|f| Error::invalid("path.points", format!("point {i} {point:?}: {}", f.describe(model))))?;
         if let Some(k) = (0..q.len()).find(|&k| i > 0 && (next[k] - q[k]).abs() > MAX_JUMP) {
             return Err(Error::invalid(
@@ -591,6 +669,21 @@ pub fn pose_path(
         }
         q = next;
         rows.extend_from_slice(&q);
+        start.copy_from_slice(&q);
     }
     PiecewisePath::spline(times, &rows, model.dof(), Boundary::Clamped)
+}
+
+/// The start of the next sample's iterations: the last two solutions `last` (`2 × dof`, in
+/// order) extrapolated linearly in time to `times[2]` (`times`: the three samples' times [s]),
+/// into `start`. The solution then lies within a second difference of the start, not a first
+/// one: fewer iterations to the same fixed point.
+fn predict(last: &[f64], times: &[f64], start: &mut [f64]) {
+    let n = start.len();
+    let ratio = (times[2] - times[1]) / (times[1] - times[0]);
+    // Times that do not increase are refused later (by the spline); no extrapolation for them.
+    let ratio = if ratio.is_finite() { ratio.clamp(0.0, 2.0) } else { 0.0 };
+    for (k, s) in start.iter_mut().enumerate() {
+        *s = last[n + k] + ratio * (last[n + k] - last[k]);
+    }
 }
