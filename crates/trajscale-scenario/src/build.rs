@@ -3,7 +3,8 @@
 
 use std::f64::consts::PI;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::rc::Rc;
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use trajscale::robot::multibody::{
     circle, circle_turning, length_per_radian, polyline, polyline_poses, pose_path, CartesianSamples, FramePoseMap,
@@ -279,8 +280,57 @@ pub(crate) struct BuiltPath {
     pub scale: Option<f64>,
 }
 
-/// The joint path of `[path]` for `robot`.
-pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> PathBuf) -> KeyResult<BuiltPath> {
+/// The joint paths a scenario has solved by inverse kinematics, kept for its next runs: a run's
+/// unknowns (payload, friction, torque limits) and its scaler do not change its nominal path, so
+/// `compare`, `sweep` and `tune` solve it once per process. Keyed on everything the solution
+/// depends on; the last [`SolvedPaths::KEPT`] are kept. A clone shares them.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SolvedPaths(Arc<Mutex<Vec<(IkProblem, PiecewisePath)>>>);
+
+/// The inputs of [`pose_path`]: the robot (its kinematics and limits), the tool point, the
+/// Cartesian samples, the seed and the settings.
+#[derive(Debug, Clone, PartialEq)]
+struct IkProblem {
+    model: Arc<Multibody>,
+    frame: FrameId,
+    offset: [f64; 3],
+    samples: CartesianSamples,
+    seed: Vec<f64>,
+    options: IkOptions,
+}
+
+impl SolvedPaths {
+    /// Problems kept (a sweep over path settings solves a new one per value).
+    const KEPT: usize = 8;
+
+    /// The joint path of `problem`, solved now or earlier.
+    fn solve(&self, problem: IkProblem) -> trajscale::Result<PiecewisePath> {
+        let known = self.kept().iter().find(|(p, _)| *p == problem).map(|(_, path)| path.clone());
+        if let Some(path) = known {
+            return Ok(path);
+        }
+        let IkProblem { model, frame, offset, samples, seed, options } = &problem;
+        let path = pose_path(model, *frame, *offset, samples, seed, options)?;
+        let mut kept = self.kept();
+        if kept.len() == Self::KEPT {
+            kept.remove(0);
+        }
+        kept.push((problem, path.clone()));
+        Ok(path)
+    }
+
+    fn kept(&self) -> MutexGuard<'_, Vec<(IkProblem, PiecewisePath)>> {
+        self.0.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// The joint path of `[path]` for `robot` (a Cartesian path's inverse kinematics kept in `solved`).
+pub(crate) fn path(
+    spec: &PathSpec,
+    robot: &Robot,
+    resolve: &dyn Fn(&str) -> PathBuf,
+    solved: &SolvedPaths,
+) -> KeyResult<BuiltPath> {
     if let Some(c) = &spec.paper_circle {
         if !matches!(robot.model, Model::Paper) {
             return Err(KeyError::new(
@@ -331,7 +381,9 @@ pub(crate) fn path(spec: &PathSpec, robot: &Robot, resolve: &dyn Fn(&str) -> Pat
         }
         let start = model.frame_pose(&seed, *frame, *offset).quaternion();
         let samples = cartesian_samples(c, start, resolve)?;
-        pose_path(model, *frame, *offset, &samples, &seed, &IkOptions::default()).map_err(|e| match e {
+        let problem =
+            IkProblem { model: model.clone(), frame: *frame, offset: *offset, samples, seed, options: IkOptions::default() };
+        solved.solve(problem).map_err(|e| match e {
             trajscale::Error::InvalidConfig { field: "path.points", reason } => {
                 let what = match (&c.circle, &c.file) {
                     (Some(_), _) => "the circle's",
@@ -396,17 +448,19 @@ fn cartesian_samples(
     samples.with_orientation(held).map_err(|e| core("path.cartesian.quaternion", e))
 }
 
-/// The error metric of `[error]`: the tool point or the joints, in % of a scale, mm or degrees.
+/// The error metric of `[error]`: the tool point or the joints, in % of a scale, mm or degrees;
+/// `tool` is the tool point's map (a run shares it with its trace).
 pub(crate) fn metric(
     settings: &Settings,
     robot: &Robot,
     path: &BuiltPath,
-) -> KeyResult<ErrorMetric<Box<dyn TaskMap + Send + Sync>>> {
+    tool: Rc<dyn TaskMap>,
+) -> KeyResult<ErrorMetric<Rc<dyn TaskMap>>> {
     let e = &settings.error;
-    let map: Box<dyn TaskMap + Send + Sync> = match e.space.as_str() {
-        "joint" => Box::new(JointSpace { dof: robot.dof }),
-        "pose" => robot.pose_map(e.angle_scale.unwrap_or(1.0), e.combine.as_deref())?,
-        _ => robot.tool(),
+    let map: Rc<dyn TaskMap> = match e.space.as_str() {
+        "joint" => Rc::new(JointSpace { dof: robot.dof }),
+        "pose" => Rc::new(robot.pose_map(e.angle_scale.unwrap_or(1.0), e.combine.as_deref())?),
+        _ => tool,
     };
     let scale = match e.unit.as_str() {
         // e = 100·d/scale: d in m gives mm with scale 0.1 m, d in rad gives degrees with 100·π/180.
@@ -432,5 +486,72 @@ pub fn unit_label(settings: &Settings) -> &'static str {
         "mm" => "mm",
         "deg" => "deg",
         _ => "%",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use toml::Value;
+
+    use crate::Scenario;
+
+    const PANDA_CIRCLE: &str = include_str!("../../../python/trajscale/scenarios/panda_circle.toml");
+
+    /// The shipped Panda circle, its robot read from a URDF file of the folder `base`.
+    fn panda_circle(base: &std::path::Path) -> Scenario {
+        let text = PANDA_CIRCLE.replace("name = \"panda\"", "urdf = \"panda.urdf\"\ntool_frame = \"panda_hand_tcp\"");
+        Scenario::parse(&text, "panda_circle.toml", base).unwrap()
+    }
+
+    fn row(key: &str, value: Value) -> Vec<(String, Option<Value>)> {
+        vec![(key.to_string(), Some(value))]
+    }
+
+    /// Runs that differ in what the inverse kinematics does not read share the scenario's solved
+    /// path (one kept); a change of anything it reads (the seed, the samples, the circle, the tool point,
+    /// the robot's URDF) is solved anew, as a fresh scenario solves it.
+    #[test]
+    fn a_solved_path_is_reused_only_for_the_same_problem() {
+        let dir = std::env::temp_dir().join(format!("trajscale-solved-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let urdf = include_str!("../robots/panda.urdf");
+        std::fs::write(dir.join("panda.urdf"), urdf).unwrap();
+        let scenario = panda_circle(&dir);
+        let run = scenario.find("semi_constant").unwrap();
+        let base = scenario.prepare(run, run.settings.clone(), None).unwrap();
+        assert_eq!(scenario.solved.kept().len(), 1);
+        let same = [
+            row("payload", Value::Float(1.0)),
+            row("friction", Value::Float(3.0)),
+            row("scaler.t_check", Value::Float(0.02)),
+            row("controller.omega", Value::Float(20.0)),
+        ];
+        for prepared in scenario.variants(run, &same, None).unwrap() {
+            assert!(prepared.unwrap().path() == base.path());
+        }
+        // Every run of the scenario (as `compare` prepares them): the same problem.
+        for other in &scenario.runs {
+            assert!(scenario.prepare(other, other.settings.clone(), None).unwrap().path() == base.path());
+        }
+        assert_eq!(scenario.solved.kept().len(), 1);
+        let seed = [0.05, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785].map(Value::Float).to_vec();
+        let changed = [
+            row("path.cartesian.seed", Value::Array(seed)),
+            row("path.cartesian.samples", Value::Integer(301)),
+            row("path.cartesian.circle.radius", Value::Float(0.04)),
+            row("robot.tool_offset", Value::Array(vec![Value::Float(0.0), Value::Float(0.0), Value::Float(0.01)])),
+        ];
+        for (k, change) in changed.iter().enumerate() {
+            let kept = scenario.variants(run, std::slice::from_ref(change), None).unwrap().remove(0).unwrap();
+            let fresh = panda_circle(&dir).variants(run, std::slice::from_ref(change), None).unwrap().remove(0).unwrap();
+            assert!(kept.path() == fresh.path() && kept.path() != base.path(), "{change:?}");
+            assert_eq!(scenario.solved.kept().len(), k + 2);
+        }
+        // The same settings on an edited URDF (a longer forearm): a new robot, a new solution.
+        std::fs::write(dir.join("panda.urdf"), urdf.replacen("xyz=\"0 -0.316 0\"", "xyz=\"0 -0.326 0\"", 1)).unwrap();
+        let edited = scenario.prepare(run, run.settings.clone(), None).unwrap();
+        let fresh = panda_circle(&dir).prepare(run, run.settings.clone(), None).unwrap();
+        assert!(edited.path() != base.path() && edited.path() == fresh.path());
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

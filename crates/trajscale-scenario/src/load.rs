@@ -79,6 +79,8 @@ pub struct Scenario {
     pub runs: Vec<Run>,
     /// The grid of unknowns of `compare` (`[unknowns]`).
     pub unknowns: Unknowns,
+    /// The joint paths its runs have solved by inverse kinematics, for the next runs.
+    pub(crate) solved: crate::build::SolvedPaths,
 }
 
 impl Scenario {
@@ -116,6 +118,7 @@ impl Scenario {
             base_dir: base_dir.into(),
             runs: Vec::new(),
             unknowns,
+            solved: Default::default(),
         };
         for (i, run) in runs.into_iter().enumerate() {
             let run = scenario.run(i, run, &table).map_err(file)?;

@@ -1,6 +1,7 @@
 //! Running a scenario: one run's closed loop with its whole trace, or many runs (settings rows ×
 //! unknowns) in parallel with their figures of merit, cancellable between runs.
 
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
@@ -11,7 +12,7 @@ use trajscale::source::{
 };
 use trajscale::{
     ComputedTorque, Controller, Dynamics, IndependentPid, Path, PdConfig, PdGravity, PidConfig, PiecewisePath,
-    ScalerConfig, TimeScaler, TrackingScaler,
+    Remembered, ScalerConfig, TimeScaler, TrackingScaler,
 };
 
 use crate::build::{self, BuiltPath, Robot};
@@ -55,7 +56,7 @@ impl Scenario {
         let resolve = |f: &str| self.resolve(f);
         let file = |e: KeyError| e.in_file(&self.source);
         let robot = build::robot(&settings.robot, &resolve).map_err(file)?;
-        let path = build::path(&settings.path, &robot, &resolve).map_err(file)?;
+        let path = build::path(&settings.path, &robot, &resolve, &self.solved).map_err(file)?;
         self.finish(run, settings, robot, path, offline)
     }
 
@@ -270,7 +271,7 @@ impl Prepared {
             crate::limits::check_start(&s.path, self.robot.position_limits(), start)?;
         }
         self.robot.plant(&s.plant, s.plant.payload.mass)?;
-        build::metric(s, &self.robot, &self.path)?;
+        build::metric(s, &self.robot, &self.path, Rc::new(self.robot.tool()))?;
         let duration = self.path.path.duration();
         // The scaler's checks that need the path's duration (the deadline against it).
         crate::schema::validate_scaler(&ScalerConfig { duration, ..s.scaler }).map_err(|e| e.under("scaler"))?;
@@ -370,8 +371,10 @@ impl Prepared {
         let dq0 = vec![0.0; n];
         let faults =
             Faults { noise_std: s.plant.sensor.noise_std, seed: s.plant.sensor.seed, dropout: s.plant.sensor.dropout };
-        let metric = build::metric(s, &self.robot, &self.path)?;
-        let tool = self.robot.tool();
+        // The error (in tool space) and the trace ask for the same tool points each tick: one
+        // map remembering them maps each once.
+        let tool: Tool = Rc::new(Remembered::new(self.robot.tool()));
+        let metric = build::metric(s, &self.robot, &self.path, tool.clone())?;
         let path = self.path.path.clone();
         let mut go = |source: &mut dyn ReferenceSourceDyn| -> KeyResult<()> {
             source
@@ -433,8 +436,8 @@ impl Prepared {
 
 type Law = Box<dyn Controller>;
 
-/// The tool map, boxed: the core's `simulate` takes a sized task map.
-type Tool = Box<dyn trajscale::TaskMap + Send + Sync>;
+/// The tool map of a run (the core's `simulate` takes a sized task map).
+type Tool = Rc<dyn trajscale::TaskMap>;
 
 /// The simulation called on a source of any type (one call site for every timing).
 trait ReferenceSourceDyn {

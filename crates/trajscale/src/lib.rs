@@ -36,7 +36,7 @@ pub mod presets;
 
 pub use error::{compact_numbers, Error, Result, Status};
 pub use governor::{GovernorState, Hold, Progress, RateLimits, SpeedCaps, SpeedFactorUnit, StopReport};
-pub use metric::{distance, ErrorMetric, FnMap, JointSpace, TaskMap};
+pub use metric::{distance, ErrorMetric, FnMap, JointSpace, Remembered, TaskMap};
 pub use nearest::{NearestConfig, NearestGrid, MAX_GRID_VALUES};
 pub use path::{Boundary, Path, PiecewisePath};
 pub use rate_profile::{RateProfile, RateState};

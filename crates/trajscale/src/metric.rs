@@ -1,5 +1,7 @@
 //! Error metrics: where the tracking error is measured (joint or task space) and its scale.
 
+use std::cell::RefCell;
+use std::rc::Rc;
 use std::sync::Arc;
 
 use crate::error::{check_positive, Result};
@@ -40,7 +42,7 @@ macro_rules! forward_task_map {
     )*};
 }
 
-forward_task_map!(Box, Arc);
+forward_task_map!(Box, Arc, Rc);
 
 /// A task map from a closure `point(q, out)` writing the point (`len = dim`) for joint positions
 /// `q` (`len = dof`), e.g. a foreign callback in the bindings; it must allocate nothing.
@@ -63,6 +65,70 @@ impl<F: Fn(&[f64], &mut [f64])> TaskMap for FnMap<F> {
     }
     fn point(&self, q: &[f64], out: &mut [f64]) {
         (self.point)(q, out)
+    }
+}
+
+/// A task map that remembers the points of the last two joint vectors it mapped: asked again for
+/// the same joint positions (bit for bit), it copies the point instead of mapping again, so the
+/// result is the map's own. A run's error and its trace ask for the tool point of the same
+/// measured and reference positions every tick: one `Remembered` shared by both maps each once.
+/// Its memory is a `RefCell` (not `Sync`): one per run, on one thread.
+#[derive(Debug)]
+pub struct Remembered<K> {
+    map: K,
+    memory: RefCell<Memory>,
+}
+
+/// The last two joint vectors (`2 × dof`) and their points (`2 × dim`), the slot written next.
+#[derive(Debug)]
+struct Memory {
+    q: Vec<f64>,
+    points: Vec<f64>,
+    filled: [bool; 2],
+    next: usize,
+}
+
+impl<K: TaskMap> Remembered<K> {
+    /// Remembers the points of `map`.
+    pub fn new(map: K) -> Self {
+        let (dof, dim) = (map.dof(), map.dim());
+        let memory = Memory { q: vec![0.0; 2 * dof], points: vec![0.0; 2 * dim], filled: [false; 2], next: 0 };
+        Self { map, memory: RefCell::new(memory) }
+    }
+}
+
+impl<K: TaskMap> TaskMap for Remembered<K> {
+    fn dof(&self) -> usize {
+        self.map.dof()
+    }
+    fn dim(&self) -> usize {
+        self.map.dim()
+    }
+    fn point(&self, q: &[f64], out: &mut [f64]) {
+        let Ok(mut memory) = self.memory.try_borrow_mut() else {
+            return self.map.point(q, out);
+        };
+        let Memory { q: known, points, filled, next } = &mut *memory;
+        let (dof, dim) = (known.len() / 2, points.len() / 2);
+        if q.len() != dof || out.len() != dim {
+            return self.map.point(q, out);
+        }
+        let same = |slot: usize| {
+            filled[slot] && known[slot * dof..][..dof].iter().zip(q).all(|(a, b)| a.to_bits() == b.to_bits())
+        };
+        if let Some(slot) = (0..2).find(|&slot| same(slot)) {
+            out.copy_from_slice(&points[slot * dim..][..dim]);
+            return;
+        }
+        self.map.point(q, out);
+        let slot = *next;
+        known[slot * dof..][..dof].copy_from_slice(q);
+        points[slot * dim..][..dim].copy_from_slice(out);
+        filled[slot] = true;
+        *next = 1 - slot;
+    }
+    fn distance(&self, a: &[f64], b: &[f64]) -> f64 {
+        self.map.distance(a, b)
     }
 }
 

@@ -250,6 +250,44 @@ fn pose_path_errors_name_the_waypoint() {
     assert!(err.to_string().contains("point 0 ") && err.to_string().contains("singular"), "{err}");
 }
 
+/// A map that remembers its last two joint vectors gives the map's own points, bit for bit, and
+/// maps a vector asked for again (the error's and the trace's tool point of one tick) only once.
+#[test]
+fn a_remembered_tool_map_maps_each_tick_once_and_changes_nothing() {
+    let model = Arc::new(Multibody::from_urdf_str(PANDA).unwrap());
+    let tool = FramePoint::new(model, "panda_hand_tcp", [0.0, 0.0, 0.01]).unwrap();
+    let calls = std::cell::Cell::new(0);
+    let counted = trajscale::FnMap {
+        dof: 7,
+        dim: 3,
+        point: |q: &[f64], out: &mut [f64]| {
+            calls.set(calls.get() + 1);
+            tool.point(q, out)
+        },
+    };
+    let remembered = trajscale::Remembered::new(counted);
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let (mut got, mut want) = ([0.0; 3], [0.0; 3]);
+    for tick in 0..50 {
+        // A tick asks for the measured and the reference positions, then both again.
+        let (q, q_ref): (Vec<f64>, Vec<f64>) =
+            ((0..7).map(|_| rng.random_range(-1.0..1.0)).collect(), (0..7).map(|_| rng.random_range(-1.0..1.0)).collect());
+        for v in [&q, &q_ref, &q, &q_ref] {
+            remembered.point(v, &mut got);
+            tool.point(v, &mut want);
+            assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits));
+        }
+        assert_eq!(calls.get(), 2 * (tick + 1));
+    }
+    // A vector asked for after two others is mapped again.
+    let q = [0.1; 7];
+    remembered.point(&q, &mut got);
+    remembered.point(&[0.2; 7], &mut got);
+    remembered.point(&[0.3; 7], &mut got);
+    remembered.point(&q, &mut got);
+    assert_eq!(calls.get(), 104);
+}
+
 /// A tilt of the tool about its own tool point: the point error sees nothing, the pose error
 /// sees the angle times `L` (and under `Larger`, the larger of the two parts).
 #[test]

@@ -301,7 +301,7 @@ impl Multibody {
     /// positions `q` (`len = dof`). Allocates nothing. Unchecked like the [`Dynamics`] methods:
     /// `q` of the wrong length or a frame of another model may panic.
     pub fn frame_position(&self, q: &[f64], frame: FrameId, offset: [f64; 3], out: &mut [f64; 3]) {
-        self.point_kinematics(q, frame, offset, out, None);
+        *out = self.point_position(q, frame, offset);
     }
 
     /// Linear Jacobian `∂p/∂q` (3 × dof, row-major into `out`, `len = 3·dof`) of the point of

@@ -47,6 +47,37 @@ impl Multibody {
         self.pose_kinematics(q, frame, offset, Some(out));
     }
 
+    /// The world position [m] of the point at `offset` [m] in `frame` at `q` (`len = dof`), the
+    /// point alone: each joint moves the point (`p ← P·Rot(a, q)·p`, Rodrigues' formula) and no
+    /// rotation matrix is composed, about a third of [`Multibody::frame_pose`]'s work. Allocates
+    /// nothing; unchecked like [`Multibody::frame_position`], which it computes.
+    pub(super) fn point_position(&self, q: &[f64], frame: FrameId, offset: Vec3) -> Vec3 {
+        let f = &self.frames[frame.0];
+        let mut p = f.placement.point(offset);
+        let mut slot = f.slot;
+        while slot > 0 {
+            let body = &self.bodies[slot - 1];
+            let ([x, y, z], [ax, ay, az], value) = (p, body.axis, body.position(q));
+            let moved = match body.kind {
+                // Rot(a, θ)·p = c·p + s·(a × p) + (1 − c)(a·p)·a, written out (a third fewer
+                // instructions than through the vector helpers).
+                JointKind::Revolute => {
+                    let (s, c) = value.sin_cos();
+                    let along = (1.0 - c) * (ax * x + ay * y + az * z);
+                    [
+                        c * x + s * (ay * z - az * y) + along * ax,
+                        c * y + s * (az * x - ax * z) + along * ay,
+                        c * z + s * (ax * y - ay * x) + along * az,
+                    ]
+                }
+                JointKind::Prismatic => [x + value * ax, y + value * ay, z + value * az],
+            };
+            p = body.placement.point(moved);
+            slot = body.parent;
+        }
+        p
+    }
+
     /// Walks from the frame to the root, composing the joint transforms, and fills the Jacobian's
     /// columns in the frame's own axes on the way (no per-body buffer); rotates them into the
     /// world's axes at the end.
