@@ -381,8 +381,14 @@ pub(crate) fn path(
         }
         let start = model.frame_pose(&seed, *frame, *offset).quaternion();
         let samples = cartesian_samples(c, start, resolve)?;
-        let problem =
-            IkProblem { model: model.clone(), frame: *frame, offset: *offset, samples, seed, options: IkOptions::default() };
+        let problem = IkProblem {
+            model: model.clone(),
+            frame: *frame,
+            offset: *offset,
+            samples,
+            seed,
+            options: IkOptions::default(),
+        };
         solved.solve(problem).map_err(|e| match e {
             trajscale::Error::InvalidConfig { field: "path.points", reason } => {
                 let what = match (&c.circle, &c.file) {
@@ -543,7 +549,8 @@ mod tests {
         ];
         for (k, change) in changed.iter().enumerate() {
             let kept = scenario.variants(run, std::slice::from_ref(change), None).unwrap().remove(0).unwrap();
-            let fresh = panda_circle(&dir).variants(run, std::slice::from_ref(change), None).unwrap().remove(0).unwrap();
+            let fresh =
+                panda_circle(&dir).variants(run, std::slice::from_ref(change), None).unwrap().remove(0).unwrap();
             assert!(kept.path() == fresh.path() && kept.path() != base.path(), "{change:?}");
             assert_eq!(scenario.solved.kept().len(), k + 2);
         }

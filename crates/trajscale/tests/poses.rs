@@ -270,8 +270,10 @@ fn a_remembered_tool_map_maps_each_tick_once_and_changes_nothing() {
     let (mut got, mut want) = ([0.0; 3], [0.0; 3]);
     for tick in 0..50 {
         // A tick asks for the measured and the reference positions, then both again.
-        let (q, q_ref): (Vec<f64>, Vec<f64>) =
-            ((0..7).map(|_| rng.random_range(-1.0..1.0)).collect(), (0..7).map(|_| rng.random_range(-1.0..1.0)).collect());
+        let (q, q_ref): (Vec<f64>, Vec<f64>) = (
+            (0..7).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            (0..7).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        );
         for v in [&q, &q_ref, &q, &q_ref] {
             remembered.point(v, &mut got);
             tool.point(v, &mut want);
