@@ -246,15 +246,17 @@ impl Inertia {
     pub fn expressed_out(&self, pose: &Pose) -> Inertia {
         let hr = mul(&pose.rot, self.h);
         let p = pose.pos;
-        let mut io = rotate_tensor(&pose.rot, &self.io);
+        let mut io = rotate_symmetric(&pose.rot, &self.io);
         let (hp, pp) = (dot(hr, p), dot(p, p));
-        for (i, row) in io.iter_mut().enumerate() {
-            for (j, o) in row.iter_mut().enumerate() {
+        let mp = scale(self.mass, p);
+        for i in 0..3 {
+            for j in i..3 {
                 let diagonal = if i == j { 2.0 * hp + self.mass * pp } else { 0.0 };
-                *o += diagonal - p[i] * hr[j] - hr[i] * p[j] - self.mass * p[i] * p[j];
+                io[i][j] += diagonal - p[i] * hr[j] - hr[i] * p[j] - mp[i] * p[j];
+                io[j][i] = io[i][j];
             }
         }
-        Inertia { mass: self.mass, h: add(hr, scale(self.mass, p)), io }
+        Inertia { mass: self.mass, h: add(hr, mp), io }
     }
 }
 
@@ -267,29 +269,8 @@ pub(crate) struct Articulated {
     pub c: Mat3,
 }
 
-/// `m·[p]×`: row `i` is `m_i × p` (`m_iᵀ·[p]× = (m_i × p)ᵀ`).
-fn mul_cross(m: &Mat3, p: Vec3) -> Mat3 {
-    [cross(m[0], p), cross(m[1], p), cross(m[2], p)]
-}
-
-/// `[p]×·m`: each column of `m` crossed by `p` from the left.
-fn cross_mul(p: Vec3, m: &Mat3) -> Mat3 {
-    let cols = [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]];
-    let [c0, c1, c2] = cols.map(|c| cross(p, c));
-    [[c0[0], c1[0], c2[0]], [c0[1], c1[1], c2[1]], [c0[2], c1[2], c2[2]]]
-}
-
-fn mat_add(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut out = *a;
-    for (row, b_row) in out.iter_mut().zip(b) {
-        for (x, y) in row.iter_mut().zip(b_row) {
-            *x += y;
-        }
-    }
-    out
-}
-
-fn transpose(m: &Mat3) -> Mat3 {
+/// `mᵀ`.
+pub(crate) fn transpose(m: &Mat3) -> Mat3 {
     [[m[0][0], m[1][0], m[2][0]], [m[0][1], m[1][1], m[2][1]], [m[0][2], m[1][2], m[2][2]]]
 }
 
@@ -310,45 +291,22 @@ impl Articulated {
         Force { n: add(mul(&self.a, m.w), mul(&self.b, m.v)), f: add(tmul(&self.b, m.w), mul(&self.c, m.v)) }
     }
 
-    /// `self − u·uᵀ / d` for a force-like `u` (the joint's share removed, ABA's `Iᵃ`).
-    pub fn minus_outer(&self, u: &Force, d: f64) -> Articulated {
-        let mut out = *self;
+    /// `self += o − u·uᵀ / d` for a force-like `u` (ABA: a child's inertia with its joint's share
+    /// removed, `Iᵃ`); the symmetric blocks' upper triangles computed, mirrored.
+    pub fn add_reduced(&mut self, o: &Articulated, u: &Force, d: f64) {
         let (n, f) = (u.n, u.f);
         let (n_d, f_d) = (scale(1.0 / d, n), scale(1.0 / d, f));
         for i in 0..3 {
-            for j in 0..3 {
-                out.a[i][j] -= n_d[i] * n[j];
-                out.b[i][j] -= n_d[i] * f[j];
-                out.c[i][j] -= f_d[i] * f[j];
-            }
-        }
-        out
-    }
-
-    /// `self + o`.
-    pub fn add(&self, o: &Articulated) -> Articulated {
-        Articulated { a: mat_add(&self.a, &o.a), b: mat_add(&self.b, &o.b), c: mat_add(&self.c, &o.c) }
-    }
-
-    /// This inertia (given in a frame placed at `pose`) in the outer frame, `X*·I·X`: rotated,
-    /// `(A', B', C') = R·(A, B, C)·Rᵀ`, then moved by `P = [p]×`: `A = A' + P·B'ᵀ + (P·B'ᵀ)ᵀ −
-    /// (P·C')·P`, `B = B' + P·C'`, `C = C'` (`B'·P = −(P·B'ᵀ)ᵀ`).
-    pub fn expressed_out(&self, pose: &Pose) -> Articulated {
-        let r = &pose.rot;
-        let (a, b, c) = (rotate_symmetric(r, &self.a), rotate_tensor(r, &self.b), rotate_symmetric(r, &self.c));
-        let p = pose.pos;
-        let pc = cross_mul(p, &c);
-        let pbt = cross_mul(p, &transpose(&b));
-        let pcp = mul_cross(&pc, p);
-        let mut out_a = a;
-        for i in 0..3 {
             for j in i..3 {
-                let v = a[i][j] + pbt[i][j] + pbt[j][i] - pcp[i][j];
-                out_a[i][j] = v;
-                out_a[j][i] = v;
+                self.a[i][j] += o.a[i][j] - n_d[i] * n[j];
+                self.a[j][i] = self.a[i][j];
+                self.c[i][j] += o.c[i][j] - f_d[i] * f[j];
+                self.c[j][i] = self.c[i][j];
+            }
+            for ((b, o), f) in self.b[i].iter_mut().zip(&o.b[i]).zip(f) {
+                *b += o - n_d[i] * f;
             }
         }
-        Articulated { a: out_a, b: mat_add(&b, &pc), c }
     }
 }
 
@@ -383,18 +341,22 @@ mod tests {
     }
 
     #[test]
-    fn an_articulated_rigid_body_moves_as_the_rigid_body() {
+    fn an_articulated_rigid_body_is_the_rigid_body_and_its_reduction_the_outer_product() {
         let ic = [[0.3, 0.01, 0.02], [0.01, 0.2, -0.03], [0.02, -0.03, 0.1]];
         let body = Inertia::new(2.0, [0.1, -0.2, 0.3], &ic);
-        let pose = Pose { rot: rpy_rotation([0.3, -0.7, 1.1]), pos: [0.5, 0.4, -0.6] };
-        let moved = Articulated::rigid(&body).expressed_out(&pose);
-        let expected = Articulated::rigid(&body.expressed_out(&pose));
+        let rigid = Articulated::rigid(&body);
         let m = Motion { w: [0.3, -1.2, 0.7], v: [-0.4, 0.9, 2.0] };
-        let (a, b) = (moved.apply(&m), expected.apply(&m));
-        let direct = body.expressed_out(&pose).apply(&m);
+        let (a, b) = (rigid.apply(&m), body.apply(&m));
         for k in 0..3 {
-            assert!((a.n[k] - b.n[k]).abs() < 1e-14 && (a.f[k] - b.f[k]).abs() < 1e-14, "{a:?} {b:?}");
-            assert!((a.n[k] - direct.n[k]).abs() < 1e-14 && (a.f[k] - direct.f[k]).abs() < 1e-14);
+            assert!((a.n[k] - b.n[k]).abs() < 1e-15 && (a.f[k] - b.f[k]).abs() < 1e-15, "{a:?} {b:?}");
+        }
+        // (Iᴬ + o − u·uᵀ/d)·m = Iᴬ·m + o·m − u·(u·m)/d, for any m.
+        let u = Force { n: [0.2, -0.1, 0.4], f: [1.0, 0.3, -0.5] };
+        let mut sum = rigid;
+        sum.add_reduced(&rigid, &u, 0.7);
+        let (x, y) = (sum.apply(&m), b.add(&b).add(&u.scaled(-u.dot(&m) / 0.7)));
+        for k in 0..3 {
+            assert!((x.n[k] - y.n[k]).abs() < 1e-14 && (x.f[k] - y.f[k]).abs() < 1e-14, "{x:?} {y:?}");
         }
     }
 
