@@ -16,7 +16,8 @@ fn run(substeps: &str, integrator: &str) -> (Vec<f64>, usize, f64) {
     // panda_circle.toml has no [sim] table: one appended at the end sets the two keys.
     let text = format!("{text}\n[sim]\nsubsteps = {substeps}\nintegrator = {integrator:?}\n");
     let base = path.parent().expect("a folder").to_path_buf();
-    let scenario = trajscale_scenario::Scenario::parse(&text, &path.display().to_string(), &base).expect("the scenario loads");
+    let scenario =
+        trajscale_scenario::Scenario::parse(&text, &path.display().to_string(), &base).expect("the scenario loads");
     let start = std::time::Instant::now();
     let (trace, _) = scenario.simulate("semi_constant", None, &AtomicBool::new(false)).expect("it runs");
     (trace.q.clone(), trace.len(), start.elapsed().as_secs_f64())
@@ -24,7 +25,8 @@ fn run(substeps: &str, integrator: &str) -> (Vec<f64>, usize, f64) {
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let substeps = args.get(1).map_or("\"auto\"".to_string(), |s| s.parse::<u32>().map_or(format!("{s:?}"), |k| k.to_string()));
+    let substeps =
+        args.get(1).map_or("\"auto\"".to_string(), |s| s.parse::<u32>().map_or(format!("{s:?}"), |k| k.to_string()));
     let integrator = args.get(2).cloned().unwrap_or_else(|| "auto".into());
     let (q, ticks, wall) = run(&substeps, &integrator);
     // The wall time includes loading the scenario and the inverse kinematics of its path.

@@ -517,7 +517,9 @@ fn articulated_body_forward_dynamics_and_rnea_torque_equal_the_mass_matrix_route
             plant.mass_and_bias(&q, &dq, &mut m, &mut h);
             // The reference: Gaussian elimination on (M + diag(shift))·x = τ − h, by columns.
             let mut a: Vec<Vec<f64>> = (0..n)
-                .map(|i| (0..n).map(|j| m[i * n + j] + if i == j { shift[i] } else { 0.0 }).chain([tau[i] - h[i]]).collect())
+                .map(|i| {
+                    (0..n).map(|j| m[i * n + j] + if i == j { shift[i] } else { 0.0 }).chain([tau[i] - h[i]]).collect()
+                })
                 .collect();
             for c in 0..n {
                 for r in c + 1..n {
@@ -536,7 +538,8 @@ fn articulated_body_forward_dynamics_and_rnea_torque_equal_the_mass_matrix_route
             // The torque by RNEA with friction and armature: M'·q̈ + h' from the matrix.
             let mut torque = vec![0.0; n];
             plant.torque(&q, &dq, &tau, &mut scratch, &mut torque);
-            let from_matrix: Vec<f64> = (0..n).map(|i| h[i] + (0..n).map(|j| m[i * n + j] * tau[j]).sum::<f64>()).collect();
+            let from_matrix: Vec<f64> =
+                (0..n).map(|i| h[i] + (0..n).map(|j| m[i * n + j] * tau[j]).sum::<f64>()).collect();
             assert_close(&torque, &from_matrix, 1e-10, name);
         }
     }

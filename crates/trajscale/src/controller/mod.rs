@@ -261,7 +261,12 @@ impl PidState {
     /// The PID law's torque from `torque(state, tau)`, the sample's integral growth dropped and
     /// the torque recomputed if it saturates (conditional integration); then clamped to
     /// `torque_limits`. True if any component was clamped.
-    fn saturated_torque(&mut self, config: &PidConfig, tau: &mut [f64], mut torque: impl FnMut(&Self, &mut [f64])) -> bool {
+    fn saturated_torque(
+        &mut self,
+        config: &PidConfig,
+        tau: &mut [f64],
+        mut torque: impl FnMut(&Self, &mut [f64]),
+    ) -> bool {
         torque(self, tau);
         if config.conditional_integration && exceeds(tau, &config.torque_limits) && self.drop_growth() {
             torque(self, tau);

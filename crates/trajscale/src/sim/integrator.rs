@@ -510,4 +510,3 @@ impl Stepper {
         }
     }
 }
-
