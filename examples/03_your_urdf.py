@@ -11,8 +11,11 @@ import trajscale as ts
 from trajscale import robots
 
 urdf = sys.argv[1] if len(sys.argv) > 1 else robots.DATA / "panda.urdf"
-robot = robots.load(urdf)  # a file; robots.load("panda") loads a shipped robot by name
-frame = sys.argv[2] if len(sys.argv) > 2 else robot.frame_names[-1]  # the tool: here the last frame
+# The tool frame: given, else the Panda's TCP for its file, else the default rule (docs/robots.md),
+# which warns in one line when other links are as far from the root.
+tool = sys.argv[2] if len(sys.argv) > 2 else None if len(sys.argv) > 1 else "panda_hand_tcp"
+robot = robots.load(urdf, tool_frame=tool)  # a file; robots.load("panda") loads a shipped robot by name
+frame = robot.tool_frame
 lower, upper = robot.position_limits
 q0 = 0.5 * (lower + upper)  # mid-range: away from the joint limits
 print(f"{robot.name}: {robot.dof} joints ({', '.join(robot.joint_names)}), tool frame {frame}")
