@@ -8,6 +8,7 @@ one line naming the file and what is wrong and exit status 2; Ctrl-C or SIGTERM 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import warnings
 
@@ -53,7 +54,14 @@ def main(argv: list[str] | None = None) -> int:
         name = f"trajscale {args.command}"
         # A warning is one line naming the command, as an error is.
         warnings.formatwarning = lambda message, category, *_: f"{name}: warning: {message}\n"
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # inside the try: a reader that went away is handled below, not at exit
+        return status
+    except BrokenPipeError:
+        # The reader closed the pipe (`trajscale robots FILE | head`): stop quietly, as Unix tools
+        # do, and point stdout at /dev/null so that the interpreter's last flush cannot fail again.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # 128 + SIGPIPE, what a shell reports for a tool the signal ended
     except KeyboardInterrupt:
         print(f"\n{name}: interrupted", file=sys.stderr)
         return 130

@@ -71,3 +71,20 @@ def test_a_run_name_that_is_not_in_the_scenario(tmp_path):
     line = one_line_error(trajscale("sweep", "paper_sim2", "--grid", "t_check=0.05", "--run", "fast", "--out", str(tmp_path / "s")), "sweep")
     assert 'has no run "fast"' in line
     assert not (tmp_path / "s").exists()
+
+
+def test_a_reader_that_closes_the_pipe_ends_the_command_quietly():
+    """`trajscale robots | head`: the reader goes away before the output is written. The command stops as a Unix
+    tool does (status 128 + SIGPIPE), with nothing on stderr; before, it said `error: broken pipe`."""
+    import subprocess
+
+    from test_cli_outputs import SCRIPT
+
+    read, write = os.pipe()
+    os.close(read)  # the reader is gone before the first byte
+    try:
+        result = subprocess.run([str(SCRIPT), "robots"], stdout=write, stderr=subprocess.PIPE, text=True, timeout=300)
+    finally:
+        os.close(write)
+    assert result.returncode == 141, result
+    assert result.stderr == ""
