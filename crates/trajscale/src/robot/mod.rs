@@ -170,7 +170,7 @@ pub fn inverse_dynamics<D: Dynamics + ?Sized>(
     model.mass_matrix(q, &mut m);
     model.bias(q, dq, tau);
     for (i, t) in tau.iter_mut().enumerate() {
-        *t += dot(&m[i * n..(i + 1) * n], ddq);
+        *t += dot_n(&m[i * n..(i + 1) * n], ddq);
     }
     check_result("tau", tau)
 }
@@ -251,7 +251,8 @@ fn check_state<D: Dynamics + ?Sized>(model: &D, q: &[f64], dq: &[f64]) -> Result
     Ok(n)
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
+/// `Σ a_i·b_i` over the shorter of the two slices.
+pub(crate) fn dot_n(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
@@ -275,24 +276,40 @@ pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64]) -> bool {
     if n == 2 {
         return solve_2x2(a, b);
     }
+    if !cholesky_factor(a, n) {
+        return false;
+    }
+    cholesky_substitute(a, b);
+    true
+}
+
+/// The Cholesky factor `L` (`A = L·Lᵀ`) of a symmetric positive definite `A` (row-major `n × n`)
+/// in place in its lower triangle; false if `A` is not SPD.
+pub(crate) fn cholesky_factor(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        let d = a[j * n + j] - dot(&a[j * n..j * n + j], &a[j * n..j * n + j]);
+        let d = a[j * n + j] - dot_n(&a[j * n..j * n + j], &a[j * n..j * n + j]);
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let d = d.sqrt();
         a[j * n + j] = d;
         for i in j + 1..n {
-            let s = a[i * n + j] - dot(&a[i * n..i * n + j], &a[j * n..j * n + j]);
+            let s = a[i * n + j] - dot_n(&a[i * n..i * n + j], &a[j * n..j * n + j]);
             a[i * n + j] = s / d;
         }
     }
+    true
+}
+
+/// Solves `L·Lᵀ·x = b` in place for the factor `l` of [`cholesky_factor`] (`n = b.len()`): `b`
+/// becomes `x`. One factor serves many right-hand sides.
+pub(crate) fn cholesky_substitute(l: &[f64], b: &mut [f64]) {
+    let n = b.len();
     for i in 0..n {
-        b[i] = (b[i] - dot(&a[i * n..i * n + i], &b[..i])) / a[i * n + i];
+        b[i] = (b[i] - dot_n(&l[i * n..i * n + i], &b[..i])) / l[i * n + i];
     }
     for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|k| a[k * n + i] * b[k]).sum();
-        b[i] = (b[i] - s) / a[i * n + i];
+        let s: f64 = (i + 1..n).map(|k| l[k * n + i] * b[k]).sum();
+        b[i] = (b[i] - s) / l[i * n + i];
     }
-    true
 }

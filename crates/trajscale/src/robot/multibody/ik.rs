@@ -8,7 +8,7 @@ use super::spatial::{axis_rotation, cross, dot, mat_mul, scale, sub, Mat3, Vec3}
 use super::{FrameId, Multibody};
 use crate::error::{check_finite, check_len, check_positive, Error, Result};
 use crate::path::{Boundary, PiecewisePath};
-use crate::robot::Dynamics;
+use crate::robot::{cholesky_factor, cholesky_substitute, dot_n, Dynamics};
 
 /// Largest joint change between neighbouring samples of a Cartesian path [rad or m]: more means
 /// the solution switched branches or passed near a singularity, and the spline would swing.
@@ -169,8 +169,8 @@ fn checked_solve(
 /// Most rows of a task (a pose): the size of the small dense systems, kept on the stack.
 const TASK: usize = 6;
 
-/// A square matrix of at most [`TASK`] rows (its leading `m × m` block used).
-type Small = [[f64; TASK]; TASK];
+/// A square matrix of at most [`TASK`] rows, an `m × m` one row-major in its first `m²` entries.
+type Small = [f64; TASK * TASK];
 
 /// The null-space pull has settled once no joint moves by more than this in an iteration [rad or
 /// m]: the posture is then the pull's fixed point to rounding (at the default gain each step
@@ -275,10 +275,10 @@ impl<'a> Ik<'a> {
             }
             // y = (J·Jᵀ + λ²·1)⁻¹·e, then Δq = Jᵀ·y.
             let mut factor = gram(&self.jac, m, n, lambda2);
-            if !cholesky(&mut factor, m) {
+            if !cholesky_factor(&mut factor[..m * m], m) {
                 break;
             }
-            cholesky_solve(&factor, m, &mut y);
+            cholesky_substitute(&factor[..m * m], &mut y[..m]);
             self.step.fill(0.0);
             add_transpose_times(&self.jac, m, n, &y, 1.0, &mut self.step);
             if pull {
@@ -288,7 +288,7 @@ impl<'a> Ik<'a> {
                     *p = gain * (r - *v);
                 }
                 let mut jz = times(&self.jac, m, n, &self.pull);
-                cholesky_solve(&factor, m, &mut jz);
+                cholesky_substitute(&factor[..m * m], &mut jz[..m]);
                 add_transpose_times(&self.jac, m, n, &jz, -1.0, &mut self.pull);
                 let (mut null, mut whole) = (0.0f64, 0.0f64);
                 for (s, v) in self.step.iter_mut().zip(&self.pull) {
@@ -325,14 +325,14 @@ fn rows(goal: Goal) -> usize {
 
 /// `J·Jᵀ + shift·1` (`m × m`, `m ≤ 6`) of the first `m` rows of `jac` (`n` wide).
 fn gram(jac: &[f64], m: usize, n: usize, shift: f64) -> Small {
-    let mut a = [[0.0; TASK]; TASK];
+    let mut a = [0.0; TASK * TASK];
     for (r, row) in jac.chunks_exact(n).take(m).enumerate() {
         for (c, other) in jac.chunks_exact(n).take(r + 1).enumerate() {
             let v = dot_n(row, other);
-            a[r][c] = v;
-            a[c][r] = v;
+            a[r * m + c] = v;
+            a[c * m + r] = v;
         }
-        a[r][r] += shift;
+        a[r * m + r] += shift;
     }
     a
 }
@@ -355,47 +355,16 @@ fn add_transpose_times(jac: &[f64], m: usize, n: usize, y: &[f64; TASK], sign: f
     }
 }
 
-fn dot_n(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The Cholesky factor `L` (`a = L·Lᵀ`) of the leading `m × m` block of `a`, in place in its
-/// lower triangle; false if that block is not positive definite.
-fn cholesky(a: &mut Small, m: usize) -> bool {
-    for j in 0..m {
-        let d = a[j][j] - (0..j).map(|k| a[j][k] * a[j][k]).sum::<f64>();
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..m {
-            a[i][j] = (a[i][j] - (0..j).map(|k| a[i][k] * a[j][k]).sum::<f64>()) / d;
-        }
-    }
-    true
-}
-
-/// Solves `L·Lᵀ·x = b` in place for the factor of [`cholesky`] (`b` becomes `x`).
-fn cholesky_solve(l: &Small, m: usize, b: &mut [f64; TASK]) {
-    for i in 0..m {
-        b[i] = (b[i] - (0..i).map(|k| l[i][k] * b[k]).sum::<f64>()) / l[i][i];
-    }
-    for i in (0..m).rev() {
-        b[i] = (b[i] - (i + 1..m).map(|k| l[k][i] * b[k]).sum::<f64>()) / l[i][i];
-    }
-}
-
 /// `J·Jᵀ` (`m × m`) or, for fewer joints than rows, `Jᵀ·J` (`n × n`): the normal matrix whose
 /// smallest eigenvalue is `σ_min(J)²`, and its size (≤ 6).
 fn normal_matrix(jac: &[f64], m: usize, n: usize) -> (Small, usize) {
     if m <= n {
         return (gram(jac, m, n, 0.0), m);
     }
-    let mut a = [[0.0; TASK]; TASK];
+    let mut a = [0.0; TASK * TASK];
     for r in 0..n {
         for c in 0..n {
-            a[r][c] = (0..m).map(|k| jac[k * n + r] * jac[k * n + c]).sum::<f64>();
+            a[r * n + c] = (0..m).map(|k| jac[k * n + r] * jac[k * n + c]).sum::<f64>();
         }
     }
     (a, n)
@@ -405,8 +374,8 @@ fn normal_matrix(jac: &[f64], m: usize, n: usize) -> (Small, usize) {
 /// `a − σ²·1` has a Cholesky factor.
 fn definite_below(a: &Small, size: usize, sigma: f64) -> bool {
     let mut shifted = *a;
-    (0..size).for_each(|r| shifted[r][r] -= sigma * sigma);
-    cholesky(&mut shifted, size)
+    (0..size).for_each(|r| shifted[r * size + r] -= sigma * sigma);
+    cholesky_factor(&mut shifted[..size * size], size)
 }
 
 /// The smallest singular value from the normal matrix `a` (`size × size`): the largest `σ` for
