@@ -3,7 +3,7 @@
 //! inertia, else the core's own diagnosis (stiff friction: `sim.substeps`; `sim.dt`).
 
 use trajscale::sim::DIVERGED_CAUSE;
-use trajscale::Dynamics;
+use trajscale::{Dynamics, PidConfig};
 
 use crate::build::Robot;
 use crate::error::{core, KeyError};
@@ -25,7 +25,7 @@ pub(crate) fn diagnose(settings: &Settings, robot: &Robot, q0: &[f64], err: traj
         return likely(field, cause.to_string());
     }
     let (dt, omega, kind) = (settings.sim.dt, settings.controller.omega, settings.controller.kind.as_str());
-    let limit = pole_limit(gains(kind));
+    let limit = gains(kind).map_or(f64::INFINITY, pole_limit);
     if omega * dt > limit {
         return likely(
             "controller.omega",
@@ -52,13 +52,16 @@ pub(crate) fn diagnose(settings: &Settings, robot: &Robot, q0: &[f64], err: traj
     likely("sim.dt", cause.to_string())
 }
 
-/// The computed-torque error dynamics' gains on acceleration per `[controller] kind`, as
-/// multiples of `(ω², ω, ω³)`: `(K_p, K_d, K_i)`.
-fn gains(kind: &str) -> (f64, f64, f64) {
-    match kind {
-        "pd_gravity" => (1.0, 2.0, 0.0),
-        _ => (3.0, 3.0, 1.0),
+/// The error dynamics' gains on acceleration per `[controller] kind`, as multiples of
+/// `(ω², ω, ω³)`: `(K_p, K_d, K_i)`, the laws' own at `ω = 1` (the triple pole of
+/// `PidConfig::triple_pole`, PD + gravity's double pole).
+fn gains(kind: &str) -> Option<(f64, f64, f64)> {
+    if kind == "pd_gravity" {
+        let (kp, kd) = crate::pd_double_pole(1.0);
+        return Some((kp, kd, 0.0));
     }
+    let pid = PidConfig::triple_pole(1.0, &[1.0]).ok()?;
+    Some((pid.kp[0], pid.kd[0], pid.ki[0]))
 }
 
 /// The largest `ω·dt` [1] at which the sampled loop `ë = −(K_p·e + K_d·ė + K_i·∫e)` (the
@@ -133,10 +136,10 @@ mod tests {
     fn the_computed_torque_loop_is_stable_up_to_a_derivative_gain_of_2_over_dt() {
         // K_d·dt = 3·ω·dt = 2: the sampled PD on a double integrator's known bound (a real pole
         // of the map at −1), here with the integral too (it moves the bound by < 1e-3).
-        assert!((pole_limit(gains("computed_torque")) - 2.0 / 3.0).abs() < 1e-3);
+        assert!((pole_limit(gains("computed_torque").unwrap()) - 2.0 / 3.0).abs() < 1e-3);
         // PD + gravity (K_p = ω², K_d = 2ω, no integral): at its bound the largest root of the
         // one-period map's characteristic polynomial, written out here, has modulus 1.
-        let x = pole_limit(gains("pd_gravity"));
+        let x = pole_limit(gains("pd_gravity").unwrap());
         let (kp, kd) = (x * x, 2.0 * x);
         // Characteristic polynomial of [[1 − kp/2, 1 − kd/2], [−kp, 1 − kd]]: z² − tr·z + det.
         let (tr, det) = (2.0 - kp / 2.0 - kd, (1.0 - kp / 2.0) * (1.0 - kd) + kp * (1.0 - kd / 2.0));

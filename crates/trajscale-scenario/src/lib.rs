@@ -68,6 +68,19 @@ pub fn scaler_key(short: &str) -> Option<String> {
     scaler_keys().into_iter().find(|(k, _)| k == short).map(|(_, path)| path)
 }
 
+/// A key of `[scaler]` by its short name (`t_check`) as its full path (`scaler.t_check`); any other
+/// key as it is.
+pub(crate) fn full_key(key: &str) -> String {
+    let short = if key.contains('.') { None } else { crate::scaler_key(key) };
+    short.unwrap_or_else(|| key.to_string())
+}
+
+/// PD + gravity's gains on acceleration [1/s², 1/s] for the double pole at `−omega` [rad/s]:
+/// `K_p = ω²`, `K_d = 2ω`.
+pub(crate) fn pd_double_pole(omega: f64) -> (f64, f64) {
+    (omega * omega, 2.0 * omega)
+}
+
 /// `table` read as `T` by serde (the scenario's reading: unknown and mistyped keys named), or the
 /// key path and message of the first error.
 pub fn from_table<T: serde::de::DeserializeOwned>(table: &toml::Table) -> std::result::Result<T, (String, String)> {

@@ -192,10 +192,7 @@ impl Scenario {
         let row: Vec<_> = overrides
             .iter()
             .filter(|(key, _)| !unknowns.contains(&key.as_str()))
-            .map(|(key, value)| {
-                let path = if key.contains('.') { None } else { crate::scaler_key(key) };
-                (path.unwrap_or_else(|| key.clone()), value.clone())
-            })
+            .map(|(key, value)| (crate::full_key(key), value.clone()))
             .collect();
         let settings = run.with_overrides(&row).map_err(|e| e.in_file(&self.source))?;
         Ok(settings

@@ -173,10 +173,7 @@ impl Scenario {
                         let per_joint = robot.revolute.iter().map(|r| Value::Float(if *r { b } else { 0.0 })).collect();
                         ("plant.friction.viscous".into(), Some(Value::Array(per_joint)))
                     }
-                    k if !k.contains('.') && crate::scaler_key(k).is_some() => {
-                        (crate::scaler_key(k).unwrap_or_default(), value.clone())
-                    }
-                    _ => (key.clone(), value.clone()),
+                    _ => (crate::full_key(key), value.clone()),
                 })
             })
             .collect()
@@ -420,10 +417,10 @@ impl Prepared {
         let inertia: Vec<f64> = (0..n).map(|i| mass[i * n + i]).collect();
         Ok(match self.settings.controller.kind.as_str() {
             "pd_gravity" => {
-                let w = self.settings.controller.omega;
+                let (kp, kd) = crate::pd_double_pole(self.settings.controller.omega);
                 let config = PdConfig {
-                    kp: inertia.iter().map(|j| w * w * j).collect(),
-                    kd: inertia.iter().map(|j| 2.0 * w * j).collect(),
+                    kp: inertia.iter().map(|j| kp * j).collect(),
+                    kd: inertia.iter().map(|j| kd * j).collect(),
                     torque_limits: pid.torque_limits.clone(),
                 };
                 Box::new(PdGravity::new(model, config).map_err(err)?)
