@@ -94,12 +94,18 @@ def check_grid(loaded: scenarios.Scenario, run_name: str, grid: dict[str, list[A
     """Each value of each key against the scenario's schema (one key at a time, the other keys at
     their first value, since some keys go together, such as ``rate_accel`` and ``rate_jerk``); the
     error names the key."""
-    first = {key: values[0] for key, values in grid.items() if values}
-    for key, values in grid.items():
+    for key, rows in _one_key_rows(grid):
         try:
-            loaded.check(run_name, [{**first, key: v} for v in values])
+            loaded.check(run_name, rows)
         except ScenarioError as err:
             raise _error(key, str(err).removeprefix(f"{loaded.source}: ")) from None
+
+
+def _one_key_rows(grid: dict[str, list[Any]]) -> Iterator[tuple[str, list[dict[str, Any]]]]:
+    """Each key of ``grid`` with its rows: one per value, the other keys at their first value."""
+    first = {key: values[0] for key, values in grid.items() if values}
+    for key, values in grid.items():
+        yield key, [{**first, key: v} for v in values]
 
 
 def _key(params: dict[str, Any]) -> str:
@@ -208,8 +214,7 @@ def problem(loaded: scenarios.Scenario, run_name: str, grid: dict[str, list[Any]
     the contents of the files they name (:func:`trajscale.files.inputs`) and of those the grid's
     values name (``grid_files``, :func:`trajscale.files.named`: each value at the other keys'
     first, as :func:`check_grid` checks them)."""
-    first = {key: values[0] for key, values in (grid or {}).items() if values}
-    rows = ({**first, key: v} for key, values in (grid or {}).items() for v in values)
+    rows = (row for _, key_rows in _one_key_rows(grid or {}) for row in key_rows)
     return {"run": run_name, "settings": scenarios.settings(loaded, run_name), "files": files.inputs(loaded, run_name), "grid_files": files.named(loaded, run_name, rows)}
 
 
